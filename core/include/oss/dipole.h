@@ -1,0 +1,85 @@
+// Model 2: the Jensen et al. 2001 dipole (paper eqs. (2)-(4); MODELS.md
+// "Model 2"). Jensen, Marschner, Levoy, Hanrahan, "A Practical Model for
+// Subsurface Light Transport", SIGGRAPH 2001.
+#pragma once
+
+#include "oss/common.h"
+#include "oss/fresnel.h"
+
+namespace oss {
+
+// Optical parameters of a homogeneous medium, per RGB channel.
+struct DipoleParams {
+  Vec3 sigma_a;  // absorption, mm^-1
+  Vec3 sigma_s;   // reduced scattering sigma_s', mm^-1
+  double eta;                 // relative index of refraction
+};
+
+// The per-material constants of the dipole, computed once (on the CPU).
+// Every channel needs sigma_a + sigma_s > 0 (checked by the models).
+struct DipoleConstants {
+  Vec3 sigma_t;   // reduced extinction  s_t' = s_a + s_s'
+  Vec3 alpha;     // reduced albedo      alpha' = s_s'/s_t'
+  Vec3 sigma_tr;  // effective transport s_tr = sqrt(3 s_a s_t')
+  Vec3 z_r;       // real source depth   z_r = 1/s_t'
+  Vec3 z_v;       // virtual source      z_v = z_r + 4 A D, D = 1/(3 s_t')
+  double Fdr;  // diffuse Fresnel reflectance, eq. (4)
+  double A;    // boundary term A = (1 + Fdr)/(1 - Fdr)
+  double eta;
+
+  static DipoleConstants from(const DipoleParams& p) noexcept {
+    DipoleConstants c;
+    c.eta = p.eta;
+    c.Fdr = oss::Fdr(p.eta);
+    c.A = (1.0 + c.Fdr) / (1.0 - c.Fdr);
+    c.sigma_t = p.sigma_a + p.sigma_s;
+    c.alpha = p.sigma_s / c.sigma_t;
+    c.sigma_tr = glm::sqrt(3.0 * p.sigma_a * c.sigma_t);
+    c.z_r = 1.0 / c.sigma_t;
+    const Vec3 D = 1.0 / (3.0 * c.sigma_t);
+    c.z_v = c.z_r + 4.0 * c.A * D;
+    return c;
+  }
+};
+
+// One channel of R_d(r), paper eq. (3) / Jensen 2001 eq. 4, in mm^-2:
+//   R_d(r) = alpha'/(4 pi) [ z_r (s_tr d_r + 1) e^(-s_tr d_r) / d_r^3
+//                          + z_v (s_tr d_v + 1) e^(-s_tr d_v) / d_v^3 ].
+// The paper's printed stray 1/s_t on the virtual term is dimensionally wrong;
+// we use the symmetric z_r / z_v form (MODELS.md). d_r >= z_r > 0, so r = 0 is
+// finite.
+inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v,
+                          double r) noexcept {
+  const double r2 = r * r;
+  const double d_r = std::sqrt(r2 + z_r * z_r);
+  const double d_v = std::sqrt(r2 + z_v * z_v);
+  const double real = z_r * (sigma_tr * d_r + 1.0) * std::exp(-sigma_tr * d_r) / (d_r * d_r * d_r);
+  const double virt = z_v * (sigma_tr * d_v + 1.0) * std::exp(-sigma_tr * d_v) / (d_v * d_v * d_v);
+  return alpha / (4.0 * kPi) * (real + virt);
+}
+
+// R_d(r) for the three channels, r in mm.
+inline Vec3 R_d(const DipoleConstants& c, double r) noexcept {
+  return {R_d_channel(c.alpha.x, c.sigma_tr.x, c.z_r.x, c.z_v.x, r),
+          R_d_channel(c.alpha.y, c.sigma_tr.y, c.z_r.y, c.z_v.y, r),
+          R_d_channel(c.alpha.z, c.sigma_tr.z, c.z_r.z, c.z_v.z, r)};
+}
+
+// Total diffuse reflectance (Jensen 2001, eq. 6), the integral of
+// 2 pi r R_d(r) over r in [0, inf):
+//   R_d = alpha'/2 (1 + e^(-(4/3) A sqrt(3(1 - alpha')))) e^(-sqrt(3(1 - alpha'))).
+inline Vec3 R_d_total(const DipoleConstants& c) noexcept {
+  const Vec3 s = glm::sqrt(3.0 * (1.0 - c.alpha));
+  return 0.5 * c.alpha * (1.0 + glm::exp(-(4.0 / 3.0) * c.A * s)) * glm::exp(-s);
+}
+
+// The diffusion term of the BSSRDF, paper eq. (2) / Jensen 2001 eq. 5:
+//   S_d = (1/pi) Ft(eta, cos_i) R_d(r) Ft(eta, cos_o),   in mm^-2 sr^-1.
+inline Vec3 S_d(const DipoleConstants& c, double r, double cos_i, double cos_o,
+                FresnelMode mode = FresnelMode::exact) noexcept {
+  const double ft = fresnel_transmittance(cos_i, c.eta, mode) *
+                    fresnel_transmittance(cos_o, c.eta, mode);
+  return kInvPi * ft * R_d(c, r);
+}
+
+}  // namespace oss

@@ -1,0 +1,110 @@
+// The parameter table: the single description of every material parameter
+// (name, type, unit, default, range, one-line doc, the models that read it).
+// Node sockets, GLSL uniforms, Python keyword arguments and the docs are
+// generated from it; adding a parameter touches this header's Material struct
+// and the table in params.cpp, nothing else.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "oss/common.h"
+#include "oss/fresnel.h"
+#include "oss/ward.h"
+
+namespace oss {
+
+// The three reflectance models of the paper.
+enum class Model { brdf, bssrdf, oss };
+
+// Bit mask of the models that read a parameter.
+enum ModelMask : unsigned {
+  kModelBrdf = 1u << 0,
+  kModelBssrdf = 1u << 1,
+  kModelOss = 1u << 2,
+  kModelAll = kModelBrdf | kModelBssrdf | kModelOss,
+};
+
+inline unsigned model_bit(Model m) noexcept { return 1u << static_cast<unsigned>(m); }
+
+std::string_view model_name(Model m) noexcept;
+// Throws std::invalid_argument naming the allowed models.
+Model model_from_name(std::string_view name);
+
+// Every material parameter, with its unit beside it. Defaults and ranges live
+// in the table (params.cpp) only: build a Material with make_material(), not
+// by hand (a value-initialised Material is all zeros and invalid).
+struct Material {
+  Vec3 sigma_a{0.0};      // mm^-1, absorption
+  Vec3 sigma_s{0.0};      // mm^-1, reduced scattering sigma_s'
+  double eta = 0;         // relative index of refraction (dipole)
+  double eta_t = 0;       // OSS top-boundary index (follows eta)
+  double eta_b = 0;       // OSS bottom-boundary index (follows eta)
+  double g = 0;           // Henyey-Greenstein anisotropy
+  double d = 0;           // mm, OSS layer depth
+  double alpha_x = 0;     // Ward roughness along T
+  double alpha_y = 0;     // Ward roughness along B
+  double rho_s = 0;       // Ward specular coefficient
+  WardVariant ward_variant = WardVariant::original;
+  double rho_d = 0;       // OSS diffuse coefficient
+  double rho_ts = 0;      // OSS translucency coefficient
+  Vec3 f_s{0.0};          // OSS specular colour
+  double dL_min = 0;      // scene units, OSS light-distance clamp
+  bool L_all = false;     // OSS: light intensity on every term
+  Vec3 texture_color{0.0};  // BRDF model: texture colour times albedo
+  double k = 0;           // mm per scene unit, scaled-dipole distance scale
+  FresnelMode fresnel = FresnelMode::exact;  // dipole Ft: exact or Schlick
+};
+
+enum class ParamType { Float, Color, Enum, Bool };
+
+// A pointer to the Material field a table row describes.
+using ParamField = std::variant<double Material::*, Vec3 Material::*, bool Material::*,
+                                WardVariant Material::*, FresnelMode Material::*>;
+
+struct ParamInfo {
+  std::string_view name;
+  ParamType type;
+  std::string_view unit;   // "" for dimensionless
+  Vec3 default_value;      // a Float, Bool or Enum index uses .x
+  double min;              // inclusive unless min_exclusive
+  double max;              // inclusive
+  bool min_exclusive;
+  std::string_view choices;  // Enum only: "a|b|c", in index order
+  unsigned models;           // ModelMask
+  std::string_view doc;
+  std::string_view follows;  // a parameter whose value this one takes unless set
+  ParamField field;
+};
+
+// The table, in a fixed order (the order of sockets and uniforms).
+const std::vector<ParamInfo>& param_table();
+// Throws std::invalid_argument listing the known names.
+const ParamInfo& param_info(std::string_view name);
+// The choices of an Enum row, split.
+std::vector<std::string_view> param_choices(const ParamInfo& info);
+
+// A value given for a parameter: a number (Float, Bool, or a grey Color), a
+// colour, or a choice name (Enum; a Bool also takes "true"/"false").
+using ParamValue = std::variant<double, Vec3, std::string>;
+using ParamList = std::vector<std::pair<std::string, ParamValue>>;
+
+// Sets one parameter, checking its name, type and range; throws
+// std::invalid_argument naming the parameter, the value and the range.
+void set_param(Material& m, std::string_view name, const ParamValue& value);
+// Reads one parameter as a number (Float, Bool, Enum index) or a colour.
+ParamValue get_param(const Material& m, std::string_view name);
+
+// Checks every field against the table; throws like set_param.
+void validate(const Material& m);
+
+// Builds a material: the table's defaults, then the preset (if not empty),
+// then the overrides in order. eta_t and eta_b follow eta unless they are
+// given themselves. Throws std::invalid_argument on an unknown preset or
+// parameter and on any value out of range.
+Material make_material(std::string_view preset = {}, const ParamList& overrides = {});
+
+}  // namespace oss

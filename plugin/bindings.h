@@ -1,0 +1,9 @@
+// The parts of the `oss` module, each defined in its own file.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace oss::py_bind {
+void bind_formulas(pybind11::module_& m);  // bind_formulas.cpp: the free formulas
+void bind_models(pybind11::module_& m);    // bind_models.cpp: table, presets, models
+}  // namespace oss::py_bind

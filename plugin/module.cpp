@@ -1,0 +1,13 @@
+// The `oss` Python module: thin bindings of the C++ core (no physics here).
+// C++ std::invalid_argument becomes ValueError through pybind11's own
+// exception translation.
+#include "bindings.h"
+
+PYBIND11_MODULE(oss, m) {
+  m.doc() =
+      "OSS Material core: the Ward BRDF, the scaled Jensen dipole BSSRDF and the OSS model of "
+      "Lee, Kim, Chin 2014, with the parameter table and measured presets.";
+  m.attr("__version__") = "0.1.0";
+  oss::py_bind::bind_formulas(m);
+  oss::py_bind::bind_models(m);
+}

@@ -1,0 +1,9 @@
+add_subdirectory(core)
+
+if(OSS_BUILD_PYTHON)
+  # The module's tests run under the same Python the module is built for.
+  add_test(NAME python.module
+           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

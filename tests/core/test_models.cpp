@@ -1,0 +1,139 @@
+// The three models as objects: closed-form spot checks, finiteness and
+// non-negativity over 10^6 random shading configurations per model
+// (degenerate geometry included), and batch == scalar.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "oss/models.h"
+#include "oss/presets.h"
+#include "sampling.h"
+
+namespace oss {
+namespace {
+
+TEST(Models, BrdfModelClosedForm) {
+  const Material m = make_material("skin1", {{"texture_color", Vec3(0.5, 1.0, 1.0)}});
+  const BrdfModel model(m);
+  const Vec3 albedo = R_d_total(DipoleConstants::from(dipole_params(m))) * Vec3(0.5, 1, 1);
+  EXPECT_EQ(model.albedo(), albedo);
+  // Light 45 deg off the normal, viewer on the normal, 2 units away.
+  const ShadingPoint s{Vec3(0.0), Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(0, 0, 1)};
+  const Vec3 Ldir = glm::normalize(Vec3(1, 0, 1));
+  const PointLight light{2.0 * Ldir, Vec3(1.0, 0.8, 0.6), 3.0};
+  const double fw = f_ward(ward_params(m), s.N, make_tangent_frame(s.N, s.T), Ldir, s.V);
+  const Vec3 want = light.color * 3.0 * Ldir.z * (albedo / kPi + fw);
+  const Vec3 got = model.radiance(s, light);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-14);
+  // Below the horizon: black.
+  const PointLight below{Vec3(1, 0, -1), Vec3(1.0), 3.0};
+  EXPECT_EQ(model.radiance(s, below), Vec3(0.0));
+}
+
+TEST(Models, BssrdfModelUsesScaledDistance) {
+  const Material m = make_material("skin1", {{"k", 2.5}});
+  const BssrdfModel model(m);
+  const ShadingPoint s{Vec3(1, 2, 3), Vec3(0, 0, 1), Vec3(1, 0, 0), glm::normalize(Vec3(0, 1, 1))};
+  // Light below the surface: the far side still receives light (|NoL|).
+  const PointLight light{Vec3(1, 2, 3) + Vec3(0, 0.6, -0.8) * 4.0, Vec3(1.0), 2.0};
+  const Vec3 want = 2.0 * S_d(model.constants(), 2.5 * 4.0, 0.8, s.V.z);
+  const Vec3 got = model.radiance(s, light);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-15 + 1e-12 * want[c]);
+  EXPECT_GT(got.x, 0.0);
+}
+
+TEST(Models, OssModelComposesEq5AndEq6) {
+  const Material m = make_material("skin1", {{"d", 0.3}});
+  const OssModel model(m);
+  EXPECT_EQ(model.f_d(), f_d(oss_layer(m)));
+  const ShadingPoint s{Vec3(0.0), Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(0, 0, 1)};
+  const PointLight back{Vec3(0, 0, -2), Vec3(1.0), 5.0};
+  // Back-lit: translucency only, 20 rho_ts / 2^2.5.
+  const Vec3 got = model.radiance(s, back);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], model.f_d()[c] * 0.2 / std::pow(2.0, 2.5), 1e-15);
+}
+
+// Random shading configurations: full-sphere directions (back-facing and
+// grazing ones included), lights near, far and at the shaded point, and
+// tangent hints that may be parallel to N or zero.
+ShadingPoint random_point(test::Rng& rng, int i, PointLight& light) {
+  ShadingPoint s;
+  s.P = Vec3(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - 2.0;
+  s.N = rng.sphere();
+  s.V = i % 11 == 0 ? s.N : rng.sphere();
+  s.T = i % 13 == 0 ? s.N : (i % 17 == 0 ? Vec3(0.0) : rng.sphere());
+  const double dist = i % 7 == 0 ? 0.0 : (i % 5 == 0 ? 1e-9 : 10.0 * rng.uniform());
+  light.position = s.P + dist * rng.sphere();
+  if (i % 19 == 0) {  // grazing light: exactly in the tangent plane
+    const Vec3 t = make_tangent_frame(s.N, rng.sphere()).T;
+    light.position = s.P + t;
+  }
+  return s;
+}
+
+template <class ModelT>
+void expect_finite_non_negative(const char* name) {
+  test::Rng rng(4);
+  // Parameter extremes cycle with the samples.
+  const std::vector<Material> materials = {
+      make_material("skin1"),
+      make_material("spectralon"),
+      make_material("ketchup", {{"alpha_x", 1e-6}, {"alpha_y", 1.0}, {"rho_s", 1.0}, {"ward_variant", std::string("duer")}}),
+      make_material({}, {{"sigma_a", Vec3(1e4)}, {"sigma_s", Vec3(1e-6)}, {"eta", 0.4}, {"k", 1e4}, {"d", 100.0}}),
+      make_material({}, {{"sigma_a", Vec3(0.0)}, {"sigma_s", Vec3(1e4)}, {"eta", 3.5}, {"k", 0.0}, {"d", 0.0},
+                         {"dL_min", 1e-3}, {"rho_ts", 10.0}, {"ward_variant", std::string("balanced")}}),
+  };
+  std::vector<ModelT> models(materials.begin(), materials.end());
+  const int n = 1000000;
+  for (int i = 0; i < n; ++i) {
+    PointLight light{Vec3(0.0), Vec3(1.0), 1.0 + (i % 3)};
+    const ShadingPoint s = random_point(rng, i, light);
+    const Vec3 r = models[static_cast<std::size_t>(i) % models.size()].radiance(s, light);
+    for (int c = 0; c < 3; ++c)
+      ASSERT_TRUE(std::isfinite(r[c]) && r[c] >= 0.0)
+          << name << " sample " << i << " channel " << c << " = " << r[c];
+  }
+}
+
+TEST(Models, BrdfFiniteNonNegative) { expect_finite_non_negative<BrdfModel>("brdf"); }
+TEST(Models, BssrdfFiniteNonNegative) { expect_finite_non_negative<BssrdfModel>("bssrdf"); }
+TEST(Models, OssFiniteNonNegative) { expect_finite_non_negative<OssModel>("oss"); }
+
+template <class ModelT>
+void expect_batch_equals_scalar() {
+  const ModelT model(make_material("marble"));
+  test::Rng rng(5);
+  const std::size_t n = 1000;
+  // Structure of arrays: x, y, z blocks of n.
+  std::vector<double> P(3 * n), N(3 * n), T(3 * n), V(3 * n), out(3 * n);
+  std::vector<ShadingPoint> points(n);
+  const PointLight light{Vec3(0.5, 1.0, 2.0), Vec3(1.0, 0.9, 0.8), 2.0};
+  for (std::size_t i = 0; i < n; ++i) {
+    PointLight unused;
+    points[i] = random_point(rng, static_cast<int>(i), unused);
+    for (int c = 0; c < 3; ++c) {
+      P[c * n + i] = points[i].P[c];
+      N[c * n + i] = points[i].N[c];
+      T[c * n + i] = points[i].T[c];
+      V[c * n + i] = points[i].V[c];
+    }
+  }
+  const auto soa = [n](const std::vector<double>& a) {
+    return Vec3View{a.data(), 1, static_cast<std::ptrdiff_t>(n)};
+  };
+  model.radiance(ShadingBatch{n, soa(P), soa(N), soa(T), soa(V)}, light,
+                 Vec3OutView{out.data(), 1, static_cast<std::ptrdiff_t>(n)});
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 want = model.radiance(points[i], light);
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(out[c * n + i], want[c]) << i;
+  }
+}
+
+TEST(Models, BatchEqualsScalar) {
+  expect_batch_equals_scalar<BrdfModel>();
+  expect_batch_equals_scalar<BssrdfModel>();
+  expect_batch_equals_scalar<OssModel>();
+}
+
+}  // namespace
+}  // namespace oss
