@@ -6,7 +6,8 @@ target_compile_features(oss_core PUBLIC cxx_std_17)
 target_include_directories(oss_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(oss_core PUBLIC glm::glm)
-# -O3 lets GCC unroll and vectorise the batch loops; IEEE semantics are kept
-# (no -ffast-math), since the models' NaN/Inf guarantees rely on them.
-target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3>)
+# -O3 lets GCC unroll and vectorise the batch loops; -fno-math-errno lets it
+# inline sqrt (nothing here reads errno). IEEE semantics are otherwise kept (no
+# -ffast-math): the models' NaN/Inf guarantees rely on them.
+target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_core)

@@ -51,10 +51,12 @@ struct DipoleConstants {
 inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v,
                           double r) noexcept {
   const double r2 = r * r;
-  const double d_r = std::sqrt(r2 + z_r * z_r);
-  const double d_v = std::sqrt(r2 + z_v * z_v);
-  const double real = z_r * (sigma_tr * d_r + 1.0) * std::exp(-sigma_tr * d_r) / (d_r * d_r * d_r);
-  const double virt = z_v * (sigma_tr * d_v + 1.0) * std::exp(-sigma_tr * d_v) / (d_v * d_v * d_v);
+  // 1/d and d = (r^2 + z^2) / d: one square root and one division per source.
+  const double dr2 = r2 + z_r * z_r, dv2 = r2 + z_v * z_v;
+  const double inv_dr = 1.0 / std::sqrt(dr2), inv_dv = 1.0 / std::sqrt(dv2);
+  const double d_r = dr2 * inv_dr, d_v = dv2 * inv_dv;
+  const double real = z_r * (sigma_tr * d_r + 1.0) * std::exp(-sigma_tr * d_r) * (inv_dr * inv_dr * inv_dr);
+  const double virt = z_v * (sigma_tr * d_v + 1.0) * std::exp(-sigma_tr * d_v) * (inv_dv * inv_dv * inv_dv);
   return alpha / (4.0 * kPi) * (real + virt);
 }
 

@@ -1,0 +1,55 @@
+# The project's entry points, in the style of Blender's own GNUmakefile:
+#   make deps   install the Debian packages the project needs (apt-get only)
+#   make        configure and build into build/
+#   make test   deps + build + every test (CTest: GoogleTest and pytest)
+#   make demo   deps + build + the main job
+#   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
+# Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
+
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# Debian's Python: the one Blender embeds, with Debian's numpy and pytest.
+PYTHON := /usr/bin/python3
+
+# Each package and why: see README.md, "Dependencies".
+DEB_PACKAGES := cmake make g++ libglm-dev pybind11-dev python3-dev python3-numpy \
+                python3-pytest libgtest-dev libbenchmark-dev
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all deps build test demo bench clean
+
+all: build
+
+deps:
+	@missing=""; \
+	for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing Debian packages:$$missing"; \
+	  $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	else \
+	  echo "make deps: all Debian packages present"; \
+	fi
+
+$(BUILD_DIR)/CMakeCache.txt:
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DOSS_PYTHON=$(PYTHON)
+
+build: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+demo: build
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
+
+bench: build
+	$(BUILD_DIR)/bench/oss_bench
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
+
+clean:
+	rm -rf $(BUILD_DIR)

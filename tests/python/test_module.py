@@ -1,0 +1,154 @@
+"""The pybind11 module `oss`: values, ValueError messages, numpy batch round trip."""
+
+import math
+
+import numpy as np
+import pytest
+
+import oss
+
+
+def test_reference_values():
+    # MODELS.md reference values, through the bindings.
+    assert oss.P(g=0.3) == pytest.approx(0.286037, abs=5e-7)
+    assert oss.Fdr(eta=1.3) == pytest.approx(0.444763, abs=5e-7)
+    assert oss.R_d(r=0.0, sigma_a=(0.032, 0.17, 0.48), sigma_s=(0.74, 0.88, 1.01), eta=1.3) == pytest.approx(
+        (0.0444311, 0.0628239, 0.0892566), rel=1e-5)
+    m = oss.Material("ketchup")
+    assert oss.R_d_total(sigma_a=m.sigma_a, sigma_s=m.sigma_s, eta=m.eta) == pytest.approx(
+        (0.1638, 0.0063, 0.0018), abs=5e-5)
+    assert oss.f_d(d=0.1) == pytest.approx((0.2480, 0.2418, 0.2274), abs=5e-5)
+    assert oss.translucency(dL=1.0, rho_ts=0.01) == pytest.approx(0.2)
+    L = (math.sin(math.radians(30)), 0.0, math.cos(math.radians(30)))
+    V = (-L[0], 0.0, L[2])
+    assert oss.f_ward(N=(0, 0, 1), T=(1, 0, 0), L=L, V=V, alpha_x=0.1, alpha_y=0.3, rho_s=1.0) == pytest.approx(
+        3.06294, abs=5e-5)
+    assert oss.f_ward(N=(0, 0, 1), T=(1, 0, 0), L=L, V=V, alpha_x=0.1, alpha_y=0.3, rho_s=1.0,
+                      ward_variant="balanced") == pytest.approx(3.53678, abs=5e-5)
+
+
+def test_defaults_come_from_the_table():
+    table = {p["name"]: p for p in oss.param_table()}
+    assert table["eta"]["default"] == 1.3 and table["eta"]["min"] == 0.4
+    assert table["sigma_a"]["unit"] == "mm^-1"
+    assert table["ward_variant"]["choices"] == ["original", "duer", "balanced"]
+    assert table["eta_t"]["follows"] == "eta"
+    assert set(table["d"]["models"]) == {"oss"}
+    m = oss.Material()
+    for name, row in table.items():
+        assert m.get(name) == row["default"], name
+
+
+def test_presets_and_material_properties():
+    names = [p["name"] for p in oss.presets()]
+    assert "skin1" in names and "white_coated" in names and len(names) == 14
+    m = oss.Material("white_coated", d=0.2)
+    assert m.eta == 1.0936 and m.eta_t == 1.0936 and m.d == 0.2
+    m.sigma_a = 0.5
+    assert m.sigma_a == (0.5, 0.5, 0.5)
+    m.ward_variant = "duer"
+    assert m.ward_variant == "duer"
+    m.L_all = True
+    assert m.to_dict()["L_all"] is True
+    assert "oss.Material(" in repr(m)
+
+
+@pytest.mark.parametrize("call, fragments", [
+    (lambda: oss.Material(eta=0.0), ["'eta'", "0.4 <= eta <= 3.5"]),
+    (lambda: oss.Material(sigma_a=(0.1, -1.0, 0.1)), ["'sigma_a'", "channel G", "mm^-1"]),
+    (lambda: oss.Material(sigma_s=float("nan")), ["'sigma_s'", "nan"]),
+    (lambda: oss.Material(alpha_x=0.0), ["'alpha_x'", "0 < alpha_x <= 1"]),
+    (lambda: oss.Material(d=-1.0), ["'d'", "0 <= d <= 100", "mm"]),
+    (lambda: oss.Material("skin9"), ["unknown preset 'skin9'", "skin1"]),
+    (lambda: oss.Material(sigma_x=1.0), ["unknown parameter 'sigma_x'"]),
+    (lambda: oss.Material(ward_variant="phong"), ["'ward_variant'", "original, duer, balanced"]),
+    (lambda: oss.Material(sigma_a="red"), ["'sigma_a'"]),
+    (lambda: oss.Material(sigma_a=(1, 2)), ["'sigma_a'", "3 numbers"]),
+    (lambda: oss.P(g=2.0), ["'g'", "-1 <= g <= 1"]),
+    (lambda: oss.Fdr(eta=-1.0), ["'eta'", "-1"]),
+    (lambda: oss.R_d(r=1.0, sigma_a=0.0, sigma_s=0.0), ["'sigma_a' + 'sigma_s'"]),
+    (lambda: oss.make_model("phong", oss.Material()), ["unknown model 'phong'", "brdf, bssrdf, oss"]),
+])
+def test_value_errors_name_the_parameter(call, fragments):
+    with pytest.raises(ValueError) as err:
+        call()
+    for f in fragments:
+        assert f in str(err.value)
+
+
+def test_setter_validates():
+    m = oss.Material()
+    with pytest.raises(ValueError, match="'rho_s'"):
+        m.rho_s = 2.0
+    assert m.rho_s == 0.2  # unchanged after the rejected value
+
+
+def _points(n, seed=0):
+    rng = np.random.default_rng(seed)
+    def unit(shape):
+        v = rng.normal(size=shape)
+        return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    P = rng.uniform(-1, 1, size=(n, 3))
+    N = unit((n, 3))
+    V = unit((n, 3))
+    T = unit((n, 3))
+    return P, N, T, V
+
+
+@pytest.mark.parametrize("model", oss.MODELS)
+def test_batch_round_trip_and_numpy_parity(model):
+    import numpy_models
+    m = oss.Material("skin1", k=3.0)
+    P, N, T, V = _points(20000)
+    light = np.array([0.3, 1.5, 2.0])
+    out = oss.make_model(model, m).radiance(P=P, N=N, T=T, V=V, light_position=light,
+                                             light_color=(1.0, 0.9, 0.8), L=2.0)
+    assert out.shape == (20000, 3) and out.dtype == np.float64
+    assert np.all(np.isfinite(out)) and np.all(out >= 0)
+    ref = numpy_models.MODELS[model](m, P, N, T, V, light, (1.0, 0.9, 0.8), 2.0)
+    # The same formulas in two languages: 1e-12 relative plus a tiny floor.
+    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-300)
+    # A single point and broadcasting (3,) inputs.
+    one = oss.make_model(model, m).radiance(P[0], N[0], T[0], V[0], light, (1.0, 0.9, 0.8), 2.0)
+    assert one.shape == (3,)
+    np.testing.assert_array_equal(one, out[0])
+    bcast = oss.make_model(model, m).radiance(P, N, T[0], V, light, (1.0, 0.9, 0.8), 2.0)
+    assert bcast.shape == (20000, 3)
+    # Non-contiguous and float32 inputs are converted, not misread.
+    strided = oss.make_model(model, m).radiance(np.asfortranarray(P), N.astype(np.float32), T, V, light,
+                                                (1.0, 0.9, 0.8), 2.0)
+    np.testing.assert_allclose(strided, oss.make_model(model, m).radiance(
+        P, N.astype(np.float32).astype(np.float64), T, V, light, (1.0, 0.9, 0.8), 2.0), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("variant", ["duer", "balanced"])
+@pytest.mark.parametrize("model", ["brdf", "oss"])
+def test_numpy_parity_other_variants(model, variant):
+    import numpy_models
+    m = oss.Material("marble", ward_variant=variant, L_all=True, fresnel="schlick")
+    P, N, T, V = _points(5000, seed=1)
+    light = np.array([0.0, 0.5, 1.0])
+    out = oss.make_model(model, m).radiance(P, N, T, V, light)
+    ref = numpy_models.MODELS[model](m, P, N, T, V, light, (1.0, 1.0, 1.0), 1.0)
+    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-300)
+
+
+def test_batch_input_errors():
+    model = oss.OssModel(oss.Material())
+    P, N, T, V = _points(10)
+    with pytest.raises(ValueError, match=r"N: expected shape \(n, 3\) or \(3,\), got \(10, 2\)"):
+        model.radiance(P, N[:, :2], T, V, (0, 0, 1))
+    with pytest.raises(ValueError, match="V has 9 points"):
+        model.radiance(P, N, T, V[:9], (0, 0, 1))
+    with pytest.raises(ValueError, match="light_color"):
+        model.radiance(P, N, T, V, (0, 0, 1), light_color=(1, -1, 1))
+    with pytest.raises(ValueError, match="light intensity"):
+        model.radiance(P, N, T, V, (0, 0, 1), L=float("nan"))
+
+
+def test_model_constants():
+    m = oss.Material("skin1", d=1.0)
+    assert oss.OssModel(m).f_d == pytest.approx((0.2872, 0.2427, 0.1674), abs=5e-5)
+    assert oss.BrdfModel(m).albedo == pytest.approx((0.4360, 0.2273, 0.1310), abs=5e-5)
+    c = oss.dipole_constants()
+    assert c["A"] == pytest.approx(2.60206, abs=5e-6)
