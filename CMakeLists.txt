@@ -26,6 +26,7 @@ function(oss_warnings target)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(glsl)
 
 if(OSS_BUILD_PYTHON)
   add_subdirectory(plugin)

@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(glsl)
 
 if(OSS_BUILD_PYTHON)
   # The module's tests run under the same Python the module is built for.

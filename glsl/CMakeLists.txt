@@ -1,0 +1,38 @@
+# The GLSL generator: the shader library (shaders/*.glsl, embedded into the
+# build), the library oss::glsl that assembles it per target, and oss-glsl.
+# Debian 12's libopencolorio-dev ships a CMake config in /usr/share/cmake whose
+# computed prefix is wrong ("/include"); its pkg-config file is right.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+
+set(OSS_GLSL_SHADERS
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/ward.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/dipole.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/oss.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/light.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss.glsl)
+set(OSS_GLSL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
+string(REPLACE ";" "|" OSS_GLSL_SHADER_LIST "${OSS_GLSL_SHADERS}")
+add_custom_command(
+  OUTPUT ${OSS_GLSL_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${OSS_GLSL_EMBEDDED} "-DSOURCES=${OSS_GLSL_SHADER_LIST}" -P
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${OSS_GLSL_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  COMMENT "Embedding the GLSL shader library"
+  VERBATIM)
+
+add_library(oss_glsl STATIC src/generator.cpp src/shader_inputs.cpp src/identifiers.cpp
+                            src/ocio_transform.cpp ${OSS_GLSL_EMBEDDED})
+add_library(oss::glsl ALIAS oss_glsl)
+target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(oss_glsl PUBLIC oss::core PRIVATE PkgConfig::OCIO)
+oss_warnings(oss_glsl)
+
+add_executable(oss-glsl tools/oss_glsl.cpp)
+target_link_libraries(oss-glsl PRIVATE oss::glsl)
+oss_warnings(oss-glsl)
+install(TARGETS oss-glsl RUNTIME DESTINATION bin)

@@ -1,0 +1,99 @@
+// The GLSL generator: assembles the shader library (glsl/shaders/*.glsl) into
+// a complete forward-pass shader pair, or a snippet of node functions, for a
+// target dialect, with the material's parameters baked as constants or
+// exposed as uniforms. Per-material constants that do not vary per pixel (OSS
+// f_d, the dipole's alpha', sigma_tr, z_r, z_v, the BRDF albedo) are computed
+// here, on the CPU, by the core.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "oss/params.h"
+
+namespace oss::glsl {
+
+enum class Target { gles100, gles300, glsl330, vk450 };
+enum class LightType { point, directional };
+enum class Precision { highp, mediump };
+
+std::string_view target_name(Target t) noexcept;
+Target target_from_name(std::string_view name);  // throws std::invalid_argument
+std::string_view light_name(LightType l) noexcept;
+LightType light_from_name(std::string_view name);
+std::string_view precision_name(Precision p) noexcept;
+Precision precision_from_name(std::string_view name);
+
+// One input the model's shader reads: a table parameter used per pixel, or a
+// per-material constant derived by the core. Its GLSL name is "oss_" + name
+// (with the material's identifier inserted when one is given).
+struct ShaderInput {
+  std::string name;   // "f_d", "alpha_x", ...
+  int components;     // 1 (float) or 3 (vec3)
+  Vec3 value;         // .x for a float
+  std::string unit;
+  std::string doc;
+  bool derived;       // computed by the core, not a table parameter
+};
+
+// The inputs of a model's shader, in a fixed order, with the material's
+// values. Throws std::invalid_argument if the material is invalid for the model.
+std::vector<ShaderInput> shader_inputs(Model model, const Material& material);
+
+// The compile-time switches of a model (table Enum and Bool parameters):
+// {"OSS_WARD_VARIANT", 0}, ...
+std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& material);
+
+// An OpenColorIO display/view transform appended to the fragment shader.
+struct OcioOptions {
+  std::string config_path;  // an OCIO config file (e.g. Blender's config.ocio)
+  std::string view;         // a view of the display, e.g. "Standard"
+  std::string display;      // empty: the config's default display
+};
+
+// A lookup texture that the OCIO transform samples; the engine uploads it.
+struct OcioTexture {
+  std::string sampler;          // the GLSL sampler name
+  unsigned width = 0, height = 0, depth = 0;  // depth > 0 for a 3D texture
+  int channels = 0;             // 1 (red) or 3 (RGB)
+  bool linear = true;           // interpolation: linear or nearest
+  std::vector<float> values;    // width * height * depth * channels floats
+};
+
+struct Options {
+  Model model = Model::oss;
+  Target target = Target::gles300;
+  Material material;           // build with oss::make_material()
+  bool uniforms = false;       // material inputs as uniforms (default: baked constants)
+  LightType light = LightType::point;
+  Precision precision = Precision::highp;
+  bool snippet = false;        // node functions only, no main()
+  std::string name;            // material name (sanitised into identifiers); may be empty
+  std::optional<OcioOptions> ocio;
+};
+
+struct Shader {
+  std::string vertex;    // empty for a snippet
+  std::string fragment;  // the fragment shader, or the snippet
+  std::vector<OcioTexture> textures;  // OCIO lookup textures (may be empty)
+  std::string node_function;          // e.g. "node_oss_oss" or "node_oss_oss_skin"
+};
+
+// Generates the shader; deterministic (the same options give the same bytes).
+// Throws std::invalid_argument on invalid options (naming the option) and
+// std::runtime_error on OCIO failures (naming the config, display or view).
+Shader generate(const Options& options);
+
+// A material name made into a GLSL identifier fragment: [A-Za-z0-9_] only, no
+// "__" (reserved), not starting with a digit, at most 48 characters;
+// "material" when nothing usable is left.
+std::string sanitize_identifier(std::string_view name);
+// Text safe inside a // comment: printable ASCII without backslashes.
+std::string sanitize_comment(std::string_view text);
+
+// The name of the GLSL input for a shader input (or light/camera uniform).
+std::string input_identifier(std::string_view material_id, std::string_view name);
+
+}  // namespace oss::glsl

@@ -1,0 +1,57 @@
+// OSS Material shader library: common helpers (GLSL ES 1.00 compatible).
+// The same math as core/include/oss/common.h, fresnel.h and phase.h; the
+// parity tests in tests/glsl compare the two.
+// Expects OSS_MIN_LEN2 (the smallest squared length that can be normalised)
+// from the generated prelude.
+#ifndef OSS_COMMON_GLSL
+#define OSS_COMMON_GLSL
+
+#define OSS_PI 3.14159265358979
+#define OSS_INV_PI 0.318309886183791
+
+// Normalises v; a zero vector, which has no direction, yields `fallback`
+// instead of 0/0 = NaN.
+vec3 oss_safe_normalize(vec3 v, vec3 fallback) {
+  float len2 = dot(v, v);
+  return len2 > OSS_MIN_LEN2 ? v * inversesqrt(len2) : fallback;
+}
+
+// Unpolarised Fresnel reflectance of a smooth dielectric boundary, light
+// arriving from outside onto a medium of relative index eta (Born & Wolf,
+// "Principles of Optics", sec. 1.5.2).
+float oss_fresnel_dielectric(float cos_i, float eta) {
+  cos_i = clamp(cos_i, 0.0, 1.0);
+  // Snell's law: sin^2(theta_t) = sin^2(theta_i) / eta^2.
+  float sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+  if (sin2_t >= 1.0) return 1.0;  // total internal reflection (eta < 1)
+  float cos_t = sqrt(1.0 - sin2_t);
+  float r_s = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+  float r_p = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+  return 0.5 * (r_s * r_s + r_p * r_p);
+}
+
+// Schlick's approximation (Schlick 1994, eq. 24), valid for eta >= 1.
+float oss_fresnel_schlick(float cos_i, float eta) {
+  cos_i = clamp(cos_i, 0.0, 1.0);
+  float f0 = (eta - 1.0) / (eta + 1.0);
+  f0 *= f0;
+  float m = 1.0 - cos_i;
+  return f0 + (1.0 - f0) * (m * m) * (m * m) * m;
+}
+
+// Diffuse Fresnel reflectance Fdr, paper eq. (4) and its eta < 1 branch
+// (MODELS.md, "Model 3").
+float oss_Fdr(float eta) {
+  if (eta >= 1.0) return -1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta;
+  float inv = 1.0 / eta;
+  return -0.4399 + 0.7099 * inv - 0.3319 * inv * inv + 0.0636 * inv * inv * inv;
+}
+
+// P(g): back-hemisphere integral of the Henyey-Greenstein phase function,
+// paper eq. (5); the Taylor series near g = 0, where the closed form is 0/0.
+float oss_P_hg(float g) {
+  if (abs(g) < 1e-2) return (1.0 - g) * (0.5 - 0.25 * g - 0.25 * g * g);
+  return (1.0 - g) / (2.0 * g) * ((1.0 + g) / sqrt(1.0 + g * g) - 1.0);
+}
+
+#endif  // OSS_COMMON_GLSL

@@ -1,0 +1,20 @@
+// The paper's "BRDF" comparison model as a node function: Ward specular plus
+// a Lambert term of albedo R_d(alpha') * texture_color (computed on the CPU,
+// oss_albedo); core BrdfModel:
+//   radiance = light_color * L * (albedo/pi * NoL + f_ward * NoL).
+void node_oss_brdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, vec3 light_color,
+                   float light_L, out vec3 radiance) {
+  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  V = oss_safe_normalize(V, N);
+  vec3 L;
+  OSS_HIGHP float dist;
+  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+  float NoL = dot(N, L);
+  radiance = vec3(0.0);
+  if (NoL > 0.0) {  // both terms carry the cosine NoL
+    vec3 Tt, B;
+    oss_tangent_frame(N, T, Tt, B);
+    float fw = oss_f_ward(N, Tt, B, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+    radiance = light_color * (light_L * NoL) * (oss_albedo * OSS_INV_PI + fw);
+  }
+}

@@ -1,0 +1,19 @@
+// The OSS model as a node function, paper eqs. (5) and (6); core OssModel.
+// f_d (eq. 5) comes from the CPU as oss_f_d.
+void node_oss_oss(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, vec3 light_color,
+                  float light_L, out vec3 radiance) {
+  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  V = oss_safe_normalize(V, N);
+  vec3 L;
+  OSS_HIGHP float dist;
+  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+  float NoL = dot(N, L);
+  float fw = 0.0;
+  if (NoL > 0.0) {  // f_ward is 0 for NoL <= 0; skip the frame there
+    vec3 Tt, B;
+    oss_tangent_frame(N, T, Tt, B);
+    fw = oss_f_ward(N, Tt, B, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+  }
+  radiance = oss_radiance(oss_f_d, oss_rho_d, oss_rho_ts, oss_f_s, oss_dL_min, NoL, dist, fw,
+                          light_color, light_L);
+}

@@ -1,0 +1,16 @@
+// The shader library (glsl/shaders/*.glsl), embedded at build time.
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+namespace oss::glsl {
+
+struct EmbeddedShader {
+  std::string_view file;    // "ward.glsl"
+  std::string_view source;  // its text
+};
+
+const std::vector<EmbeddedShader>& embedded_shaders();
+
+}  // namespace oss::glsl

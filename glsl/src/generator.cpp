@@ -1,0 +1,324 @@
+// Assembles the shader library into shaders for each target (see oss/glsl.h).
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "embedded_shaders.h"
+#include "ocio_transform.h"
+#include "oss/glsl.h"
+
+namespace oss::glsl {
+namespace {
+
+std::string_view library_file(std::string_view file) {
+  for (const auto& s : embedded_shaders())
+    if (s.file == file) return s.source;
+  throw std::logic_error("embedded shader missing: " + std::string(file));
+}
+
+// The library files a model's node function needs, in dependency order.
+std::vector<std::string_view> library_files(Model m) {
+  switch (m) {
+    case Model::brdf: return {"common.glsl", "ward.glsl", "light.glsl", "node_brdf.glsl"};
+    case Model::bssrdf: return {"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"};
+    case Model::oss: break;
+  }
+  return {"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"};
+}
+
+// A float literal that round-trips the float32 value and is a GLSL float
+// (never an int literal: "1" becomes "1.0").
+std::string float_literal(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(v)));
+  std::string s = buf;
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string value_literal(const ShaderInput& in) {
+  if (in.components == 1) return float_literal(in.value.x);
+  return "vec3(" + float_literal(in.value.x) + ", " + float_literal(in.value.y) + ", " +
+         float_literal(in.value.z) + ")";
+}
+
+std::string glsl_type(const ShaderInput& in) { return in.components == 1 ? "float" : "vec3"; }
+
+// Replaces whole identifiers of `text` by the map (used to insert the
+// material's identifier into its node function and inputs).
+std::string rename_identifiers(std::string_view text, const std::map<std::string, std::string>& map) {
+  if (map.empty()) return std::string(text);
+  std::string out;
+  out.reserve(text.size() + 64);
+  auto is_start = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; };
+  auto is_part = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (std::size_t i = 0; i < text.size();) {
+    if (is_start(text[i]) && (i == 0 || !is_part(text[i - 1]))) {
+      std::size_t j = i;
+      while (j < text.size() && is_part(text[j])) ++j;
+      const std::string word(text.substr(i, j - i));
+      const auto it = map.find(word);
+      out += it == map.end() ? word : it->second;
+      i = j;
+    } else {
+      out += text[i++];
+    }
+  }
+  return out;
+}
+
+bool is_es(Target t) { return t == Target::gles100 || t == Target::gles300; }
+
+std::string version_line(Target t) {
+  switch (t) {
+    case Target::gles100: return "#version 100\n";
+    case Target::gles300: return "#version 300 es\n";
+    case Target::glsl330: return "#version 330 core\n";
+    case Target::vk450: break;
+  }
+  return "#version 450\n";
+}
+
+// The defines every library file expects (see the "Expects" line atop each).
+std::string prelude(const Options& o) {
+  std::ostringstream s;
+  if (is_es(o.target)) {
+    // OSS_HIGHP: positions and distances keep full precision even in a
+    // mediump shader, where the device has highp in fragment shaders.
+    s << "#ifdef GL_FRAGMENT_PRECISION_HIGH\n#define OSS_HIGHP highp\n#else\n#define OSS_HIGHP mediump\n#endif\n";
+  } else {
+    s << "#define OSS_HIGHP\n";
+  }
+  if (o.precision == Precision::highp) {
+    s << "#define OSS_MIN_LEN2 1e-30  // fp32: 1/sqrt stays finite above this\n"
+      << "#define OSS_WARD_MIN_COS 1e-7  // as the core's kWardMinCos\n";
+  } else {
+    s << "// mediump (fp16: largest 65504, smallest normal 6.1e-5) clamps:\n"
+      << "#define OSS_MIN_LEN2 1e-4  // 1/sqrt(1e-4) = 100 is representable\n"
+      << "#define OSS_WARD_MIN_COS 1e-3  // keeps NoL NoV above fp16 underflow\n"
+      << "#define OSS_WARD_MAX 16384.0  // the Ward peak, below 65504\n"
+      << "#define OSS_INV_D_MAX 40.0  // 1/d^3 <= 64000 < 65504 (dipole depths below 0.025 mm)\n"
+      << "#define OSS_TRANSLUCENCY_MAX 16384.0  // 20 rho_ts / dL^2.5, below 65504\n";
+  }
+  s << "#define OSS_LIGHT_DIRECTIONAL " << (o.light == LightType::directional ? 1 : 0) << "\n";
+  for (const auto& [macro, value] : shader_switches(o.model, o.material))
+    s << "#define " << macro << " " << value << "\n";
+  return s.str();
+}
+
+// The material inputs: baked constants, plain uniforms, or (vk450) a block.
+std::string material_block(const Options& o, const std::vector<ShaderInput>& inputs,
+                           const std::string& id) {
+  std::ostringstream s;
+  s << "// Material inputs (" << (o.uniforms ? "uniforms" : "baked constants") << "):\n";
+  if (o.uniforms && o.target == Target::vk450) {
+    s << "layout(std140, set = 0, binding = 1) uniform OssMaterial" << (id.empty() ? "" : "_" + id)
+      << " {\n";
+    for (const auto& in : inputs)
+      s << "  " << glsl_type(in) << " " << input_identifier(id, in.name) << ";  // " << in.doc << "\n";
+    s << "};\n";
+    return s.str();
+  }
+  for (const auto& in : inputs) {
+    if (o.uniforms)
+      s << "uniform " << glsl_type(in) << " " << input_identifier(id, in.name) << ";";
+    else
+      s << "const " << glsl_type(in) << " " << input_identifier(id, in.name) << " = " << value_literal(in) << ";";
+    s << "  // " << in.doc << (in.unit.empty() ? "" : ", " + in.unit) << "\n";
+  }
+  return s.str();
+}
+
+std::string header(const Options& o, const char* stage) {
+  std::ostringstream s;
+  s << "// Generated by oss-glsl (OSS Material): " << stage << ", model " << model_name(o.model)
+    << ", target " << target_name(o.target) << ", " << light_name(o.light) << " light, "
+    << precision_name(o.precision) << (o.uniforms ? ", uniforms" : ", baked") << ".\n";
+  if (!o.name.empty()) s << "// Material: " << sanitize_comment(o.name) << "\n";
+  s << "// Models: Lee, Kim, Chin 2014 (doi:10.1155/2014/846964); Ward 1992; Jensen et al. 2001.\n";
+  return s.str();
+}
+
+// The per-frame uniforms (transforms, camera, light). In vk450, a std140 block.
+std::string frame_uniforms(const Options& o, bool vertex) {
+  const bool dir = o.light == LightType::directional;
+  std::vector<std::pair<std::string, std::string>> u = {
+      {"mat4", "oss_model"}, {"mat4", "oss_view_projection"}, {"mat3", "oss_normal_matrix"},
+      {"vec3", "oss_camera_position"}};
+  if (dir) {
+    u.push_back({"vec3", "oss_light_direction"});
+    u.push_back({"float", "oss_light_distance"});
+  } else {
+    u.push_back({"vec3", "oss_light_position"});
+  }
+  u.push_back({"vec3", "oss_light_color"});
+  u.push_back({"float", "oss_light_L"});
+  std::ostringstream s;
+  if (o.target == Target::vk450) {
+    s << "layout(std140, set = 0, binding = 0) uniform OssFrame {\n";
+    for (const auto& [type, name] : u) s << "  " << type << " " << name << ";\n";
+    s << "};\n";
+    return s.str();
+  }
+  for (const auto& [type, name] : u) {
+    const bool needed = vertex ? name == "oss_model" || name == "oss_view_projection" || name == "oss_normal_matrix"
+                               : !(name == "oss_model" || name == "oss_view_projection" || name == "oss_normal_matrix");
+    if (!needed) continue;
+    const bool position = name == "oss_camera_position" || name == "oss_light_position" || name == "oss_light_distance";
+    s << "uniform " << (position && !vertex ? "OSS_HIGHP " : "") << type << " " << name << ";\n";
+  }
+  return s.str();
+}
+
+// Stage interface qualifiers per target.
+std::string stage_in(Target t, bool vertex, int location) {
+  switch (t) {
+    case Target::gles100: return vertex ? "attribute" : "varying";
+    case Target::vk450: return "layout(location = " + std::to_string(location) + ") in";
+    default: return "in";
+  }
+}
+
+std::string stage_out(Target t, int location) {
+  switch (t) {
+    case Target::gles100: return "varying";
+    case Target::vk450: return "layout(location = " + std::to_string(location) + ") out";
+    default: return "out";
+  }
+}
+
+std::string vertex_shader(const Options& o) {
+  std::ostringstream s;
+  s << version_line(o.target) << header(o, "vertex shader");
+  if (is_es(o.target)) s << "precision highp float;\n";
+  s << frame_uniforms(o, true);
+  const Target t = o.target;
+  s << stage_in(t, true, 0) << " vec3 a_position;  // object space\n"
+    << stage_in(t, true, 1) << " vec3 a_normal;\n"
+    << stage_in(t, true, 2) << " vec4 a_tangent;  // xyz tangent; w (handedness) is not needed\n"
+    << stage_in(t, true, 3) << " vec2 a_uv;\n"
+    << stage_out(t, 0) << " vec3 v_position;  // world space\n"
+    << stage_out(t, 1) << " vec3 v_normal;\n"
+    << stage_out(t, 2) << " vec3 v_tangent;\n"
+    << stage_out(t, 3) << " vec2 v_uv;\n"
+    << "void main() {\n"
+    << "  vec4 world = oss_model * vec4(a_position, 1.0);\n"
+    << "  v_position = world.xyz;\n"
+    << "  v_normal = oss_normal_matrix * a_normal;\n"
+    << "  v_tangent = (oss_model * vec4(a_tangent.xyz, 0.0)).xyz;\n"
+    << "  v_uv = a_uv;\n"
+    << "  gl_Position = oss_view_projection * world;\n"
+    << "}\n";
+  return s.str();
+}
+
+// The library and the node function, renamed for the material identifier.
+std::string library(const Options& o, const std::vector<ShaderInput>& inputs, const std::string& id,
+                    std::string* node_function) {
+  const std::string node = "node_oss_" + std::string(model_name(o.model));
+  std::map<std::string, std::string> rename;
+  if (!id.empty()) {
+    rename[node] = node + "_" + id;
+    for (const auto& in : inputs) rename[input_identifier("", in.name)] = input_identifier(id, in.name);
+  }
+  *node_function = id.empty() ? node : node + "_" + id;
+  std::ostringstream s;
+  int source = 1;
+  for (std::string_view file : library_files(o.model)) {
+    s << "#line 1 " << source++ << "  // " << file << "\n";
+    const bool material_specific = file.substr(0, 5) == "node_";
+    s << (material_specific ? rename_identifiers(library_file(file), rename) : std::string(library_file(file)));
+  }
+  s << "#line 1 " << source << "  // generated\n";
+  return s.str();
+}
+
+std::string fragment_main(const Options& o, const std::string& node, const std::string& ocio_function) {
+  const Target t = o.target;
+  std::ostringstream s;
+  s << stage_in(t, false, 0) << " OSS_HIGHP vec3 v_position;\n"
+    << stage_in(t, false, 1) << " vec3 v_normal;\n"
+    << stage_in(t, false, 2) << " vec3 v_tangent;\n"
+    << stage_in(t, false, 3) << " vec2 v_uv;\n";
+  std::string color = "gl_FragColor";
+  if (t != Target::gles100) {
+    s << stage_out(t, 0) << " vec4 oss_frag_color;\n";
+    color = "oss_frag_color";
+  }
+  const std::string light = o.light == LightType::directional ? "oss_light_direction, oss_light_distance"
+                                                              : "oss_light_position";
+  s << "void main() {\n"
+    << "  vec3 radiance;\n"
+    << "  " << node << "(v_position, v_normal, v_tangent, oss_camera_position - v_position, " << light
+    << ", oss_light_color, oss_light_L, radiance);\n";
+  if (ocio_function.empty())
+    s << "  " << color << " = vec4(radiance, 1.0);  // linear, scene-referred\n";
+  else
+    s << "  " << color << " = " << ocio_function << "(vec4(radiance, 1.0));  // OCIO display/view\n";
+  s << "}\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::string_view target_name(Target t) noexcept {
+  switch (t) {
+    case Target::gles100: return "gles100";
+    case Target::gles300: return "gles300";
+    case Target::glsl330: return "glsl330";
+    case Target::vk450: return "vk450";
+  }
+  return "gles300";
+}
+
+Target target_from_name(std::string_view name) {
+  for (Target t : {Target::gles100, Target::gles300, Target::glsl330, Target::vk450})
+    if (target_name(t) == name) return t;
+  throw std::invalid_argument("unknown target '" + std::string(name) +
+                              "': expected one of: gles100, gles300, glsl330, vk450");
+}
+
+std::string_view light_name(LightType l) noexcept { return l == LightType::point ? "point" : "directional"; }
+
+LightType light_from_name(std::string_view name) {
+  if (name == "point") return LightType::point;
+  if (name == "directional") return LightType::directional;
+  throw std::invalid_argument("unknown light type '" + std::string(name) + "': expected point or directional");
+}
+
+std::string_view precision_name(Precision p) noexcept { return p == Precision::highp ? "highp" : "mediump"; }
+
+Precision precision_from_name(std::string_view name) {
+  if (name == "highp") return Precision::highp;
+  if (name == "mediump") return Precision::mediump;
+  throw std::invalid_argument("unknown precision '" + std::string(name) + "': expected highp or mediump");
+}
+
+Shader generate(const Options& o) {
+  const std::vector<ShaderInput> inputs = shader_inputs(o.model, o.material);  // validates
+  const std::string id = o.name.empty() ? std::string() : sanitize_identifier(o.name);
+  Shader out;
+  OcioShader ocio;
+  if (o.ocio) {
+    if (o.snippet) throw std::invalid_argument("--ocio-config applies to a full shader, not to --snippet");
+    ocio = ocio_shader(*o.ocio, o.target);
+    out.textures = ocio.textures;
+  }
+  std::ostringstream f;
+  if (!o.snippet) f << version_line(o.target);
+  f << header(o, o.snippet ? "snippet" : "fragment shader");
+  if (is_es(o.target) && !o.snippet) f << "precision " << precision_name(o.precision) << " float;\n";
+  f << prelude(o) << material_block(o, inputs, id);
+  f << library(o, inputs, id, &out.node_function);
+  if (!o.snippet) {
+    f << frame_uniforms(o, false);
+    if (o.ocio) f << ocio.text;
+    f << fragment_main(o, out.node_function, ocio.function);
+    out.vertex = vertex_shader(o);
+  }
+  out.fragment = f.str();
+  return out;
+}
+
+}  // namespace oss::glsl

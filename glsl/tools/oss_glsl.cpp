@@ -1,0 +1,227 @@
+// oss-glsl: exports the OSS Material models as GLSL for a target.
+//   oss-glsl --model oss --target gles300 --preset skin1 -o skin.frag
+// writes skin.frag and skin.vert (a forward pass with one light). See --help.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "oss/glsl.h"
+#include "oss/presets.h"
+
+namespace {
+
+using namespace oss;
+
+// The OCIO config that Debian's Blender ships (its colour management).
+#define OSS_BLENDER_OCIO_CONFIG "/usr/share/blender/datafiles/colormanagement/config.ocio"
+constexpr const char* kBlenderOcioConfig = OSS_BLENDER_OCIO_CONFIG;
+
+const char* kUsage = R"(usage: oss-glsl [options]
+Exports a reflectance model of OSS Material as GLSL.
+
+  --model M          brdf | bssrdf | oss (default oss)
+  --target T         gles100 | gles300 | glsl330 | vk450 (default gles300)
+  --preset NAME      a measured material (see --list-presets); default: the table defaults
+  --param NAME=VALUE set a parameter (repeatable); VALUE is a number, r,g,b, or a choice
+  --uniforms         material inputs as uniforms (default: baked constants)
+  --light L          point | directional (default point)
+  --precision P      highp | mediump (default highp)
+  --snippet          the node functions only (node_oss_<model>), for a shader library
+                     or Blender's GPU module
+  --name NAME        material name, made into identifiers (node_oss_<model>_<name>)
+  --ocio-view VIEW   append OpenColorIO's display/view transform (e.g. Standard)
+  --ocio-config FILE the OCIO config (default: Blender's, )" OSS_BLENDER_OCIO_CONFIG R"()
+  --ocio-display D   the display (default: the config's default display)
+  -o PATH            write the fragment shader (or snippet) to PATH and the vertex
+                     shader beside it (PATH with .frag replaced by .vert); default stdout
+  --list-uniforms    print the material inputs, their GLSL names and values, and exit
+  --list-presets     print the presets and exit
+  --list-params      print the parameter table and exit
+  -h, --help         this text
+)";
+
+[[noreturn]] void fail(const std::string& msg) {
+  std::fprintf(stderr, "oss-glsl: error: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+// A --param value: "r,g,b" a colour, a number, else a choice name.
+ParamValue parse_value(const std::string& name, const std::string& text) {
+  auto number = [&](const std::string& s, double* out) {
+    char* end = nullptr;
+    *out = std::strtod(s.c_str(), &end);
+    return !s.empty() && end == s.c_str() + s.size();
+  };
+  if (text.find(',') != std::string::npos) {
+    Vec3 v;
+    std::stringstream ss(text);
+    std::string part;
+    int i = 0;
+    while (std::getline(ss, part, ',')) {
+      if (i >= 3 || !number(part, &v[i])) fail("--param " + name + "=" + text + ": expected r,g,b (three numbers)");
+      ++i;
+    }
+    if (i != 3) fail("--param " + name + "=" + text + ": expected r,g,b (three numbers)");
+    return v;
+  }
+  double x;
+  if (number(text, &x)) return x;
+  return text;
+}
+
+// Writes every file to a temporary name first, then renames them all, so a
+// failure leaves no partial output and earlier files untouched.
+void write_files(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> temps;
+  auto cleanup = [&] {
+    for (const auto& t : temps) std::remove(t.c_str());
+  };
+  for (const auto& [path, data] : files) {
+    const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) {
+      cleanup();
+      fail("cannot write '" + path + "': " + std::strerror(errno));
+    }
+    temps.push_back(tmp);
+    out.write(data.data(), static_cast<std::streamsize>(data.size()));
+    out.close();
+    if (!out) {
+      cleanup();
+      fail("cannot write '" + path + "': " + std::strerror(errno));
+    }
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (std::rename(temps[i].c_str(), files[i].first.c_str()) != 0) {
+      cleanup();
+      fail("cannot write '" + files[i].first + "': " + std::strerror(errno));
+    }
+  }
+}
+
+std::string vertex_path(const std::string& frag) {
+  const std::string ext = ".frag";
+  if (frag.size() > ext.size() && frag.compare(frag.size() - ext.size(), ext.size(), ext) == 0)
+    return frag.substr(0, frag.size() - ext.size()) + ".vert";
+  return frag + ".vert";
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 32) continue;
+    out += c;
+  }
+  return out;
+}
+
+void list_uniforms(const glsl::Options& o) {
+  const std::string id = o.name.empty() ? "" : glsl::sanitize_identifier(o.name);
+  for (const auto& in : glsl::shader_inputs(o.model, o.material)) {
+    std::printf("%-24s %-5s", glsl::input_identifier(id, in.name).c_str(), in.components == 1 ? "float" : "vec3");
+    if (in.components == 1) std::printf(" %.9g", in.value.x);
+    else std::printf(" %.9g %.9g %.9g", in.value.x, in.value.y, in.value.z);
+    std::printf("  # %s%s%s\n", in.derived ? "derived: " : "", in.doc.c_str(),
+                in.unit.empty() ? "" : (", " + in.unit).c_str());
+  }
+}
+
+int run(int argc, char** argv) {
+  glsl::Options o;
+  std::string preset, output, ocio_config, ocio_view, ocio_display;
+  ParamList params;
+  bool want_uniform_list = false;
+  auto value_of = [&](int& i) -> std::string {
+    if (i + 1 >= argc) fail(std::string(argv[i]) + " needs a value");
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--model") o.model = model_from_name(value_of(i));
+    else if (a == "--target") o.target = glsl::target_from_name(value_of(i));
+    else if (a == "--preset") preset = value_of(i);
+    else if (a == "--param") {
+      const std::string kv = value_of(i);
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) fail("--param " + kv + ": expected NAME=VALUE");
+      const std::string name = kv.substr(0, eq);
+      params.emplace_back(name, parse_value(name, kv.substr(eq + 1)));
+    }
+    else if (a == "--uniforms") o.uniforms = true;
+    else if (a == "--light") o.light = glsl::light_from_name(value_of(i));
+    else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i));
+    else if (a == "--snippet") o.snippet = true;
+    else if (a == "--name") o.name = value_of(i);
+    else if (a == "--ocio-config") ocio_config = value_of(i);
+    else if (a == "--ocio-view") ocio_view = value_of(i);
+    else if (a == "--ocio-display") ocio_display = value_of(i);
+    else if (a == "-o" || a == "--output") output = value_of(i);
+    else if (a == "--list-uniforms") want_uniform_list = true;
+    else if (a == "--list-presets") {
+      for (const auto& p : presets()) std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
+      return 0;
+    } else if (a == "--list-params") {
+      for (const auto& p : param_table())
+        std::printf("%-14s [%g, %g] %s %s\n", std::string(p.name).c_str(), p.min, p.max,
+                    std::string(p.unit).c_str(), std::string(p.doc).c_str());
+      return 0;
+    } else fail("unknown option '" + a + "' (see --help)");
+  }
+  o.material = make_material(preset, params);
+  if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
+  if (!ocio_view.empty())
+    o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
+  if (want_uniform_list) {
+    list_uniforms(o);
+    return 0;
+  }
+  const glsl::Shader shader = glsl::generate(o);
+  if (output.empty()) {
+    if (!shader.textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
+    if (!o.snippet) std::cout << shader.vertex << "// ---- fragment shader ----\n";
+    std::cout << shader.fragment;
+    return 0;
+  }
+  std::vector<std::pair<std::string, std::string>> files = {{output, shader.fragment}};
+  if (!o.snippet) files.push_back({vertex_path(output), shader.vertex});
+  if (!shader.textures.empty()) {
+    // The lookup textures: raw little-endian float32 files and a JSON manifest.
+    std::ostringstream manifest;
+    manifest << "{\n  \"textures\": [\n";
+    for (std::size_t t = 0; t < shader.textures.size(); ++t) {
+      const auto& tex = shader.textures[t];
+      const std::string file = output + "." + tex.sampler + ".f32";
+      files.push_back({file, std::string(reinterpret_cast<const char*>(tex.values.data()), tex.values.size() * sizeof(float))});
+      manifest << "    {\"sampler\": \"" << json_escape(tex.sampler) << "\", \"width\": " << tex.width
+               << ", \"height\": " << tex.height << ", \"depth\": " << tex.depth << ", \"channels\": " << tex.channels
+               << ", \"interpolation\": \"" << (tex.linear ? "linear" : "nearest") << "\", \"file\": \""
+               << json_escape(file.substr(file.find_last_of('/') + 1)) << "\"}" << (t + 1 < shader.textures.size() ? "," : "") << "\n";
+    }
+    manifest << "  ]\n}\n";
+    files.push_back({output + ".textures.json", manifest.str()});
+  }
+  write_files(files);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+}

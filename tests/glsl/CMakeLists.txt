@@ -1,0 +1,17 @@
+# GLSL tests: the execution parity harness (GoogleTest on surfaceless EGL) and
+# the validation of every generated combination (pytest driving
+# glslangValidator and spirv-val).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSS_GLES REQUIRED IMPORTED_TARGET egl glesv2)
+
+add_library(oss_egl STATIC egl_context.cpp)
+target_include_directories(oss_egl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(oss_egl PUBLIC PkgConfig::OSS_GLES)
+oss_warnings(oss_egl)
+
+add_executable(test_gles_parity test_gles_parity.cpp)
+target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl GTest::gtest_main)
+oss_warnings(test_gles_parity)
+gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,259 @@
+// Execution parity: the generated gles300 and gles100 fragment shaders run on
+// Mesa (surfaceless EGL, llvmpipe) on exactly known shading points, one pixel
+// each, and their float pixels are compared with the core's evaluation of the
+// same inputs. highp: 1e-4 relative plus a 1e-7 absolute floor; mediump: the
+// measured error is reported (llvmpipe evaluates mediump at fp32).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+
+#include "egl_context.h"
+#include "oss/glsl.h"
+#include "oss/models.h"
+
+namespace oss {
+namespace {
+
+constexpr int kWidth = 64, kHeight = 64;  // 4096 shading points per draw
+constexpr double kRelTol = 1e-4, kAbsTol = 1e-7;
+// Inputs whose cosines are this close to 0 are compared for finiteness only:
+// there the float rounding of a dot product (about 1e-7) is no longer small
+// relative to the cosine, and 1/sqrt(NoV) amplifies it (MODELS.md conventions).
+constexpr double kMinCos = 0.02;
+
+// The harness's vertex shader: point i goes to pixel i and carries its
+// shading inputs as the generated fragment shader's varyings.
+std::string point_vertex_shader(glsl::Target t) {
+  const bool es1 = t == glsl::Target::gles100;
+  const std::string in = es1 ? "attribute" : "in", out = es1 ? "varying" : "out";
+  return std::string(es1 ? "#version 100\n" : "#version 300 es\n") + "precision highp float;\n" + in +
+         " vec3 a_position;\n" + in + " vec3 a_normal;\n" + in + " vec3 a_tangent;\n" + in +
+         " vec2 a_pixel;\n" + out + " vec3 v_position;\n" + out + " vec3 v_normal;\n" + out +
+         " vec3 v_tangent;\n" + out + " vec2 v_uv;\n" +
+         "uniform vec2 u_viewport;\n"
+         "void main() {\n"
+         "  v_position = a_position; v_normal = a_normal; v_tangent = a_tangent; v_uv = vec2(0.0);\n"
+         "  gl_Position = vec4((a_pixel + 0.5) / u_viewport * 2.0 - 1.0, 0.0, 1.0);\n"
+         "  gl_PointSize = 1.0;\n"
+         "}\n";
+}
+
+struct Points {
+  std::vector<float> P, N, T, pixel;  // xyz per point; pixel xy
+};
+
+Points random_points(unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  Points p;
+  for (int i = 0; i < kWidth * kHeight; ++i) {
+    float n[3] = {normal(gen), normal(gen), normal(gen)};
+    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int c = 0; c < 3; ++c) {
+      p.P.push_back(uni(gen));
+      p.N.push_back(n[c] / len);
+      p.T.push_back(normal(gen));
+    }
+    p.pixel.push_back(static_cast<float>(i % kWidth));
+    p.pixel.push_back(static_cast<float>(i / kWidth));
+  }
+  return p;
+}
+
+Vec3 vec3_at(const std::vector<float>& a, int i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+
+struct Case {
+  Model model;
+  glsl::Target target;
+  bool uniforms;
+  glsl::LightType light;
+  glsl::Precision precision = glsl::Precision::highp;
+  const char* preset = "skin1";
+  ParamList params = {};
+};
+
+struct Result {
+  double max_rel = 0.0;   // over well-conditioned points
+  std::string worst;      // where max_rel is reached
+  long compared = 0, finite_only = 0, failures = 0;
+  std::string first_failure;
+};
+
+// Sets the material inputs as uniforms (for Options::uniforms).
+void set_material_uniforms(GLuint program, const glsl::Options& o) {
+  for (const auto& in : glsl::shader_inputs(o.model, o.material)) {
+    const GLint loc = glGetUniformLocation(program, glsl::input_identifier("", in.name).c_str());
+    if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
+    else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
+  }
+}
+
+Result run_case(const Case& c) {
+  glsl::Options o;
+  o.model = c.model;
+  o.target = c.target;
+  o.uniforms = c.uniforms;
+  o.light = c.light;
+  o.precision = c.precision;
+  o.material = make_material(c.preset, c.params);
+  const glsl::Shader shader = glsl::generate(o);
+  const GLuint program = gles::link_program(point_vertex_shader(c.target), shader.fragment,
+                                      {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}});
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+  if (c.uniforms) set_material_uniforms(program, o);
+
+  const Points pts = random_points(11);
+  GLuint buffers[4];
+  glGenBuffers(4, buffers);
+  const std::vector<float>* arrays[] = {&pts.P, &pts.N, &pts.T, &pts.pixel};
+  for (GLuint a = 0; a < 4; ++a) {
+    glBindBuffer(GL_ARRAY_BUFFER, buffers[a]);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[a]->size() * sizeof(float)), arrays[a]->data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, a == 3 ? 2 : 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  }
+
+  const float camera[3] = {0.3f, 0.5f, 4.0f};
+  glUniform3fv(glGetUniformLocation(program, "oss_camera_position"), 1, camera);
+  const float color[3] = {1.0f, 0.9f, 0.8f};
+  glUniform3fv(glGetUniformLocation(program, "oss_light_color"), 1, color);
+  const float L = 2.0f;
+  glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+
+  // Lights: in front, behind (translucency), close (dL < dL_min), far.
+  const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
+  const float distance = 1.7f;  // directional light: the distance term
+  Result r;
+  gles::FloatTarget target(kWidth, kHeight);
+  for (const auto& lp : lights) {
+    if (c.light == glsl::LightType::point) {
+      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
+    } else {
+      glUniform3fv(glGetUniformLocation(program, "oss_light_direction"), 1, lp);
+      glUniform1f(glGetUniformLocation(program, "oss_light_distance"), distance);
+    }
+    glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+    const std::vector<float> px = target.read();
+
+    const Vec3 light_vec(lp[0], lp[1], lp[2]);
+    const Vec3 cam(camera[0], camera[1], camera[2]);
+    for (int i = 0; i < kWidth * kHeight; ++i) {
+      ShadingPoint s{vec3_at(pts.P, i), vec3_at(pts.N, i), vec3_at(pts.T, i), Vec3(0.0)};
+      s.V = cam - s.P;
+      PointLight light{light_vec, Vec3(color[0], color[1], color[2]), L};
+      if (c.light == glsl::LightType::directional)
+        light.position = s.P + static_cast<double>(distance) * glm::normalize(light_vec);
+      Vec3 want;
+      switch (c.model) {
+        case Model::brdf: want = BrdfModel(o.material).radiance(s, light); break;
+        case Model::bssrdf: want = BssrdfModel(o.material).radiance(s, light); break;
+        case Model::oss: want = OssModel(o.material).radiance(s, light); break;
+      }
+      const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
+      const Vec3 Ld = glm::normalize(light.position - s.P);
+      const bool conditioned = std::abs(glm::dot(N, V)) > kMinCos && std::abs(glm::dot(N, Ld)) > kMinCos;
+      for (int ch = 0; ch < 3; ++ch) {
+        const double got = px[4 * i + ch];
+        if (!std::isfinite(got) || got < 0.0) {
+          if (++r.failures == 1) r.first_failure = "non-finite or negative pixel " + std::to_string(i);
+          continue;
+        }
+        if (!conditioned) continue;
+        const double err = std::abs(got - want[ch]);
+        const double rel = err / std::max(std::abs(want[ch]), 1e-3);
+        if (rel > r.max_rel) {
+          r.max_rel = rel;
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g", i, ch, got, want[ch]);
+          r.worst = buf;
+        }
+        if (err > kRelTol * std::abs(want[ch]) + kAbsTol && ++r.failures == 1) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
+          r.first_failure = buf;
+        }
+      }
+      conditioned ? ++r.compared : ++r.finite_only;
+    }
+  }
+  glDeleteBuffers(4, buffers);
+  glDeleteProgram(program);
+  return r;
+}
+
+class GlesParity : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    context_ = std::make_unique<gles::EglContext>();
+    if (context_->ok()) std::printf("GL: %s\n", context_->renderer().c_str());
+  }
+  static void TearDownTestSuite() { context_.reset(); }
+  void SetUp() override {
+    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
+  }
+  static std::unique_ptr<gles::EglContext> context_;
+};
+std::unique_ptr<gles::EglContext> GlesParity::context_;
+
+std::string describe(const Case& c) {
+  return std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
+         (c.uniforms ? " uniforms " : " baked ") + std::string(glsl::light_name(c.light)) + " " +
+         std::string(glsl::precision_name(c.precision)) + " " + c.preset;
+}
+
+TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
+  for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
+    for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
+      for (bool uniforms : {false, true})
+        for (glsl::LightType l : {glsl::LightType::point, glsl::LightType::directional}) {
+          const Case c{m, t, uniforms, l};
+          const Result r = run_case(c);
+          std::printf("%-40s max rel error %.2e over %ld points (%ld near-grazing: finite only)\n",
+                      describe(c).c_str(), r.max_rel, r.compared, r.finite_only);
+          EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+          EXPECT_GT(r.compared, 10000);
+        }
+}
+
+TEST_F(GlesParity, PresetsVariantsAndSwitches) {
+  const std::vector<Case> cases = {
+      {Model::oss, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "marble"},
+      {Model::oss, glsl::Target::gles300, true, glsl::LightType::point, glsl::Precision::highp, "ketchup",
+       {{"ward_variant", std::string("balanced")}, {"L_all", 1.0}, {"alpha_x", 0.1}, {"d", 2.0}}},
+      {Model::brdf, glsl::Target::gles100, false, glsl::LightType::point, glsl::Precision::highp, "white_coated",
+       {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
+      {Model::bssrdf, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "skin2",
+       {{"fresnel", std::string("schlick")}, {"k", 3.0}}},
+      {Model::bssrdf, glsl::Target::gles100, true, glsl::LightType::directional, glsl::Precision::highp, "apple",
+       {{"k", 0.5}}},
+  };
+  for (const Case& c : cases) {
+    const Result r = run_case(c);
+    std::printf("%-40s max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel, r.compared);
+    EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+  }
+}
+
+TEST_F(GlesParity, MediumPrecisionIsFiniteAndReported) {
+  // llvmpipe runs mediump at fp32, so this measures the mediump clamps' effect,
+  // not fp16 rounding; on a phone GPU the error is larger.
+  for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
+    for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
+      Case c{m, t, false, glsl::LightType::point, glsl::Precision::mediump};
+      Result r = run_case(c);
+      std::printf("%-40s max rel error %.2e (mediump, reported; %s)\n", describe(c).c_str(), r.max_rel,
+                  r.worst.c_str());
+      // Only non-finite or negative pixels count as failures here.
+      EXPECT_TRUE(r.first_failure.empty() || r.first_failure.rfind("point", 0) == 0) << r.first_failure;
+    }
+}
+
+}  // namespace
+}  // namespace oss
