@@ -21,9 +21,12 @@ void oss_light_vector(OSS_HIGHP vec3 P, vec3 N, OSS_LIGHT_PARAMS, out vec3 L,
   L = oss_safe_normalize(light_direction, N);
   dist = light_distance;
 #else
+  // In highp even in a mediump shader: a light 1 cm away has |to_light|^2 =
+  // 1e-4, below what mediump can normalise.
   OSS_HIGHP vec3 to_light = light_position - P;
-  dist = sqrt(dot(to_light, to_light));
-  L = oss_safe_normalize(to_light, N);
+  OSS_HIGHP float len2 = dot(to_light, to_light);
+  dist = sqrt(len2);
+  L = len2 > OSS_HIGHP_MIN_LEN2 ? to_light * inversesqrt(len2) : N;
 #endif
 }
 

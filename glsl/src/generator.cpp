@@ -86,9 +86,10 @@ std::string prelude(const Options& o) {
   if (is_es(o.target)) {
     // OSS_HIGHP: positions and distances keep full precision even in a
     // mediump shader, where the device has highp in fragment shaders.
-    s << "#ifdef GL_FRAGMENT_PRECISION_HIGH\n#define OSS_HIGHP highp\n#else\n#define OSS_HIGHP mediump\n#endif\n";
+    s << "#ifdef GL_FRAGMENT_PRECISION_HIGH\n#define OSS_HIGHP highp\n#define OSS_HIGHP_MIN_LEN2 1e-30\n"
+      << "#else\n#define OSS_HIGHP mediump\n#define OSS_HIGHP_MIN_LEN2 1e-4\n#endif\n";
   } else {
-    s << "#define OSS_HIGHP\n";
+    s << "#define OSS_HIGHP\n#define OSS_HIGHP_MIN_LEN2 1e-30\n";
   }
   if (o.precision == Precision::highp) {
     s << "#define OSS_MIN_LEN2 1e-30  // fp32: 1/sqrt stays finite above this\n"

@@ -2,7 +2,7 @@
 // Mesa (surfaceless EGL, llvmpipe) on exactly known shading points, one pixel
 // each, and their float pixels are compared with the core's evaluation of the
 // same inputs. highp: 1e-4 relative plus a 1e-7 absolute floor; mediump: the
-// measured error is reported (llvmpipe evaluates mediump at fp32).
+// measured error is reported (llvmpipe's mediump outputs are fp16-quantised).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,7 +79,7 @@ struct Case {
 struct Result {
   double max_rel = 0.0;   // over well-conditioned points
   std::string worst;      // where max_rel is reached
-  long compared = 0, finite_only = 0, failures = 0;
+  long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
   std::string first_failure;
 };
 
@@ -162,6 +162,7 @@ Result run_case(const Case& c) {
       for (int ch = 0; ch < 3; ++ch) {
         const double got = px[4 * i + ch];
         if (!std::isfinite(got) || got < 0.0) {
+          ++r.non_finite;
           if (++r.failures == 1) r.first_failure = "non-finite or negative pixel " + std::to_string(i);
           continue;
         }
@@ -171,7 +172,8 @@ Result run_case(const Case& c) {
         if (rel > r.max_rel) {
           r.max_rel = rel;
           char buf[200];
-          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g", i, ch, got, want[ch]);
+          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g; NoL %.4f NoV %.4f light %d",
+                        i, ch, got, want[ch], glm::dot(N, Ld), glm::dot(N, V), static_cast<int>(&lp - lights));
           r.worst = buf;
         }
         if (err > kRelTol * std::abs(want[ch]) + kAbsTol && ++r.failures == 1) {
@@ -242,16 +244,18 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
 }
 
 TEST_F(GlesParity, MediumPrecisionIsFiniteAndReported) {
-  // llvmpipe runs mediump at fp32, so this measures the mediump clamps' effect,
-  // not fp16 rounding; on a phone GPU the error is larger.
+  // llvmpipe evaluates mediump at reduced precision (its outputs are
+  // fp16-quantised), so this measures fp16 rounding plus the mediump clamps.
+  // Measured on Mesa 22.3 llvmpipe: at most 4.5e-2 relative; 0.1 guards it.
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
       Case c{m, t, false, glsl::LightType::point, glsl::Precision::mediump};
       Result r = run_case(c);
       std::printf("%-40s max rel error %.2e (mediump, reported; %s)\n", describe(c).c_str(), r.max_rel,
                   r.worst.c_str());
-      // Only non-finite or negative pixels count as failures here.
-      EXPECT_TRUE(r.first_failure.empty() || r.first_failure.rfind("point", 0) == 0) << r.first_failure;
+      // Non-finite or negative pixels are failures; the highp tolerance is not.
+      EXPECT_EQ(r.non_finite, 0) << describe(c) << ": " << r.first_failure;
+      EXPECT_LT(r.max_rel, 0.1) << describe(c) << ": " << r.worst;
     }
 }
 
