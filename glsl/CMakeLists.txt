@@ -3,7 +3,7 @@
 # Debian 12's libopencolorio-dev ships a CMake config in /usr/share/cmake whose
 # computed prefix is wrong ("/include"); its pkg-config file is right.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET GLOBAL OpenColorIO)
 
 set(OSS_GLSL_SHADERS
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl

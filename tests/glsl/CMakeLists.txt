@@ -12,7 +12,7 @@ target_link_libraries(oss_egl PUBLIC PkgConfig::OSS_GLES)
 oss_warnings(oss_egl)
 
 add_executable(test_gles_parity test_gles_parity.cpp)
-target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl GTest::gtest_main)
+target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl PkgConfig::OCIO GTest::gtest_main)
 oss_warnings(test_gles_parity)
 gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
 

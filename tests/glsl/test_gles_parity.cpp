@@ -10,6 +10,8 @@
 #include <memory>
 #include <random>
 
+#include <OpenColorIO/OpenColorIO.h>
+
 #include "egl_context.h"
 #include "oss/glsl.h"
 #include "oss/models.h"
@@ -74,7 +76,52 @@ struct Case {
   glsl::Precision precision = glsl::Precision::highp;
   const char* preset = "skin1";
   ParamList params = {};
+  bool ocio = false;  // append Blender's Standard view; compare with OCIO's CPU processor
 };
+
+constexpr const char* kBlenderOcio = "/usr/share/blender/datafiles/colormanagement/config.ocio";
+// The display-referred values after a 1D LUT sampled by GPU bilinear
+// filtering: compared with OCIO's CPU processor to 2e-3 absolute.
+constexpr double kOcioAbsTol = 2e-3;
+
+// OCIO's CPU processor for the same display/view transform.
+OCIO_NAMESPACE::ConstCPUProcessorRcPtr ocio_cpu() {
+  namespace OCIO = OCIO_NAMESPACE;
+  auto config = OCIO::Config::CreateFromFile(kBlenderOcio);
+  auto t = OCIO::DisplayViewTransform::Create();
+  t->setSrc(OCIO::ROLE_SCENE_LINEAR);
+  t->setDisplay(config->getDefaultDisplay());
+  t->setView("Standard");
+  return config->getProcessor(t)->getDefaultCPUProcessor();
+}
+
+// Uploads the OCIO lookup textures and binds them to their samplers.
+std::vector<GLuint> upload_textures(GLuint program, const std::vector<glsl::OcioTexture>& textures) {
+  std::vector<GLuint> ids(textures.size());
+  glGenTextures(static_cast<GLsizei>(ids.size()), ids.data());
+  for (std::size_t i = 0; i < textures.size(); ++i) {
+    const auto& t = textures[i];
+    const GLenum kind = t.depth > 0 ? GL_TEXTURE_3D : GL_TEXTURE_2D;
+    glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
+    glBindTexture(kind, ids[i]);
+    const GLint internal = t.channels == 1 ? GL_R32F : GL_RGB32F;
+    const GLenum format = t.channels == 1 ? GL_RED : GL_RGB;
+    if (kind == GL_TEXTURE_3D)
+      glTexImage3D(kind, 0, internal, static_cast<GLsizei>(t.width), static_cast<GLsizei>(t.height),
+                   static_cast<GLsizei>(t.depth), 0, format, GL_FLOAT, t.values.data());
+    else
+      glTexImage2D(kind, 0, internal, static_cast<GLsizei>(t.width), static_cast<GLsizei>(t.height), 0, format,
+                   GL_FLOAT, t.values.data());
+    const GLint filter = t.linear ? GL_LINEAR : GL_NEAREST;
+    glTexParameteri(kind, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(kind, GL_TEXTURE_MAG_FILTER, filter);
+    glTexParameteri(kind, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(kind, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(kind, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    glUniform1i(glGetUniformLocation(program, t.sampler.c_str()), static_cast<GLint>(i));
+  }
+  return ids;
+}
 
 struct Result {
   double max_rel = 0.0;   // over well-conditioned points
@@ -100,12 +147,17 @@ Result run_case(const Case& c) {
   o.light = c.light;
   o.precision = c.precision;
   o.material = make_material(c.preset, c.params);
+  if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcio, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
   const GLuint program = gles::link_program(point_vertex_shader(c.target), shader.fragment,
                                       {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}});
   glUseProgram(program);
   glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
   if (c.uniforms) set_material_uniforms(program, o);
+  // The render target first: creating it binds its texture on unit 0.
+  gles::FloatTarget target(kWidth, kHeight);
+  const std::vector<GLuint> textures = upload_textures(program, shader.textures);
+  const auto cpu = c.ocio ? ocio_cpu() : nullptr;
 
   const Points pts = random_points(11);
   GLuint buffers[4];
@@ -129,7 +181,6 @@ Result run_case(const Case& c) {
   const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
   const float distance = 1.7f;  // directional light: the distance term
   Result r;
-  gles::FloatTarget target(kWidth, kHeight);
   for (const auto& lp : lights) {
     if (c.light == glsl::LightType::point) {
       glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
@@ -159,6 +210,11 @@ Result run_case(const Case& c) {
       const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
       const Vec3 Ld = glm::normalize(light.position - s.P);
       const bool conditioned = std::abs(glm::dot(N, V)) > kMinCos && std::abs(glm::dot(N, Ld)) > kMinCos;
+      if (cpu) {
+        float rgb[3] = {static_cast<float>(want.x), static_cast<float>(want.y), static_cast<float>(want.z)};
+        cpu->applyRGB(rgb);
+        want = Vec3(rgb[0], rgb[1], rgb[2]);
+      }
       for (int ch = 0; ch < 3; ++ch) {
         const double got = px[4 * i + ch];
         if (!std::isfinite(got) || got < 0.0) {
@@ -168,7 +224,7 @@ Result run_case(const Case& c) {
         }
         if (!conditioned) continue;
         const double err = std::abs(got - want[ch]);
-        const double rel = err / std::max(std::abs(want[ch]), 1e-3);
+        const double rel = cpu ? err : err / std::max(std::abs(want[ch]), 1e-3);
         if (rel > r.max_rel) {
           r.max_rel = rel;
           char buf[200];
@@ -176,7 +232,8 @@ Result run_case(const Case& c) {
                         i, ch, got, want[ch], glm::dot(N, Ld), glm::dot(N, V), static_cast<int>(&lp - lights));
           r.worst = buf;
         }
-        if (err > kRelTol * std::abs(want[ch]) + kAbsTol && ++r.failures == 1) {
+        const double tol = cpu ? kOcioAbsTol : kRelTol * std::abs(want[ch]) + kAbsTol;
+        if (err > tol && ++r.failures == 1) {
           char buf[200];
           std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
           r.first_failure = buf;
@@ -186,6 +243,7 @@ Result run_case(const Case& c) {
     }
   }
   glDeleteBuffers(4, buffers);
+  glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
   glDeleteProgram(program);
   return r;
 }
@@ -241,6 +299,20 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
     std::printf("%-40s max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel, r.compared);
     EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
   }
+}
+
+TEST_F(GlesParity, OcioStandardViewMatchesOcioCpu) {
+  // The display/view transform that OCIO's GPU API wrote, with its lookup
+  // texture uploaded as a phone engine would, against OCIO's CPU processor
+  // applied to the core's radiance. max_rel is an absolute error here.
+  for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
+    for (Model m : {Model::brdf, Model::oss}) {
+      Case c{m, t, false, glsl::LightType::point};
+      c.ocio = true;
+      const Result r = run_case(c);
+      std::printf("%-40s OCIO Standard: max abs error %.2e (%s)\n", describe(c).c_str(), r.max_rel, r.worst.c_str());
+      EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+    }
 }
 
 TEST_F(GlesParity, MediumPrecisionIsFiniteAndReported) {
