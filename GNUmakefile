@@ -13,8 +13,10 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 PYTHON := /usr/bin/python3
 
 # Each package and why: see README.md, "Dependencies".
-DEB_PACKAGES := cmake make g++ libglm-dev pybind11-dev python3-dev python3-numpy \
-                python3-pytest libgtest-dev libbenchmark-dev
+DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
+                python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
+                glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri \
+                blender xvfb xauth
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -50,6 +52,8 @@ demo: build
 bench: build
 	$(BUILD_DIR)/bench/oss_bench
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
+	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
+	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 
 clean:
 	rm -rf $(BUILD_DIR)

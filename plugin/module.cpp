@@ -10,4 +10,5 @@ PYBIND11_MODULE(oss, m) {
   m.attr("__version__") = "0.1.0";
   oss::py_bind::bind_formulas(m);
   oss::py_bind::bind_models(m);
+  oss::py_bind::bind_glsl(m);
 }

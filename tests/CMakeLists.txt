@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(glsl)
+add_subdirectory(blender)
 
 if(OSS_BUILD_PYTHON)
   # The module's tests run under the same Python the module is built for.

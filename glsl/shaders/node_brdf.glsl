@@ -12,9 +12,7 @@ void node_oss_brdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, v
   float NoL = dot(N, L);
   radiance = vec3(0.0);
   if (NoL > 0.0) {  // both terms carry the cosine NoL
-    vec3 Tt, B;
-    oss_tangent_frame(N, T, Tt, B);
-    float fw = oss_f_ward(N, Tt, B, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+    float fw = oss_ward_term(N, T, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
     radiance = light_color * (light_L * NoL) * (oss_albedo * OSS_INV_PI + fw);
   }
 }

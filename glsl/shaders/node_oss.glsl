@@ -10,9 +10,7 @@ void node_oss_oss(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, ve
   float NoL = dot(N, L);
   float fw = 0.0;
   if (NoL > 0.0) {  // f_ward is 0 for NoL <= 0; skip the frame there
-    vec3 Tt, B;
-    oss_tangent_frame(N, T, Tt, B);
-    fw = oss_f_ward(N, Tt, B, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+    fw = oss_ward_term(N, T, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
   }
   radiance = oss_radiance(oss_f_d, oss_rho_d, oss_rho_ts, oss_f_s, oss_dL_min, NoL, dist, fw,
                           light_color, light_L);

@@ -103,6 +103,9 @@ std::string prelude(const Options& o) {
       << "#define OSS_TRANSLUCENCY_MAX 16384.0  // 20 rho_ts / dL^2.5, below 65504\n";
   }
   s << "#define OSS_LIGHT_DIRECTIONAL " << (o.light == LightType::directional ? 1 : 0) << "\n";
+  // Baked equal roughnesses need no tangent frame (ward.glsl).
+  const bool isotropic = !o.uniforms && o.material.alpha_x == o.material.alpha_y;
+  s << "#define OSS_WARD_ISOTROPIC " << (isotropic ? 1 : 0) << "\n";
   for (const auto& [macro, value] : shader_switches(o.model, o.material))
     s << "#define " << macro << " " << value << "\n";
   return s.str();

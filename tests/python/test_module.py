@@ -152,3 +152,17 @@ def test_model_constants():
     assert oss.BrdfModel(m).albedo == pytest.approx((0.4360, 0.2273, 0.1310), abs=5e-5)
     c = oss.dipole_constants()
     assert c["A"] == pytest.approx(2.60206, abs=5e-6)
+
+
+def test_generate_glsl_matches_the_tool_options():
+    m = oss.Material("skin1")
+    s = oss.generate_glsl("oss", m, target="gles300")
+    assert s["fragment"].startswith("#version 300 es") and "void main()" in s["vertex"]
+    assert s["node_function"] == "node_oss_oss" and s["textures"] == []
+    snip = oss.generate_glsl("bssrdf", m, target="glsl330", snippet=True, name="My Skin!")
+    assert snip["vertex"] == "" and snip["node_function"] == "node_oss_bssrdf_My_Skin"
+    inputs = {i["name"]: i for i in oss.shader_inputs("oss", m)}
+    assert inputs["f_d"]["derived"] and inputs["f_d"]["value"] == pytest.approx(oss.OssModel(m).f_d)
+    assert inputs["rho_ts"]["glsl_name"] == "oss_rho_ts" and not inputs["rho_ts"]["derived"]
+    with pytest.raises(ValueError, match="unknown target 'gles200'"):
+        oss.generate_glsl("oss", m, target="gles200")
