@@ -1,0 +1,59 @@
+"""OSS Material: the Ward BRDF, the scaled Jensen dipole and the OSS model of
+Lee, Kim, Chin 2014 as a material node for EEVEE and Cycles.
+
+Registration only; the work is in material.py, nodes/, operators.py, ui.py."""
+
+bl_info = {
+    "name": "OSS Material",
+    "author": "OSS Material developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties > Material > OSS Material",
+    "description": "Real-time subsurface scattering materials (Ward BRDF, scaled dipole BSSRDF, OSS)",
+    "category": "Material",
+}
+
+_registered = False
+
+
+def _scene_properties():
+    import bpy
+    from .native import load
+
+    presets = [(p["name"], p["name"], p["description"]) for p in load().presets()]
+    from .operators import MODEL_ITEMS
+    return {
+        "oss_light": bpy.props.PointerProperty(
+            name="Key Light", type=bpy.types.Object, description="The point light the OSS materials follow",
+            poll=lambda self, obj: obj.type == "LIGHT" and obj.data.type == "POINT"),
+        "oss_model": bpy.props.EnumProperty(name="Model", items=MODEL_ITEMS, default="oss"),
+        "oss_preset": bpy.props.EnumProperty(name="Preset", items=presets, default="skin1"),
+    }
+
+
+def register():
+    global _registered
+    if _registered:
+        raise RuntimeError("OSS Material is already registered (enabled twice?)")
+    import bpy
+    from .native import load
+    load()  # one clear ImportError when the native module is missing
+    from . import operators, ui
+    for cls in operators.CLASSES + ui.CLASSES:
+        bpy.utils.register_class(cls)
+    for name, prop in _scene_properties().items():
+        setattr(bpy.types.Scene, name, prop)
+    _registered = True
+
+
+def unregister():
+    global _registered
+    if not _registered:
+        return
+    import bpy
+    from . import operators, ui
+    for name in reversed(list(_scene_properties())):
+        delattr(bpy.types.Scene, name)
+    for cls in reversed(operators.CLASSES + ui.CLASSES):
+        bpy.utils.unregister_class(cls)
+    _registered = False

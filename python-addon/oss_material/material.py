@@ -1,0 +1,168 @@
+"""OSS materials: a material whose surface is one OSS group node, fed by a
+Tangent node and by drivers on the key light (plain transform and property
+drivers: no Python expression, so they run in any Blender)."""
+
+import bpy
+
+from . import params
+from .nodes import group as groups
+
+NODE_NAME = "OSS Material"
+TANGENT_NAME = "OSS Tangent"
+
+
+class OssError(Exception):
+    """A problem to report to the user (operators turn it into a report)."""
+
+
+def check_light(light):
+    if light is None:
+        raise OssError("no key light: pick a point light in the OSS Material panel (or add one)")
+    if light.name not in bpy.data.objects or light.type != "LIGHT":
+        raise OssError(f"'{light.name}' is not a light object")
+    if light.data.type != "POINT":
+        raise OssError(f"light '{light.name}' is a {light.data.type} light; the OSS models need a POINT light")
+
+
+def find_node(material):
+    """The OSS group node of a material, or None."""
+    if material is None or not material.use_nodes:
+        return None
+    node = material.node_tree.nodes.get(NODE_NAME)
+    if node is not None and node.type == "GROUP" and groups.is_oss_group(node.node_tree):
+        return node
+    for n in material.node_tree.nodes:
+        if n.type == "GROUP" and groups.is_oss_group(n.node_tree):
+            return n
+    return None
+
+
+def set_values(node, values):
+    for name, v in values.items():
+        sock = node.inputs[name]
+        if sock.type == "RGBA":
+            sock.default_value = (*tuple(v)[:3], 1.0)
+        else:
+            sock.default_value = v
+
+
+def read_values(native, node):
+    model = groups.group_model(node.node_tree)
+    out = {}
+    for spec in params.material_sockets(native, model):
+        v = node.inputs[spec.name].default_value
+        out[spec.name] = tuple(v)[:3] if spec.kind in ("VECTOR", "COLOR") else float(v)
+    return out
+
+
+def bind_light(material, node, light):
+    """Drivers from the light object onto the node's light inputs."""
+    check_light(light)
+    unbind_light(material, node)
+    base = f'nodes["{node.name}"].inputs'
+
+    def driver(socket_name, index, setup):
+        path = f'{base}["{socket_name}"].default_value'
+        fcurve = material.node_tree.driver_add(path, index) if index is not None else \
+            material.node_tree.driver_add(path)
+        fcurve.driver.type = "AVERAGE"
+        var = fcurve.driver.variables.new()
+        setup(var)
+        return fcurve
+
+    for i, axis in enumerate("XYZ"):
+        def loc(var, axis=axis):
+            var.type = "TRANSFORMS"
+            var.targets[0].id = light
+            var.targets[0].transform_type = f"LOC_{axis}"
+            var.targets[0].transform_space = "WORLD_SPACE"
+        driver("light_position", i, loc)
+
+    for i in range(3):
+        def col(var, i=i):
+            var.type = "SINGLE_PROP"
+            var.targets[0].id_type = "LIGHT"
+            var.targets[0].id = light.data
+            var.targets[0].data_path = f"color[{i}]"
+        driver("light_color", i, col)
+
+    def power(var):
+        var.type = "SINGLE_PROP"
+        var.targets[0].id_type = "LIGHT"
+        var.targets[0].id = light.data
+        var.targets[0].data_path = "energy"
+    driver("light_power", None, power)
+    material["oss_light"] = light.name
+
+
+def unbind_light(material, node):
+    tree = material.node_tree
+    if tree.animation_data is None:
+        return
+    prefix = f'nodes["{node.name}"].inputs'
+    for fc in list(tree.animation_data.drivers):
+        if fc.data_path.startswith(prefix):
+            tree.animation_data.drivers.remove(fc)
+
+
+def bound_light(material, node):
+    """The light object the drivers read, or None."""
+    tree = material.node_tree
+    if tree.animation_data is None:
+        return None
+    for fc in tree.animation_data.drivers:
+        if fc.data_path.startswith(f'nodes["{node.name}"].inputs["light_position"]'):
+            for var in fc.driver.variables:
+                if var.targets[0].id is not None:
+                    return var.targets[0].id
+    return None
+
+
+def new_material(native, model, preset, light, name=None):
+    """A new material with the model's group, the preset's values and the light."""
+    oss_material = native.Material(preset) if preset else native.Material()
+    check_light(light)
+    tree = groups.ensure_group(native, model)
+    mat = bpy.data.materials.new(name or f"OSS {preset or 'default'} ({model})")
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    nodes.clear()
+    out = nodes.new("ShaderNodeOutputMaterial")
+    out.location = (300, 0)
+    node = nodes.new("ShaderNodeGroup")
+    node.node_tree = tree
+    node.name = node.label = NODE_NAME
+    node.location = (0, 0)
+    node.width = 260
+    tangent = nodes.new("ShaderNodeTangent")
+    tangent.name = TANGENT_NAME
+    tangent.direction_type = "RADIAL"
+    tangent.axis = "Z"
+    tangent.location = (-260, -200)
+    mat.node_tree.links.new(tangent.outputs["Tangent"], node.inputs["T"])
+    mat.node_tree.links.new(node.outputs["Emission"], out.inputs["Surface"])
+    set_values(node, params.socket_values(native, model, oss_material))
+    bind_light(mat, node, light)
+    mat["oss_preset"] = preset or ""
+    return mat
+
+
+def assign(obj, mat, replace):
+    """Puts the material on a mesh: in the active slot when it is empty or when
+    `replace`, else in a new slot that every face then uses (the existing
+    slots and their materials are kept)."""
+    if obj.type != "MESH":
+        raise OssError(f"'{obj.name}' is a {obj.type.lower()} object; OSS Material is assigned to meshes only")
+    slots = obj.material_slots
+    if len(slots) == 0:
+        obj.data.materials.append(mat)
+        return
+    active = obj.active_material_index
+    if replace or slots[active].material is None:
+        slots[active].material = mat
+        return
+    obj.data.materials.append(mat)
+    index = len(obj.material_slots) - 1
+    for poly in obj.data.polygons:
+        poly.material_index = index
+    obj.active_material_index = index

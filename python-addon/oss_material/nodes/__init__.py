@@ -1,0 +1,1 @@
+"""Node groups of the three models, built from Blender's standard nodes."""

@@ -1,0 +1,87 @@
+"""Creates (or reuses) the node group of a model: interface sockets from the
+core's parameter table, the model's graph (nodes/models.py), and an Emission
+shader output. The group is an ordinary ShaderNodeTree: a .blend saved with it
+renders identically in a Blender without the add-on."""
+
+import bpy
+
+from .. import compat
+from .. import params
+from . import models
+from .builder import Graph
+
+# Bumped whenever the graph changes; an older group in a file is rebuilt.
+GRAPH_VERSION = 1
+TAG = "oss_material"
+SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
+TITLES = {"brdf": "BRDF", "bssrdf": "Scaled BSSRDF", "oss": "OSS"}
+
+
+def group_name(model):
+    return f"OSS Material {TITLES[model]}"
+
+
+def is_oss_group(tree):
+    return tree is not None and TAG in tree.keys()
+
+
+def group_model(tree):
+    return tree[TAG]["model"] if is_oss_group(tree) else None
+
+
+def _add_inputs(tree, specs):
+    for spec in specs:
+        item = compat.new_socket(tree, spec.name, "INPUT", SOCKET_TYPES[spec.kind])
+        if spec.kind == "COLOR":
+            item.default_value = (*spec.default[:3], 1.0)
+        else:
+            item.default_value = spec.default
+            item.min_value = spec.min
+            item.max_value = spec.max
+        item.description = spec.doc
+
+
+def _build(tree, native, model):
+    compat.clear_interface(tree)
+    tree.nodes.clear()
+    specs = params.material_sockets(native, model) + params.light_sockets()
+    tangent = compat.new_socket(tree, "T", "INPUT", "NodeSocketVector")
+    tangent.description = "Tangent hint for Ward anisotropy (wire a Tangent node; made orthogonal to N)"
+    tangent.default_value = (1.0, 0.0, 0.0)
+    _add_inputs(tree, specs)
+    compat.new_socket(tree, "Emission", "OUTPUT", "NodeSocketShader")
+    compat.new_socket(tree, "Radiance", "OUTPUT", "NodeSocketColor")
+
+    g = Graph(tree)
+    group_in = g.node("NodeGroupInput")
+    group_out = g.node("NodeGroupOutput")
+    geometry = g.node("ShaderNodeNewGeometry")
+    p = {spec.name: group_in.outputs[spec.name] for spec in specs}
+    p["L"] = g.mul(p["light_power"], p["L_per_W"])
+    shading = {"P": geometry.outputs["Position"], "N": geometry.outputs["Normal"],
+               "V": geometry.outputs["Incoming"], "T": group_in.outputs["T"]}
+    radiance = models.MODELS[model](g, shading, p)
+    emission = g.node("ShaderNodeEmission")
+    g.feed(emission.inputs["Color"], radiance)
+    emission.inputs["Strength"].default_value = 1.0
+    tree.links.new(emission.outputs[0], group_out.inputs["Emission"])
+    g.feed(group_out.inputs["Radiance"], radiance)
+    for n in (group_in, group_out, geometry, emission):
+        n.hide = False
+    group_in.location, group_out.location = (-400, 0), (g.count // 25 * 220 + 400, 0)
+    tree[TAG] = {"model": model, "version": GRAPH_VERSION}
+
+
+def ensure_group(native, model):
+    """The group of `model`, created or rebuilt if missing or outdated."""
+    if model not in models.MODELS:
+        raise ValueError(f"unknown model '{model}': expected one of {', '.join(models.MODELS)}")
+    name = group_name(model)
+    tree = bpy.data.node_groups.get(name)
+    if tree is not None and is_oss_group(tree) and tree[TAG].get("version") == GRAPH_VERSION \
+            and tree[TAG].get("model") == model:
+        return tree
+    if tree is None:
+        tree = bpy.data.node_groups.new(name, "ShaderNodeTree")
+    _build(tree, native, model)
+    return tree

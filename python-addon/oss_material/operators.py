@@ -1,0 +1,187 @@
+"""Operators (bpy.ops.oss.*): assign, presets, light binding, GLSL export,
+validation. Problems are reported with self.report({'ERROR'}, ...), never as
+tracebacks, and the scene is left as it was."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, StringProperty
+from bpy_extras.io_utils import ExportHelper
+
+from . import export, material as materials, params
+from .native import load
+from .nodes import group as groups
+
+MODEL_ITEMS = [("oss", "OSS", "The paper's subsurface model (eqs. 5 and 6)"),
+               ("bssrdf", "Scaled BSSRDF", "Jensen 2001 dipole with the scaled light distance"),
+               ("brdf", "BRDF", "Ward specular + Lambert with the dipole's total diffuse reflectance")]
+
+
+def _native():
+    return load()
+
+
+def _preset_names(native):
+    return [p["name"] for p in native.presets()]
+
+
+def _check_preset(native, preset):
+    names = _preset_names(native)
+    if preset not in names:
+        raise materials.OssError(f"unknown preset '{preset}'; known presets: {', '.join(names)}")
+
+
+def _resolve_light(context, name):
+    if name:
+        obj = bpy.data.objects.get(name)
+        if obj is None:
+            raise materials.OssError(f"light '{name}' does not exist (deleted?)")
+        materials.check_light(obj)
+        return obj
+    obj = getattr(context.scene, "oss_light", None)
+    if obj is not None:
+        if obj.name not in context.scene.objects:
+            raise materials.OssError(f"the key light '{obj.name}' is not in this scene (deleted?)")
+        materials.check_light(obj)
+        return obj
+    for o in context.scene.objects:
+        if o.type == "LIGHT" and o.data.type == "POINT":
+            return o
+    raise materials.OssError("no point light in the scene: add one, or pick the key light in the OSS Material panel")
+
+
+def _active_node(context):
+    obj = context.object
+    node = materials.find_node(obj.active_material if obj else None)
+    if node is None:
+        raise materials.OssError("the active material is not an OSS material (use Assign OSS Material first)")
+    return node
+
+
+class OSS_OT_assign_material(bpy.types.Operator):
+    """Assign an OSS material (model, preset, key light) to the selected meshes"""
+    bl_idname = "oss.assign_material"
+    bl_label = "Assign OSS Material"
+    bl_options = {"REGISTER", "UNDO"}
+
+    model: EnumProperty(name="Model", items=MODEL_ITEMS, default="oss")
+    preset: StringProperty(name="Preset", default="skin1", description="A measured material, e.g. skin1, marble")
+    light: StringProperty(name="Light", default="", description="Key light object (default: the scene's key light)")
+    replace: BoolProperty(name="Replace Active Slot", default=False,
+                          description="Replace the active slot's material instead of adding a slot")
+
+    def execute(self, context):
+        try:
+            native = _native()
+            _check_preset(native, self.preset)
+            objects = list(context.selected_objects) or ([context.object] if context.object else [])
+            if not objects:
+                raise materials.OssError("no object selected")
+            others = [o.name for o in objects if o.type != "MESH"]
+            if others:
+                raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+            light = _resolve_light(context, self.light)
+            mat = materials.new_material(native, self.model, self.preset, light)
+            for obj in objects:
+                materials.assign(obj, mat, self.replace)
+        except (materials.OssError, ValueError, ImportError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), key light '{light.name}'")
+        return {"FINISHED"}
+
+
+class OSS_OT_apply_preset(bpy.types.Operator):
+    """Set the active OSS material's parameters from a measured preset"""
+    bl_idname = "oss.apply_preset"
+    bl_label = "Apply OSS Preset"
+    bl_options = {"REGISTER", "UNDO"}
+
+    preset: StringProperty(name="Preset", default="skin1")
+
+    def execute(self, context):
+        try:
+            native = _native()
+            _check_preset(native, self.preset)
+            node = _active_node(context)
+            model = groups.group_model(node.node_tree)
+            materials.set_values(node, params.socket_values(native, model, native.Material(self.preset)))
+            node.id_data["oss_preset"] = self.preset
+        except (materials.OssError, ValueError, ImportError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+
+class OSS_OT_set_light(bpy.types.Operator):
+    """Drive the active OSS material's light inputs from a point light"""
+    bl_idname = "oss.set_light"
+    bl_label = "Use as OSS Key Light"
+    bl_options = {"REGISTER", "UNDO"}
+
+    light: StringProperty(name="Light", default="")
+
+    def execute(self, context):
+        try:
+            node = _active_node(context)
+            light = _resolve_light(context, self.light)
+            materials.bind_light(node.id_data, node, light)
+        except (materials.OssError, ValueError, ImportError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+
+class OSS_OT_check_material(bpy.types.Operator):
+    """Check the active OSS material's values and key light"""
+    bl_idname = "oss.check_material"
+    bl_label = "Check OSS Material"
+
+    def execute(self, context):
+        try:
+            native = _native()
+            node = _active_node(context)
+            export.material_of(native, node)  # raises ValueError naming a value out of range
+            light = materials.bound_light(node.id_data, node)
+            if light is None:
+                raise materials.OssError("the material's light inputs are not driven by a light (Use as OSS Key Light)")
+            materials.check_light(light)
+        except (materials.OssError, ValueError, ImportError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"OSS material OK (key light '{light.name}')")
+        return {"FINISHED"}
+
+
+class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
+    """Export the active OSS material as GLSL for a game engine"""
+    bl_idname = "oss.export_glsl"
+    bl_label = "Export GLSL"
+    filename_ext = ".frag"
+
+    filter_glob: StringProperty(default="*.frag;*.glsl", options={"HIDDEN"})
+    target: EnumProperty(name="Target", default="gles300", items=[
+        ("gles100", "OpenGL ES 2.0", "GLSL ES 1.00 (WebGL 1)"), ("gles300", "OpenGL ES 3.0", "GLSL ES 3.00 (WebGL 2)"),
+        ("glsl330", "GLSL 3.30", "Desktop GLSL, Blender's GPU module"), ("vk450", "Vulkan", "Vulkan GLSL 4.50")])
+    uniforms: BoolProperty(name="Parameters as Uniforms", default=False)
+    precision: EnumProperty(name="Precision", default="highp",
+                            items=[("highp", "highp", "fp32"), ("mediump", "mediump", "fp16, with clamps")])
+    snippet: BoolProperty(name="Functions Only", default=False, description="node_oss_* functions, no main()")
+    ocio: BoolProperty(name="View Transform", default=False,
+                       description="Append the scene's OCIO view transform (Blender's config)")
+
+    def execute(self, context):
+        try:
+            native = _native()
+            node = _active_node(context)
+            view = context.scene.view_settings.view_transform if self.ocio else None
+            written = export.export(native, node, self.filepath, target=self.target, uniforms=self.uniforms,
+                                    precision=self.precision, snippet=self.snippet, ocio_view=view,
+                                    name=node.id_data.name)
+        except (materials.OssError, ValueError, RuntimeError, OSError, ImportError) as exc:
+            self.report({"ERROR"}, f"Export GLSL: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, "wrote " + ", ".join(written))
+        return {"FINISHED"}
+
+
+CLASSES = (OSS_OT_assign_material, OSS_OT_apply_preset, OSS_OT_set_light, OSS_OT_check_material,
+           OSS_OT_export_glsl)

@@ -1,0 +1,56 @@
+"""The OSS Material panel (Properties > Material) and the preset menu."""
+
+import bpy
+
+from . import export, material as materials
+from .native import load
+from .nodes import group as groups
+
+
+class OSS_MT_presets(bpy.types.Menu):
+    bl_idname = "OSS_MT_presets"
+    bl_label = "OSS Presets"
+
+    def draw(self, context):
+        for p in load().presets():
+            self.layout.operator("oss.apply_preset", text=p["name"]).preset = p["name"]
+
+
+class OSS_PT_material(bpy.types.Panel):
+    bl_idname = "OSS_PT_material"
+    bl_label = "OSS Material"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "material"
+
+    def draw(self, context):
+        layout = self.layout
+        scene = context.scene
+        col = layout.column()
+        col.prop(scene, "oss_light", text="Key Light")
+        col.prop(scene, "oss_model", text="Model")
+        col.prop(scene, "oss_preset", text="Preset")
+        op = col.operator("oss.assign_material", icon="MATERIAL")
+        op.model, op.preset = scene.oss_model, scene.oss_preset
+        op.light = scene.oss_light.name if scene.oss_light else ""
+
+        obj = context.object
+        node = materials.find_node(obj.active_material if obj else None)
+        if node is None:
+            return
+        box = layout.box()
+        box.label(text=f"{groups.TITLES[groups.group_model(node.node_tree)]} model", icon="NODE_MATERIAL")
+        light = materials.bound_light(node.id_data, node)
+        box.label(text=f"Key light: {light.name if light else 'none'}", icon="LIGHT_POINT")
+        row = box.row()
+        row.menu("OSS_MT_presets", text="Preset")
+        row.operator("oss.set_light").light = scene.oss_light.name if scene.oss_light else ""
+        try:
+            export.material_of(load(), node)
+        except ValueError as exc:
+            box.label(text=str(exc), icon="ERROR")
+        box.operator("oss.export_glsl", icon="EXPORT")
+        box.operator("oss.check_material", icon="CHECKMARK")
+
+
+CLASSES = (OSS_MT_presets, OSS_PT_material)
