@@ -51,6 +51,7 @@ def build(width=64, height=48):
     r = scene.render
     r.resolution_x, r.resolution_y, r.resolution_percentage = width, height, 100
     r.filter_size = 0.01
+    r.film_transparent = True  # background alpha 0: the hit mask
     r.image_settings.file_format = "OPEN_EXR_MULTILAYER"
     r.image_settings.color_depth = "32"
     r.image_settings.exr_codec = "ZIP"
@@ -66,28 +67,63 @@ def build(width=64, height=48):
     world = bpy.data.worlds.new("World")
     world.color = (0.0, 0.0, 0.0)
     scene.world = world
-    layer = scene.view_layers[0]
-    for name in AOVS:
-        aov = layer.aovs.add()
-        aov.name, aov.type = name, "COLOR"
     return scene, sphere, plane, light
 
 
-def add_aov_outputs(mat):
-    """AOVs of the shading inputs the group sees: P, N, V from a Geometry node
-    and T from the material's own Tangent node (the one wired into the group)."""
-    from oss_material import material as materials
-    tree = mat.node_tree
-    geo = tree.nodes.new("ShaderNodeNewGeometry")
-    tangent = tree.nodes[materials.TANGENT_NAME]
-    for name, socket in (("P", geo.outputs["Position"]), ("N", geo.outputs["Normal"]),
-                         ("T", tangent.outputs["Tangent"]), ("V", geo.outputs["Incoming"])):
-        out = tree.nodes.new("ShaderNodeOutputAOV")
-        if hasattr(out, "aov_name"):  # Blender 4.x
-            out.aov_name = name
-        else:  # 3.x: the AOV output's own `name` property
-            out.name = name
-        tree.links.new(socket, out.inputs["Color"])
+# Shading inputs are rendered as emission into the float32 Combined pass:
+# EEVEE stores AOVs as half floats (checked: its P AOV is fp16-exact), too
+# coarse for a 1e-3 comparison. Encoded positive (Cycles skips negative
+# emission): vectors as 0.5 v + 0.5, positions as P + 16.
+P_OFFSET = 16.0
+
+
+def _input_material(name):
+    mat = bpy.data.materials.new(f"OSS input {name}")
+    mat.use_nodes = True
+    t = mat.node_tree
+    t.nodes.clear()
+    out = t.nodes.new("ShaderNodeOutputMaterial")
+    emission = t.nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = 1.0
+    geo = t.nodes.new("ShaderNodeNewGeometry")
+    tangent = t.nodes.new("ShaderNodeTangent")  # configured as the add-on's
+    tangent.direction_type, tangent.axis = "RADIAL", "Z"
+    source = {"P": geo.outputs["Position"], "N": geo.outputs["Normal"], "T": tangent.outputs["Tangent"],
+              "V": geo.outputs["Incoming"]}[name]
+    enc = t.nodes.new("ShaderNodeVectorMath")
+    if name == "P":
+        enc.operation = "ADD"
+        enc.inputs[1].default_value = (P_OFFSET,) * 3
+    else:
+        enc.operation = "MULTIPLY_ADD"
+        enc.inputs[1].default_value = (0.5,) * 3
+        enc.inputs[2].default_value = (0.5,) * 3
+    t.links.new(source, enc.inputs[0])
+    t.links.new(enc.outputs[0], emission.inputs["Color"])
+    t.links.new(emission.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def render_inputs(scene, engine, objects, folder):
+    """{name: (h*w, 3) float64} shading inputs P, N, T, V as `engine` sees them."""
+    import numpy as np
+    saved = {o.name: [s.material for s in o.material_slots] for o in objects}
+    out = {}
+    try:
+        for name in AOVS:
+            mat = _input_material(name)
+            for o in objects:
+                for slot in o.material_slots:
+                    slot.material = mat
+            px = read_combined(render(scene, engine, os.path.join(folder, f"input_{engine}_{name}.exr")))
+            rgb = px[:, :3].astype(np.float64)
+            out[name] = rgb - P_OFFSET if name == "P" else (rgb - 0.5) * 2.0
+            bpy.data.materials.remove(mat)
+    finally:
+        for o in objects:
+            for slot, m in zip(o.material_slots, saved[o.name]):
+                slot.material = m
+    return out
 
 
 def render(scene, engine, path):
@@ -97,19 +133,16 @@ def render(scene, engine, path):
     return path
 
 
-def read_layers(path):
-    """{pass name: (h, w, 3) float32 array} from a multilayer EXR (OpenImageIO)."""
+def read_combined(path):
+    """The Combined pass, (h*w, 4) RGBA float32, from a multilayer EXR (OpenImageIO)."""
     import numpy as np
     import OpenImageIO as oiio
     inp = oiio.ImageInput.open(path)
     if inp is None:
         raise RuntimeError(f"cannot open {path}: {oiio.geterror()}")
     spec = inp.spec()
-    pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
+    pixels = np.asarray(inp.read_image(0, 0, 0, spec.nchannels, "float"))
     inp.close()
     names = list(spec.channelnames)
-    out = {}
-    for name in ("Combined",) + AOVS:
-        idx = [next(i for i, n in enumerate(names) if n.endswith(f".{name}.{c}")) for c in "RGB"]
-        out[name] = np.asarray(pixels)[:, :, idx]
-    return out
+    idx = [next(i for i, n in enumerate(names) if n.endswith(f"Combined.{c}")) for c in "RGBA"]
+    return pixels[:, :, idx].reshape(-1, 4)
