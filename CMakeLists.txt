@@ -30,6 +30,7 @@ add_subdirectory(glsl)
 
 if(OSS_BUILD_PYTHON)
   add_subdirectory(plugin)
+  add_subdirectory(python-addon)
 endif()
 
 if(OSS_BUILD_TESTS)

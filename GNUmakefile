@@ -4,6 +4,7 @@
 #   make test   deps + build + every test (CTest: GoogleTest and pytest)
 #   make demo   deps + build + the main job
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
+#   make addon  deps + build + dist/oss_material-VERSION.zip, the installable add-on
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
 
 BUILD_DIR ?= build
@@ -20,7 +21,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench clean
+.PHONY: all deps build test demo bench addon clean
 
 all: build
 
@@ -54,6 +55,11 @@ bench: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
+
+addon: build
+	cmake --build $(BUILD_DIR) --target addon
+	mkdir -p dist && cp $(BUILD_DIR)/python-addon/oss_material-*.zip dist/
+	@echo "make addon: $$(ls dist/oss_material-*.zip) (Blender: Preferences > Add-ons > Install)"
 
 clean:
 	rm -rf $(BUILD_DIR)

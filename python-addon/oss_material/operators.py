@@ -49,11 +49,13 @@ def _resolve_light(context, name):
 
 
 def _active_node(context):
+    """(material, OSS group node) of the active object's active material."""
     obj = context.object
-    node = materials.find_node(obj.active_material if obj else None)
+    mat = obj.active_material if obj else None
+    node = materials.find_node(mat)
     if node is None:
         raise materials.OssError("the active material is not an OSS material (use Assign OSS Material first)")
-    return node
+    return mat, node
 
 
 class OSS_OT_assign_material(bpy.types.Operator):
@@ -101,10 +103,10 @@ class OSS_OT_apply_preset(bpy.types.Operator):
         try:
             native = _native()
             _check_preset(native, self.preset)
-            node = _active_node(context)
+            mat, node = _active_node(context)
             model = groups.group_model(node.node_tree)
             materials.set_values(node, params.socket_values(native, model, native.Material(self.preset)))
-            node.id_data["oss_preset"] = self.preset
+            mat["oss_preset"] = self.preset
         except (materials.OssError, ValueError, ImportError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -121,9 +123,9 @@ class OSS_OT_set_light(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            node = _active_node(context)
+            mat, node = _active_node(context)
             light = _resolve_light(context, self.light)
-            materials.bind_light(node.id_data, node, light)
+            materials.bind_light(mat, node, light)
         except (materials.OssError, ValueError, ImportError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -138,9 +140,9 @@ class OSS_OT_check_material(bpy.types.Operator):
     def execute(self, context):
         try:
             native = _native()
-            node = _active_node(context)
+            mat, node = _active_node(context)
             export.material_of(native, node)  # raises ValueError naming a value out of range
-            light = materials.bound_light(node.id_data, node)
+            light = materials.bound_light(mat, node)
             if light is None:
                 raise materials.OssError("the material's light inputs are not driven by a light (Use as OSS Key Light)")
             materials.check_light(light)
@@ -171,11 +173,11 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
     def execute(self, context):
         try:
             native = _native()
-            node = _active_node(context)
+            mat, node = _active_node(context)
             view = context.scene.view_settings.view_transform if self.ocio else None
             written = export.export(native, node, self.filepath, target=self.target, uniforms=self.uniforms,
                                     precision=self.precision, snippet=self.snippet, ocio_view=view,
-                                    name=node.id_data.name)
+                                    name=mat.name)
         except (materials.OssError, ValueError, RuntimeError, OSError, ImportError) as exc:
             self.report({"ERROR"}, f"Export GLSL: {exc}")
             return {"CANCELLED"}

@@ -35,12 +35,13 @@ class OSS_PT_material(bpy.types.Panel):
         op.light = scene.oss_light.name if scene.oss_light else ""
 
         obj = context.object
-        node = materials.find_node(obj.active_material if obj else None)
+        mat = obj.active_material if obj else None
+        node = materials.find_node(mat)
         if node is None:
             return
         box = layout.box()
         box.label(text=f"{groups.TITLES[groups.group_model(node.node_tree)]} model", icon="NODE_MATERIAL")
-        light = materials.bound_light(node.id_data, node)
+        light = materials.bound_light(mat, node)
         box.label(text=f"Key light: {light.name if light else 'none'}", icon="LIGHT_POINT")
         row = box.row()
         row.menu("OSS_MT_presets", text="Preset")

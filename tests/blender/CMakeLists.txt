@@ -1,18 +1,41 @@
-# Tests that run inside Blender. The gpu module draws only with a window, so
-# the GPU-module test runs Blender under Xvfb (xvfb-run), without -b.
+# Tests that run inside Blender, registered with CTest. The gpu module and the
+# undo stack need a window, so those run Blender under Xvfb (xvfb-run), the
+# rest in background mode (-b).
 find_program(OSS_BLENDER blender)
 find_program(OSS_XVFB_RUN xvfb-run)
+set(OSS_BLENDER_ARGS --factory-startup --python-exit-code 1)
+set(OSS_RUN_PYTEST ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py)
 
 if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
+  set(module_env "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
   add_test(NAME blender.gpu_snippet_parity
-           COMMAND ${OSS_XVFB_RUN} -a ${OSS_BLENDER} --factory-startup --python-exit-code 1
+           COMMAND ${OSS_XVFB_RUN} -a ${OSS_BLENDER} ${OSS_BLENDER_ARGS}
                    --python ${CMAKE_CURRENT_SOURCE_DIR}/gpu_snippet_parity.py --
                    --oss-glsl $<TARGET_FILE:oss-glsl> --module $<TARGET_FILE_DIR:oss_python>)
-  set_tests_properties(blender.gpu_snippet_parity PROPERTIES TIMEOUT 300)
+  add_test(NAME blender.addon
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_addon.py)
+  add_test(NAME blender.addon_undo
+           COMMAND ${OSS_XVFB_RUN} -a ${OSS_BLENDER} ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs -k undo ${CMAKE_CURRENT_SOURCE_DIR}/test_addon.py)
+  add_test(NAME blender.render_parity
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_render_parity.py)
+  set_tests_properties(blender.addon blender.addon_undo blender.render_parity PROPERTIES
+                       ENVIRONMENT "${module_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME blender.addon_zip_install
+           COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
+                   BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts
+                   ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS}
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/check_zip_install.py -- ${OSS_ADDON_ZIP})
+  set_tests_properties(blender.gpu_snippet_parity blender.addon blender.addon_undo blender.render_parity
+                       blender.addon_zip_install PROPERTIES TIMEOUT 600)
+  # Blender renders use both cores; running two at once only slows both.
+  set_tests_properties(blender.render_parity blender.addon PROPERTIES RUN_SERIAL TRUE)
 else()
   # Registered anyway, so that a machine without Blender reports a skip with
   # its reason instead of silently running fewer tests.
-  add_test(NAME blender.gpu_snippet_parity
+  add_test(NAME blender.skipped
            COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender or xvfb-run not found (run make deps)")
-  set_tests_properties(blender.gpu_snippet_parity PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  set_tests_properties(blender.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
 endif()

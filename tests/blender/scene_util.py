@@ -23,7 +23,13 @@ def use_addon():
 
 
 def empty_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
+    if bpy.app.background:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+    else:  # with a window (xvfb): keep the window manager, clear the data
+        for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.lights, bpy.data.cameras,
+                           bpy.data.materials, bpy.data.node_groups):
+            for item in list(collection):
+                collection.remove(item)
     return bpy.context.scene
 
 

@@ -1,0 +1,41 @@
+"""Installs the add-on zip the way a user does (Preferences > Add-ons >
+Install) into the user-scripts folder named by BLENDER_USER_SCRIPTS, enables
+it, and assigns OSS Skin1 to a mesh and renders it. Run with no PYTHONPATH, so
+that the native module inside the zip is the one used:
+  BLENDER_USER_SCRIPTS=<tmp> blender -b --factory-startup --python-exit-code 1 \
+      --python check_zip_install.py -- <zip>"""
+
+import os
+import sys
+
+import bpy
+
+zip_path = sys.argv[sys.argv.index("--") + 1]
+user_scripts = os.environ["BLENDER_USER_SCRIPTS"]
+assert "oss" not in sys.modules
+bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+installed = os.path.join(user_scripts, "addons", "oss_material")
+assert os.path.isdir(installed), f"not installed into {installed}: {os.listdir(user_scripts)}"
+bpy.ops.preferences.addon_enable(module="oss_material")
+import oss_material  # noqa: E402
+assert oss_material.__file__.startswith(installed), oss_material.__file__
+from oss_material.native import load  # noqa: E402
+native = load()
+assert native.__file__.startswith(installed), f"native module not from the zip: {native.__file__}"
+
+bpy.ops.mesh.primitive_uv_sphere_add()
+sphere = bpy.context.object
+light = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "POINT"))
+light.location = (2.0, -2.0, 3.0)
+bpy.context.scene.collection.objects.link(light)
+assert bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key") == {"FINISHED"}
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.samples = 1
+scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
+scene.render.resolution_x, scene.render.resolution_y = 32, 32
+scene.render.filepath = os.path.join(user_scripts, "render.png")
+bpy.ops.render.render(write_still=True)
+assert os.path.getsize(scene.render.filepath) > 0
+bpy.ops.preferences.addon_disable(module="oss_material")
+print("check_zip_install: installed, enabled, assigned and rendered from", zip_path)

@@ -1,0 +1,200 @@
+"""The add-on inside Blender: registration, the operators' errors, material
+slots, presets, light binding, GLSL export, and the render-farm case (a saved
+.blend rendered by a Blender without the add-on)."""
+
+import os
+import shutil
+import subprocess
+import sys
+
+import bpy
+import numpy as np
+import pytest
+
+import scene_util as su
+
+
+@pytest.fixture
+def addon():
+    su.build(32, 24)
+    mod = su.use_addon()
+    mod.register()
+    yield mod
+    mod.unregister()
+
+
+def _select(*objects):
+    bpy.ops.object.select_all(action="DESELECT")
+    for o in objects:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = objects[0]
+
+
+def test_register_unregister_twenty_times():
+    su.build(32, 24)
+    mod = su.use_addon()
+    for _ in range(20):
+        mod.register()
+        assert hasattr(bpy.ops.oss, "assign_material") and hasattr(bpy.types.Scene, "oss_light")
+        assert "OSS_PT_material" in dir(bpy.types)
+        mod.unregister()
+        assert not hasattr(bpy.types.Scene, "oss_light")
+        assert "OSS_PT_material" not in dir(bpy.types)
+
+
+def test_enabling_twice_is_a_clear_error(addon):
+    with pytest.raises(RuntimeError, match="already registered"):
+        addon.register()
+
+
+def test_assign_skin1_and_its_sockets(addon):
+    import oss
+    sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
+    _select(sphere, plane)
+    assert bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key") == {"FINISHED"}
+    mat = sphere.active_material
+    assert mat is plane.active_material
+    from oss_material import material as materials
+    node = materials.find_node(mat)
+    # Names, defaults, ranges and tooltips come from the core's table.
+    table = {r["name"]: r for r in oss.param_table()}
+    group_inputs = {s.name: s for s in node.node_tree.inputs}
+    assert tuple(node.inputs["sigma_a"].default_value) == pytest.approx((0.032, 0.17, 0.48))
+    assert group_inputs["rho_ts"].min_value == table["rho_ts"]["min"]
+    assert group_inputs["rho_ts"].max_value == table["rho_ts"]["max"]
+    assert table["rho_ts"]["doc"] in group_inputs["rho_ts"].description
+    assert "sigma_x" not in group_inputs
+    assert materials.bound_light(mat, node).name == "Key"
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(preset="skin9"), "unknown preset 'skin9'"),
+    (dict(light="NoSuchLight"), "'NoSuchLight' does not exist"),
+])
+def test_assign_errors_are_reports(addon, kwargs, message):
+    _select(bpy.data.objects["Sphere"])
+    with pytest.raises(RuntimeError, match=message):
+        bpy.ops.oss.assign_material(**kwargs)
+    assert bpy.data.objects["Sphere"].active_material is None
+
+
+def test_non_mesh_and_unsupported_light_are_reports(addon):
+    _select(bpy.data.objects["Camera"])
+    with pytest.raises(RuntimeError, match="meshes only"):
+        bpy.ops.oss.assign_material()
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    bpy.context.scene.collection.objects.link(sun)
+    _select(bpy.data.objects["Sphere"])
+    with pytest.raises(RuntimeError, match="SUN light"):
+        bpy.ops.oss.assign_material(light="Sun")
+
+
+def test_deleted_light_is_reported(addon):
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.oss.assign_material(light="Key")
+    bpy.data.objects.remove(bpy.data.objects["Key"])
+    with pytest.raises(RuntimeError, match="not driven by a light|does not exist|not a light"):
+        bpy.ops.oss.check_material()
+    with pytest.raises(RuntimeError, match="no point light"):
+        bpy.ops.oss.assign_material()
+
+
+def test_existing_material_slots_are_kept(addon):
+    sphere = bpy.data.objects["Sphere"]
+    mine = bpy.data.materials.new("Mine")
+    sphere.data.materials.append(mine)
+    _select(sphere)
+    bpy.ops.oss.assign_material(light="Key")
+    assert sphere.material_slots[0].material is mine
+    assert sphere.material_slots[1].material.name.startswith("OSS")
+    assert all(p.material_index == 1 for p in sphere.data.polygons)
+    sphere.active_material_index = 0
+    bpy.ops.oss.assign_material(light="Key", replace=True)
+    assert len(sphere.material_slots) == 2 and sphere.material_slots[0].material.name.startswith("OSS")
+    assert "Mine" in bpy.data.materials
+
+
+def test_out_of_range_socket_is_reported(addon):
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.oss.assign_material(light="Key")
+    from oss_material import material as materials
+    node = materials.find_node(bpy.data.objects["Sphere"].active_material)
+    node.inputs["ward_variant"].default_value = 1.5  # inside the socket's [0, 2], not a choice
+    with pytest.raises(RuntimeError, match="'ward_variant' = 1.5"):
+        bpy.ops.oss.check_material()
+    node.inputs["ward_variant"].default_value = 0.0
+    node.inputs["alpha_x"].default_value = 5.0  # typed past the socket's maximum
+    value = node.inputs["alpha_x"].default_value
+    if value > 1.0:  # not clamped by Blender: the check names it
+        with pytest.raises(RuntimeError, match="'alpha_x'"):
+            bpy.ops.oss.check_material()
+    else:
+        assert value == 1.0
+        assert bpy.ops.oss.check_material() == {"FINISHED"}
+
+
+def test_apply_preset_and_set_light(addon):
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.oss.assign_material(light="Key", preset="skin1")
+    bpy.ops.oss.apply_preset(preset="marble")
+    from oss_material import material as materials
+    node = materials.find_node(bpy.data.objects["Sphere"].active_material)
+    assert tuple(node.inputs["sigma_s"].default_value) == pytest.approx((2.19, 2.62, 3.00))
+    with pytest.raises(RuntimeError, match="unknown preset"):
+        bpy.ops.oss.apply_preset(preset="nope")
+    key2 = bpy.data.objects.new("Key2", bpy.data.lights.new("Key2", "POINT"))
+    bpy.context.scene.collection.objects.link(key2)
+    bpy.ops.oss.set_light(light="Key2")
+    assert materials.bound_light(node.id_data and bpy.data.objects["Sphere"].active_material, node).name == "Key2"
+
+
+def test_undo_restores_the_scene(addon):
+    if bpy.app.background:
+        pytest.skip("undo needs a window: this test runs in the Xvfb session (blender.addon_undo)")
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.ed.undo_push(message="scene built")
+    materials_before = len(bpy.data.materials)
+    # The third positional argument pushes an undo step, as a click in the UI does.
+    assert bpy.ops.oss.assign_material("EXEC_DEFAULT", True, light="Key") == {"FINISHED"}
+    assert bpy.data.objects["Sphere"].active_material is not None
+    bpy.ops.ed.undo()
+    assert bpy.data.objects["Sphere"].active_material is None
+    assert len(bpy.data.materials) == materials_before
+
+
+def test_export_glsl_validates(addon, tmp_path):
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.oss.assign_material(light="Key", preset="skin1")
+    path = str(tmp_path / "skin.frag")
+    assert bpy.ops.oss.export_glsl(filepath=path, target="gles300") == {"FINISHED"}
+    for p in (path, str(tmp_path / "skin.vert")):
+        r = subprocess.run(["glslangValidator", p], capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout
+    text = open(path).read()
+    assert "oss_OSS_skin1_oss_f_d" in text  # the material name, sanitised
+    with pytest.raises(RuntimeError, match="Export GLSL"):
+        bpy.ops.oss.export_glsl(filepath=str(tmp_path / "no" / "such" / "dir" / "x.frag"))
+    assert sorted(os.listdir(tmp_path)) == ["skin.frag", "skin.vert"]
+
+
+def test_saved_blend_renders_the_same_without_the_addon(addon, tmp_path):
+    sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
+    _select(sphere, plane)
+    bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key")
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    here = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / "here.exr")))
+    blend = str(tmp_path / "farm.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend, copy=True)
+    # A fresh Blender: factory settings, no add-on, no native module on the path.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    out = str(tmp_path / "farm.exr")
+    r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
+                        "--python-expr",
+                        f"import bpy, sys; assert 'oss' not in sys.modules; "
+                        f"bpy.context.scene.render.filepath = {out!r}; bpy.ops.render.render(write_still=True)"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    farm = su.read_combined(out)
+    assert np.max(here[:, :3]) > 0.05  # lit, not black
+    np.testing.assert_array_equal(farm, here)
