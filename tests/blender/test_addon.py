@@ -198,3 +198,16 @@ def test_saved_blend_renders_the_same_without_the_addon(addon, tmp_path):
     farm = su.read_combined(out)
     assert np.max(here[:, :3]) > 0.05  # lit, not black
     np.testing.assert_array_equal(farm, here)
+
+
+def test_missing_native_module_is_one_clear_message(tmp_path):
+    # A Blender that has the add-on's sources but not its native module.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    code = (f"import sys; sys.path.insert(0, {su.ADDON_DIR!r}); import oss_material; "
+            "oss_material.register()")
+    r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+                        "--python-expr", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode != 0
+    out = r.stdout + r.stderr
+    assert "ImportError: OSS Material needs its native module 'oss' built for this Blender's Python 3." in out
+    assert "make addon" in out
