@@ -30,4 +30,12 @@ void oss_light_vector(OSS_HIGHP vec3 P, vec3 N, OSS_LIGHT_PARAMS, out vec3 L,
 #endif
 }
 
+// The start of every node function: N and V normalised, L and the distance.
+void oss_shading_frame(OSS_HIGHP vec3 P, inout vec3 N, inout vec3 V, OSS_LIGHT_PARAMS, out vec3 L,
+                       out OSS_HIGHP float dist) {
+  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  V = oss_safe_normalize(V, N);
+  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+}
+
 #endif  // OSS_LIGHT_GLSL

@@ -4,11 +4,9 @@
 //   radiance = light_color * L * (albedo/pi * NoL + f_ward * NoL).
 void node_oss_brdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, vec3 light_color,
                    float light_L, out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
   vec3 L;
   OSS_HIGHP float dist;
-  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+  oss_shading_frame(P, N, V, OSS_LIGHT_ARGS, L, dist);
   float NoL = dot(N, L);
   radiance = vec3(0.0);
   if (NoL > 0.0) {  // both terms carry the cosine NoL

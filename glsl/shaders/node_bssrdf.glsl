@@ -4,11 +4,9 @@
 // (the light stands in for the entry point, on either side of a thin part).
 void node_oss_bssrdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, vec3 light_color,
                      float light_L, out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
   vec3 L;
   OSS_HIGHP float dist;
-  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+  oss_shading_frame(P, N, V, OSS_LIGHT_ARGS, L, dist);
   float r = oss_k * dist;  // the scaled distance, mm
   radiance = light_color * light_L *
              oss_S_d(oss_alpha, oss_sigma_tr, oss_z_r, oss_z_v, oss_eta, r, abs(dot(N, L)), dot(N, V));

@@ -2,11 +2,9 @@
 // f_d (eq. 5) comes from the CPU as oss_f_d.
 void node_oss_oss(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, vec3 light_color,
                   float light_L, out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
   vec3 L;
   OSS_HIGHP float dist;
-  oss_light_vector(P, N, OSS_LIGHT_ARGS, L, dist);
+  oss_shading_frame(P, N, V, OSS_LIGHT_ARGS, L, dist);
   float NoL = dot(N, L);
   float fw = 0.0;
   if (NoL > 0.0) {  // f_ward is 0 for NoL <= 0; skip the frame there

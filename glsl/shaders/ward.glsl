@@ -21,6 +21,23 @@ void oss_tangent_frame(vec3 N, vec3 T_hint, out vec3 T, out vec3 B) {
   B = cross(N, T);
 }
 
+// The prefactor of the three Ward normalisations, times rho_s; hoh = h.h and
+// hoN = h.N of the unnormalised h = L + V.
+float oss_ward_normalization(float NoL, float NoV, float hoN, float hoh, float ax_ay, float rho_s) {
+#if OSS_WARD_VARIANT == 1
+  float f = rho_s / (4.0 * OSS_PI * ax_ay * NoL * NoV);
+#elif OSS_WARD_VARIANT == 2
+  float hoN2 = hoN * hoN;
+  float f = rho_s * hoh / (OSS_PI * ax_ay * hoN2 * hoN2);
+#else
+  float f = rho_s / (4.0 * OSS_PI * ax_ay * sqrt(NoL * NoV));
+#endif
+#ifdef OSS_WARD_MAX
+  f = min(f, OSS_WARD_MAX);  // mediump only: keeps the peak below fp16's 65504
+#endif
+  return f;
+}
+
 // The Ward BRDF value f (sr^-1) without the cosine factor; the exponent in
 // the angle-free form -((h.T/ax)^2 + (h.B/ay)^2) / (h.N)^2 with h = L + V.
 // Below OSS_WARD_MIN_COS the light or view is grazing and f is set to 0, so
@@ -35,19 +52,7 @@ float oss_f_ward(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float al
   float hoT = dot(h, T) / alpha_x;
   float hoB = dot(h, B) / alpha_y;
   float lobe = exp(-(hoT * hoT + hoB * hoB) / (hoN * hoN));
-  float ax_ay = alpha_x * alpha_y;
-#if OSS_WARD_VARIANT == 1
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * NoL * NoV) * lobe;
-#elif OSS_WARD_VARIANT == 2
-  float hoN2 = hoN * hoN;
-  float f = rho_s * dot(h, h) / (OSS_PI * ax_ay * hoN2 * hoN2) * lobe;
-#else
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * sqrt(NoL * NoV)) * lobe;
-#endif
-#ifdef OSS_WARD_MAX
-  f = min(f, OSS_WARD_MAX);  // mediump only: keeps the peak below fp16's 65504
-#endif
-  return f;
+  return oss_ward_normalization(NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe;
 }
 
 // The isotropic case (alpha_x = alpha_y = alpha, baked): (h.T)^2 + (h.B)^2 =
@@ -62,19 +67,7 @@ float oss_f_ward_isotropic(vec3 N, vec3 L, vec3 V, float alpha, float rho_s) {
   float hoh = dot(h, h);
   // max(.., 0): rounding may make h.h - (h.N)^2 slightly negative at h = N.
   float lobe = exp(-max(hoh - hoN * hoN, 0.0) / (alpha * alpha * hoN * hoN));
-  float ax_ay = alpha * alpha;
-#if OSS_WARD_VARIANT == 1
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * NoL * NoV) * lobe;
-#elif OSS_WARD_VARIANT == 2
-  float hoN2 = hoN * hoN;
-  float f = rho_s * hoh / (OSS_PI * ax_ay * hoN2 * hoN2) * lobe;
-#else
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * sqrt(NoL * NoV)) * lobe;
-#endif
-#ifdef OSS_WARD_MAX
-  f = min(f, OSS_WARD_MAX);  // mediump only: keeps the peak below fp16's 65504
-#endif
-  return f;
+  return oss_ward_normalization(NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe;
 }
 
 // The Ward term of a node function: isotropic without a frame, or anisotropic.

@@ -19,6 +19,23 @@ def _native():
     return load()
 
 
+# What an operator reports instead of raising: the user's problems, the core's
+# validation, file-system errors and a missing native module.
+REPORTED = (materials.OssError, ValueError, RuntimeError, OSError, ImportError)
+
+
+def reports_errors(execute):
+    """Wraps execute(): a REPORTED exception becomes an ERROR report and CANCELLED."""
+    def wrapper(self, context):
+        try:
+            return execute(self, context)
+        except REPORTED as exc:
+            self.report({"ERROR"}, f"{self.bl_label}: {exc}")
+            return {"CANCELLED"}
+    wrapper.__doc__ = execute.__doc__
+    return wrapper
+
+
 def _preset_names(native):
     return [p["name"] for p in native.presets()]
 
@@ -70,23 +87,20 @@ class OSS_OT_assign_material(bpy.types.Operator):
     replace: BoolProperty(name="Replace Active Slot", default=False,
                           description="Replace the active slot's material instead of adding a slot")
 
+    @reports_errors
     def execute(self, context):
-        try:
-            native = _native()
-            _check_preset(native, self.preset)
-            objects = list(context.selected_objects) or ([context.object] if context.object else [])
-            if not objects:
-                raise materials.OssError("no object selected")
-            others = [o.name for o in objects if o.type != "MESH"]
-            if others:
-                raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
-            light = _resolve_light(context, self.light)
-            mat = materials.new_material(native, self.model, self.preset, light)
-            for obj in objects:
-                materials.assign(obj, mat, self.replace)
-        except (materials.OssError, ValueError, ImportError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        native = _native()
+        _check_preset(native, self.preset)
+        objects = list(context.selected_objects) or ([context.object] if context.object else [])
+        if not objects:
+            raise materials.OssError("no object selected")
+        others = [o.name for o in objects if o.type != "MESH"]
+        if others:
+            raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+        light = _resolve_light(context, self.light)
+        mat = materials.new_material(native, self.model, self.preset, light)
+        for obj in objects:
+            materials.assign(obj, mat, self.replace)
         self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), key light '{light.name}'")
         return {"FINISHED"}
 
@@ -99,17 +113,14 @@ class OSS_OT_apply_preset(bpy.types.Operator):
 
     preset: StringProperty(name="Preset", default="skin1")
 
+    @reports_errors
     def execute(self, context):
-        try:
-            native = _native()
-            _check_preset(native, self.preset)
-            mat, node = _active_node(context)
-            model = groups.group_model(node.node_tree)
-            materials.set_values(node, params.socket_values(native, model, native.Material(self.preset)))
-            mat["oss_preset"] = self.preset
-        except (materials.OssError, ValueError, ImportError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        native = _native()
+        _check_preset(native, self.preset)
+        mat, node = _active_node(context)
+        model = groups.group_model(node.node_tree)
+        materials.set_values(node, params.socket_values(native, model, native.Material(self.preset)))
+        mat["oss_preset"] = self.preset
         return {"FINISHED"}
 
 
@@ -121,14 +132,11 @@ class OSS_OT_set_light(bpy.types.Operator):
 
     light: StringProperty(name="Light", default="")
 
+    @reports_errors
     def execute(self, context):
-        try:
-            mat, node = _active_node(context)
-            light = _resolve_light(context, self.light)
-            materials.bind_light(mat, node, light)
-        except (materials.OssError, ValueError, ImportError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        mat, node = _active_node(context)
+        light = _resolve_light(context, self.light)
+        materials.bind_light(mat, node, light)
         return {"FINISHED"}
 
 
@@ -137,18 +145,15 @@ class OSS_OT_check_material(bpy.types.Operator):
     bl_idname = "oss.check_material"
     bl_label = "Check OSS Material"
 
+    @reports_errors
     def execute(self, context):
-        try:
-            native = _native()
-            mat, node = _active_node(context)
-            export.material_of(native, node)  # raises ValueError naming a value out of range
-            light = materials.bound_light(mat, node)
-            if light is None:
-                raise materials.OssError("the material's light inputs are not driven by a light (Use as OSS Key Light)")
-            materials.check_light(light)
-        except (materials.OssError, ValueError, ImportError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        native = _native()
+        mat, node = _active_node(context)
+        export.material_of(native, node)  # raises ValueError naming a value out of range
+        light = materials.bound_light(mat, node)
+        if light is None:
+            raise materials.OssError("the material's light inputs are not driven by a light (Use as OSS Key Light)")
+        materials.check_light(light)
         self.report({"INFO"}, f"OSS material OK (key light '{light.name}')")
         return {"FINISHED"}
 
@@ -170,17 +175,14 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
     ocio: BoolProperty(name="View Transform", default=False,
                        description="Append the scene's OCIO view transform (Blender's config)")
 
+    @reports_errors
     def execute(self, context):
-        try:
-            native = _native()
-            mat, node = _active_node(context)
-            view = context.scene.view_settings.view_transform if self.ocio else None
-            written = export.export(native, node, self.filepath, target=self.target, uniforms=self.uniforms,
-                                    precision=self.precision, snippet=self.snippet, ocio_view=view,
-                                    name=mat.name)
-        except (materials.OssError, ValueError, RuntimeError, OSError, ImportError) as exc:
-            self.report({"ERROR"}, f"Export GLSL: {exc}")
-            return {"CANCELLED"}
+        native = _native()
+        mat, node = _active_node(context)
+        view = context.scene.view_settings.view_transform if self.ocio else None
+        written = export.export(native, node, self.filepath, target=self.target, uniforms=self.uniforms,
+                                precision=self.precision, snippet=self.snippet, ocio_view=view,
+                                name=mat.name)
         self.report({"INFO"}, "wrote " + ", ".join(written))
         return {"FINISHED"}
 
