@@ -16,3 +16,9 @@ add_custom_command(
   VERBATIM)
 add_custom_target(addon ALL DEPENDS ${OSS_ADDON_ZIP})
 set(OSS_ADDON_ZIP ${OSS_ADDON_ZIP} PARENT_SCOPE)
+
+# oss-compare, the headless batch comparison command, in <build>/bin.
+set(OSS_ADDON_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(OSS_MODULE_DIR ${PROJECT_BINARY_DIR}/plugin)
+configure_file(oss-compare.in ${PROJECT_BINARY_DIR}/bin/oss-compare @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

@@ -1,0 +1,203 @@
+"""oss-compare: renders the character with every model and engine, headless,
+against a path-traced ground truth, and writes the report.
+
+  oss-compare --scene character --models brdf,bssrdf,oss,principled,principled-sss \
+      --engines eevee,cycles --frames 1-120:30 --resolution 960x540 --out out/compare
+  oss-compare --job job.toml
+
+One Blender process per engine renders all its models and frames (--jobs N
+splits the frames over N processes). Completed images are skipped on rerun;
+every file is written under a temporary name and renamed, so a killed run
+leaves no truncated image; a failed image is reported and the rest go on.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+from . import job as jobs
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ADDON_DIR = os.path.dirname(os.path.dirname(HERE))
+ROOT = os.path.dirname(ADDON_DIR)
+SCENES_DIR = os.path.join(ROOT, "scenes")
+MAX_RESTARTS = 3
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="oss-compare", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--job", help="a JSON or TOML job file (its keys: " + ", ".join(sorted(jobs.KEYS)) + ")")
+    ap.add_argument("--scene", help="character (Skin1) or character-white (the paper's Figure 1)")
+    ap.add_argument("--models", help="comma list of " + ", ".join(jobs.MODELS))
+    ap.add_argument("--engines", help="comma list of " + ", ".join(jobs.ENGINES))
+    ap.add_argument("--frames", help="START-END:STEP, a list 1,31,61 or one frame (default 1-120:30)")
+    ap.add_argument("--resolution", help="WIDTHxHEIGHT (default 960x540)")
+    ap.add_argument("--out", help="output folder (default out/compare)")
+    ap.add_argument("--jobs", help="Blender processes per engine (default 1)")
+    ap.add_argument("--samples", help="Cycles samples (EEVEE: TAA samples) of the models (default 16)")
+    ap.add_argument("--groundtruth-samples", dest="groundtruth_samples", help="path-tracing samples (default 256)")
+    ap.add_argument("--camera", help="full (default) or closeup")
+    ap.add_argument("--preset", help="material preset (default: the scene's)")
+    ap.add_argument("--blender", default=shutil.which("blender") or "blender", help="the Blender to run")
+    ap.add_argument("--no-report", action="store_true", help="render only")
+    return ap.parse_args(argv)
+
+
+def build_job(args):
+    values = jobs.load_job_file(args.job) if args.job else {}
+    for key in jobs.KEYS:
+        v = getattr(args, key, None)
+        if v is not None:
+            values[key] = v
+    job = jobs.from_values(values)
+    if job.preset:
+        from oss_material.native import load
+        names = [p["name"] for p in load().presets()]
+        if job.preset not in names:
+            raise jobs.JobError(f"unknown preset '{job.preset}'; known presets: {', '.join(names)}")
+    jobs.check_output_folder(job.out)
+    return job
+
+
+def is_complete(path):
+    """A finished image: renamed into place only once complete, and readable."""
+    if not os.path.isfile(path):
+        return False
+    import OpenImageIO as oiio
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        return False
+    inp.close()
+    return True
+
+
+class Progress:
+    def __init__(self, total, done):
+        self.total, self.done, self.start = total, done, time.monotonic()
+        self.rendered = 0
+
+    def line(self, msg):
+        self.done += 1
+        self.rendered += 1
+        elapsed = time.monotonic() - self.start
+        left = elapsed / self.rendered * (self.total - self.done)
+        print(f"[{self.done}/{self.total}] {msg}  (elapsed {elapsed:.0f} s, ~{left:.0f} s left)", flush=True)
+
+
+def run_worker(job, blender, images, progress, timings, failures, timing_log):
+    """Runs one Blender over `images`, restarting it after a crash."""
+    pending = list(images)
+    restarts = 0
+    while pending:
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(job.to_dict() | {"images": pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
+            plan = f.name
+        cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1",
+               "--python", os.path.join(HERE, "worker.py"), "--", plan]
+        current = None
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        log = []
+        for line in proc.stdout:
+            log.append(line)
+            if line.startswith("OSS_START "):
+                current = json.loads(line[10:])
+            elif line.startswith("OSS_IMAGE "):
+                rec = json.loads(line[10:])
+                key = [rec["engine"], rec["model"], rec["frame"]]
+                pending = [p for p in pending if p[:3] != key]
+                current = None
+                if rec["status"] == "ok":
+                    timings.append(rec)
+                    # Logged at once: a killed run keeps the timings of its finished images.
+                    with open(timing_log, "a") as log_file:
+                        log_file.write(json.dumps(rec) + "\n")
+                    progress.line(f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: {rec['seconds']:.2f} s")
+                else:
+                    failures.append(rec)
+                    progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+        code = proc.wait()
+        os.remove(plan)
+        if code == 0 and not pending:
+            return
+        if current is not None:  # Blender died inside this image
+            key = [current["engine"], current["model"], current["frame"]]
+            pending = [p for p in pending if p[:3] != key]
+            failures.append(current | {"status": "failed", "error": f"Blender exited with status {code}"})
+            progress.line(f"FAILED {current['model']} {current['engine']} frame {current['frame']}: "
+                          f"Blender exited with status {code}")
+        if pending:
+            restarts += 1
+            if restarts > MAX_RESTARTS or current is None:
+                tail = "".join(log[-15:])
+                raise RuntimeError(f"Blender exited with status {code} before finishing; its last output:\n{tail}")
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        job = build_job(args)
+        if not shutil.which(args.blender) and not os.path.isfile(args.blender):
+            raise jobs.JobError(f"Blender '{args.blender}' not found (make deps installs it)")
+    except jobs.JobError as exc:
+        print(f"oss-compare: error: {exc}", file=sys.stderr)
+        return 2
+    images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]
+    todo = [i for i in images if not is_complete(i[3])]
+    print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
+    progress = Progress(len(images), len(images) - len(todo))
+    timings, failures = [], []
+    timing_log = os.path.join(job.out, "timings.jsonl")
+    try:
+        for engine in jobs.ENGINES:
+            mine = [list(i) for i in todo if i[0] == engine]
+            if not mine:
+                continue
+            frames = sorted({i[2] for i in mine})
+            chunks = [frames[k::job.jobs] for k in range(job.jobs)]
+            procs = []
+            for chunk in chunks:
+                part = [i for i in mine if i[2] in chunk]
+                if part:
+                    procs.append(part)
+            # --jobs N: the chunks run one after another when N is 1, else in threads.
+            if len(procs) == 1:
+                run_worker(job, args.blender, procs[0], progress, timings, failures, timing_log)
+            else:
+                import threading
+                errors = []
+
+                def run(part):
+                    try:
+                        run_worker(job, args.blender, part, progress, timings, failures, timing_log)
+                    except RuntimeError as exc:
+                        errors.append(exc)
+                threads = [threading.Thread(target=run, args=(p,)) for p in procs]
+                for t in threads:
+                    t.start()
+                for t in threads:
+                    t.join()
+                if errors:
+                    raise errors[0]
+    except RuntimeError as exc:
+        print(f"oss-compare: error: {exc}", file=sys.stderr)
+        return 1
+    if failures:
+        print(f"oss-compare: {len(failures)} image(s) failed:", file=sys.stderr)
+        for rec in failures:
+            print(f"  {rec['model']} {rec['engine']} frame {rec['frame']}: {rec.get('error')}", file=sys.stderr)
+    if not args.no_report:
+        from . import report
+        index = report.build(job)
+        print(f"oss-compare: report {index}")
+        print(report.timing_text(job))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

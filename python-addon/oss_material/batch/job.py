@@ -1,0 +1,173 @@
+"""A comparison job: what to render, validated before anything runs. Built
+from command-line options or a JSON/TOML job file; unknown keys are errors.
+bpy-free."""
+
+import json
+import os
+import re
+from dataclasses import dataclass, field
+
+MODELS = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth")
+ENGINES = ("eevee", "cycles")
+SCENES = {"character": 120, "character-white": 120}  # scene: frame count
+KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
+        "camera", "preset"}
+CAMERAS = ("full", "closeup")
+
+
+class JobError(ValueError):
+    """A job that cannot run; the message names the option or key."""
+
+
+@dataclass
+class Job:
+    scene: str = "character"
+    models: tuple = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth")
+    engines: tuple = ENGINES
+    frames: tuple = (1, 31, 61, 91)
+    resolution: tuple = (960, 540)
+    out: str = "out/compare"
+    jobs: int = 1
+    samples: int = 16                 # Cycles samples of the models (EEVEE: TAA samples)
+    groundtruth_samples: int = 256    # Cycles path tracing of the exact medium
+    camera: str = "full"
+    preset: str = ""                  # default: the scene's (skin1, or white_coated)
+    extra: dict = field(default_factory=dict)
+
+    def images(self):
+        """Every (engine, model, frame) to render; the ground truth once, in Cycles."""
+        out = []
+        for frame in self.frames:
+            for engine in self.engines:
+                for model in self.models:
+                    if model != "groundtruth":
+                        out.append((engine, model, frame))
+            if "groundtruth" in self.models:
+                out.append(("cycles", "groundtruth", frame))
+        return out
+
+    def image_path(self, engine, model, frame):
+        return os.path.join(self.out, "exr", f"{model}_{engine}_{frame:04d}.exr")
+
+    def to_dict(self):
+        return {"scene": self.scene, "models": list(self.models), "engines": list(self.engines),
+                "frames": list(self.frames), "resolution": list(self.resolution), "out": self.out,
+                "jobs": self.jobs, "samples": self.samples, "groundtruth_samples": self.groundtruth_samples,
+                "camera": self.camera, "preset": self.preset}
+
+
+def parse_frames(text, scene):
+    """'1-120:30' (start-end:step), '1,31,61' or '5' -> frames, inside the scene."""
+    last = SCENES[scene]
+    frames = []
+    for part in str(text).split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:-(\d+)(?::(\d+))?)?", part)
+        if not m:
+            raise JobError(f"frames '{text}': expected START-END:STEP, a list like 1,31,61, or a frame number")
+        start = int(m.group(1))
+        end = int(m.group(2) or start)
+        step = int(m.group(3) or 1)
+        if step < 1 or end < start:
+            raise JobError(f"frames '{text}': expected START <= END and STEP >= 1")
+        frames.extend(range(start, end + 1, step))
+    bad = [f for f in frames if not 1 <= f <= last]
+    if bad:
+        raise JobError(f"frames '{text}': frame {bad[0]} is outside the scene '{scene}' (frames 1-{last})")
+    return tuple(sorted(set(frames)))
+
+
+def parse_resolution(text):
+    m = re.fullmatch(r"(\d+)x(\d+)", str(text).strip())
+    if not m or not (8 <= int(m.group(1)) <= 8192 and 8 <= int(m.group(2)) <= 8192):
+        raise JobError(f"resolution '{text}': expected WIDTHxHEIGHT, each 8 to 8192 (e.g. 960x540)")
+    return int(m.group(1)), int(m.group(2))
+
+
+def _names(value, allowed, what):
+    items = value if isinstance(value, (list, tuple)) else [s.strip() for s in str(value).split(",") if s.strip()]
+    if not items:
+        raise JobError(f"{what}: expected at least one of {', '.join(allowed)}")
+    for item in items:
+        if item not in allowed:
+            raise JobError(f"unknown {what[:-1]} '{item}': expected one of {', '.join(allowed)}")
+    return tuple(dict.fromkeys(items))
+
+
+def _positive_int(value, what, lo=1, hi=1 << 20):
+    try:
+        n = int(value)
+    except (TypeError, ValueError):
+        raise JobError(f"{what} '{value}': expected an integer") from None
+    if not lo <= n <= hi or n != float(value):
+        raise JobError(f"{what} '{value}': expected an integer from {lo} to {hi}")
+    return n
+
+
+def check_output_folder(path):
+    """Creates the folder if needed and checks it can be written."""
+    try:
+        os.makedirs(os.path.join(path, "exr"), exist_ok=True)
+        probe = os.path.join(path, ".oss-write-test")
+        with open(probe, "w") as f:
+            f.write("ok")
+        os.remove(probe)
+    except OSError as exc:
+        raise JobError(f"output folder '{path}' cannot be written: {exc.strerror or exc}") from None
+
+
+def from_values(values):
+    """A Job from a dict of option values (command line or job file)."""
+    unknown = set(values) - KEYS
+    if unknown:
+        raise JobError(f"unknown key '{sorted(unknown)[0]}': expected {', '.join(sorted(KEYS))}")
+    job = Job()
+    scene = values.get("scene", job.scene)
+    if scene not in SCENES:
+        raise JobError(f"unknown scene '{scene}': expected one of {', '.join(SCENES)}")
+    job.scene = scene
+    if "models" in values:
+        job.models = _names(values["models"], MODELS, "models")
+    if "engines" in values:
+        job.engines = _names(values["engines"], ENGINES, "engines")
+    if "frames" in values:
+        job.frames = parse_frames(",".join(map(str, values["frames"])) if isinstance(values["frames"], list)
+                                  else values["frames"], scene)
+    if "resolution" in values:
+        r = values["resolution"]
+        job.resolution = parse_resolution(f"{r[0]}x{r[1]}" if isinstance(r, (list, tuple)) else r)
+    if "out" in values:
+        job.out = str(values["out"])
+    if "jobs" in values:
+        job.jobs = _positive_int(values["jobs"], "jobs", 1, 64)
+    if "samples" in values:
+        job.samples = _positive_int(values["samples"], "samples", 1, 65536)
+    if "groundtruth_samples" in values:
+        job.groundtruth_samples = _positive_int(values["groundtruth_samples"], "groundtruth_samples", 1, 1 << 20)
+    if "camera" in values:
+        if values["camera"] not in CAMERAS:
+            raise JobError(f"unknown camera '{values['camera']}': expected one of {', '.join(CAMERAS)}")
+        job.camera = values["camera"]
+    if "preset" in values:
+        job.preset = str(values["preset"])
+    return job
+
+
+def load_job_file(path):
+    """Values from a .json or .toml job file."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as exc:
+        raise JobError(f"job file '{path}' cannot be read: {exc.strerror}") from None
+    try:
+        if path.endswith(".toml"):
+            import tomllib
+            values = tomllib.loads(data.decode())
+        else:
+            values = json.loads(data)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise JobError(f"job file '{path}' is not valid {'TOML' if path.endswith('.toml') else 'JSON'}: {exc}") from None
+    if not isinstance(values, dict):
+        raise JobError(f"job file '{path}': expected a table of keys")
+    return values

@@ -1,0 +1,247 @@
+"""The comparison report, from the rendered EXRs (OpenImageIO): display PNGs
+through Blender's OCIO config and view, a labelled sheet per frame,
+difference images and metrics (RMSE, PSNR, SSIM over the character's pixels)
+against the path-traced ground truth, timing tables, a frame-time plot
+(matplotlib) and index.html. Every file is written under a temporary name and
+renamed."""
+
+import html
+import json
+import os
+import statistics
+
+import numpy as np
+
+BLENDER_OCIO = "/usr/share/blender/datafiles/colormanagement/config.ocio"
+DISPLAY, VIEW = "sRGB", "Standard"
+DIFF_GAIN = 4.0
+
+
+def _atomic(path, write):
+    tmp = f"{path}.tmp{os.getpid()}{os.path.splitext(path)[1]}"
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def load(path):
+    import OpenImageIO as oiio
+    buf = oiio.ImageBuf(path)
+    px = buf.get_pixels(oiio.FLOAT)
+    if px is None or buf.has_error:
+        raise RuntimeError(f"cannot read {path}: {buf.geterror()}")
+    return np.asarray(px)
+
+
+def to_display(linear_rgba):
+    """Linear scene-referred RGBA -> display-referred RGB in [0, 1] (OCIO)."""
+    import OpenImageIO as oiio
+    spec = oiio.ImageSpec(linear_rgba.shape[1], linear_rgba.shape[0], 4, oiio.FLOAT)
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(), np.ascontiguousarray(linear_rgba, dtype=np.float32))
+    out = oiio.ImageBufAlgo.ociodisplay(buf, DISPLAY, VIEW, "Linear", colorconfig=BLENDER_OCIO)
+    if out.has_error:
+        raise RuntimeError(f"OCIO display transform failed: {out.geterror()}")
+    return np.clip(np.asarray(out.get_pixels(oiio.FLOAT))[:, :, :3], 0.0, 1.0)
+
+
+def write_png(path, rgb):
+    import OpenImageIO as oiio
+    spec = oiio.ImageSpec(rgb.shape[1], rgb.shape[0], 3, oiio.UINT8)
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(), np.ascontiguousarray(rgb, dtype=np.float32))
+
+    def write(tmp):
+        if not buf.write(tmp):
+            raise RuntimeError(f"cannot write {path}: {buf.geterror()}")
+    _atomic(path, write)
+
+
+def _ssim(a, b, mask):
+    """SSIM (Wang et al. 2004) of two [0, 1] luminance images, 7x7 box
+    windows, averaged over the windows centred on mask pixels."""
+    c1, c2 = 0.01 ** 2, 0.03 ** 2
+
+    def box(x):
+        k = 7
+        p = np.pad(x, k // 2, mode="edge")
+        c = np.cumsum(np.cumsum(p, 0), 1)
+        c = np.pad(c, ((1, 0), (1, 0)))
+        return (c[k:, k:] - c[:-k, k:] - c[k:, :-k] + c[:-k, :-k]) / (k * k)
+
+    mu_a, mu_b = box(a), box(b)
+    va, vb = box(a * a) - mu_a ** 2, box(b * b) - mu_b ** 2
+    cov = box(a * b) - mu_a * mu_b
+    s = ((2 * mu_a * mu_b + c1) * (2 * cov + c2)) / ((mu_a ** 2 + mu_b ** 2 + c1) * (va + vb + c2))
+    return float(np.mean(s[mask]))
+
+
+def metrics(image, truth):
+    """RMSE (linear RGB), PSNR (peak: the truth's largest value) and SSIM
+    (display-referred luminance) over the truth's character pixels."""
+    mask = truth[:, :, 3] > 0.5
+    if not mask.any():
+        raise RuntimeError("the ground truth has no character pixels")
+    diff = image[:, :, :3][mask] - truth[:, :, :3][mask]
+    rmse = float(np.sqrt(np.mean(diff ** 2)))
+    peak = float(np.max(truth[:, :, :3][mask]))
+    psnr = float("inf") if rmse == 0 else 20.0 * np.log10(peak / rmse)
+    lum = np.array([0.2126, 0.7152, 0.0722])
+    ssim = _ssim(to_display(image) @ lum, to_display(truth) @ lum, mask)
+    return {"rmse": rmse, "psnr": psnr, "ssim": ssim}
+
+
+def timing_rows(job):
+    path = os.path.join(job.out, "timings.jsonl")
+    records = {}
+    if os.path.exists(path):
+        for line in open(path):
+            if line.strip():
+                rec = json.loads(line)
+                records[(rec["model"], rec["engine"], rec["frame"])] = rec  # the latest run wins
+    rows = []
+    for model in job.models:
+        for engine in job.engines if model != "groundtruth" else ["cycles"]:
+            recs = [r for (m, e, f), r in sorted(records.items()) if m == model and e == engine and f in job.frames]
+            if not recs:
+                continue
+            t = [r["seconds"] for r in recs]
+            every30 = [r["seconds"] for r in recs if (r["frame"] - 1) % 30 == 0]
+            compile_s = [r["compile_seconds"] for r in recs if r.get("compile_seconds") is not None]
+            rows.append({"model": model, "engine": engine, "frames": len(t), "mean": statistics.mean(t),
+                         "median": statistics.median(t), "min": min(t), "max": max(t),
+                         "every30": statistics.mean(every30) if every30 else None,
+                         "compile": max(compile_s) if compile_s else None,
+                         "peak_mb": max(r.get("peak_mb", 0.0) for r in recs), "series": [(r["frame"], r["seconds"]) for r in recs]})
+    return rows
+
+
+def timing_text(job):
+    rows = timing_rows(job)
+    lines = [f"{'model':15s} {'engine':7s} {'frames':>6s} {'mean s':>8s} {'median s':>8s} {'min s':>7s} {'max s':>7s} "
+             f"{'every30 s':>9s} {'compile s':>9s} {'peak MB':>8s}"]
+    for r in rows:
+        fmt = lambda v: f"{v:.3f}" if v is not None else "-"
+        lines.append(f"{r['model']:15s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
+                     f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} {r['peak_mb']:8.1f}")
+    return "\n".join(lines)
+
+
+def _plot(job, rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for r in rows:
+        frames, secs = zip(*r["series"])
+        ax.plot(frames, secs, marker="o", label=f"{r['model']} ({r['engine']})")
+    ax.set_xlabel("frame")
+    ax.set_ylabel("render time (s)")
+    ax.set_title(f"Frame time per model, {job.resolution[0]}x{job.resolution[1]}")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
+    plt.close(fig)
+
+
+def _sheet(job, frame, tiles, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cols = min(4, len(tiles))
+    rows = (len(tiles) + cols - 1) // cols
+    w, h = job.resolution
+    fig, axes = plt.subplots(rows, cols, figsize=(cols * 3.2, rows * 3.2 * h / w + 0.3 * rows), squeeze=False)
+    for ax in axes.flat:
+        ax.axis("off")
+    for ax, (label, rgb) in zip(axes.flat, tiles):
+        ax.imshow(rgb)
+        ax.set_title(label, fontsize=8)
+    fig.suptitle(f"frame {frame}", fontsize=9)
+    fig.tight_layout()
+    _atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    plt.close(fig)
+
+
+def build(job):
+    """Writes the report into job.out; returns the path of index.html."""
+    out = job.out
+    for sub in ("png", "diff", "sheets"):
+        os.makedirs(os.path.join(out, sub), exist_ok=True)
+    table = {}   # (model, engine) -> [metrics per frame]
+    sheets = []
+    for frame in job.frames:
+        truth_path = job.image_path("cycles", "groundtruth", frame)
+        truth = load(truth_path) if "groundtruth" in job.models and os.path.exists(truth_path) else None
+        tiles = []
+        for engine in job.engines:
+            for model in job.models:
+                if model == "groundtruth":
+                    continue
+                path = job.image_path(engine, model, frame)
+                if not os.path.exists(path):
+                    continue
+                img = load(path)
+                rgb = to_display(img)
+                name = f"{model}_{engine}_{frame:04d}.png"
+                write_png(os.path.join(out, "png", name), rgb)
+                tiles.append((f"{model} ({engine})", rgb))
+                if truth is not None:
+                    table.setdefault((model, engine), []).append(metrics(img, truth))
+                    diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
+                    write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
+        if truth is not None:
+            rgb = to_display(truth)
+            write_png(os.path.join(out, "png", f"groundtruth_cycles_{frame:04d}.png"), rgb)
+            tiles.append(("ground truth (Cycles path tracing)", rgb))
+        if tiles:
+            sheet = os.path.join(out, "sheets", f"frame_{frame:04d}.png")
+            _sheet(job, frame, tiles, sheet)
+            sheets.append((frame, os.path.relpath(sheet, out)))
+    rows = timing_rows(job)
+    if rows:
+        _plot(job, rows, os.path.join(out, "frame_time.png"))
+    summary = []
+    for (model, engine), ms in sorted(table.items()):
+        summary.append({"model": model, "engine": engine, "frames": len(ms),
+                        "rmse": statistics.mean(m["rmse"] for m in ms),
+                        "psnr": statistics.mean(m["psnr"] for m in ms),
+                        "ssim": statistics.mean(m["ssim"] for m in ms)})
+    _atomic(os.path.join(out, "metrics.json"),
+            lambda tmp: open(tmp, "w").write(json.dumps({"metrics": summary, "timing": [
+                {k: v for k, v in r.items() if k != "series"} for r in rows]}, indent=2)))
+    index = os.path.join(out, "index.html")
+    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets)))
+    return index
+
+
+def _html(job, summary, rows, sheets):
+    e = html.escape
+    parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
+             "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+             "td,th{border:1px solid #999;padding:3px 8px;text-align:right}img{max-width:100%}</style>",
+             f"<h1>OSS Material comparison: {e(job.scene)}</h1>",
+             f"<p>{job.resolution[0]}x{job.resolution[1]}, frames {', '.join(map(str, job.frames))}, camera "
+             f"{e(job.camera)}; models at {job.samples} samples, ground truth: Cycles path tracing of the exact "
+             f"medium at {job.groundtruth_samples} samples. Images: linear EXR in <code>exr/</code>, display PNGs "
+             f"({DISPLAY}, {VIEW}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
+    if summary:
+        parts.append("<h2>Against the ground truth (character pixels)</h2><table><tr><th>model</th><th>engine</th>"
+                     "<th>frames</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th></tr>")
+        for s in summary:
+            parts.append(f"<tr><td>{e(s['model'])}</td><td>{e(s['engine'])}</td><td>{s['frames']}</td>"
+                         f"<td>{s['rmse']:.4f}</td><td>{s['psnr']:.2f}</td><td>{s['ssim']:.4f}</td></tr>")
+        parts.append("</table>")
+    if rows:
+        parts.append("<h2>Timing (seconds per frame)</h2><table><tr><th>model</th><th>engine</th><th>frames</th>"
+                     "<th>mean</th><th>median</th><th>min</th><th>max</th><th>every 30 frames</th>"
+                     "<th>compile</th><th>peak MB</th></tr>")
+        f = lambda v: f"{v:.3f}" if v is not None else "-"
+        for r in rows:
+            parts.append(f"<tr><td>{e(r['model'])}</td><td>{e(r['engine'])}</td><td>{r['frames']}</td>"
+                         f"<td>{r['mean']:.3f}</td><td>{r['median']:.3f}</td><td>{r['min']:.3f}</td>"
+                         f"<td>{r['max']:.3f}</td><td>{f(r['every30'])}</td><td>{f(r['compile'])}</td>"
+                         f"<td>{r['peak_mb']:.1f}</td></tr>")
+        parts.append("</table><p><img src='frame_time.png' alt='frame time per model'></p>")
+    for frame, sheet in sheets:
+        parts.append(f"<h2>Frame {frame}</h2><p><img src='{e(sheet)}' alt='frame {frame}'></p>")
+    return "\n".join(parts) + "\n"
