@@ -17,7 +17,7 @@ PYTHON := /usr/bin/python3
 DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
                 python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
                 glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri \
-                blender xvfb xauth
+                blender xvfb xauth python3-openimageio python3-matplotlib
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -47,8 +47,16 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
+# The main job: every model of the character in EEVEE and Cycles against the
+# path-traced ground truth (about 5 minutes on 2 cores); prints the report's
+# path and the timing table. DEMO_ARGS adds or overrides oss-compare options.
+DEMO_ARGS ?=
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
+	$(BUILD_DIR)/bin/oss-compare --scene character \
+	  --models brdf,bssrdf,oss,principled,principled-sss,groundtruth --engines eevee,cycles \
+	  --frames 1-120:60 --resolution 480x270 --samples 16 --groundtruth-samples 512 \
+	  --out out/demo $(DEMO_ARGS)
 
 bench: build
 	$(BUILD_DIR)/bench/oss_bench

@@ -29,11 +29,16 @@ SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
 
 
+class SceneFailure(Exception):
+    """The scene cannot be rendered at all (no camera, no light, frames outside)."""
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(prog="oss-compare", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--job", help="a JSON or TOML job file (its keys: " + ", ".join(sorted(jobs.KEYS)) + ")")
-    ap.add_argument("--scene", help="character (Skin1) or character-white (the paper's Figure 1)")
+    ap.add_argument("--scene", help="character (Skin1), character-white (the paper's Figure 1), or a .blend "
+                                    "(its meshes, camera and first point light)")
     ap.add_argument("--models", help="comma list of " + ", ".join(jobs.MODELS))
     ap.add_argument("--engines", help="comma list of " + ", ".join(jobs.ENGINES))
     ap.add_argument("--frames", help="START-END:STEP, a list 1,31,61 or one frame (default 1-120:30)")
@@ -44,6 +49,7 @@ def parse_args(argv):
     ap.add_argument("--groundtruth-samples", dest="groundtruth_samples", help="path-tracing samples (default 256)")
     ap.add_argument("--camera", help="full (default) or closeup")
     ap.add_argument("--preset", help="material preset (default: the scene's)")
+    ap.add_argument("--texture", help="none (default) or grey: the paper's grey-level texture on the models")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender", help="the Blender to run")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap.parse_args(argv)
@@ -90,39 +96,63 @@ class Progress:
         print(f"[{self.done}/{self.total}] {msg}  (elapsed {elapsed:.0f} s, ~{left:.0f} s left)", flush=True)
 
 
+class Worker:
+    """One Blender process over a list of images, read line by line."""
+
+    def __init__(self, job, blender, pending, progress, timings, failures, timing_log):
+        self.pending, self.current, self.log = list(pending), None, []
+        self.progress, self.timings, self.failures, self.timing_log = progress, timings, failures, timing_log
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
+            self.plan = f.name
+        self.cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1",
+                    "--python", os.path.join(HERE, "worker.py"), "--", self.plan]
+
+    def run(self):
+        """Returns Blender's exit status; raises SceneFailure if the scene is unusable."""
+        proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            for line in proc.stdout:
+                self.log.append(line)
+                self._line(line)
+            return proc.wait()
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            os.remove(self.plan)
+
+    def _line(self, line):
+        if line.startswith("OSS_START "):
+            self.current = json.loads(line[10:])
+        elif line.startswith("OSS_ERROR "):
+            raise SceneFailure(json.loads(line[10:])["error"])
+        elif line.startswith("OSS_IMAGE "):
+            rec = json.loads(line[10:])
+            key = [rec["engine"], rec["model"], rec["frame"]]
+            self.pending = [p for p in self.pending if p[:3] != key]
+            self.current = None
+            if rec["status"] == "ok":
+                self.timings.append(rec)
+                # Logged at once: a killed run keeps the timings of its finished images.
+                with open(self.timing_log, "a") as log_file:
+                    log_file.write(json.dumps(rec) + "\n")
+                self.progress.line(f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: "
+                                   f"{rec['seconds']:.2f} s")
+            else:
+                self.failures.append(rec)
+                self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+
+
 def run_worker(job, blender, images, progress, timings, failures, timing_log):
-    """Runs one Blender over `images`, restarting it after a crash."""
+    """Runs Blender over `images`, restarting it after a crash: the image it
+    died in is reported failed and the others go on."""
     pending = list(images)
     restarts = 0
     while pending:
-        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-            json.dump(job.to_dict() | {"images": pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
-            plan = f.name
-        cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1",
-               "--python", os.path.join(HERE, "worker.py"), "--", plan]
-        current = None
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        log = []
-        for line in proc.stdout:
-            log.append(line)
-            if line.startswith("OSS_START "):
-                current = json.loads(line[10:])
-            elif line.startswith("OSS_IMAGE "):
-                rec = json.loads(line[10:])
-                key = [rec["engine"], rec["model"], rec["frame"]]
-                pending = [p for p in pending if p[:3] != key]
-                current = None
-                if rec["status"] == "ok":
-                    timings.append(rec)
-                    # Logged at once: a killed run keeps the timings of its finished images.
-                    with open(timing_log, "a") as log_file:
-                        log_file.write(json.dumps(rec) + "\n")
-                    progress.line(f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: {rec['seconds']:.2f} s")
-                else:
-                    failures.append(rec)
-                    progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
-        code = proc.wait()
-        os.remove(plan)
+        worker = Worker(job, blender, pending, progress, timings, failures, timing_log)
+        code = worker.run()
+        pending, current = worker.pending, worker.current
         if code == 0 and not pending:
             return
         if current is not None:  # Blender died inside this image
@@ -134,7 +164,7 @@ def run_worker(job, blender, images, progress, timings, failures, timing_log):
         if pending:
             restarts += 1
             if restarts > MAX_RESTARTS or current is None:
-                tail = "".join(log[-15:])
+                tail = "".join(worker.log[-15:])
                 raise RuntimeError(f"Blender exited with status {code} before finishing; its last output:\n{tail}")
 
 
@@ -175,7 +205,7 @@ def main(argv=None):
                 def run(part):
                     try:
                         run_worker(job, args.blender, part, progress, timings, failures, timing_log)
-                    except RuntimeError as exc:
+                    except (RuntimeError, SceneFailure) as exc:
                         errors.append(exc)
                 threads = [threading.Thread(target=run, args=(p,)) for p in procs]
                 for t in threads:
@@ -184,6 +214,9 @@ def main(argv=None):
                     t.join()
                 if errors:
                     raise errors[0]
+    except SceneFailure as exc:
+        print(f"oss-compare: error: {exc}", file=sys.stderr)
+        return 2
     except RuntimeError as exc:
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 1

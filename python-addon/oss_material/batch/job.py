@@ -11,7 +11,8 @@ MODELS = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth"
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
-        "camera", "preset"}
+        "camera", "preset", "texture"}
+TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 
 
@@ -32,6 +33,7 @@ class Job:
     groundtruth_samples: int = 256    # Cycles path tracing of the exact medium
     camera: str = "full"
     preset: str = ""                  # default: the scene's (skin1, or white_coated)
+    texture: str = "none"             # "grey": the paper's grey-level texture on the models
     extra: dict = field(default_factory=dict)
 
     def images(self):
@@ -53,12 +55,13 @@ class Job:
         return {"scene": self.scene, "models": list(self.models), "engines": list(self.engines),
                 "frames": list(self.frames), "resolution": list(self.resolution), "out": self.out,
                 "jobs": self.jobs, "samples": self.samples, "groundtruth_samples": self.groundtruth_samples,
-                "camera": self.camera, "preset": self.preset}
+                "camera": self.camera, "preset": self.preset, "texture": self.texture}
 
 
 def parse_frames(text, scene):
-    """'1-120:30' (start-end:step), '1,31,61' or '5' -> frames, inside the scene."""
-    last = SCENES[scene]
+    """'1-120:30' (start-end:step), '1,31,61' or '5' -> frames, inside the scene
+    (a .blend scene's range is checked by the worker, which reads it)."""
+    last = SCENES.get(scene, 1 << 20)
     frames = []
     for part in str(text).split(","):
         part = part.strip()
@@ -123,8 +126,12 @@ def from_values(values):
         raise JobError(f"unknown key '{sorted(unknown)[0]}': expected {', '.join(sorted(KEYS))}")
     job = Job()
     scene = values.get("scene", job.scene)
-    if scene not in SCENES:
-        raise JobError(f"unknown scene '{scene}': expected one of {', '.join(SCENES)}")
+    if scene not in SCENES and not str(scene).endswith(".blend"):
+        raise JobError(f"unknown scene '{scene}': expected one of {', '.join(SCENES)}, or a .blend file")
+    if str(scene).endswith(".blend"):
+        if not os.path.isfile(scene):
+            raise JobError(f"unknown scene '{scene}': no such .blend file")
+        scene = os.path.abspath(scene)
     job.scene = scene
     if "models" in values:
         job.models = _names(values["models"], MODELS, "models")
@@ -150,6 +157,10 @@ def from_values(values):
         job.camera = values["camera"]
     if "preset" in values:
         job.preset = str(values["preset"])
+    if "texture" in values:
+        if values["texture"] not in TEXTURES:
+            raise JobError(f"unknown texture '{values['texture']}': expected one of {', '.join(TEXTURES)}")
+        job.texture = values["texture"]
     return job
 
 

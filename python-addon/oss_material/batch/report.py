@@ -169,6 +169,7 @@ def build(job):
         os.makedirs(os.path.join(out, sub), exist_ok=True)
     table = {}   # (model, engine) -> [metrics per frame]
     sheets = []
+    noise = []   # the ground truth's residual noise (RMSE) per frame
     for frame in job.frames:
         truth_path = job.image_path("cycles", "groundtruth", frame)
         truth = load(truth_path) if "groundtruth" in job.models and os.path.exists(truth_path) else None
@@ -190,6 +191,14 @@ def build(job):
                     diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
                     write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
         if truth is not None:
+            folder, name = os.path.split(truth_path)
+            halves = [os.path.join(folder, "halves", name.replace(".exr", f"_{h}.exr")) for h in "ab"]
+            if all(os.path.exists(h) for h in halves):
+                a, b = load(halves[0]), load(halves[1])
+                mask = truth[:, :, 3] > 0.5
+                # The mean of two independent halves has half the variance of
+                # one: its noise is RMSE(a - b) / 2.
+                noise.append(float(np.sqrt(np.mean((a[:, :, :3][mask] - b[:, :, :3][mask]) ** 2))) / 2.0)
             rgb = to_display(truth)
             write_png(os.path.join(out, "png", f"groundtruth_cycles_{frame:04d}.png"), rgb)
             tiles.append(("ground truth (Cycles path tracing)", rgb))
@@ -207,14 +216,15 @@ def build(job):
                         "psnr": statistics.mean(m["psnr"] for m in ms),
                         "ssim": statistics.mean(m["ssim"] for m in ms)})
     _atomic(os.path.join(out, "metrics.json"),
-            lambda tmp: open(tmp, "w").write(json.dumps({"metrics": summary, "timing": [
+            lambda tmp: open(tmp, "w").write(json.dumps({"metrics": summary, "groundtruth_noise_rmse": noise,
+                                                         "timing": [
                 {k: v for k, v in r.items() if k != "series"} for r in rows]}, indent=2)))
     index = os.path.join(out, "index.html")
-    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets)))
+    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets, noise)))
     return index
 
 
-def _html(job, summary, rows, sheets):
+def _html(job, summary, rows, sheets, noise):
     e = html.escape
     parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -224,6 +234,10 @@ def _html(job, summary, rows, sheets):
              f"{e(job.camera)}; models at {job.samples} samples, ground truth: Cycles path tracing of the exact "
              f"medium at {job.groundtruth_samples} samples. Images: linear EXR in <code>exr/</code>, display PNGs "
              f"({DISPLAY}, {VIEW}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
+    if noise:
+        parts.append(f"<p>Ground truth residual noise (RMSE of the {job.groundtruth_samples}-sample mean, from two "
+                     f"independent halves): {statistics.mean(noise):.4f} on average over {len(noise)} frame(s); "
+                     "model RMSEs below that level are within the truth's own noise.</p>")
     if summary:
         parts.append("<h2>Against the ground truth (character pixels)</h2><table><tr><th>model</th><th>engine</th>"
                      "<th>frames</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th></tr>")

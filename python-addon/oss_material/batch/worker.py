@@ -32,8 +32,8 @@ def _peak_rss_mb():
 class Materials:
     """The comparison set for one preset; each material is made once."""
 
-    def __init__(self, native, preset, light, mm_per_unit, light_radius):
-        self.native, self.preset, self.light = native, preset, light
+    def __init__(self, native, preset, light, mm_per_unit, light_radius, texture):
+        self.native, self.preset, self.light, self.texture = native, preset, light, texture
         self.mm_per_unit, self.light_radius = mm_per_unit, light_radius
         self.optics = native.Material(preset)
         self.cache = {}
@@ -44,6 +44,16 @@ class Materials:
                 "principled", "principled-sss", "groundtruth") else self._oss(model)
         return self.cache[model]
 
+    def _grey(self, tree):
+        """The paper's grey-level texture: procedural noise between 0.45 and 0.9."""
+        noise = tree.nodes.new("ShaderNodeTexNoise")
+        noise.inputs["Scale"].default_value = 40.0
+        ramp = tree.nodes.new("ShaderNodeValToRGB")
+        ramp.color_ramp.elements[0].color = (0.45, 0.45, 0.45, 1.0)
+        ramp.color_ramp.elements[1].color = (0.9, 0.9, 0.9, 1.0)
+        tree.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
+        return ramp.outputs["Color"]
+
     def _oss(self, model):
         from oss_material import material as materials
         mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {model}")
@@ -51,6 +61,15 @@ class Materials:
         # L = light power / (4 pi R^2): the irradiance at the light's orbit, as
         # the physically based materials receive it there.
         node.inputs["L_per_W"].default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)
+        if self.texture == "grey":
+            t = mat.node_tree
+            mix = t.nodes.new("ShaderNodeMixRGB")
+            mix.blend_type, mix.inputs["Fac"].default_value = "MULTIPLY", 1.0
+            t.links.new(node.outputs["Radiance"], mix.inputs["Color1"])
+            t.links.new(self._grey(t), mix.inputs["Color2"])
+            emission = t.nodes.new("ShaderNodeEmission")
+            t.links.new(mix.outputs[0], emission.inputs["Color"])
+            t.links.new(emission.outputs[0], t.nodes["Material Output"].inputs["Surface"])
         return mat
 
     def _albedo(self):
@@ -62,6 +81,13 @@ class Materials:
         bsdf = mat.node_tree.nodes["Principled BSDF"]
         albedo = self._albedo()
         bsdf.inputs["Base Color"].default_value = (*albedo, 1.0)
+        if self.texture == "grey":
+            t = mat.node_tree
+            mix = t.nodes.new("ShaderNodeMixRGB")
+            mix.blend_type, mix.inputs["Fac"].default_value = "MULTIPLY", 1.0
+            mix.inputs["Color1"].default_value = (*albedo, 1.0)
+            t.links.new(self._grey(t), mix.inputs["Color2"])
+            t.links.new(mix.outputs[0], bsdf.inputs["Base Color"])
         bsdf.inputs["Roughness"].default_value = self.optics.alpha_x
         bsdf.inputs["IOR"].default_value = self.optics.eta
         if sss:
@@ -142,6 +168,73 @@ def _render(scene, path):
     return seconds
 
 
+def halves_paths(path):
+    """The two independent half-sample renders behind a ground-truth image."""
+    folder, name = os.path.split(path)
+    return [os.path.join(folder, "halves", name.replace(".exr", f"_{h}.exr")) for h in "ab"]
+
+
+def _render_groundtruth(scene, path, samples):
+    """Two renders of samples/2 with different seeds, averaged; the halves stay
+    beside it so that the report can measure the residual noise."""
+    import numpy as np
+    import OpenImageIO as oiio
+    halves = halves_paths(path)
+    os.makedirs(os.path.dirname(halves[0]), exist_ok=True)
+    scene.cycles.samples = max(1, samples // 2)
+    seconds = 0.0
+    pixels = []
+    for seed, half in zip((1, 2), halves):
+        scene.cycles.seed = seed
+        seconds += _render(scene, half)
+        pixels.append(np.asarray(oiio.ImageBuf(half).get_pixels(oiio.FLOAT)))
+    mean = 0.5 * (pixels[0] + pixels[1])
+    spec = oiio.ImageSpec(mean.shape[1], mean.shape[0], mean.shape[2], oiio.FLOAT)
+    spec.attribute("compression", "zip")
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(), mean.astype(np.float32))
+    tmp = f"{path}.tmp{os.getpid()}.exr"
+    if not buf.write(tmp):
+        raise RuntimeError(f"cannot write {path}: {buf.geterror()}")
+    os.replace(tmp, path)
+    return seconds
+
+
+class SceneError(Exception):
+    pass
+
+
+def _load_scene(plan, character):
+    """The scripted character, or a user's .blend (its meshes, camera and first
+    point light; frames must lie in its range)."""
+    if plan["scene"].endswith(".blend"):
+        bpy.ops.wm.open_mainfile(filepath=plan["scene"])
+        scene = bpy.context.scene
+        name = os.path.basename(plan["scene"])
+        if scene.camera is None:
+            raise SceneError(f"scene '{name}' has no camera")
+        lights = [o for o in scene.objects if o.type == "LIGHT" and o.data.type == "POINT"]
+        if not lights:
+            raise SceneError(f"scene '{name}' has no point light")
+        meshes = [o for o in scene.objects if o.type == "MESH"]
+        if not meshes:
+            raise SceneError(f"scene '{name}' has no mesh")
+        outside = [f for f in plan["frames"] if not scene.frame_start <= f <= scene.frame_end]
+        if outside:
+            raise SceneError(f"frame {outside[0]} is outside the scene '{name}' "
+                             f"(frames {scene.frame_start}-{scene.frame_end})")
+        light = lights[0]
+        radius = (light.matrix_world.translation - meshes[0].matrix_world.translation).length or 1.0
+        scene.render.resolution_x, scene.render.resolution_y = plan["resolution"]
+        scene.render.resolution_percentage = 100
+        scene.render.film_transparent = True
+        return {"scene": scene, "meshes": meshes, "light": light, "preset": "skin1", "light_radius": radius}
+    variant = "white" if plan["scene"] == "character-white" else "skin"
+    objs = character.build(variant=variant, resolution=tuple(plan["resolution"]))
+    objs["scene"].camera = objs["closeup"] if plan["camera"] == "closeup" else objs["camera"]
+    return objs | {"meshes": [objs["character"]], "light_radius": character.LIGHT_RADIUS}
+
+
 def main():
     plan = json.load(open(sys.argv[sys.argv.index("--") + 1]))
     sys.path[:0] = [plan["addon_dir"], plan["scenes_dir"]]
@@ -150,26 +243,34 @@ def main():
     from oss_material.native import load
     native = load()
     oss_material.register()
-    variant = "white" if plan["scene"] == "character-white" else "skin"
-    objs = character.build(variant=variant, resolution=tuple(plan["resolution"]))
+    try:
+        objs = _load_scene(plan, character)
+    except SceneError as exc:
+        _emit("OSS_ERROR", error=str(exc))
+        sys.stdout.flush()
+        os._exit(3)
     scene = objs["scene"]
-    scene.camera = objs["closeup"] if plan["camera"] == "closeup" else objs["camera"]
     r = scene.render
     r.image_settings.file_format = "OPEN_EXR"
     r.image_settings.color_mode = "RGBA"
     r.image_settings.color_depth = "32"
     r.image_settings.exr_codec = "ZIP"
     mats = Materials(native, plan["preset"] or objs["preset"], objs["light"], character.MM_PER_UNIT,
-                     character.LIGHT_RADIUS)
-    character_obj = objs["character"]
-    character_obj.data.materials.clear()
-    character_obj.data.materials.append(None)
+                     objs["light_radius"], plan["texture"])
+    targets = objs["meshes"]
+    for obj in targets:
+        obj.data.materials.clear()
+        obj.data.materials.append(None)
     warmed = set()
     for engine_name, model, frame, path in plan["images"]:
         engine = ENGINE_IDS[engine_name]
         _emit("OSS_START", engine=engine_name, model=model, frame=frame)
+        # Fault injection for the tests: Blender dies inside this image.
+        if os.environ.get("OSS_COMPARE_CRASH_IN") == f"{model}:{engine_name}:{frame}":
+            os.abort()
         try:
-            character_obj.material_slots[0].material = mats.get(model)
+            for obj in targets:
+                obj.material_slots[0].material = mats.get(model)
             _configure(scene, engine, model, plan)
             compile_s = None
             if (engine, model) not in warmed:
@@ -184,7 +285,11 @@ def main():
                 r.resolution_x, r.resolution_y, r.resolution_percentage = size
                 warmed.add((engine, model))
             scene.frame_set(frame)
-            seconds = _render(scene, path)
+            if model == "groundtruth":
+                seconds = _render_groundtruth(scene, path, plan["groundtruth_samples"])
+            else:
+                seconds = _render(scene, path)
+
             _emit("OSS_IMAGE", engine=engine_name, model=model, frame=frame, status="ok", seconds=seconds,
                   compile_seconds=compile_s, peak_mb=_peak_rss_mb(), path=path)
         except Exception as exc:  # one failed image is reported; the rest go on

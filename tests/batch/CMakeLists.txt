@@ -1,0 +1,13 @@
+# oss-compare: the job (plain pytest) and end-to-end runs (pytest driving
+# oss-compare, which runs Blender) at small resolutions.
+add_test(NAME batch.job
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_job.py)
+if(OSS_BLENDER AND TARGET oss_python)
+  add_test(NAME batch.compare
+           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
+  set_tests_properties(batch.compare PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
+                       TIMEOUT 1200 RUN_SERIAL TRUE)
+else()
+  add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
+  set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+endif()

@@ -1,0 +1,7 @@
+"""oss_material.batch is importable from the source tree (python-addon/)."""
+
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "python-addon"))

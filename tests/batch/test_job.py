@@ -1,0 +1,74 @@
+"""oss-compare's job: options and job files, validated before anything runs."""
+
+import json
+import os
+
+import pytest
+
+from oss_material.batch import job as jobs
+
+
+def test_defaults_and_image_list():
+    job = jobs.from_values({"models": "oss,groundtruth", "engines": "eevee,cycles", "frames": "1-120:60"})
+    assert job.frames == (1, 61)
+    assert job.images() == [("eevee", "oss", 1), ("cycles", "oss", 1), ("cycles", "groundtruth", 1),
+                            ("eevee", "oss", 61), ("cycles", "oss", 61), ("cycles", "groundtruth", 61)]
+    assert job.image_path("cycles", "oss", 61).endswith(os.path.join("exr", "oss_cycles_0061.exr"))
+
+
+@pytest.mark.parametrize("text,frames", [("1-120:30", (1, 31, 61, 91)), ("5", (5,)), ("1,31,31,7", (1, 7, 31)),
+                                         ("120", (120,))])
+def test_frames(text, frames):
+    assert jobs.parse_frames(text, "character") == frames
+
+
+@pytest.mark.parametrize("values,message", [
+    ({"scene": "castle"}, "unknown scene 'castle'"),
+    ({"scene": "/nonexistent/x.blend"}, "no such .blend file"),
+    ({"models": "oss,phong"}, "unknown model 'phong'"),
+    ({"engines": "eevee,workbench"}, "unknown engine 'workbench'"),
+    ({"frames": "1-200:30"}, "frame 121 is outside the scene 'character' (frames 1-120)"),
+    ({"frames": "0"}, "frame 0 is outside"),
+    ({"frames": "10-5"}, "START <= END"),
+    ({"frames": "a-b"}, "expected START-END:STEP"),
+    ({"resolution": "960"}, "resolution '960'"),
+    ({"resolution": "4x4"}, "each 8 to 8192"),
+    ({"jobs": 0}, "jobs '0'"),
+    ({"samples": "many"}, "samples 'many': expected an integer"),
+    ({"camera": "drone"}, "unknown camera 'drone'"),
+    ({"texture": "plaid"}, "unknown texture 'plaid'"),
+    ({"resolutoin": "960x540"}, "unknown key 'resolutoin'"),
+])
+def test_bad_values_name_the_problem(values, message):
+    with pytest.raises(jobs.JobError) as err:
+        jobs.from_values(values)
+    assert message in str(err.value)
+
+
+def test_job_files(tmp_path):
+    j = tmp_path / "job.json"
+    j.write_text(json.dumps({"models": ["oss", "brdf"], "frames": [1, 61], "resolution": [320, 180]}))
+    job = jobs.from_values(jobs.load_job_file(str(j)))
+    assert job.models == ("oss", "brdf") and job.frames == (1, 61) and job.resolution == (320, 180)
+    t = tmp_path / "job.toml"
+    t.write_text('models = "oss"\nframes = "1-120:60"\nengines = ["cycles"]\n')
+    job = jobs.from_values(jobs.load_job_file(str(t)))
+    assert job.engines == ("cycles",) and job.frames == (1, 61)
+    bad = tmp_path / "bad.toml"
+    bad.write_text('models = "oss"\nframez = 3\n')
+    with pytest.raises(jobs.JobError, match="unknown key 'framez'"):
+        jobs.from_values(jobs.load_job_file(str(bad)))
+    broken = tmp_path / "broken.json"
+    broken.write_text("{models: oss")
+    with pytest.raises(jobs.JobError, match="not valid JSON"):
+        jobs.load_job_file(str(broken))
+    with pytest.raises(jobs.JobError, match="cannot be read"):
+        jobs.load_job_file(str(tmp_path / "missing.json"))
+
+
+def test_output_folder_must_be_writable(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(jobs.JobError, match="cannot be written"):
+        jobs.check_output_folder(str(tmp_path / "file" / "out"))
+    jobs.check_output_folder(str(tmp_path / "ok"))
+    assert (tmp_path / "ok" / "exr").is_dir() and os.listdir(tmp_path / "ok") == ["exr"]
