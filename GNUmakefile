@@ -55,7 +55,7 @@ demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
 	$(BUILD_DIR)/bin/oss-compare --scene character \
 	  --models brdf,bssrdf,oss,principled,principled-sss,groundtruth --engines eevee,cycles \
-	  --frames 1-120:60 --resolution 480x270 --samples 16 --groundtruth-samples 512 \
+	  --frames 1-120:30 --resolution 960x540 --samples 16 --groundtruth-samples 256 \
 	  --out out/demo $(DEMO_ARGS)
 
 bench: build
@@ -63,6 +63,7 @@ bench: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
+	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 
 addon: build
 	cmake --build $(BUILD_DIR) --target addon
