@@ -25,7 +25,7 @@ void bind_glsl(py::module_& m) {
         o.snippet = snippet;
         o.name = name;
         if (!ocio_view.is_none())
-          o.ocio = glsl::OcioOptions{ocio_config.is_none() ? "/usr/share/blender/datafiles/colormanagement/config.ocio"
+          o.ocio = glsl::OcioOptions{ocio_config.is_none() ? std::string(glsl::kBlenderOcioConfig)
                                                            : ocio_config.cast<std::string>(),
                                      ocio_view.cast<std::string>(), ""};
         glsl::Shader s;

@@ -19,9 +19,7 @@ namespace {
 
 using namespace oss;
 
-// The OCIO config that Debian's Blender ships (its colour management).
-#define OSS_BLENDER_OCIO_CONFIG "/usr/share/blender/datafiles/colormanagement/config.ocio"
-constexpr const char* kBlenderOcioConfig = OSS_BLENDER_OCIO_CONFIG;
+using glsl::kBlenderOcioConfig;
 
 const char* kUsage = R"(usage: oss-glsl [options]
 Exports a reflectance model of OSS Material as GLSL.
@@ -37,7 +35,7 @@ Exports a reflectance model of OSS Material as GLSL.
                      or Blender's GPU module
   --name NAME        material name, made into identifiers (node_oss_<model>_<name>)
   --ocio-view VIEW   append OpenColorIO's display/view transform (e.g. Standard)
-  --ocio-config FILE the OCIO config (default: Blender's, )" OSS_BLENDER_OCIO_CONFIG R"()
+  --ocio-config FILE the OCIO config (default: Blender's, printed below)
   --ocio-display D   the display (default: the config's default display)
   -o PATH            write the fragment shader (or snippet) to PATH and the vertex
                      shader beside it (PATH with .frag replaced by .vert); default stdout
@@ -147,6 +145,7 @@ int run(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
       std::fputs(kUsage, stdout);
+      std::printf("\nBlender's OCIO config: %s\n", kBlenderOcioConfig);
       return 0;
     }
     if (a == "--model") o.model = model_from_name(value_of(i));

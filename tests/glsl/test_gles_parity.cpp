@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <random>
 
@@ -79,7 +80,7 @@ struct Case {
   bool ocio = false;  // append Blender's Standard view; compare with OCIO's CPU processor
 };
 
-constexpr const char* kBlenderOcio = "/usr/share/blender/datafiles/colormanagement/config.ocio";
+using glsl::kBlenderOcioConfig;
 // The display-referred values after a 1D LUT sampled by GPU bilinear
 // filtering: compared with OCIO's CPU processor to 2e-3 absolute.
 constexpr double kOcioAbsTol = 2e-3;
@@ -87,7 +88,7 @@ constexpr double kOcioAbsTol = 2e-3;
 // OCIO's CPU processor for the same display/view transform.
 OCIO_NAMESPACE::ConstCPUProcessorRcPtr ocio_cpu() {
   namespace OCIO = OCIO_NAMESPACE;
-  auto config = OCIO::Config::CreateFromFile(kBlenderOcio);
+  auto config = OCIO::Config::CreateFromFile(kBlenderOcioConfig);
   auto t = OCIO::DisplayViewTransform::Create();
   t->setSrc(OCIO::ROLE_SCENE_LINEAR);
   t->setDisplay(config->getDefaultDisplay());
@@ -147,7 +148,7 @@ Result run_case(const Case& c) {
   o.light = c.light;
   o.precision = c.precision;
   o.material = make_material(c.preset, c.params);
-  if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcio, "Standard", ""};
+  if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcioConfig, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
   const GLuint program = gles::link_program(point_vertex_shader(c.target), shader.fragment,
                                       {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}});
@@ -160,6 +161,12 @@ Result run_case(const Case& c) {
   const auto cpu = c.ocio ? ocio_cpu() : nullptr;
 
   const Points pts = random_points(11);
+  std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
+  switch (c.model) {
+    case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+  }
   GLuint buffers[4];
   glGenBuffers(4, buffers);
   const std::vector<float>* arrays[] = {&pts.P, &pts.N, &pts.T, &pts.pixel};
@@ -201,12 +208,7 @@ Result run_case(const Case& c) {
       PointLight light{light_vec, Vec3(color[0], color[1], color[2]), L};
       if (c.light == glsl::LightType::directional)
         light.position = s.P + static_cast<double>(distance) * glm::normalize(light_vec);
-      Vec3 want;
-      switch (c.model) {
-        case Model::brdf: want = BrdfModel(o.material).radiance(s, light); break;
-        case Model::bssrdf: want = BssrdfModel(o.material).radiance(s, light); break;
-        case Model::oss: want = OssModel(o.material).radiance(s, light); break;
-      }
+      Vec3 want = core(s, light);
       const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
       const Vec3 Ld = glm::normalize(light.position - s.P);
       const bool conditioned = std::abs(glm::dot(N, V)) > kMinCos && std::abs(glm::dot(N, Ld)) > kMinCos;

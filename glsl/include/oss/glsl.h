@@ -46,6 +46,9 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& material);
 // {"OSS_WARD_VARIANT", 0}, ...
 std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& material);
 
+// The OCIO config that Debian's Blender ships: the default of the export.
+inline constexpr const char* kBlenderOcioConfig = "/usr/share/blender/datafiles/colormanagement/config.ocio";
+
 // An OpenColorIO display/view transform appended to the fragment shader.
 struct OcioOptions {
   std::string config_path;  // an OCIO config file (e.g. Blender's config.ocio)
