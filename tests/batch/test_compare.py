@@ -138,3 +138,13 @@ def test_unwritable_output_folder(tmp_path):
     (tmp_path / "file").write_text("x")
     p = run("--out", str(tmp_path / "file" / "cmp"), check=False)
     assert p.returncode == 2 and "cannot be written" in p.stderr
+
+
+def test_jobs_split_frames_over_processes(tmp_path):
+    out = str(tmp_path / "cmp")
+    p = run("--models", "oss", "--engines", "cycles", "--frames", "1,31,61,91", "--jobs", "2", "--out", out,
+            "--no-report", *SMALL)
+    assert "[4/4]" in p.stdout
+    exr = os.path.join(out, "exr")
+    assert sorted(os.listdir(exr)) == [f"oss_cycles_{f:04d}.exr" for f in (1, 31, 61, 91)]
+    assert all(valid_exr(os.path.join(exr, f)) for f in os.listdir(exr))

@@ -17,7 +17,7 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_addon.py)
   add_test(NAME blender.addon_undo
            COMMAND ${OSS_XVFB_RUN} -a ${OSS_BLENDER} ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
-                   -q -rs -k undo ${CMAKE_CURRENT_SOURCE_DIR}/test_addon.py)
+                   -q -rs -k "undo or panel" ${CMAKE_CURRENT_SOURCE_DIR}/test_addon.py)
   add_test(NAME blender.render_parity
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_render_parity.py)

@@ -211,3 +211,27 @@ def test_missing_native_module_is_one_clear_message(tmp_path):
     out = r.stdout + r.stderr
     assert "ImportError: OSS Material needs its native module 'oss' built for this Blender's Python 3." in out
     assert "make addon" in out
+
+
+def test_panel_draws_in_the_material_properties(addon):
+    if bpy.app.background:
+        pytest.skip("drawing needs a window: this test runs in the Xvfb session (blender.addon_undo)")
+    _select(bpy.data.objects["Sphere"])
+    bpy.ops.oss.assign_material(light="Key")
+    drawn = []
+    panel = bpy.types.OSS_PT_material
+    original = panel.draw
+
+    def spy(self, context):
+        original(self, context)
+        drawn.append(context.material.name if context.material else None)
+    panel.draw = spy
+    try:
+        window = bpy.context.window_manager.windows[0]
+        area = next(a for a in window.screen.areas if a.type == "PROPERTIES")
+        area.spaces[0].context = "MATERIAL"
+        area.tag_redraw()
+        bpy.ops.wm.redraw_timer(type="DRAW_WIN_SWAP", iterations=1)
+    finally:
+        panel.draw = original
+    assert drawn and drawn[-1].startswith("OSS")
