@@ -35,7 +35,7 @@ def valid_exr(path, width=96, height=54):
 def test_report_with_every_model(tmp_path):
     out = str(tmp_path / "cmp")
     p = run("--models", "brdf,bssrdf,oss,principled,principled-sss,groundtruth", "--engines", "eevee,cycles",
-            "--frames", "1", "--out", out, *SMALL)
+            "--frames", "1", "--out", out, "--view", "Filmic", *SMALL)
     assert "[11/11]" in p.stdout and "elapsed" in p.stdout and "left)" in p.stdout
     report = json.load(open(os.path.join(out, "metrics.json")))
     got = {(m["model"], m["engine"]) for m in report["metrics"]}
@@ -48,6 +48,7 @@ def test_report_with_every_model(tmp_path):
     assert ("groundtruth", "cycles") in timing and ("oss", "eevee") in timing
     html = open(os.path.join(out, "index.html")).read()
     assert "RMSE" in html and "frame_time.png" in html and "sheets/frame_0001.png" in html
+    assert "(sRGB, Filmic)" in html
     for sub, n in (("exr", 11), ("png", 11), ("diff", 10), ("sheets", 1)):
         assert len([f for f in os.listdir(os.path.join(out, sub)) if not f.startswith(".")]) >= n, sub
     assert "model" in p.stdout and "compile s" in p.stdout  # the timing table is printed
@@ -128,6 +129,7 @@ def test_scene_without_camera_or_light_is_an_error(tmp_path, what, message):
     (["--engines", "workbench"], "unknown engine 'workbench'"),
     (["--frames", "1-500"], "outside the scene"),
     (["--preset", "skin9"], "unknown preset 'skin9'"),
+    (["--view", "Cinematic"], "unknown view 'Cinematic' of display 'sRGB': expected one of Standard, Filmic"),
 ])
 def test_bad_input_is_a_clear_error(tmp_path, args, message):
     p = run(*args, "--out", str(tmp_path / "cmp"), check=False)

@@ -50,6 +50,7 @@ def parse_args(argv):
     ap.add_argument("--camera", help="full (default) or closeup")
     ap.add_argument("--preset", help="material preset (default: the scene's)")
     ap.add_argument("--texture", help="none (default) or grey: the paper's grey-level texture on the models")
+    ap.add_argument("--view", help="OCIO view of the display PNGs, from Blender's config (default Standard)")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender", help="the Blender to run")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap.parse_args(argv)
@@ -67,6 +68,8 @@ def build_job(args):
         names = [p["name"] for p in load().presets()]
         if job.preset not in names:
             raise jobs.JobError(f"unknown preset '{job.preset}'; known presets: {', '.join(names)}")
+    from .report import BLENDER_OCIO, DISPLAY
+    jobs.check_view(job.view, BLENDER_OCIO, DISPLAY)
     jobs.check_output_folder(job.out)
     return job
 

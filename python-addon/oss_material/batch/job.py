@@ -11,7 +11,7 @@ MODELS = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth"
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
-        "camera", "preset", "texture"}
+        "camera", "preset", "texture", "view"}
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 
@@ -34,6 +34,7 @@ class Job:
     camera: str = "full"
     preset: str = ""                  # default: the scene's (skin1, or white_coated)
     texture: str = "none"             # "grey": the paper's grey-level texture on the models
+    view: str = "Standard"            # the OCIO view of the display PNGs (Blender's config)
     extra: dict = field(default_factory=dict)
 
     def images(self):
@@ -55,7 +56,8 @@ class Job:
         return {"scene": self.scene, "models": list(self.models), "engines": list(self.engines),
                 "frames": list(self.frames), "resolution": list(self.resolution), "out": self.out,
                 "jobs": self.jobs, "samples": self.samples, "groundtruth_samples": self.groundtruth_samples,
-                "camera": self.camera, "preset": self.preset, "texture": self.texture}
+                "camera": self.camera, "preset": self.preset, "texture": self.texture,
+                "view": self.view}
 
 
 def parse_frames(text, scene):
@@ -105,6 +107,14 @@ def _positive_int(value, what, lo=1, hi=1 << 20):
     if not lo <= n <= hi or n != float(value):
         raise JobError(f"{what} '{value}': expected an integer from {lo} to {hi}")
     return n
+
+
+def check_view(view, config, display="sRGB"):
+    """The view must be one of the display's in the OCIO config (OpenImageIO reads it)."""
+    import OpenImageIO as oiio
+    views = list(oiio.ColorConfig(config).getViewNames(display))
+    if view not in views:
+        raise JobError(f"unknown view '{view}' of display '{display}': expected one of {', '.join(views)}")
 
 
 def check_output_folder(path):
@@ -157,6 +167,8 @@ def from_values(values):
         job.camera = values["camera"]
     if "preset" in values:
         job.preset = str(values["preset"])
+    if "view" in values:
+        job.view = str(values["view"])  # checked against the OCIO config by check_view()
     if "texture" in values:
         if values["texture"] not in TEXTURES:
             raise JobError(f"unknown texture '{values['texture']}': expected one of {', '.join(TEXTURES)}")

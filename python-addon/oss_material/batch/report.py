@@ -13,7 +13,7 @@ import statistics
 import numpy as np
 
 BLENDER_OCIO = "/usr/share/blender/datafiles/colormanagement/config.ocio"
-DISPLAY, VIEW = "sRGB", "Standard"
+DISPLAY = "sRGB"
 DIFF_GAIN = 4.0
 
 
@@ -32,13 +32,13 @@ def load(path):
     return np.asarray(px)
 
 
-def to_display(linear_rgba):
+def to_display(linear_rgba, view="Standard"):
     """Linear scene-referred RGBA -> display-referred RGB in [0, 1] (OCIO)."""
     import OpenImageIO as oiio
     spec = oiio.ImageSpec(linear_rgba.shape[1], linear_rgba.shape[0], 4, oiio.FLOAT)
     buf = oiio.ImageBuf(spec)
     buf.set_pixels(oiio.ROI(), np.ascontiguousarray(linear_rgba, dtype=np.float32))
-    out = oiio.ImageBufAlgo.ociodisplay(buf, DISPLAY, VIEW, "Linear", colorconfig=BLENDER_OCIO)
+    out = oiio.ImageBufAlgo.ociodisplay(buf, DISPLAY, view, "Linear", colorconfig=BLENDER_OCIO)
     if out.has_error:
         raise RuntimeError(f"OCIO display transform failed: {out.geterror()}")
     return np.clip(np.asarray(out.get_pixels(oiio.FLOAT))[:, :, :3], 0.0, 1.0)
@@ -77,7 +77,8 @@ def _ssim(a, b, mask):
 
 def metrics(image, truth):
     """RMSE (linear RGB), PSNR (peak: the truth's largest value) and SSIM
-    (display-referred luminance) over the truth's character pixels."""
+    (display-referred luminance, view Standard whatever the PNGs' view, so
+    that runs compare) over the truth's character pixels."""
     mask = truth[:, :, 3] > 0.5
     if not mask.any():
         raise RuntimeError("the ground truth has no character pixels")
@@ -182,7 +183,7 @@ def build(job):
                 if not os.path.exists(path):
                     continue
                 img = load(path)
-                rgb = to_display(img)
+                rgb = to_display(img, job.view)
                 name = f"{model}_{engine}_{frame:04d}.png"
                 write_png(os.path.join(out, "png", name), rgb)
                 tiles.append((f"{model} ({engine})", rgb))
@@ -199,7 +200,7 @@ def build(job):
                 # The mean of two independent halves has half the variance of
                 # one: its noise is RMSE(a - b) / 2.
                 noise.append(float(np.sqrt(np.mean((a[:, :, :3][mask] - b[:, :, :3][mask]) ** 2))) / 2.0)
-            rgb = to_display(truth)
+            rgb = to_display(truth, job.view)
             write_png(os.path.join(out, "png", f"groundtruth_cycles_{frame:04d}.png"), rgb)
             tiles.append(("ground truth (Cycles path tracing)", rgb))
         if tiles:
@@ -233,7 +234,7 @@ def _html(job, summary, rows, sheets, noise):
              f"<p>{job.resolution[0]}x{job.resolution[1]}, frames {', '.join(map(str, job.frames))}, camera "
              f"{e(job.camera)}; models at {job.samples} samples, ground truth: Cycles path tracing of the exact "
              f"medium at {job.groundtruth_samples} samples. Images: linear EXR in <code>exr/</code>, display PNGs "
-             f"({DISPLAY}, {VIEW}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
+             f"({DISPLAY}, {e(job.view)}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
     if noise:
         parts.append(f"<p>Ground truth residual noise (RMSE of the {job.groundtruth_samples}-sample mean, from two "
                      f"independent halves): {statistics.mean(noise):.4f} on average over {len(noise)} frame(s); "
