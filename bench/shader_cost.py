@@ -17,11 +17,13 @@ import tempfile
 MODELS = ["brdf", "bssrdf", "oss"]
 
 
-def spirv_stats(oss_glsl, model, workdir, uniforms):
-    frag = os.path.join(workdir, f"{model}{'_u' if uniforms else ''}.frag")
+def spirv_stats(oss_glsl, model, workdir, uniforms, isotropic=False):
+    frag = os.path.join(workdir, f"{model}{'_u' if uniforms else ''}{'_i' if isotropic else ''}.frag")
     cmd = [oss_glsl, "--model", model, "--target", "vk450", "--preset", "skin1", "-o", frag]
     if uniforms:
         cmd.append("--uniforms")
+    if isotropic and model != "bssrdf":
+        cmd.append("--isotropic")
     subprocess.run(cmd, check=True)
     spv, opt = frag + ".spv", frag + ".opt.spv"
     subprocess.run(["glslangValidator", "-V", "-o", spv, frag], check=True, capture_output=True)
@@ -58,20 +60,21 @@ def main(argv=None):
         ap.error(f"--oss-glsl {args.oss_glsl}: not an executable (run make first)")
     frame_uniforms = 4 + 3  # transforms/camera (4) + light position, colour, L (3)
     with tempfile.TemporaryDirectory() as tmp:
-        rows = {m: (spirv_stats(args.oss_glsl, m, tmp, False), spirv_stats(args.oss_glsl, m, tmp, True))
+        rows = {m: (spirv_stats(args.oss_glsl, m, tmp, False), spirv_stats(args.oss_glsl, m, tmp, True),
+                    spirv_stats(args.oss_glsl, m, tmp, True, isotropic=True))
                 for m in MODELS}
     print("fragment shader, vk450, point light, highp, skin1; SPIR-V after spirv-opt -O")
-    print(f"{'model':8s} {'instr (baked)':>13s} {'instr (uniforms)':>16s} {'ext. math':>9s} {'fetches':>7s} "
-          f"{'uniforms':>13s} {'bytes (baked)':>13s} {'bytes (unif.)':>13s}")
+    print(f"{'model':8s} {'instr (baked)':>13s} {'instr (uniforms)':>16s} {'(unif., iso.)':>13s} {'ext. math':>9s} "
+          f"{'fetches':>7s} {'uniforms':>13s} {'bytes (baked)':>13s} {'bytes (unif.)':>13s}")
     for m in MODELS:
-        b, u = rows[m]
-        print(f"{m:8s} {b['instructions']:13d} {u['instructions']:16d} {b['ext']:9d} {b['fetches']:7d} "
-              f"{frame_uniforms:>4d} + {u['material_uniforms']:<6d} {b['size']:13d} {u['size']:13d}")
-    for mode, i in (("baked", 0), ("uniforms", 1)):
+        b, u, iso = rows[m]
+        print(f"{m:8s} {b['instructions']:13d} {u['instructions']:16d} {iso['instructions']:13d} {b['ext']:9d} "
+              f"{b['fetches']:7d} {frame_uniforms:>4d} + {u['material_uniforms']:<6d} {b['size']:13d} {u['size']:13d}")
+    for mode, i in (("baked", 0), ("uniforms", 1), ("uniforms --isotropic", 2)):
         br, bs, o = (rows[m][i]["instructions"] for m in MODELS)
         r1, r2 = o / br, o / bs
         met = r1 <= 1.15 and r2 <= 0.80 and rows["oss"][i]["fetches"] == 0
-        print(f"{mode:8s}: OSS / BRDF = {r1:.2f}x (target <= 1.15x), OSS / BSSRDF = {r2:.2f}x (target <= 0.80x), "
+        print(f"{mode:20s}: OSS / BRDF = {r1:.2f}x (target <= 1.15x), OSS / BSSRDF = {r2:.2f}x (target <= 0.80x), "
               f"OSS texture fetches {rows['oss'][i]['fetches']}: {'met' if met else 'NOT met'}")
     return 0
 

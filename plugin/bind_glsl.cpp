@@ -13,13 +13,14 @@ void bind_glsl(py::module_& m) {
   m.def(
       "generate_glsl",
       [](const std::string& model, const Material& material, const std::string& target, bool uniforms,
-         const std::string& light, const std::string& precision, bool snippet, const std::string& name,
+         bool isotropic, const std::string& light, const std::string& precision, bool snippet, const std::string& name,
          const py::object& ocio_view, const py::object& ocio_config) {
         glsl::Options o;
         o.model = model_from_name(model);
         o.material = material;
         o.target = glsl::target_from_name(target);
         o.uniforms = uniforms;
+        o.isotropic = isotropic;
         o.light = glsl::light_from_name(light);
         o.precision = glsl::precision_from_name(precision);
         o.snippet = snippet;
@@ -52,7 +53,8 @@ void bind_glsl(py::module_& m) {
         d["textures"] = textures;
         return d;
       },
-      "model"_a, "material"_a, "target"_a = "gles300", "uniforms"_a = false, "light"_a = "point",
+      "model"_a, "material"_a, "target"_a = "gles300", "uniforms"_a = false, "isotropic"_a = false,
+      "light"_a = "point",
       "precision"_a = "highp", "snippet"_a = false, "name"_a = "", "ocio_view"_a = py::none(),
       "ocio_config"_a = py::none(),
       "GLSL for a model and material (see oss-glsl --help): a dict with 'vertex', 'fragment', "

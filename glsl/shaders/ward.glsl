@@ -55,9 +55,10 @@ float oss_f_ward(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float al
   return oss_ward_normalization(NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe;
 }
 
-// The isotropic case (alpha_x = alpha_y = alpha, baked): (h.T)^2 + (h.B)^2 =
+// The isotropic case (alpha_x = alpha_y = alpha): (h.T)^2 + (h.B)^2 =
 // h.h - (h.N)^2, so no tangent frame is needed. The generator selects it with
-// OSS_WARD_ISOTROPIC for baked materials whose two roughnesses are equal.
+// OSS_WARD_ISOTROPIC for baked materials whose two roughnesses are equal and
+// for uniforms with --isotropic (one roughness uniform, oss_alpha_x).
 float oss_f_ward_isotropic(vec3 N, vec3 L, vec3 V, float alpha, float rho_s) {
   float NoL = dot(N, L);
   float NoV = dot(N, V);
@@ -73,7 +74,7 @@ float oss_f_ward_isotropic(vec3 N, vec3 L, vec3 V, float alpha, float rho_s) {
 // The Ward term of a node function: isotropic without a frame, or anisotropic.
 float oss_ward_term(vec3 N, vec3 T_hint, vec3 L, vec3 V, float alpha_x, float alpha_y, float rho_s) {
 #if OSS_WARD_ISOTROPIC == 1
-  return oss_f_ward_isotropic(N, L, V, alpha_x, rho_s);
+  return oss_f_ward_isotropic(N, L, V, alpha_x, rho_s);  // alpha_y: equal, unused
 #else
   vec3 T, B;
   oss_tangent_frame(N, T_hint, T, B);

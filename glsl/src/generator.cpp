@@ -103,12 +103,20 @@ std::string prelude(const Options& o) {
       << "#define OSS_TRANSLUCENCY_MAX 16384.0  // 20 rho_ts / dL^2.5, below 65504\n";
   }
   s << "#define OSS_LIGHT_DIRECTIONAL " << (o.light == LightType::directional ? 1 : 0) << "\n";
-  // Baked equal roughnesses need no tangent frame (ward.glsl).
-  const bool isotropic = !o.uniforms && o.material.alpha_x == o.material.alpha_y;
+  // Equal roughnesses need no tangent frame (ward.glsl): baked ones always,
+  // uniform ones when asked for (one roughness uniform).
+  const bool isotropic = o.material.alpha_x == o.material.alpha_y && (!o.uniforms || o.isotropic);
   s << "#define OSS_WARD_ISOTROPIC " << (isotropic ? 1 : 0) << "\n";
   for (const auto& [macro, value] : shader_switches(o.model, o.material))
     s << "#define " << macro << " " << value << "\n";
   return s.str();
+}
+
+// With --isotropic uniforms there is one roughness uniform: alpha_y names alpha_x.
+std::string one_roughness_alias(const Options& o, const std::string& id) {
+  if (!(o.uniforms && o.isotropic) || o.model == Model::bssrdf) return "";
+  return "#define " + input_identifier(id, "alpha_y") + " " + input_identifier(id, "alpha_x") +
+         "  // --isotropic: one roughness\n";
 }
 
 // The material inputs: baked constants, plain uniforms, or (vk450) a block.
@@ -121,7 +129,7 @@ std::string material_block(const Options& o, const std::vector<ShaderInput>& inp
       << " {\n";
     for (const auto& in : inputs)
       s << "  " << glsl_type(in) << " " << input_identifier(id, in.name) << ";  // " << in.doc << "\n";
-    s << "};\n";
+    s << "};\n" << one_roughness_alias(o, id);
     return s.str();
   }
   for (const auto& in : inputs) {
@@ -131,6 +139,7 @@ std::string material_block(const Options& o, const std::vector<ShaderInput>& inp
       s << "const " << glsl_type(in) << " " << input_identifier(id, in.name) << " = " << value_literal(in) << ";";
     s << "  // " << in.doc << (in.unit.empty() ? "" : ", " + in.unit) << "\n";
   }
+  s << one_roughness_alias(o, id);
   return s.str();
 }
 
@@ -218,13 +227,14 @@ std::string vertex_shader(const Options& o) {
 }
 
 // The library and the node function, renamed for the material identifier.
-std::string library(const Options& o, const std::vector<ShaderInput>& inputs, const std::string& id,
-                    std::string* node_function) {
+std::string library(const Options& o, const std::string& id, std::string* node_function) {
   const std::string node = "node_oss_" + std::string(model_name(o.model));
   std::map<std::string, std::string> rename;
   if (!id.empty()) {
     rename[node] = node + "_" + id;
-    for (const auto& in : inputs) rename[input_identifier("", in.name)] = input_identifier(id, in.name);
+    // Every input name the node files use (alpha_y too when --isotropic aliases it).
+    for (const auto& in : shader_inputs(o.model, o.material))
+      rename[input_identifier("", in.name)] = input_identifier(id, in.name);
   }
   *node_function = id.empty() ? node : node + "_" + id;
   std::ostringstream s;
@@ -300,7 +310,12 @@ Precision precision_from_name(std::string_view name) {
 }
 
 Shader generate(const Options& o) {
-  const std::vector<ShaderInput> inputs = shader_inputs(o.model, o.material);  // validates
+  if (o.isotropic && o.material.alpha_x != o.material.alpha_y)
+    throw std::invalid_argument("--isotropic needs alpha_x == alpha_y (got alpha_x = " +
+                                std::to_string(o.material.alpha_x) + ", alpha_y = " +
+                                std::to_string(o.material.alpha_y) + ")");
+  const bool one_roughness = o.uniforms && o.isotropic;
+  const std::vector<ShaderInput> inputs = shader_inputs(o.model, o.material, one_roughness);  // validates
   const std::string id = o.name.empty() ? std::string() : sanitize_identifier(o.name);
   Shader out;
   OcioShader ocio;
@@ -314,7 +329,7 @@ Shader generate(const Options& o) {
   f << header(o, o.snippet ? "snippet" : "fragment shader");
   if (is_es(o.target) && !o.snippet) f << "precision " << precision_name(o.precision) << " float;\n";
   f << prelude(o) << material_block(o, inputs, id);
-  f << library(o, inputs, id, &out.node_function);
+  f << library(o, id, &out.node_function);
   if (!o.snippet) {
     f << frame_uniforms(o, false);
     if (o.ocio) f << ocio.text;

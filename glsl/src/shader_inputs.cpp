@@ -33,7 +33,7 @@ ShaderInput derived(std::string name, const Vec3& v, std::string unit, std::stri
 
 }  // namespace
 
-std::vector<ShaderInput> shader_inputs(Model model, const Material& m) {
+std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isotropic) {
   std::vector<ShaderInput> out;
   switch (model) {
     case Model::brdf: {
@@ -56,7 +56,8 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& m) {
       break;
     }
   }
-  for (std::string_view name : pixel_params(model)) out.push_back(from_table(m, name));
+  for (std::string_view name : pixel_params(model))
+    if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name));
   return out;
 }
 

@@ -29,6 +29,8 @@ Exports a reflectance model of OSS Material as GLSL.
   --preset NAME      a measured material (see --list-presets); default: the table defaults
   --param NAME=VALUE set a parameter (repeatable); VALUE is a number, r,g,b, or a choice
   --uniforms         material inputs as uniforms (default: baked constants)
+  --isotropic        with --uniforms: one roughness uniform (alpha_x = alpha_y), no
+                     tangent frame (baked equal roughnesses are isotropic anyway)
   --light L          point | directional (default point)
   --precision P      highp | mediump (default highp)
   --snippet          the node functions only (node_oss_<model>), for a shader library
@@ -123,7 +125,7 @@ std::string json_escape(const std::string& s) {
 
 void list_uniforms(const glsl::Options& o) {
   const std::string id = o.name.empty() ? "" : glsl::sanitize_identifier(o.name);
-  for (const auto& in : glsl::shader_inputs(o.model, o.material)) {
+  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic)) {
     std::printf("%-24s %-5s", glsl::input_identifier(id, in.name).c_str(), in.components == 1 ? "float" : "vec3");
     if (in.components == 1) std::printf(" %.9g", in.value.x);
     else std::printf(" %.9g %.9g %.9g", in.value.x, in.value.y, in.value.z);
@@ -159,6 +161,7 @@ int run(int argc, char** argv) {
       params.emplace_back(name, parse_value(name, kv.substr(eq + 1)));
     }
     else if (a == "--uniforms") o.uniforms = true;
+    else if (a == "--isotropic") o.isotropic = true;
     else if (a == "--light") o.light = glsl::light_from_name(value_of(i));
     else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i));
     else if (a == "--snippet") o.snippet = true;

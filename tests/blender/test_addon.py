@@ -197,7 +197,9 @@ def test_saved_blend_renders_the_same_without_the_addon(addon, tmp_path):
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     farm = su.read_combined(out)
     assert np.max(here[:, :3]) > 0.05  # lit, not black
-    np.testing.assert_array_equal(farm, here)
+    # Identical to float rounding: two Cycles processes under load differ in a
+    # few pixels by one ulp (seen: 7.5e-9 at 0.1), so 1e-6 relative, no more.
+    np.testing.assert_allclose(farm, here, rtol=1e-6, atol=0.0)
 
 
 def test_missing_native_module_is_one_clear_message(tmp_path):

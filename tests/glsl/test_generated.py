@@ -49,6 +49,17 @@ def test_every_combination_validates(tmp_path, model, target, uniforms, light, p
     validate(tmp_path / "shader.vert", target)
 
 
+@pytest.mark.parametrize("model,target", [c for c in itertools.product(["brdf", "oss"], TARGETS)])
+def test_isotropic_uniforms_validate(tmp_path, model, target):
+    frag = tmp_path / "iso.frag"
+    run("--model", model, "--target", target, "--uniforms", "--isotropic", "--name", "m", "-o", str(frag))
+    text = frag.read_text()
+    assert "#define OSS_WARD_ISOTROPIC 1" in text and "uniform float oss_m_alpha_y" not in text
+    validate(frag, target)
+    listed = run("--model", model, "--uniforms", "--isotropic", "--list-uniforms").stdout
+    assert "oss_alpha_x" in listed and "oss_alpha_y" not in listed
+
+
 SNIPPET_MAIN = {
     "gles100": ("#version 100\nprecision highp float;\n", "gl_FragColor"),
     "gles300": ("#version 300 es\nprecision highp float;\nout vec4 c;\n", "c"),
@@ -159,6 +170,7 @@ def test_ocio_view_transform_validates(tmp_path, target):
     (["--ocio-config", "/nonexistent/config.ocio", "--ocio-view", "Standard"], "'/nonexistent/config.ocio' cannot be read"),
     (["--ocio-view", "NoSuchView"], "has no view 'NoSuchView'"),
     (["--model"], "--model needs a value"),
+    (["--uniforms", "--isotropic", "--param", "alpha_y=0.5"], "--isotropic needs alpha_x == alpha_y"),
 ])
 def test_bad_input_is_one_line_error(tmp_path, args, fragment):
     out = tmp_path / "never.frag"

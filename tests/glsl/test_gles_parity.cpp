@@ -78,6 +78,7 @@ struct Case {
   const char* preset = "skin1";
   ParamList params = {};
   bool ocio = false;  // append Blender's Standard view; compare with OCIO's CPU processor
+  bool isotropic = false;  // with uniforms: one roughness uniform
 };
 
 using glsl::kBlenderOcioConfig;
@@ -133,7 +134,7 @@ struct Result {
 
 // Sets the material inputs as uniforms (for Options::uniforms).
 void set_material_uniforms(GLuint program, const glsl::Options& o) {
-  for (const auto& in : glsl::shader_inputs(o.model, o.material)) {
+  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic)) {
     const GLint loc = glGetUniformLocation(program, glsl::input_identifier("", in.name).c_str());
     if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
     else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
@@ -147,6 +148,7 @@ Result run_case(const Case& c) {
   o.uniforms = c.uniforms;
   o.light = c.light;
   o.precision = c.precision;
+  o.isotropic = c.isotropic;
   o.material = make_material(c.preset, c.params);
   if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcioConfig, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
@@ -266,7 +268,8 @@ std::unique_ptr<gles::EglContext> GlesParity::context_;
 
 std::string describe(const Case& c) {
   return std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
-         (c.uniforms ? " uniforms " : " baked ") + std::string(glsl::light_name(c.light)) + " " +
+         (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
+         std::string(glsl::light_name(c.light)) + " " +
          std::string(glsl::precision_name(c.precision)) + " " + c.preset;
 }
 
@@ -285,7 +288,7 @@ TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
 }
 
 TEST_F(GlesParity, PresetsVariantsAndSwitches) {
-  const std::vector<Case> cases = {
+  std::vector<Case> cases = {
       {Model::oss, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "marble"},
       {Model::oss, glsl::Target::gles300, true, glsl::LightType::point, glsl::Precision::highp, "ketchup",
        {{"ward_variant", std::string("balanced")}, {"L_all", 1.0}, {"alpha_x", 0.1}, {"d", 2.0}}},
@@ -296,6 +299,13 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
       {Model::bssrdf, glsl::Target::gles100, true, glsl::LightType::directional, glsl::Precision::highp, "apple",
        {{"k", 0.5}}},
   };
+  Case iso_oss{Model::oss, glsl::Target::gles300, true, glsl::LightType::point};
+  iso_oss.isotropic = true;
+  Case iso_brdf{Model::brdf, glsl::Target::gles100, true, glsl::LightType::directional};
+  iso_brdf.isotropic = true;
+  iso_brdf.preset = "marble";
+  cases.push_back(iso_oss);
+  cases.push_back(iso_brdf);
   for (const Case& c : cases) {
     const Result r = run_case(c);
     std::printf("%-40s max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel, r.compared);

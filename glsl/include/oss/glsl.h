@@ -39,8 +39,9 @@ struct ShaderInput {
 };
 
 // The inputs of a model's shader, in a fixed order, with the material's
-// values. Throws std::invalid_argument if the material is invalid for the model.
-std::vector<ShaderInput> shader_inputs(Model model, const Material& material);
+// values (isotropic: one roughness, alpha_x, for both directions). Throws
+// std::invalid_argument if the material is invalid for the model.
+std::vector<ShaderInput> shader_inputs(Model model, const Material& material, bool isotropic = false);
 
 // The compile-time switches of a model (table Enum and Bool parameters):
 // {"OSS_WARD_VARIANT", 0}, ...
@@ -70,6 +71,8 @@ struct Options {
   Target target = Target::gles300;
   Material material;           // build with oss::make_material()
   bool uniforms = false;       // material inputs as uniforms (default: baked constants)
+  bool isotropic = false;      // with uniforms: one roughness uniform (needs alpha_x == alpha_y);
+                               // baked materials with equal roughnesses are isotropic anyway
   LightType light = LightType::point;
   Precision precision = Precision::highp;
   bool snippet = false;        // node functions only, no main()
