@@ -14,6 +14,7 @@ bl_info = {
 }
 
 _registered = False
+SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_preset")
 
 
 def _scene_properties():
@@ -41,7 +42,9 @@ def register():
     from . import operators, ui
     for cls in operators.CLASSES + ui.CLASSES:
         bpy.utils.register_class(cls)
-    for name, prop in _scene_properties().items():
+    props = _scene_properties()
+    assert tuple(props) == SCENE_PROPERTIES
+    for name, prop in props.items():
         setattr(bpy.types.Scene, name, prop)
     _registered = True
 
@@ -52,8 +55,9 @@ def unregister():
         return
     import bpy
     from . import operators, ui
-    for name in reversed(list(_scene_properties())):
+    for name in reversed(SCENE_PROPERTIES):
         delattr(bpy.types.Scene, name)
     for cls in reversed(operators.CLASSES + ui.CLASSES):
         bpy.utils.unregister_class(cls)
     _registered = False
+SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_preset")

@@ -102,9 +102,9 @@ class Progress:
 class Worker:
     """One Blender process over a list of images, read line by line."""
 
-    def __init__(self, job, blender, pending, progress, timings, failures, timing_log):
+    def __init__(self, job, blender, pending, progress, failures, timing_log):
         self.pending, self.current, self.log = list(pending), None, []
-        self.progress, self.timings, self.failures, self.timing_log = progress, timings, failures, timing_log
+        self.progress, self.failures, self.timing_log = progress, failures, timing_log
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
             self.plan = f.name
@@ -136,7 +136,6 @@ class Worker:
             self.pending = [p for p in self.pending if p[:3] != key]
             self.current = None
             if rec["status"] == "ok":
-                self.timings.append(rec)
                 # Logged at once: a killed run keeps the timings of its finished images.
                 with open(self.timing_log, "a") as log_file:
                     log_file.write(json.dumps(rec) + "\n")
@@ -147,13 +146,13 @@ class Worker:
                 self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
 
 
-def run_worker(job, blender, images, progress, timings, failures, timing_log):
+def run_worker(job, blender, images, progress, failures, timing_log):
     """Runs Blender over `images`, restarting it after a crash: the image it
     died in is reported failed and the others go on."""
     pending = list(images)
     restarts = 0
     while pending:
-        worker = Worker(job, blender, pending, progress, timings, failures, timing_log)
+        worker = Worker(job, blender, pending, progress, failures, timing_log)
         code = worker.run()
         pending, current = worker.pending, worker.current
         if code == 0 and not pending:
@@ -184,7 +183,7 @@ def main(argv=None):
     todo = [i for i in images if not is_complete(i[3])]
     print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
     progress = Progress(len(images), len(images) - len(todo))
-    timings, failures = [], []
+    failures = []
     timing_log = os.path.join(job.out, "timings.jsonl")
     try:
         for engine in jobs.ENGINES:
@@ -200,14 +199,14 @@ def main(argv=None):
                     procs.append(part)
             # --jobs N: the chunks run one after another when N is 1, else in threads.
             if len(procs) == 1:
-                run_worker(job, args.blender, procs[0], progress, timings, failures, timing_log)
+                run_worker(job, args.blender, procs[0], progress, failures, timing_log)
             else:
                 import threading
                 errors = []
 
                 def run(part):
                     try:
-                        run_worker(job, args.blender, part, progress, timings, failures, timing_log)
+                        run_worker(job, args.blender, part, progress, failures, timing_log)
                     except (RuntimeError, SceneFailure) as exc:
                         errors.append(exc)
                 threads = [threading.Thread(target=run, args=(p,)) for p in procs]

@@ -75,7 +75,15 @@ def _ssim(a, b, mask):
     return float(np.mean(s[mask]))
 
 
-def metrics(image, truth):
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+
+
+def display_luminance(linear_rgba):
+    """Display-referred luminance (view Standard), the input of SSIM."""
+    return to_display(linear_rgba) @ LUMINANCE
+
+
+def metrics(image, truth, truth_luminance):
     """RMSE (linear RGB), PSNR (peak: the truth's largest value) and SSIM
     (display-referred luminance, view Standard whatever the PNGs' view, so
     that runs compare) over the truth's character pixels."""
@@ -86,8 +94,7 @@ def metrics(image, truth):
     rmse = float(np.sqrt(np.mean(diff ** 2)))
     peak = float(np.max(truth[:, :, :3][mask]))
     psnr = float("inf") if rmse == 0 else 20.0 * np.log10(peak / rmse)
-    lum = np.array([0.2126, 0.7152, 0.0722])
-    ssim = _ssim(to_display(image) @ lum, to_display(truth) @ lum, mask)
+    ssim = _ssim(display_luminance(image), truth_luminance, mask)
     return {"rmse": rmse, "psnr": psnr, "ssim": ssim}
 
 
@@ -174,6 +181,7 @@ def build(job):
     for frame in job.frames:
         truth_path = job.image_path("cycles", "groundtruth", frame)
         truth = load(truth_path) if "groundtruth" in job.models and os.path.exists(truth_path) else None
+        truth_luminance = display_luminance(truth) if truth is not None else None
         tiles = []
         for engine in job.engines:
             for model in job.models:
@@ -188,7 +196,7 @@ def build(job):
                 write_png(os.path.join(out, "png", name), rgb)
                 tiles.append((f"{model} ({engine})", rgb))
                 if truth is not None:
-                    table.setdefault((model, engine), []).append(metrics(img, truth))
+                    table.setdefault((model, engine), []).append(metrics(img, truth, truth_luminance))
                     diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
                     write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
         if truth is not None:
