@@ -1,6 +1,6 @@
 find_package(glm REQUIRED)
 
-add_library(oss_core STATIC src/params.cpp src/presets.cpp src/models.cpp)
+add_library(oss_core STATIC src/params.cpp src/presets.cpp src/models.cpp src/lights.cpp)
 add_library(oss::core ALIAS oss_core)
 target_compile_features(oss_core PUBLIC cxx_std_17)
 target_include_directories(oss_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -11,3 +11,16 @@ target_link_libraries(oss_core PUBLIC glm::glm)
 # -ffast-math): the models' NaN/Inf guarantees rely on them.
 target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_core)
+
+# The thickness bake (ray casting with Embree 3, Debian's libembree-dev), a
+# library of its own so that oss::core does not depend on Embree.
+find_package(embree 3 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+add_library(oss_thickness STATIC src/thickness.cpp)
+add_library(oss::thickness ALIAS oss_thickness)
+target_compile_features(oss_thickness PUBLIC cxx_std_17)
+target_include_directories(oss_thickness PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:include>)
+target_link_libraries(oss_thickness PUBLIC glm::glm PRIVATE embree Threads::Threads)
+target_compile_options(oss_thickness PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
+oss_warnings(oss_thickness)

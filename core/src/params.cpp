@@ -48,18 +48,24 @@ const std::vector<ParamInfo> kTable = {
    "Translucency coefficient rho_ts of eq. 6", "", &Material::rho_ts},
   {"f_s", ParamType::Color, "", Vec3(1.0), 0.0, 10.0, false, "", kModelOss,
    "Specular colour f_s of eq. 6", "", &Material::f_s},
-  {"dL_min", ParamType::Float, "scene units", Vec3(0.5), 1e-3, 1e3, false, "", kModelOss,
-   "Smallest light distance in the 1/dL^2.5 translucency term of eq. 6", "", &Material::dL_min},
+  {"dL_min", ParamType::Float, "m", Vec3(0.5), 1e-3, 1e3, false, "", kModelOss,
+   "Smallest light distance in the 1/dL^2.5 translucency term of eq. 6", "", &Material::dL_min,
+   kModeExact},
   {"L_all", ParamType::Bool, "", Vec3(0.0), 0.0, 1.0, false, "", kModelOss,
    "Apply the light intensity L to every term of eq. 6 (the paper: specular only)", "",
-   &Material::L_all},
+   &Material::L_all, kModeExact},
   {"texture_color", ParamType::Color, "", Vec3(1.0), 0.0, 1.0, false, "", kModelBrdf,
    "Texture colour multiplying the BRDF model's albedo R_d(alpha')", "", &Material::texture_color},
   {"k", ParamType::Float, "mm/unit", Vec3(1.0), 0.0, 1e4, false, "", kModelBssrdf,
-   "Scale of the scaled dipole: r = k |x - x_light|, mm per scene unit", "", &Material::k},
+   "Scale of the scaled dipole: r = k |x - x_light|, mm per scene unit", "", &Material::k,
+   kModeExact},
   {"fresnel", ParamType::Enum, "", Vec3(0.0), 0.0, 1.0, false, "exact|schlick", kModelBssrdf,
    "Dipole Fresnel transmittance: exact dielectric or Schlick's approximation", "",
    &Material::fresnel},
+  {"mm_per_unit", ParamType::Float, "mm/unit", Vec3(1000.0), 0.0, 1e9, true, "",
+   kModelOss | kModelBssrdf,
+   "Millimetres per scene unit (Blender: 1000 x the scene's unit scale): the thickness in mm, "
+   "and eq. 6's light distance dL in metres", "", &Material::mm_per_unit},
 };
 // clang-format on
 

@@ -1,12 +1,15 @@
 // The three reflectance models as ready-to-evaluate objects: each is built
 // from a validated Material (its constructor throws std::invalid_argument),
 // precomputes its per-material constants once, and evaluates outgoing radiance
-// for one point light without ever throwing or returning NaN/Inf.
+// for one point light (the exact mode, the paper's equations to the letter)
+// or for the lights of a scene (the scene-lit mode, see oss/lights.h) without
+// ever throwing or returning NaN/Inf.
 #pragma once
 
 #include <cstddef>
 
 #include "oss/dipole.h"
+#include "oss/lights.h"
 #include "oss/oss.h"
 #include "oss/params.h"
 #include "oss/ward.h"
@@ -15,9 +18,12 @@ namespace oss {
 
 // One shading point. P is in scene units; N, V are unit vectors (normalised
 // again here for safety); T is a tangent hint for Ward's anisotropy, made
-// orthogonal to N (any vector not parallel to N works).
+// orthogonal to N (any vector not parallel to N works). `thickness` is the
+// body's local thickness at P in scene units (the thickness bake), 0 where
+// unknown: it attenuates the light that crosses the body (OSS, scaled BSSRDF).
 struct ShadingPoint {
   Vec3 P{0.0}, N{0.0, 0.0, 1.0}, T{1.0, 0.0, 0.0}, V{0.0, 0.0, 1.0};
+  double thickness = 0.0;
 };
 
 // The key light: a point light at `position` (scene units), colour and
@@ -53,20 +59,46 @@ struct Vec3OutView {
   }
 };
 
-// n shading points as structure of arrays.
+// n shading points as structure of arrays; thickness: n values, or nullptr
+// for 0 everywhere.
 struct ShadingBatch {
   std::size_t n = 0;
   Vec3View P, N, T, V;
+  const double* thickness = nullptr;
+  ShadingPoint operator[](std::size_t i) const noexcept {
+    return {P[i], N[i], T[i], V[i], thickness ? thickness[i] : 0.0};
+  }
 };
+
+// The lights of the scene-lit mode and the visibility of each light at each
+// point (1 lit, 0 in shadow, between for soft shadows), point-major:
+// visibility[i * count + j] is light j at point i; nullptr means all visible.
+// (The scalar radiance_lit() reads one point's row, visibility[j].)
+// Lights that light_problem() rejects are skipped.
+struct SceneLights {
+  const Light* lights = nullptr;
+  std::size_t count = 0;
+  const double* visibility = nullptr;
+};
+
+// The scene-lit form of every model (README "The two modes"): a shading
+// function of one light called inside the light loop, radiance
+//   sum_j  visibility_j * E_j * f(L_j),
+// E_j the light's irradiance with Blender's falloff (oss/lights.h), in place of
+// the exact mode's light_color * L. The forms of f are given with each model.
 
 // The paper's "BRDF" comparison model (MODELS.md "Model 1"): Ward specular
 // plus a Lambert diffuse term of albedo R_d(alpha') * texture_color,
 //   radiance = light_color * L * (albedo/pi * NoL + f_ward * NoL).
+//
+// Scene-lit: f = NoL+ (albedo/pi + f_ward), the same model with E for light * L.
 class BrdfModel {
  public:
   explicit BrdfModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
+  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
+  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
 
   const Vec3& albedo() const noexcept { return albedo_; }
   const WardParams& ward() const noexcept { return ward_; }
@@ -83,30 +115,59 @@ class BrdfModel {
 // Eq. (2) has no cosine factor, so none is applied. Ft at the light side takes
 // |NoL|: in the scaled model the light stands in for the entry point, which may
 // lie on either side of a thin part (this is what makes the far side glow).
+//
+// Scene-lit: a light loop has no per-light distance to scale, so r becomes the
+// path through the body: the lit side sees the dipole's total diffuse
+// reflectance, the far side the same attenuated by the dipole profile across
+// the thickness t (in mm, t_mm = thickness * mm_per_unit):
+//   f = (1 - Fdr) Ft(NoV) R_d / pi * ( NoL+ + R_d(t_mm)/R_d(0) * (-NoL)+ ).
+// Ft(|NoL|) of the light side, which a light loop cannot apply per light, is
+// replaced by its cosine-weighted mean over the hemisphere, 1 - Fdr(eta).
 class BssrdfModel {
  public:
   explicit BssrdfModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
+  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
+  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
 
   const DipoleConstants& constants() const noexcept { return dipole_; }
   double k() const noexcept { return k_; }
   FresnelMode fresnel() const noexcept { return fresnel_; }
+  double mm_per_unit() const noexcept { return mm_per_unit_; }
 
  private:
   DipoleConstants dipole_;
+  Vec3 R_d_total_;
+  Vec3 R_d_0_;
   double k_;
+  double mm_per_unit_;
   FresnelMode fresnel_;
 };
 
-// OSS, paper eqs. (5) and (6). f_d is computed once per material.
+// OSS, paper eqs. (5) and (6) (oss/oss.h). f_d is computed once per material.
+//
+// Scene-lit: f_d is a diffuse reflectance, so the diffuse term becomes
+// Lambert's f_d rho_d / pi; the translucency term keeps its ratio to it and
+// lights the far side through the body; Ward stays a BRDF:
+//   f = f_d rho_d / pi NoL+ + f_d 20 rho_ts / pi * exp(-sigma_tr t_mm) (-NoL)+
+//       + f_s f_ward NoL+.
+// The 1/dL^2.5 of eq. (6) becomes the light's own 1/d^2 inside E (the
+// remaining dL^-0.5 is not a falloff any renderer has), its missing cosine a
+// cosine on the far side, and L_all and dL_min have no role.
 class OssModel {
  public:
   explicit OssModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
+  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
+  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
 
   const Vec3& f_d() const noexcept { return f_d_; }
+  // The dipole's sigma_tr = sqrt(3 sigma_a (sigma_a + sigma_s')), mm^-1, of
+  // the thickness attenuation.
+  const Vec3& sigma_tr() const noexcept { return sigma_tr_; }
+  double mm_per_unit() const noexcept { return mm_per_unit_; }
   const WardParams& ward() const noexcept { return ward_; }
   const OssShading& shading() const noexcept { return shading_; }
 
@@ -114,6 +175,8 @@ class OssModel {
   WardParams ward_;
   OssShading shading_;
   Vec3 f_d_;
+  Vec3 sigma_tr_;
+  double mm_per_unit_;
 };
 
 // The parameter-struct views of a Material used by the models.

@@ -67,29 +67,48 @@ struct OssShading {
   double rho_d;    // diffuse coefficient
   double rho_ts;  // translucency coefficient
   Vec3 f_s;         // specular colour
-  double dL_min;   // smallest light distance, scene units
+  double dL_min;   // smallest light distance, m
   bool L_all;    // apply L to every term, not only the specular one
 };
 
 // The translucency term of eq. (6), 20 rho_ts / dL^2.5. dL is the distance to
-// the light in scene units (not the depth d of eq. (5)); it is clamped at
-// dL_min because the term diverges as dL -> 0. No cosine, on purpose: it lights
-// the far side. dL^2.5 is written dL^2 sqrt(dL), cheaper than pow().
+// the light (not the depth d of eq. (5)) in metres: scene units times
+// mm_per_unit / 1000, so a scene built in centimetres looks like one built in
+// metres (mm_per_unit = 1000, the default, is the paper's form). It is clamped
+// at dL_min because the term diverges as dL -> 0. No cosine, on purpose: it
+// lights the far side. dL^2.5 is written dL^2 sqrt(dL), cheaper than pow().
 inline double oss_translucency(double rho_ts, double dL, double dL_min) noexcept {
   const double dl = std::max(dL, dL_min);
   return 20.0 * rho_ts / (dl * dl * std::sqrt(dl));
 }
 
+// Our extension of eq. (6) (README "Thickness"): light that reaches the far
+// side crosses the body's local thickness t (mm), and the dipole's effective
+// transport coefficient sigma_tr = sqrt(3 sigma_a sigma_t') (Jensen et al.
+// 2001, eq. 4's exponent) attenuates it: exp(-sigma_tr t). Ears and fingers
+// glow red, a torso does not. t = 0 (no bake) gives the paper's term.
+inline Vec3 thickness_transmittance(const Vec3& sigma_tr, double t_mm) noexcept {
+  // A thickness is never negative; a NaN one (a broken bake) counts as 0.
+  const double t = t_mm > 0.0 ? t_mm : 0.0;
+  return glm::exp(-sigma_tr * t);
+}
+
+inline Vec3 sigma_tr_of(const Vec3& sigma_a, const Vec3& sigma_s) noexcept {
+  return glm::sqrt(3.0 * sigma_a * (sigma_a + sigma_s));
+}
+
 // Eq. (6), the final colour:
-//   radiance = light_color * ( f_d (rho_d NoL + 20 rho_ts / dL^2.5)
+//   radiance = light_color * ( f_d (rho_d NoL + 20 rho_ts / dL^2.5 * transmit)
 //                              + f_s L NoL f_ward ).
 // The paper puts L on the specular term only (the default); L_all applies it
-// to every term. NoL is clamped at 0 in both places.
+// to every term. NoL is clamped at 0 in both places. transmit is the
+// thickness transmittance above (1: the paper's form).
 inline Vec3 oss_radiance(const Vec3& fd, const OssShading& s, double NoL, double dL,
-                         double f_ward_value, const Vec3& light_color, double L) noexcept {
+                         double f_ward_value, const Vec3& light_color, double L,
+                         const Vec3& transmit = Vec3(1.0)) noexcept {
   const double cos_l = std::max(NoL, 0.0);
   const double diffuse_scale = s.L_all ? L : 1.0;
-  const Vec3 diffuse = fd * (s.rho_d * cos_l + oss_translucency(s.rho_ts, dL, s.dL_min));
+  const Vec3 diffuse = fd * (s.rho_d * cos_l + oss_translucency(s.rho_ts, dL, s.dL_min) * transmit);
   return light_color * (diffuse_scale * diffuse + s.f_s * (L * cos_l * f_ward_value));
 }
 

@@ -30,6 +30,16 @@ enum ModelMask : unsigned {
 
 inline unsigned model_bit(Model m) noexcept { return 1u << static_cast<unsigned>(m); }
 
+// The two ways a material is lit (README "The two modes"): exact, one key
+// light and the paper's equations to the letter; scene, a shading function
+// inside the renderer's light loop (oss/models.h, SceneLights). Bit mask of
+// the modes that read a parameter.
+enum ModeMask : unsigned {
+  kModeExact = 1u << 0,
+  kModeScene = 1u << 1,
+  kModeAll = kModeExact | kModeScene,
+};
+
 std::string_view model_name(Model m) noexcept;
 // Throws std::invalid_argument naming the allowed models.
 Model model_from_name(std::string_view name);
@@ -52,11 +62,12 @@ struct Material {
   double rho_d = 0;       // OSS diffuse coefficient
   double rho_ts = 0;      // OSS translucency coefficient
   Vec3 f_s{0.0};          // OSS specular colour
-  double dL_min = 0;      // scene units, OSS light-distance clamp
+  double dL_min = 0;      // m, OSS light-distance clamp
   bool L_all = false;     // OSS: light intensity on every term
   Vec3 texture_color{0.0};  // BRDF model: texture colour times albedo
   double k = 0;           // mm per scene unit, scaled-dipole distance scale
   FresnelMode fresnel = FresnelMode::exact;  // dipole Ft: exact or Schlick
+  double mm_per_unit = 0; // mm per scene unit: thickness to mm, OSS dL to m
 };
 
 enum class ParamType { Float, Color, Enum, Bool };
@@ -78,6 +89,7 @@ struct ParamInfo {
   std::string_view doc;
   std::string_view follows;  // a parameter whose value this one takes unless set
   ParamField field;
+  unsigned modes = kModeAll;  // ModeMask
 };
 
 // The table, in a fixed order (the order of sockets and uniforms).

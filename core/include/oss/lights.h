@@ -1,0 +1,104 @@
+// The lights of a scene, with Blender's own falloff: the inputs of the
+// scene-lit mode (README "The two modes"), where each model is a shading
+// function called once per light inside a renderer's light loop, as the
+// paper's Unity shaders were.
+//
+// A light gives, at a shaded point, the unit vector L toward it, its distance,
+// and its irradiance E on a surface facing it (W m^-2 per RGB channel, scene
+// units taken as metres, as Blender does: Blender's falloff ignores the unit
+// scale). E takes the place of the paper's light_color * L.
+//
+// Measured in Blender 3.4 (EEVEE and Cycles), a white Diffuse BSDF facing a
+// light shows the radiance E / pi with
+//   point: E = color * power / (4 pi d^2)                    (power in W)
+//   spot:  E = color * power / (4 pi d^2) * spotmask         (Cycles 3.4's
+//          spot_light_attenuation: with c = dot(-L, axis), c0 = cos(size/2),
+//          s = (1 - c0) blend: 0 for c <= c0, else c * smoothstep(0, s, c - c0))
+//   sun:   E = color * strength                              (strength in W m^-2)
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "oss/common.h"
+
+namespace oss {
+
+enum class LightType { point, spot, sun };
+
+struct Light {
+  LightType type = LightType::point;
+  Vec3 position{0.0, 0.0, 1.0};    // point, spot: world space, scene units
+  Vec3 direction{0.0, 0.0, -1.0};  // spot, sun: the way the light shines (its object's -Z)
+  Vec3 color{1.0};                 // linear RGB, >= 0
+  double power = 1000.0;           // point, spot: W; sun: strength, W m^-2
+  double spot_size = kPi / 4.0;    // spot: full cone angle, rad, (0, pi]
+  double spot_blend = 0.15;        // spot: softness of the cone's edge, [0, 1]
+};
+
+// What a light gives at one point.
+struct LightSample {
+  Vec3 L{0.0, 0.0, 1.0};  // unit, toward the light
+  double dist = 0.0;      // scene units (a sun: 0, it has no position)
+  Vec3 E{0.0};            // irradiance on a surface facing the light
+};
+
+// The reason a light is unusable, or "" when it is fine: a NaN, Inf or
+// negative colour or power, a zero direction, a spot angle or blend out of
+// range. Renderers skip such lights (they would render NaN or negative pixels);
+// `name` goes into the message.
+std::string light_problem(const Light& light, const std::string& name);
+
+// The light loop's cheap check: a finite position and direction, and a
+// colour and power that are finite and >= 0 (light_problem() says which is not).
+inline bool light_usable(const Light& light) noexcept {
+  auto ok = [](double v) { return v >= 0.0 && v <= 1.7976931348623157e308; };  // NaN fails
+  auto finite = [](const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  };
+  return ok(light.color.x) && ok(light.color.y) && ok(light.color.z) && ok(light.power) &&
+         finite(light.position) && finite(light.direction);
+}
+
+// Throws std::invalid_argument with light_problem's text.
+void validate_light(const Light& light, const std::string& name);
+
+// Cycles 3.4's spot attenuation (see the top of this file).
+inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
+  const Vec3 axis = safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
+  const double c = -glm::dot(L, axis);
+  const double c0 = std::cos(0.5 * light.spot_size);
+  if (c <= c0) return 0.0;
+  const double s = (1.0 - c0) * light.spot_blend;
+  const double t = c - c0;
+  if (s > 0.0 && t < s) {
+    const double x = t / s;
+    return c * x * x * (3.0 - 2.0 * x);
+  }
+  return c;
+}
+
+// The light at point P; N is the fallback direction for a point light at P.
+// Distances below 1e-4 scene units are clamped there: 1/d^2 diverges at the
+// light, and a tenth of a millimetre is below any shading detail.
+inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N) noexcept {
+  LightSample s;
+  if (light.type == LightType::sun) {
+    s.L = -safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
+    s.E = light.color * light.power;
+    return s;
+  }
+  const Vec3 to_light = light.position - P;
+  // Scaled first: the squared length of a vector 1e200 long overflows.
+  const double scale = std::max({std::abs(to_light.x), std::abs(to_light.y), std::abs(to_light.z)});
+  s.dist = scale > 0.0 ? scale * glm::length(to_light / scale) : 0.0;
+  s.L = scale > 0.0 ? to_light / s.dist : N;
+  const double d = std::max(s.dist, 1e-4);
+  double falloff = light.power / (4.0 * kPi * d * d);
+  if (light.type == LightType::spot) falloff *= spot_attenuation(light, s.L);
+  s.E = light.color * falloff;
+  return s;
+}
+
+}  // namespace oss

@@ -1,0 +1,51 @@
+// Light validation (see oss/lights.h).
+#include "oss/lights.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace oss {
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// Written so that NaN fails.
+bool usable(double v) { return v >= 0.0 && std::isfinite(v); }
+
+}  // namespace
+
+std::string light_problem(const Light& light, const std::string& name) {
+  const std::string who = "light '" + name + "'";
+  for (int c = 0; c < 3; ++c)
+    if (!usable(light.color[c]))
+      return who + " has colour (" + fmt(light.color.x) + ", " + fmt(light.color.y) + ", " +
+             fmt(light.color.z) + "): expected finite values >= 0";
+  if (!usable(light.power))
+    return who + " has power " + fmt(light.power) + ": expected a finite value >= 0";
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(light.position[c]))
+      return who + " has a non-finite position";
+    if (!std::isfinite(light.direction[c]))
+      return who + " has a non-finite direction";
+  }
+  if (light.type != LightType::point && !(glm::dot(light.direction, light.direction) > 1e-300))
+    return who + " has a zero direction";
+  if (light.type == LightType::spot) {
+    if (!(light.spot_size > 0.0 && light.spot_size <= kPi))
+      return who + " has spot_size " + fmt(light.spot_size) + ": expected 0 < spot_size <= pi (rad)";
+    if (!(light.spot_blend >= 0.0 && light.spot_blend <= 1.0))
+      return who + " has spot_blend " + fmt(light.spot_blend) + ": expected 0 <= spot_blend <= 1";
+  }
+  return "";
+}
+
+void validate_light(const Light& light, const std::string& name) {
+  const std::string problem = light_problem(light, name);
+  if (!problem.empty()) throw std::invalid_argument(problem);
+}
+
+}  // namespace oss
