@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <vector>
+
 #include "bindings.h"
 #include "convert.h"
 #include "oss/models.h"
@@ -58,34 +60,100 @@ PointLight light_from(const py::handle& position, const py::handle& color, doubl
   return light;
 }
 
-// Evaluates a model over numpy arrays of shading points: P, N, T, V of shape
-// (n, 3) or (3,) (broadcast); returns (n, 3), or (3,) when all are (3,).
+// Shading points from numpy arrays: P, N, T, V of shape (n, 3) or (3,)
+// (broadcast), an optional thickness of shape (n,), (1,) or a number; the
+// arrays stay alive as long as the object.
+struct Points {
+  PointArray arrays[4];
+  py::array_t<double, py::array::c_style | py::array::forcecast> thickness;
+  std::vector<double> thickness_broadcast;
+  ShadingBatch batch;
+  bool single = true;
+
+  Points(const py::handle& P, const py::handle& N, const py::handle& T, const py::handle& V,
+         const py::handle& thickness_obj)
+      : arrays{to_points("P", P), to_points("N", N), to_points("T", T), to_points("V", V)} {
+    static const char* kNames[] = {"P", "N", "T", "V"};
+    std::size_t n = 1;
+    for (int i = 0; i < 4; ++i) {
+      if (arrays[i].single) continue;
+      if (!single && arrays[i].n != n)
+        throw py::value_error(std::string(kNames[i]) + " has " + std::to_string(arrays[i].n) +
+                              " points, but an earlier array has " + std::to_string(n));
+      n = arrays[i].n;
+      single = false;
+    }
+    batch = ShadingBatch{n, arrays[0].view, arrays[1].view, arrays[2].view, arrays[3].view, nullptr};
+    if (thickness_obj.is_none()) return;
+    thickness = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(thickness_obj);
+    if (!thickness || thickness.ndim() > 1)
+      throw py::value_error("thickness: expected a number or an array of shape (n,)");
+    const auto m = thickness.ndim() == 0 ? 1 : static_cast<std::size_t>(thickness.shape(0));
+    if (m == n) {
+      batch.thickness = thickness.data();
+    } else if (m == 1) {
+      thickness_broadcast.assign(n, thickness.data()[0]);
+      batch.thickness = thickness_broadcast.data();
+    } else {
+      throw py::value_error("thickness has " + std::to_string(m) + " values for " + std::to_string(n) +
+                            " points");
+    }
+  }
+
+  py::array_t<double> output() const {
+    return single ? py::array_t<double>(3)
+                  : py::array_t<double>({static_cast<py::ssize_t>(batch.n), py::ssize_t{3}});
+  }
+};
+
+// Evaluates a model for one point light over numpy arrays; returns (n, 3), or
+// (3,) when all of P, N, T, V are (3,).
 template <class ModelT>
 py::array_t<double> radiance(const ModelT& model, const py::handle& P, const py::handle& N,
                              const py::handle& T, const py::handle& V,
                              const py::handle& light_position, const py::handle& light_color,
-                             double L) {
+                             double L, const py::handle& thickness) {
   const PointLight light = light_from(light_position, light_color, L);
-  const PointArray arrays[] = {to_points("P", P), to_points("N", N), to_points("T", T),
-                               to_points("V", V)};
-  static const char* kNames[] = {"P", "N", "T", "V"};
-  std::size_t n = 1;
-  bool single = true;
-  for (int i = 0; i < 4; ++i) {
-    if (arrays[i].single) continue;
-    if (!single && arrays[i].n != n)
-      throw py::value_error(std::string(kNames[i]) + " has " + std::to_string(arrays[i].n) +
-                            " points, but an earlier array has " + std::to_string(n));
-    n = arrays[i].n;
-    single = false;
-  }
-  py::array_t<double> out = single ? py::array_t<double>(3)
-                                   : py::array_t<double>({static_cast<py::ssize_t>(n), py::ssize_t{3}});
-  const ShadingBatch batch{n, arrays[0].view, arrays[1].view, arrays[2].view, arrays[3].view};
-  const Vec3OutView out_view{out.mutable_data(), 3, 1};
+  const Points points(P, N, T, V, thickness);
+  py::array_t<double> out = points.output();
   {
     py::gil_scoped_release release;
-    model.radiance(batch, light, out_view);
+    model.radiance(points.batch, light, Vec3OutView{out.mutable_data(), 3, 1});
+  }
+  return out;
+}
+
+// The scene-lit mode: a list of oss.Light, a visibility of shape (n, lights)
+// (or (lights,) for every point; None: all visible) and a thickness.
+template <class ModelT>
+py::array_t<double> radiance_lit(const ModelT& model, const py::handle& P, const py::handle& N,
+                                 const py::handle& T, const py::handle& V,
+                                 const std::vector<Light>& lights, const py::handle& visibility,
+                                 const py::handle& thickness, bool skip_invalid) {
+  if (!skip_invalid)
+    for (std::size_t j = 0; j < lights.size(); ++j)
+      validate_light(lights[j], "lights[" + std::to_string(j) + "]");
+  const Points points(P, N, T, V, thickness);
+  const std::size_t n = points.batch.n, m = lights.size();
+  std::vector<double> vis;
+  if (!visibility.is_none()) {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(visibility);
+    if (!a) throw py::value_error("visibility: expected an array of numbers");
+    if (a.ndim() == 1 && static_cast<std::size_t>(a.shape(0)) == m) {
+      for (std::size_t i = 0; i < n; ++i) vis.insert(vis.end(), a.data(), a.data() + m);
+    } else if (a.ndim() == 2 && static_cast<std::size_t>(a.shape(0)) == n &&
+               static_cast<std::size_t>(a.shape(1)) == m) {
+      vis.assign(a.data(), a.data() + n * m);
+    } else {
+      throw py::value_error("visibility: expected shape (" + std::to_string(n) + ", " + std::to_string(m) +
+                            ") or (" + std::to_string(m) + ",), one value per point and light");
+    }
+  }
+  const SceneLights scene{lights.data(), m, vis.empty() ? nullptr : vis.data()};
+  py::array_t<double> out = points.output();
+  {
+    py::gil_scoped_release release;
+    model.radiance_lit(points.batch, scene, Vec3OutView{out.mutable_data(), 3, 1});
   }
   return out;
 }
@@ -96,9 +164,15 @@ py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc)
   py::class_<ModelT> cls(m, name, doc);
   cls.def(py::init<const Material&>(), "material"_a)
       .def("radiance", &radiance<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "light_position"_a,
-           "light_color"_a = py::make_tuple(1.0, 1.0, 1.0), "L"_a = 1.0,
-           "Outgoing radiance for one point light at arrays of shading points "
-           "(P in scene units; N, T, V of shape (n, 3) or (3,)). Returns (n, 3).");
+           "light_color"_a = py::make_tuple(1.0, 1.0, 1.0), "L"_a = 1.0, "thickness"_a = py::none(),
+           "The exact mode: outgoing radiance for one point light at arrays of shading points "
+           "(P in scene units; N, T, V of shape (n, 3) or (3,); thickness in scene units, (n,)). "
+           "Returns (n, 3).")
+      .def("radiance_lit", &radiance_lit<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "lights"_a,
+           "visibility"_a = py::none(), "thickness"_a = py::none(), "skip_invalid"_a = false,
+           "The scene-lit mode: the sum over `lights` (oss.Light) of visibility * E * f. "
+           "visibility: (n, lights) or (lights,) in [0, 1]; thickness: (n,) scene units. "
+           "A NaN or negative light raises ValueError, or is skipped with skip_invalid=True.");
   return cls;
 }
 

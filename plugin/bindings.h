@@ -7,4 +7,5 @@ namespace oss::py_bind {
 void bind_formulas(pybind11::module_& m);  // bind_formulas.cpp: the free formulas
 void bind_models(pybind11::module_& m);    // bind_models.cpp: table, presets, models
 void bind_glsl(pybind11::module_& m);      // bind_glsl.cpp: the GLSL generator
+void bind_lights(pybind11::module_& m);    // bind_lights.cpp: the scene-lit mode's lights
 }  // namespace oss::py_bind

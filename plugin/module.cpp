@@ -9,6 +9,7 @@ PYBIND11_MODULE(oss, m) {
       "Lee, Kim, Chin 2014, with the parameter table and measured presets.";
   m.attr("__version__") = "0.1.0";
   oss::py_bind::bind_formulas(m);
+  oss::py_bind::bind_lights(m);
   oss::py_bind::bind_models(m);
   oss::py_bind::bind_glsl(m);
 }
