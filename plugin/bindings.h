@@ -8,4 +8,5 @@ void bind_formulas(pybind11::module_& m);  // bind_formulas.cpp: the free formul
 void bind_models(pybind11::module_& m);    // bind_models.cpp: table, presets, models
 void bind_glsl(pybind11::module_& m);      // bind_glsl.cpp: the GLSL generator
 void bind_lights(pybind11::module_& m);    // bind_lights.cpp: the scene-lit mode's lights
+void bind_thickness(pybind11::module_& m); // bind_thickness.cpp: the thickness bake (Embree)
 }  // namespace oss::py_bind

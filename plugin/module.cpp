@@ -12,4 +12,5 @@ PYBIND11_MODULE(oss, m) {
   oss::py_bind::bind_lights(m);
   oss::py_bind::bind_models(m);
   oss::py_bind::bind_glsl(m);
+  oss::py_bind::bind_thickness(m);
 }
