@@ -23,6 +23,11 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_render_parity.py)
   set_tests_properties(blender.addon blender.addon_undo blender.render_parity PROPERTIES
                        ENVIRONMENT "${module_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME blender.thickness
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_thickness.py)
+  set_tests_properties(blender.thickness PROPERTIES ENVIRONMENT "${module_env}"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 600)
   add_test(NAME blender.addon_zip_install
            COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts
