@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -32,9 +33,12 @@ constexpr double kInvGolden = 0.61803398874989484820;  // 1 / golden ratio: the 
 // thickness worth measuring (0.02 mm on a 2 m character).
 constexpr double kOffset = 1e-5;
 
+// The shortest of %.6g (as the parameter table's messages) and %.17g that
+// reads back as v, so a message shows the value that was refused.
 std::string str(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  if (std::isfinite(v) && std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
@@ -155,9 +159,10 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
     axes[i] = -normals[i] / len;
   }
   const double diagonal = glm::length(hi - lo);
-  if (!(diagonal > 0.0) || !std::isfinite(diagonal))
+  // 1e30: the centred coordinates must stay finite in single precision (FLT_MAX ~ 3.4e38) with room to spare.
+  if (!(diagonal > 0.0) || !(diagonal < 1e30))
     throw std::invalid_argument("vertices span " + str(diagonal) +
-                                ": expected a mesh of finite, non-zero extent (every vertex is at one point)");
+                                ": expected a mesh of non-zero extent (not every vertex at one point) below 1e30");
   std::vector<double> result(origins.size());
   if (origins.empty()) return result;
 

@@ -50,9 +50,11 @@ class ThicknessResult:
                 f"thickness min {self.min:.4g} / mean {self.mean:.4g} / max {self.max:.4g} in {self.seconds:.2f} s")
 
 
-def _check_options(native, cone_angle, rays, attribute):
+def _check_options(native, cone_angle, rays, attribute, seed):
     if isinstance(rays, bool) or not isinstance(rays, int):
         raise OssError(f"rays = {rays!r} is not an integer: expected 1 <= rays <= 4096")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 64:
+        raise OssError(f"seed = {seed!r} is out of range: expected an integer 0 <= seed < 2**64")
     try:
         native.validate_thickness_options(cone_angle=float(cone_angle), rays=rays)
     except (TypeError, ValueError) as exc:
@@ -198,7 +200,7 @@ def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFA
     start = time.perf_counter()
     native = load()
     _check_object(obj)
-    _check_options(native, cone_angle, rays, attribute)
+    _check_options(native, cone_angle, rays, attribute, seed)
     if depsgraph is None:
         depsgraph = bpy.context.evaluated_depsgraph_get()
     with _render_stack(obj, depsgraph, use_render_levels):

@@ -200,6 +200,7 @@ def test_errors_are_one_line(th):
     assert _one_line_error(th, sphere, rays=0).startswith("rays = 0 is out of range: expected 1 <= rays <= 4096")
     assert _one_line_error(th, sphere, rays=2.5).startswith("rays = 2.5 is not an integer")
     assert "internal" in _one_line_error(th, sphere, attribute=".hidden")
+    assert _one_line_error(th, sphere, seed=-1).startswith("seed = -1 is out of range")
     assert ATTR not in sphere.data.attributes
 
 

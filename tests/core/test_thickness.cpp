@@ -252,6 +252,8 @@ TEST(Thickness, ValidationNamesTheParameter) {
   expect_rejected(with([&](ThicknessOptions& o) { o.max_distance = inf; }), {"max_distance = inf"});
   expect_rejected(with([](ThicknessOptions& o) { o.threads = -1; }), {"threads = -1"});
   expect_rejected([&] { bake_thickness({{1, 1, 1}}, {{0, 0, 0}}, p, n, {}); }, {"vertices span 0", "non-zero extent"});
+  expect_rejected([&] { bake_thickness({{0, 0, 0}, {1e35, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}, p, n, {}); },
+                  {"vertices span 1e+35", "below 1e30"});
   // The limits themselves are accepted.
   ThicknessOptions edge;
   edge.cone_angle = 89;
