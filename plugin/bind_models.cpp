@@ -34,6 +34,10 @@ py::dict info_dict(const ParamInfo& p) {
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     if (p.models & model_bit(m)) models.append(std::string(model_name(m)));
   d["models"] = models;
+  py::list modes;
+  if (p.modes & kModeExact) modes.append("exact");
+  if (p.modes & kModeScene) modes.append("scene");
+  d["modes"] = modes;
   d["doc"] = std::string(p.doc);
   d["follows"] = p.follows.empty() ? py::object(py::none()) : py::str(std::string(p.follows));
   return d;

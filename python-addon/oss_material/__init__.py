@@ -1,7 +1,8 @@
 """OSS Material: the Ward BRDF, the scaled Jensen dipole and the OSS model of
 Lee, Kim, Chin 2014 as a material node for EEVEE and Cycles.
 
-Registration only; the work is in material.py, nodes/, operators.py, ui.py."""
+Registration only; the work is in material.py, nodes/, operators.py,
+thickness.py, lights.py and ui.py."""
 
 bl_info = {
     "name": "OSS Material",
@@ -14,7 +15,7 @@ bl_info = {
 }
 
 _registered = False
-SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_preset")
+SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_mode", "oss_preset")
 
 
 def _scene_properties():
@@ -22,12 +23,14 @@ def _scene_properties():
     from .native import load
 
     presets = [(p["name"], p["name"], p["description"]) for p in load().presets()]
-    from .operators import MODEL_ITEMS
+    from .operators import MODE_ITEMS, MODEL_ITEMS
     return {
         "oss_light": bpy.props.PointerProperty(
-            name="Key Light", type=bpy.types.Object, description="The point light the OSS materials follow",
+            name="Key Light", type=bpy.types.Object,
+            description="Exact mode: the point light the OSS materials follow",
             poll=lambda self, obj: obj.type == "LIGHT" and obj.data.type == "POINT"),
         "oss_model": bpy.props.EnumProperty(name="Model", items=MODEL_ITEMS, default="oss"),
+        "oss_mode": bpy.props.EnumProperty(name="Mode", items=MODE_ITEMS, default="scene"),
         "oss_preset": bpy.props.EnumProperty(name="Preset", items=presets, default="skin1"),
     }
 
@@ -39,9 +42,10 @@ def register():
     import bpy
     from .native import load
     load()  # one clear ImportError when the native module is missing
-    from . import operators, ui
-    for cls in operators.CLASSES + ui.CLASSES:
+    from . import lights, operators, thickness, ui
+    for cls in operators.CLASSES + thickness.CLASSES + ui.CLASSES:
         bpy.utils.register_class(cls)
+    lights.register()
     props = _scene_properties()
     assert tuple(props) == SCENE_PROPERTIES
     for name, prop in props.items():
@@ -54,10 +58,11 @@ def unregister():
     if not _registered:
         return
     import bpy
-    from . import operators, ui
+    from . import lights, operators, thickness, ui
     for name in reversed(SCENE_PROPERTIES):
         delattr(bpy.types.Scene, name)
-    for cls in reversed(operators.CLASSES + ui.CLASSES):
+    lights.unregister()
+    for cls in reversed(operators.CLASSES + thickness.CLASSES + ui.CLASSES):
         bpy.utils.unregister_class(cls)
     _registered = False
-SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_preset")
+SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_mode", "oss_preset")

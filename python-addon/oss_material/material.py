@@ -1,6 +1,8 @@
 """OSS materials: a material whose surface is one OSS group node, fed by a
-Tangent node and by drivers on the key light (plain transform and property
-drivers: no Python expression, so they run in any Blender)."""
+Tangent node, the thickness bake's attribute, a driver on the scene's unit
+scale and, in the exact mode, drivers on the key light (plain transform and
+property drivers, and one simple expression, which Blender evaluates without
+Python: they run in any Blender)."""
 
 import bpy
 
@@ -9,6 +11,10 @@ from .nodes import group as groups
 
 NODE_NAME = "OSS Material"
 TANGENT_NAME = "OSS Tangent"
+THICKNESS_NAME = "OSS Thickness"
+# The colour attribute the thickness bake writes (thickness.py) and the
+# material reads; without it the Attribute node gives 0 (no attenuation).
+THICKNESS_ATTRIBUTE = "OSS Thickness"
 
 
 class OssError(Exception):
@@ -47,9 +53,9 @@ def set_values(node, values):
 
 
 def read_values(native, node):
-    model = groups.group_model(node.node_tree)
+    model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
     out = {}
-    for spec in params.material_sockets(native, model):
+    for spec in params.material_sockets(native, model, mode):
         v = node.inputs[spec.name].default_value
         out[spec.name] = tuple(v)[:3] if spec.kind in ("VECTOR", "COLOR") else float(v)
     return out
@@ -95,13 +101,31 @@ def bind_light(material, node, light):
     material["oss_light"] = light.name
 
 
+def bind_units(material, node, scene):
+    """mm_per_unit = 1000 x the scene's unit scale (metres per Blender unit),
+    through a driver: a simple expression, evaluated without Python."""
+    if "mm_per_unit" not in node.inputs:
+        return
+    path = f'nodes["{node.name}"].inputs["mm_per_unit"].default_value'
+    material.node_tree.driver_remove(path)
+    fcurve = material.node_tree.driver_add(path)
+    fcurve.driver.type = "SCRIPTED"
+    var = fcurve.driver.variables.new()
+    var.name = "scale_length"
+    var.type = "SINGLE_PROP"
+    var.targets[0].id_type = "SCENE"
+    var.targets[0].id = scene
+    var.targets[0].data_path = "unit_settings.scale_length"
+    fcurve.driver.expression = "1000 * scale_length"
+
+
 def unbind_light(material, node):
     tree = material.node_tree
     if tree.animation_data is None:
         return
-    prefix = f'nodes["{node.name}"].inputs'
+    prefixes = tuple(f'nodes["{node.name}"].inputs["{name}"]' for name, *_ in params.LIGHT_SOCKETS)
     for fc in list(tree.animation_data.drivers):
-        if fc.data_path.startswith(prefix):
+        if fc.data_path.startswith(prefixes):
             tree.animation_data.drivers.remove(fc)
 
 
@@ -118,12 +142,15 @@ def bound_light(material, node):
     return None
 
 
-def new_material(native, model, preset, light, name=None):
-    """A new material with the model's group, the preset's values and the light."""
+def new_material(native, model, preset, light, name=None, mode="scene", scene=None):
+    """A new material with the model's group in `mode`, the preset's values,
+    the scene's unit scale and (exact mode) the key light."""
     oss_material = native.Material(preset) if preset else native.Material()
-    check_light(light)
-    tree = groups.ensure_group(native, model)
-    mat = bpy.data.materials.new(name or f"OSS {preset or 'default'} ({model})")
+    if mode == "exact":
+        check_light(light)
+    tree = groups.ensure_group(native, model, mode)
+    suffix = f"{model}, exact" if mode == "exact" else model
+    mat = bpy.data.materials.new(name or f"OSS {preset or 'default'} ({suffix})")
     mat.use_nodes = True
     nodes = mat.node_tree.nodes
     nodes.clear()
@@ -139,10 +166,20 @@ def new_material(native, model, preset, light, name=None):
     tangent.direction_type = "RADIAL"
     tangent.axis = "Z"
     tangent.location = (-260, -200)
-    mat.node_tree.links.new(tangent.outputs["Tangent"], node.inputs["T"])
-    mat.node_tree.links.new(node.outputs["Emission"], out.inputs["Surface"])
-    set_values(node, params.socket_values(native, model, oss_material))
-    bind_light(mat, node, light)
+    thickness = nodes.new("ShaderNodeAttribute")
+    thickness.name = THICKNESS_NAME
+    thickness.attribute_type = "GEOMETRY"
+    thickness.attribute_name = THICKNESS_ATTRIBUTE
+    thickness.location = (-260, -400)
+    links = mat.node_tree.links
+    links.new(tangent.outputs["Tangent"], node.inputs["T"])
+    # The bake stores (t, t, t, 1): the Fac output, the mean of r, g, b, is t.
+    links.new(thickness.outputs["Fac"], node.inputs["thickness"])
+    links.new(node.outputs[0], out.inputs["Surface"])
+    set_values(node, params.socket_values(native, model, oss_material, mode))
+    bind_units(mat, node, scene or bpy.context.scene)
+    if mode == "exact":
+        bind_light(mat, node, light)
     mat["oss_preset"] = preset or ""
     return mat
 

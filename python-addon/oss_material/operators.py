@@ -6,13 +6,16 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
-from . import export, material as materials, params
+from . import export, lights, material as materials, params
 from .native import load
 from .nodes import group as groups
 
 MODEL_ITEMS = [("oss", "OSS", "The paper's subsurface model (eqs. 5 and 6)"),
                ("bssrdf", "Scaled BSSRDF", "Jensen 2001 dipole with the scaled light distance"),
                ("brdf", "BRDF", "Ward specular + Lambert with the dipole's total diffuse reflectance")]
+MODE_ITEMS = [("scene", "Scene Lights", "Every light of the scene, with shadows and the world, in Blender's light loop"),
+              ("exact", "Exact (Key Light)", "The paper's equations to the letter for one key point light, "
+                                             "without shadows (for comparisons)")]
 
 
 def _native():
@@ -76,14 +79,16 @@ def _active_node(context):
 
 
 class OSS_OT_assign_material(bpy.types.Operator):
-    """Assign an OSS material (model, preset, key light) to the selected meshes"""
+    """Assign an OSS material (model, preset, mode) to the selected meshes"""
     bl_idname = "oss.assign_material"
     bl_label = "Assign OSS Material"
     bl_options = {"REGISTER", "UNDO"}
 
     model: EnumProperty(name="Model", items=MODEL_ITEMS, default="oss")
+    mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="scene")
     preset: StringProperty(name="Preset", default="skin1", description="A measured material, e.g. skin1, marble")
-    light: StringProperty(name="Light", default="", description="Key light object (default: the scene's key light)")
+    light: StringProperty(name="Light", default="",
+                          description="Exact mode: the key light object (default: the scene's key light)")
     replace: BoolProperty(name="Replace Active Slot", default=False,
                           description="Replace the active slot's material instead of adding a slot")
 
@@ -97,11 +102,12 @@ class OSS_OT_assign_material(bpy.types.Operator):
         others = [o.name for o in objects if o.type != "MESH"]
         if others:
             raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
-        light = _resolve_light(context, self.light)
-        mat = materials.new_material(native, self.model, self.preset, light)
+        light = _resolve_light(context, self.light) if self.mode == "exact" else None
+        mat = materials.new_material(native, self.model, self.preset, light, mode=self.mode, scene=context.scene)
         for obj in objects:
             materials.assign(obj, mat, self.replace)
-        self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), key light '{light.name}'")
+        lit = f"key light '{light.name}'" if light else "the scene's lights"
+        self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), lit by {lit}")
         return {"FINISHED"}
 
 
@@ -118,8 +124,10 @@ class OSS_OT_apply_preset(bpy.types.Operator):
         native = _native()
         _check_preset(native, self.preset)
         mat, node = _active_node(context)
-        model = groups.group_model(node.node_tree)
-        materials.set_values(node, params.socket_values(native, model, native.Material(self.preset)))
+        model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
+        values = params.socket_values(native, model, native.Material(self.preset), mode)
+        values.pop("mm_per_unit", None)  # driven by the scene's unit scale
+        materials.set_values(node, values)
         mat["oss_preset"] = self.preset
         return {"FINISHED"}
 
@@ -135,6 +143,9 @@ class OSS_OT_set_light(bpy.types.Operator):
     @reports_errors
     def execute(self, context):
         mat, node = _active_node(context)
+        if groups.group_mode(node.node_tree) != "exact":
+            raise materials.OssError(f"'{mat.name}' is lit by every light of the scene; a key light is for "
+                                     "the exact mode (assign with Mode: Exact)")
         light = _resolve_light(context, self.light)
         materials.bind_light(mat, node, light)
         return {"FINISHED"}
@@ -150,11 +161,19 @@ class OSS_OT_check_material(bpy.types.Operator):
         native = _native()
         mat, node = _active_node(context)
         export.material_of(native, node)  # raises ValueError naming a value out of range
-        light = materials.bound_light(mat, node)
-        if light is None:
-            raise materials.OssError("the material's light inputs are not driven by a light (Use as OSS Key Light)")
-        materials.check_light(light)
-        self.report({"INFO"}, f"OSS material OK (key light '{light.name}')")
+        if groups.group_mode(node.node_tree) == "exact":
+            light = materials.bound_light(mat, node)
+            if light is None:
+                raise materials.OssError("the material's light inputs are not driven by a light "
+                                         "(Use as OSS Key Light)")
+            materials.check_light(light)
+            self.report({"INFO"}, f"OSS material OK (key light '{light.name}')")
+            return {"FINISHED"}
+        problems = lights.light_problems(native, context.scene)
+        if problems:
+            raise materials.OssError("; ".join(p for _, p in problems) + " (renders skip these lights)")
+        count = len(lights.scene_lights(context.scene))
+        self.report({"INFO"}, f"OSS material OK ({count} light(s) in the scene)")
         return {"FINISHED"}
 
 

@@ -5,12 +5,21 @@ names, defaults, ranges and tooltips come from `oss.param_table()`."""
 from dataclasses import dataclass
 
 # Choices of Enum parameters become float sockets holding the choice index.
-# Light inputs are not material parameters: they are driven from a light.
+# Light inputs are not material parameters: they are driven from a light
+# (the exact mode only).
 LIGHT_SOCKETS = (
     ("light_position", "VECTOR", (0.0, 0.0, 1.0), "Position of the key light, world space (driven)"),
     ("light_color", "COLOR", (1.0, 1.0, 1.0), "Colour of the key light (driven)"),
     ("light_power", "FLOAT", 1000.0, "Power of the key light in W (driven)"),
     ("L_per_W", "FLOAT", 0.001, "Light intensity L per watt of light power: L = light_power * L_per_W"),
+)
+
+
+# Per-point shading inputs of both modes, wired in the material.
+SHADING_SOCKETS = (
+    ("thickness", "FLOAT", 0.0,
+     "Local thickness of the body in scene units (wire the OSS Thickness attribute of the thickness bake; "
+     "0: no attenuation, the paper's form)"),
 )
 
 
@@ -29,11 +38,11 @@ def _colour_like(row):
     return "VECTOR" if row["unit"] else "COLOR"
 
 
-def material_sockets(native, model):
-    """The sockets of one model's group, in table order."""
+def material_sockets(native, model, mode="exact"):
+    """The sockets of one model's group in a mode ('exact' or 'scene'), in table order."""
     specs = []
     for row in native.param_table():
-        if model not in row["models"]:
+        if model not in row["models"] or mode not in row["modes"]:
             continue
         doc = row["doc"] + (f" ({row['unit']})" if row["unit"] else "")
         lo = row["min"] + (1e-6 if row["min_exclusive"] else 0.0)
@@ -55,11 +64,15 @@ def light_sockets():
     return [SocketSpec(n, k, d, -1e6 if k == "VECTOR" else 0.0, 1e6, doc) for n, k, d, doc in LIGHT_SOCKETS]
 
 
-def socket_values(native, model, material):
+def shading_sockets():
+    return [SocketSpec(n, k, d, 0.0, 1e6, doc) for n, k, d, doc in SHADING_SOCKETS]
+
+
+def socket_values(native, model, material, mode="exact"):
     """{socket name: value} for an oss.Material (enums as indices, bools as 0/1)."""
     table = {row["name"]: row for row in native.param_table()}
     values = {}
-    for spec in material_sockets(native, model):
+    for spec in material_sockets(native, model, mode):
         v = material.get(spec.name)
         row = table[spec.name]
         if row["type"] == "enum":

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import export, material as materials
+from . import export, lights, material as materials
 from .native import load
 from .nodes import group as groups
 
@@ -27,12 +27,15 @@ class OSS_PT_material(bpy.types.Panel):
         layout = self.layout
         scene = context.scene
         col = layout.column()
-        col.prop(scene, "oss_light", text="Key Light")
         col.prop(scene, "oss_model", text="Model")
         col.prop(scene, "oss_preset", text="Preset")
+        col.prop(scene, "oss_mode", text="Mode")
+        if scene.oss_mode == "exact":
+            col.prop(scene, "oss_light", text="Key Light")
         op = col.operator("oss.assign_material", icon="MATERIAL")
-        op.model, op.preset = scene.oss_model, scene.oss_preset
+        op.model, op.preset, op.mode = scene.oss_model, scene.oss_preset, scene.oss_mode
         op.light = scene.oss_light.name if scene.oss_light else ""
+        col.operator("oss.bake_thickness", icon="MOD_THICKNESS")
 
         obj = context.object
         mat = obj.active_material if obj else None
@@ -40,12 +43,20 @@ class OSS_PT_material(bpy.types.Panel):
         if node is None:
             return
         box = layout.box()
-        box.label(text=f"{groups.TITLES[groups.group_model(node.node_tree)]} model", icon="NODE_MATERIAL")
-        light = materials.bound_light(mat, node)
-        box.label(text=f"Key light: {light.name if light else 'none'}", icon="LIGHT_POINT")
+        exact = groups.group_mode(node.node_tree) == "exact"
+        box.label(text=f"{groups.TITLES[groups.group_model(node.node_tree)]} model, "
+                       f"{'exact (key light)' if exact else 'scene lights'}", icon="NODE_MATERIAL")
         row = box.row()
         row.menu("OSS_MT_presets", text="Preset")
-        row.operator("oss.set_light").light = scene.oss_light.name if scene.oss_light else ""
+        if exact:
+            light = materials.bound_light(mat, node)
+            box.label(text=f"Key light: {light.name if light else 'none'}", icon="LIGHT_POINT")
+            row.operator("oss.set_light").light = scene.oss_light.name if scene.oss_light else ""
+        else:
+            for _, problem in lights.light_problems(load(), scene):
+                box.label(text=f"{problem}: skipped", icon="ERROR")
+        if obj is not None and obj.type == "MESH" and materials.THICKNESS_ATTRIBUTE not in obj.data.attributes:
+            box.label(text="No thickness bake: the far side is lit as if thin", icon="INFO")
         try:
             export.material_of(load(), node)
         except ValueError as exc:

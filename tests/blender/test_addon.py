@@ -51,7 +51,7 @@ def test_assign_skin1_and_its_sockets(addon):
     import oss
     sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
     _select(sphere, plane)
-    assert bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key") == {"FINISHED"}
+    assert bpy.ops.oss.assign_material(model="oss", preset="skin1", mode="exact", light="Key") == {"FINISHED"}
     mat = sphere.active_material
     assert mat is plane.active_material
     from oss_material import material as materials
@@ -69,7 +69,7 @@ def test_assign_skin1_and_its_sockets(addon):
 
 @pytest.mark.parametrize("kwargs,message", [
     (dict(preset="skin9"), "unknown preset 'skin9'"),
-    (dict(light="NoSuchLight"), "'NoSuchLight' does not exist"),
+    (dict(mode="exact", light="NoSuchLight"), "'NoSuchLight' does not exist"),
 ])
 def test_assign_errors_are_reports(addon, kwargs, message):
     _select(bpy.data.objects["Sphere"])
@@ -86,17 +86,17 @@ def test_non_mesh_and_unsupported_light_are_reports(addon):
     bpy.context.scene.collection.objects.link(sun)
     _select(bpy.data.objects["Sphere"])
     with pytest.raises(RuntimeError, match="SUN light"):
-        bpy.ops.oss.assign_material(light="Sun")
+        bpy.ops.oss.assign_material(mode="exact", light="Sun")
 
 
 def test_deleted_light_is_reported(addon):
     _select(bpy.data.objects["Sphere"])
-    bpy.ops.oss.assign_material(light="Key")
+    bpy.ops.oss.assign_material(mode="exact", light="Key")
     bpy.data.objects.remove(bpy.data.objects["Key"])
     with pytest.raises(RuntimeError, match="not driven by a light|does not exist|not a light"):
         bpy.ops.oss.check_material()
     with pytest.raises(RuntimeError, match="no point light"):
-        bpy.ops.oss.assign_material()
+        bpy.ops.oss.assign_material(mode="exact")
 
 
 def test_existing_material_slots_are_kept(addon):
@@ -104,19 +104,19 @@ def test_existing_material_slots_are_kept(addon):
     mine = bpy.data.materials.new("Mine")
     sphere.data.materials.append(mine)
     _select(sphere)
-    bpy.ops.oss.assign_material(light="Key")
+    bpy.ops.oss.assign_material(mode="exact", light="Key")
     assert sphere.material_slots[0].material is mine
     assert sphere.material_slots[1].material.name.startswith("OSS")
     assert all(p.material_index == 1 for p in sphere.data.polygons)
     sphere.active_material_index = 0
-    bpy.ops.oss.assign_material(light="Key", replace=True)
+    bpy.ops.oss.assign_material(mode="exact", light="Key", replace=True)
     assert len(sphere.material_slots) == 2 and sphere.material_slots[0].material.name.startswith("OSS")
     assert "Mine" in bpy.data.materials
 
 
 def test_out_of_range_socket_is_reported(addon):
     _select(bpy.data.objects["Sphere"])
-    bpy.ops.oss.assign_material(light="Key")
+    bpy.ops.oss.assign_material(mode="exact", light="Key")
     from oss_material import material as materials
     node = materials.find_node(bpy.data.objects["Sphere"].active_material)
     node.inputs["ward_variant"].default_value = 1.5  # inside the socket's [0, 2], not a choice
@@ -135,7 +135,7 @@ def test_out_of_range_socket_is_reported(addon):
 
 def test_apply_preset_and_set_light(addon):
     _select(bpy.data.objects["Sphere"])
-    bpy.ops.oss.assign_material(light="Key", preset="skin1")
+    bpy.ops.oss.assign_material(mode="exact", light="Key", preset="skin1")
     bpy.ops.oss.apply_preset(preset="marble")
     from oss_material import material as materials
     node = materials.find_node(bpy.data.objects["Sphere"].active_material)
@@ -155,7 +155,7 @@ def test_undo_restores_the_scene(addon):
     bpy.ops.ed.undo_push(message="scene built")
     materials_before = len(bpy.data.materials)
     # The third positional argument pushes an undo step, as a click in the UI does.
-    assert bpy.ops.oss.assign_material("EXEC_DEFAULT", True, light="Key") == {"FINISHED"}
+    assert bpy.ops.oss.assign_material("EXEC_DEFAULT", True, mode="exact", light="Key") == {"FINISHED"}
     assert bpy.data.objects["Sphere"].active_material is not None
     bpy.ops.ed.undo()
     assert bpy.data.objects["Sphere"].active_material is None
@@ -164,7 +164,7 @@ def test_undo_restores_the_scene(addon):
 
 def test_export_glsl_validates(addon, tmp_path):
     _select(bpy.data.objects["Sphere"])
-    bpy.ops.oss.assign_material(light="Key", preset="skin1")
+    bpy.ops.oss.assign_material(mode="exact", light="Key", preset="skin1")
     path = str(tmp_path / "skin.frag")
     assert bpy.ops.oss.export_glsl(filepath=path, target="gles300") == {"FINISHED"}
     for p in (path, str(tmp_path / "skin.vert")):
@@ -180,7 +180,7 @@ def test_export_glsl_validates(addon, tmp_path):
 def test_saved_blend_renders_the_same_without_the_addon(addon, tmp_path):
     sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
     _select(sphere, plane)
-    bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key")
+    bpy.ops.oss.assign_material(model="oss", preset="skin1", mode="exact", light="Key")
     scene = bpy.context.scene
     scene.render.engine = "CYCLES"
     here = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / "here.exr")))
@@ -219,7 +219,7 @@ def test_panel_draws_in_the_material_properties(addon):
     if bpy.app.background:
         pytest.skip("drawing needs a window: this test runs in the Xvfb session (blender.addon_undo)")
     _select(bpy.data.objects["Sphere"])
-    bpy.ops.oss.assign_material(light="Key")
+    bpy.ops.oss.assign_material(mode="exact", light="Key")
     drawn = []
     panel = bpy.types.OSS_PT_material
     original = panel.draw

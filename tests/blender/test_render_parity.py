@@ -43,7 +43,8 @@ def _assign(world, model, preset):
     for o in world["objects"]:
         o.select_set(True)
     bpy.context.view_layer.objects.active = world["objects"][0]
-    bpy.ops.oss.assign_material(model=model, preset=preset, light=world["light"].name, replace=True)
+    bpy.ops.oss.assign_material(model=model, preset=preset, mode="exact", light=world["light"].name,
+                                replace=True)
     return world["objects"][0].active_material
 
 

@@ -7,7 +7,11 @@ import os
 import re
 from dataclasses import dataclass, field
 
-MODELS = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth")
+# brdf, bssrdf, oss: the scene-lit mode (every light, shadows, the thickness
+# bake); the -exact names: one key light and the paper's equations to the letter.
+MODELS = ("brdf", "bssrdf", "oss", "brdf-exact", "bssrdf-exact", "oss-exact", "principled", "principled-sss",
+          "groundtruth")
+EXACT_MODELS = ("brdf-exact", "bssrdf-exact", "oss-exact")
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
@@ -173,6 +177,11 @@ def from_values(values):
         if values["texture"] not in TEXTURES:
             raise JobError(f"unknown texture '{values['texture']}': expected one of {', '.join(TEXTURES)}")
         job.texture = values["texture"]
+    untextured = [m for m in job.models if m in ("bssrdf", "oss")]
+    if job.texture == "grey" and untextured:
+        raise JobError(f"texture 'grey' multiplies the radiance of the exact models and the base colour of brdf "
+                       f"and Principled; the scene-lit {', '.join(untextured)} have no colour input for it: "
+                       f"use {', '.join(m + '-exact' for m in untextured)}")
     return job
 
 

@@ -54,10 +54,16 @@ class Materials:
         tree.links.new(noise.outputs["Fac"], ramp.inputs["Fac"])
         return ramp.outputs["Color"]
 
-    def _oss(self, model):
+    def _oss(self, name):
         from oss_material import material as materials
-        mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {model}")
+        model, exact = name.replace("-exact", ""), name.endswith("-exact")
+        mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
+                                     mode="exact" if exact else "scene")
         node = materials.find_node(mat)
+        if not exact:
+            if self.texture == "grey":  # only brdf passes the job's check
+                mat.node_tree.links.new(self._grey(mat.node_tree), node.inputs["texture_color"])
+            return mat
         # L = light power / (4 pi R^2): the irradiance at the light's orbit, as
         # the physically based materials receive it there.
         node.inputs["L_per_W"].default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)

@@ -1,24 +1,29 @@
-"""Creates (or reuses) the node group of a model: interface sockets from the
-core's parameter table, the model's graph (nodes/models.py), and an Emission
-shader output. The group is an ordinary ShaderNodeTree: a .blend saved with it
-renders identically in a Blender without the add-on."""
+"""Creates (or reuses) the node group of a model in a mode: interface sockets
+from the core's parameter table, and the model's graph. Two modes (README
+"The two modes"): "scene" (the default), the model as Blender BSDFs inside
+Blender's light loop (nodes/scene.py), and "exact", one key light fed by
+drivers and the paper's equations to the letter in Math nodes, emitted
+(nodes/models.py). The group is an ordinary ShaderNodeTree: a .blend saved
+with it renders identically in a Blender without the add-on."""
 
 import bpy
 
 from .. import compat
 from .. import params
-from . import models
+from . import models, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 1
+GRAPH_VERSION = 2
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 TITLES = {"brdf": "BRDF", "bssrdf": "Scaled BSSRDF", "oss": "OSS"}
+MODES = ("scene", "exact")
+GRAPHS = {"scene": scene.MODELS, "exact": models.MODELS}
 
 
-def group_name(model):
-    return f"OSS Material {TITLES[model]}"
+def group_name(model, mode="scene"):
+    return f"OSS Material {TITLES[model]}" + (" (exact)" if mode == "exact" else "")
 
 
 def is_oss_group(tree):
@@ -27,6 +32,11 @@ def is_oss_group(tree):
 
 def group_model(tree):
     return tree[TAG]["model"] if is_oss_group(tree) else None
+
+
+def group_mode(tree):
+    """'scene' or 'exact'; groups made before the modes existed are exact."""
+    return tree[TAG].get("mode", "exact") if is_oss_group(tree) else None
 
 
 def _add_inputs(tree, specs):
@@ -41,47 +51,58 @@ def _add_inputs(tree, specs):
         item.description = spec.doc
 
 
-def _build(tree, native, model):
+def _build(tree, native, model, mode):
     compat.clear_interface(tree)
     tree.nodes.clear()
-    specs = params.material_sockets(native, model) + params.light_sockets()
+    specs = params.material_sockets(native, model, mode) + params.shading_sockets() + \
+        (params.light_sockets() if mode == "exact" else [])
     tangent = compat.new_socket(tree, "T", "INPUT", "NodeSocketVector")
     tangent.description = "Tangent hint for Ward anisotropy (wire a Tangent node; made orthogonal to N)"
     tangent.default_value = (1.0, 0.0, 0.0)
     _add_inputs(tree, specs)
-    compat.new_socket(tree, "Emission", "OUTPUT", "NodeSocketShader")
-    compat.new_socket(tree, "Radiance", "OUTPUT", "NodeSocketColor")
+    output = "Emission" if mode == "exact" else "BSDF"
+    compat.new_socket(tree, output, "OUTPUT", "NodeSocketShader")
+    if mode == "exact":
+        compat.new_socket(tree, "Radiance", "OUTPUT", "NodeSocketColor")
 
     g = Graph(tree)
     group_in = g.node("NodeGroupInput")
     group_out = g.node("NodeGroupOutput")
     geometry = g.node("ShaderNodeNewGeometry")
     p = {spec.name: group_in.outputs[spec.name] for spec in specs}
-    p["L"] = g.mul(p["light_power"], p["L_per_W"])
     shading = {"P": geometry.outputs["Position"], "N": geometry.outputs["Normal"],
-               "V": geometry.outputs["Incoming"], "T": group_in.outputs["T"]}
-    radiance = models.MODELS[model](g, shading, p)
-    emission = g.node("ShaderNodeEmission")
-    g.feed(emission.inputs["Color"], radiance)
-    emission.inputs["Strength"].default_value = 1.0
-    tree.links.new(emission.outputs[0], group_out.inputs["Emission"])
-    g.feed(group_out.inputs["Radiance"], radiance)
-    for n in (group_in, group_out, geometry, emission):
+               "V": geometry.outputs["Incoming"], "T": group_in.outputs["T"],
+               "thickness": group_in.outputs["thickness"]}
+    shown = [group_in, group_out, geometry]
+    if mode == "exact":
+        p["L"] = g.mul(p["light_power"], p["L_per_W"])
+        radiance = GRAPHS[mode][model](g, shading, p)
+        emission = g.node("ShaderNodeEmission")
+        g.feed(emission.inputs["Color"], radiance)
+        emission.inputs["Strength"].default_value = 1.0
+        tree.links.new(emission.outputs[0], group_out.inputs["Emission"])
+        g.feed(group_out.inputs["Radiance"], radiance)
+        shown.append(emission)
+    else:
+        tree.links.new(GRAPHS[mode][model](g, shading, p), group_out.inputs["BSDF"])
+    for n in shown:
         n.hide = False
     group_in.location, group_out.location = (-400, 0), (g.count // 25 * 220 + 400, 0)
-    tree[TAG] = {"model": model, "version": GRAPH_VERSION}
+    tree[TAG] = {"model": model, "mode": mode, "version": GRAPH_VERSION}
 
 
-def ensure_group(native, model):
-    """The group of `model`, created or rebuilt if missing or outdated."""
+def ensure_group(native, model, mode="scene"):
+    """The group of `model` in `mode`, created or rebuilt if missing or outdated."""
     if model not in models.MODELS:
         raise ValueError(f"unknown model '{model}': expected one of {', '.join(models.MODELS)}")
-    name = group_name(model)
+    if mode not in MODES:
+        raise ValueError(f"unknown mode '{mode}': expected one of {', '.join(MODES)}")
+    name = group_name(model, mode)
     tree = bpy.data.node_groups.get(name)
     if tree is not None and is_oss_group(tree) and tree[TAG].get("version") == GRAPH_VERSION \
-            and tree[TAG].get("model") == model:
+            and tree[TAG].get("model") == model and group_mode(tree) == mode:
         return tree
     if tree is None:
         tree = bpy.data.node_groups.new(name, "ShaderNodeTree")
-    _build(tree, native, model)
+    _build(tree, native, model, mode)
     return tree

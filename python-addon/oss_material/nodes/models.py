@@ -160,6 +160,17 @@ def f_d_channel(g, sigma_a, sigma_s, P, d, Fdr_t, Fdr_b):
     return g.mul(g.sub(1.0, Fdr_t), g.add(single, g.prod(Fdr_b, t, t)))
 
 
+def thickness_mm(g, p, thickness):
+    """The baked thickness (scene units; 0 without a bake; never negative) in mm."""
+    return g.mul(g.max(thickness, 0.0), p["mm_per_unit"])
+
+
+def thickness_transmittance(g, sa, ss, t_mm):
+    """exp(-sigma_tr t_mm), sigma_tr = sqrt(3 sigma_a (sigma_a + sigma_s')) in
+    mm^-1: light crossing the body (core: thickness_transmittance, oss.h)."""
+    return g.exp(g.neg(g.mul(g.sqrt(g.prod(3.0, sa, g.add(sa, ss))), t_mm)))
+
+
 def translucency(g, rho_ts, dL, dL_min):
     """20 rho_ts / dL^2.5, dL clamped at dL_min; no cosine on purpose."""
     dl = g.max(dL, dL_min)
@@ -197,20 +208,25 @@ def bssrdf(g, s, p):
 
 
 def oss(g, s, p):
-    """OSS, paper eqs. (5) and (6)."""
+    """OSS, paper eqs. (5) and (6); dL in metres (dist * mm_per_unit / 1000) and
+    the translucency through the thickness times exp(-sigma_tr t_mm) (oss.h)."""
     L, dist = light_vector(g, s["P"], s["N"], p["light_position"])
+    dL = g.mul(dist, g.mul(p["mm_per_unit"], 1e-3))
+    t_mm = thickness_mm(g, p, s["thickness"])
     NoL = g.dot(s["N"], L)
     cos_l = g.max(NoL, 0.0)
     P = P_hg(g, p["g"])
     Fdr_t, Fdr_b = Fdr(g, p["eta_t"]), Fdr(g, p["eta_b"])
     fw = g.mul(g.gt(NoL, 0.0),
                f_ward(g, s["N"], s["T"], L, s["V"], p["alpha_x"], p["alpha_y"], p["rho_s"], p["ward_variant"]))
-    diffuse_k = g.add(g.mul(p["rho_d"], cos_l), translucency(g, p["rho_ts"], dist, p["dL_min"]))
-    diffuse_k = g.mul(diffuse_k, g.select(g.gt(p["L_all"], 0.5), p["L"], 1.0))
+    transl = translucency(g, p["rho_ts"], dL, p["dL_min"])
+    diffuse_scale = g.select(g.gt(p["L_all"], 0.5), p["L"], 1.0)
     spec_k = g.prod(p["L"], cos_l, fw)
 
     def channel(sa, ss, fs, c):
         fd = f_d_channel(g, sa, ss, P, p["d"], Fdr_t, Fdr_b)
+        transmit = thickness_transmittance(g, sa, ss, t_mm)
+        diffuse_k = g.mul(g.add(g.mul(p["rho_d"], cos_l), g.mul(transl, transmit)), diffuse_scale)
         return g.mul(c, g.add(g.mul(fd, diffuse_k), g.mul(fs, spec_k)))
 
     return g.per_channel(channel, p["sigma_a"], p["sigma_s"], p["f_s"], p["light_color"])
