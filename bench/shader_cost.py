@@ -3,6 +3,8 @@ model, the instruction count of the fragment shader's optimised SPIR-V
 (glslangValidator -V, then spirv-opt -O), its texture fetches, uniforms and
 compiled size in bytes; and the targets: OSS at most 1.15x the BRDF model's
 instructions and at most 0.8x the scaled BSSRDF's, with no texture fetch.
+The table measures the paper's models (--no-thickness: eq. (6) without our
+thickness transmittance); the last line, what the thickness attribute adds.
 
     /usr/bin/python3 bench/shader_cost.py [--oss-glsl build/glsl/oss-glsl]
 """
@@ -17,9 +19,12 @@ import tempfile
 MODELS = ["brdf", "bssrdf", "oss"]
 
 
-def spirv_stats(oss_glsl, model, workdir, uniforms, isotropic=False):
-    frag = os.path.join(workdir, f"{model}{'_u' if uniforms else ''}{'_i' if isotropic else ''}.frag")
+def spirv_stats(oss_glsl, model, workdir, uniforms, isotropic=False, thickness=False):
+    frag = os.path.join(workdir, f"{model}{'_u' if uniforms else ''}{'_i' if isotropic else ''}"
+                                 f"{'_t' if thickness else ''}.frag")
     cmd = [oss_glsl, "--model", model, "--target", "vk450", "--preset", "skin1", "-o", frag]
+    if not thickness:
+        cmd.append("--no-thickness")
     if uniforms:
         cmd.append("--uniforms")
     if isotropic and model != "bssrdf":
@@ -63,6 +68,8 @@ def main(argv=None):
         rows = {m: (spirv_stats(args.oss_glsl, m, tmp, False), spirv_stats(args.oss_glsl, m, tmp, True),
                     spirv_stats(args.oss_glsl, m, tmp, True, isotropic=True))
                 for m in MODELS}
+        thick = (spirv_stats(args.oss_glsl, "oss", tmp, False, thickness=True),
+                 spirv_stats(args.oss_glsl, "oss", tmp, True, thickness=True))
     print("fragment shader, vk450, point light, highp, skin1; SPIR-V after spirv-opt -O")
     print(f"{'model':8s} {'instr (baked)':>13s} {'instr (uniforms)':>16s} {'(unif., iso.)':>13s} {'ext. math':>9s} "
           f"{'fetches':>7s} {'uniforms':>13s} {'bytes (baked)':>13s} {'bytes (unif.)':>13s}")
@@ -76,6 +83,10 @@ def main(argv=None):
         met = r1 <= 1.15 and r2 <= 0.80 and rows["oss"][i]["fetches"] == 0
         print(f"{mode:20s}: OSS / BRDF = {r1:.2f}x (target <= 1.15x), OSS / BSSRDF = {r2:.2f}x (target <= 0.80x), "
               f"OSS texture fetches {rows['oss'][i]['fetches']}: {'met' if met else 'NOT met'}")
+    tb, tu = (t["instructions"] for t in thick)
+    print(f"OSS with the thickness attribute (the default export): {tb} instructions baked "
+          f"(+{tb - rows['oss'][0]['instructions']}, {tb / rows['brdf'][0]['instructions']:.2f}x the BRDF model), "
+          f"{tu} with uniforms (+{tu - rows['oss'][1]['instructions']})")
     return 0
 
 

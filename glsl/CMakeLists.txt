@@ -13,7 +13,11 @@ set(OSS_GLSL_SHADERS
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/light.glsl
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf.glsl
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss.glsl)
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene_light.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf_lit.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf_lit.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss_lit.glsl)
 set(OSS_GLSL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" OSS_GLSL_SHADER_LIST "${OSS_GLSL_SHADERS}")
 add_custom_command(
@@ -24,8 +28,8 @@ add_custom_command(
   COMMENT "Embedding the GLSL shader library"
   VERBATIM)
 
-add_library(oss_glsl STATIC src/generator.cpp src/shader_inputs.cpp src/identifiers.cpp
-                            src/ocio_transform.cpp ${OSS_GLSL_EMBEDDED})
+add_library(oss_glsl STATIC src/generator.cpp src/shader_inputs.cpp src/scene_lights.cpp
+                            src/identifiers.cpp src/ocio_transform.cpp ${OSS_GLSL_EMBEDDED})
 add_library(oss::glsl ALIAS oss_glsl)
 target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

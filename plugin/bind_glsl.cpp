@@ -13,8 +13,8 @@ void bind_glsl(py::module_& m) {
   m.def(
       "generate_glsl",
       [](const std::string& model, const Material& material, const std::string& target, bool uniforms,
-         bool isotropic, const std::string& light, const std::string& precision, bool snippet, const std::string& name,
-         const py::object& ocio_view, const py::object& ocio_config) {
+         bool isotropic, const std::string& light, int lights, bool thickness, const std::string& precision, bool snippet,
+         const std::string& name, const py::object& ocio_view, const py::object& ocio_config) {
         glsl::Options o;
         o.model = model_from_name(model);
         o.material = material;
@@ -22,6 +22,8 @@ void bind_glsl(py::module_& m) {
         o.uniforms = uniforms;
         o.isotropic = isotropic;
         o.light = glsl::light_from_name(light);
+        o.lights = lights;  // generate() checks the range
+        o.thickness = thickness;
         o.precision = glsl::precision_from_name(precision);
         o.snippet = snippet;
         o.name = name;
@@ -38,6 +40,7 @@ void bind_glsl(py::module_& m) {
         d["vertex"] = s.vertex;
         d["fragment"] = s.fragment;
         d["node_function"] = s.node_function;
+        d["reads_thickness"] = s.reads_thickness;
         py::list textures;
         for (const auto& t : s.textures) {
           py::dict td;
@@ -54,16 +57,20 @@ void bind_glsl(py::module_& m) {
         return d;
       },
       "model"_a, "material"_a, "target"_a = "gles300", "uniforms"_a = false, "isotropic"_a = false,
-      "light"_a = "point",
+      "light"_a = "point", "lights"_a = 0, "thickness"_a = true,
       "precision"_a = "highp", "snippet"_a = false, "name"_a = "", "ocio_view"_a = py::none(),
       "ocio_config"_a = py::none(),
       "GLSL for a model and material (see oss-glsl --help): a dict with 'vertex', 'fragment', "
-      "'node_function' and the OCIO 'textures'.");
+      "'node_function', 'reads_thickness' (the a_thickness attribute) and the OCIO 'textures'. "
+      "lights=0: the exact mode's one key light (`light`); lights=N (1..16): the scene-lit mode, "
+      "a loop over up to N engine lights. thickness=False: no a_thickness attribute (thickness 0, "
+      "the paper's form).");
   m.def(
       "shader_inputs",
-      [](const std::string& model, const Material& material) {
+      [](const std::string& model, const Material& material, int lights) {
         py::list out;
-        for (const auto& in : glsl::shader_inputs(model_from_name(model), material)) {
+        const glsl::Lighting lighting = lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
+        for (const auto& in : glsl::shader_inputs(model_from_name(model), material, false, lighting)) {
           py::dict d;
           d["name"] = in.name;
           d["glsl_name"] = glsl::input_identifier("", in.name);
@@ -75,7 +82,9 @@ void bind_glsl(py::module_& m) {
         }
         return out;
       },
-      "model"_a, "material"_a, "The inputs a model's shader reads, with this material's values.");
+      "model"_a, "material"_a, "lights"_a = 0,
+      "The inputs a model's shader reads, with this material's values (lights > 0: those of the "
+      "scene-lit mode).");
 }
 
 }  // namespace oss::py_bind

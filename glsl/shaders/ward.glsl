@@ -71,15 +71,32 @@ float oss_f_ward_isotropic(vec3 N, vec3 L, vec3 V, float alpha, float rho_s) {
   return oss_ward_normalization(NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe;
 }
 
-// The Ward term of a node function: isotropic without a frame, or anisotropic.
-float oss_ward_term(vec3 N, vec3 T_hint, vec3 L, vec3 V, float alpha_x, float alpha_y, float rho_s) {
+// The tangent frame of the Ward term, built once per shading point (a light
+// loop reuses it for every light): none when isotropic (T, B unused).
+void oss_ward_frame(vec3 N, vec3 T_hint, out vec3 T, out vec3 B) {
+#if OSS_WARD_ISOTROPIC == 1
+  T = vec3(0.0);
+  B = vec3(0.0);
+#else
+  oss_tangent_frame(N, T_hint, T, B);
+#endif
+}
+
+// The Ward term in a given frame: isotropic without it, or anisotropic.
+float oss_ward_term_in_frame(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float alpha_y,
+                             float rho_s) {
 #if OSS_WARD_ISOTROPIC == 1
   return oss_f_ward_isotropic(N, L, V, alpha_x, rho_s);  // alpha_y: equal, unused
 #else
-  vec3 T, B;
-  oss_tangent_frame(N, T_hint, T, B);
   return oss_f_ward(N, T, B, L, V, alpha_x, alpha_y, rho_s);
 #endif
+}
+
+// The Ward term of a node function: isotropic without a frame, or anisotropic.
+float oss_ward_term(vec3 N, vec3 T_hint, vec3 L, vec3 V, float alpha_x, float alpha_y, float rho_s) {
+  vec3 T, B;
+  oss_ward_frame(N, T_hint, T, B);
+  return oss_ward_term_in_frame(N, T, B, L, V, alpha_x, alpha_y, rho_s);
 }
 
 #endif  // OSS_WARD_GLSL

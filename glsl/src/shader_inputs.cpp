@@ -8,18 +8,28 @@
 namespace oss::glsl {
 namespace {
 
-// The table parameters each node function reads per pixel (glsl/shaders/node_*.glsl).
-std::vector<std::string_view> pixel_params(Model m) {
+unsigned mode_bit(Lighting l) { return l == Lighting::exact ? kModeExact : kModeScene; }
+
+// The table parameters each node function reads per pixel
+// (glsl/shaders/node_*.glsl in the exact mode, node_*_lit.glsl in the scene-lit mode).
+std::vector<std::string_view> pixel_params(Model m, Lighting l) {
+  const bool exact = l == Lighting::exact;
   switch (m) {
     case Model::brdf: return {"alpha_x", "alpha_y", "rho_s"};
-    case Model::bssrdf: return {"eta", "k"};
+    case Model::bssrdf:
+      if (exact) return {"eta", "k"};
+      return {"eta", "mm_per_unit"};
     case Model::oss: break;
   }
-  return {"alpha_x", "alpha_y", "rho_s", "rho_d", "rho_ts", "f_s", "dL_min"};
+  if (exact) return {"alpha_x", "alpha_y", "rho_s", "rho_d", "rho_ts", "f_s", "dL_min", "mm_per_unit"};
+  return {"alpha_x", "alpha_y", "rho_s", "rho_d", "rho_ts", "f_s", "mm_per_unit"};
 }
 
-ShaderInput from_table(const Material& m, std::string_view name) {
+ShaderInput from_table(const Material& m, std::string_view name, Lighting l) {
   const ParamInfo& p = param_info(name);
+  // The table says which modes read a parameter; the lists above must agree.
+  if (!(p.modes & mode_bit(l)))
+    throw std::logic_error("shader input '" + std::string(name) + "' is not read in this mode");
   const ParamValue v = get_param(m, name);
   ShaderInput in{std::string(name), p.type == ParamType::Color ? 3 : 1, Vec3(0.0),
                  std::string(p.unit), std::string(p.doc), false};
@@ -31,9 +41,14 @@ ShaderInput derived(std::string name, const Vec3& v, std::string unit, std::stri
   return {std::move(name), 3, v, std::move(unit), std::move(doc), true};
 }
 
+ShaderInput derived(std::string name, double v, std::string unit, std::string doc) {
+  return {std::move(name), 1, Vec3(v, 0.0, 0.0), std::move(unit), std::move(doc), true};
+}
+
 }  // namespace
 
-std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isotropic) {
+std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isotropic, Lighting lighting) {
+  const bool scene = lighting == Lighting::scene;
   std::vector<ShaderInput> out;
   switch (model) {
     case Model::brdf: {
@@ -48,23 +63,29 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isot
       out.push_back(derived("sigma_tr", c.sigma_tr, "mm^-1", "effective transport coefficient sqrt(3 sigma_a sigma_t') (paper eq. 3)"));
       out.push_back(derived("z_r", c.z_r, "mm", "real source depth 1/sigma_t' (paper eq. 4)"));
       out.push_back(derived("z_v", c.z_v, "mm", "virtual source height z_r + 4 A D (paper eq. 4)"));
+      if (scene) {
+        out.push_back(derived("Fdr_eta", c.Fdr, "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"));
+        out.push_back(derived("R_d_total", R_d_total(c), "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"));
+        out.push_back(derived("R_d_0", R_d(c, 0.0), "mm^-2", "dipole profile R_d(r = 0) (paper eq. 3)"));
+      }
       break;
     }
     case Model::oss: {
       const OssModel o(m);
       out.push_back(derived("f_d", o.f_d(), "", "subsurface colour f_d (paper eq. 5, reading A)"));
+      out.push_back(derived("sigma_tr", o.sigma_tr(), "mm^-1", "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"));
       break;
     }
   }
-  for (std::string_view name : pixel_params(model))
-    if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name));
+  for (std::string_view name : pixel_params(model, lighting))
+    if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name, lighting));
   return out;
 }
 
-std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& m) {
+std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& m, Lighting lighting) {
   std::vector<std::pair<std::string, int>> out;
   for (const ParamInfo& p : param_table()) {
-    if (!(p.models & model_bit(model))) continue;
+    if (!(p.models & model_bit(model)) || !(p.modes & mode_bit(lighting))) continue;
     if (p.type != ParamType::Enum && p.type != ParamType::Bool) continue;
     std::string macro = "OSS_";
     for (char c : p.name) macro += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -80,6 +101,10 @@ std::vector<std::pair<std::string, int>> shader_switches(Model model, const Mate
     out.emplace_back(macro, value);
   }
   return out;
+}
+
+bool reads_thickness(Model model, Lighting lighting) noexcept {
+  return model == Model::oss || (model == Model::bssrdf && lighting == Lighting::scene);
 }
 
 }  // namespace oss::glsl

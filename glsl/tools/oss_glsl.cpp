@@ -1,6 +1,8 @@
 // oss-glsl: exports the OSS Material models as GLSL for a target.
 //   oss-glsl --model oss --target gles300 --preset skin1 -o skin.frag
-// writes skin.frag and skin.vert (a forward pass with one light). See --help.
+// writes skin.frag and skin.vert (a forward pass with one light; with
+// --lights N, a light loop over up to N scene lights). See --help.
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,7 +33,12 @@ Exports a reflectance model of OSS Material as GLSL.
   --uniforms         material inputs as uniforms (default: baked constants)
   --isotropic        with --uniforms: one roughness uniform (alpha_x = alpha_y), no
                      tangent frame (baked equal roughnesses are isotropic anyway)
-  --light L          point | directional (default point)
+  --light L          point | directional (default point): the exact mode's one key light
+  --lights N         the scene-lit mode: a loop over the engine's lights (point, spot,
+                     sun; uniform arrays of size OSS_MAX_LIGHTS = N, 1..16), with a
+                     shadow factor per light and the thickness attribute a_thickness
+  --no-thickness     no a_thickness attribute: thickness 0, the paper's form (OSS; the
+                     scaled BSSRDF with --lights), for engines without a thickness bake
   --precision P      highp | mediump (default highp)
   --snippet          the node functions only (node_oss_<model>), for a shader library
                      or Blender's GPU module
@@ -50,6 +57,18 @@ Exports a reflectance model of OSS Material as GLSL.
 [[noreturn]] void fail(const std::string& msg) {
   std::fprintf(stderr, "oss-glsl: error: %s\n", msg.c_str());
   std::exit(2);
+}
+
+// --lights N: a whole number 1..kMaxLights.
+int parse_lights(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  const bool whole = !text.empty() && end == text.c_str() + text.size() && errno == 0;
+  if (!whole || n < 1 || n > glsl::kMaxLights)
+    fail("--lights " + text + ": expected a whole number of lights, 1.." + std::to_string(glsl::kMaxLights) +
+         " (the size of the light arrays)");
+  return static_cast<int>(n);
 }
 
 // A --param value: "r,g,b" a colour, a number, else a choice name.
@@ -125,7 +144,8 @@ std::string json_escape(const std::string& s) {
 
 void list_uniforms(const glsl::Options& o) {
   const std::string id = o.name.empty() ? "" : glsl::sanitize_identifier(o.name);
-  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic)) {
+  const glsl::Lighting lighting = o.lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
+  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting)) {
     std::printf("%-24s %-5s", glsl::input_identifier(id, in.name).c_str(), in.components == 1 ? "float" : "vec3");
     if (in.components == 1) std::printf(" %.9g", in.value.x);
     else std::printf(" %.9g %.9g %.9g", in.value.x, in.value.y, in.value.z);
@@ -138,7 +158,7 @@ int run(int argc, char** argv) {
   glsl::Options o;
   std::string preset, output, ocio_config, ocio_view, ocio_display;
   ParamList params;
-  bool want_uniform_list = false;
+  bool want_uniform_list = false, light_given = false;
   auto value_of = [&](int& i) -> std::string {
     if (i + 1 >= argc) fail(std::string(argv[i]) + " needs a value");
     return argv[++i];
@@ -162,7 +182,12 @@ int run(int argc, char** argv) {
     }
     else if (a == "--uniforms") o.uniforms = true;
     else if (a == "--isotropic") o.isotropic = true;
-    else if (a == "--light") o.light = glsl::light_from_name(value_of(i));
+    else if (a == "--light") {
+      o.light = glsl::light_from_name(value_of(i));
+      light_given = true;
+    }
+    else if (a == "--lights") o.lights = parse_lights(value_of(i));
+    else if (a == "--no-thickness") o.thickness = false;
     else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i));
     else if (a == "--snippet") o.snippet = true;
     else if (a == "--name") o.name = value_of(i);
@@ -181,6 +206,8 @@ int run(int argc, char** argv) {
       return 0;
     } else fail("unknown option '" + a + "' (see --help)");
   }
+  if (light_given && o.lights > 0)
+    fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
   o.material = make_material(preset, params);
   if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
   if (!ocio_view.empty())

@@ -1,6 +1,7 @@
-# GLSL tests: the execution parity harness (GoogleTest on surfaceless EGL) and
-# the validation of every generated combination (pytest driving
-# glslangValidator and spirv-val).
+# GLSL tests: the execution parity harness (GoogleTest on surfaceless EGL) of
+# the exact and the scene-lit modes, the validation of every generated
+# combination (pytest driving glslangValidator and spirv-val), and the Python
+# binding of the generator.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(PkgConfig REQUIRED)
@@ -11,7 +12,7 @@ target_include_directories(oss_egl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(oss_egl PUBLIC PkgConfig::OSS_GLES)
 oss_warnings(oss_egl)
 
-add_executable(test_gles_parity test_gles_parity.cpp)
+add_executable(test_gles_parity test_gles_parity.cpp test_gles_lit_parity.cpp parity_harness.cpp)
 target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl PkgConfig::OCIO GTest::gtest_main)
 oss_warnings(test_gles_parity)
 gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
@@ -19,3 +20,10 @@ gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
 add_test(NAME glsl.generated
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
 set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+
+if(TARGET oss_python)
+  add_test(NAME glsl.python
+           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)
+  set_tests_properties(glsl.python PROPERTIES ENVIRONMENT
+                       "OSS_GLSL=$<TARGET_FILE:oss-glsl>;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+endif()

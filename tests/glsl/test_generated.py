@@ -1,9 +1,12 @@
 """oss-glsl: every (model x target x baked/uniform x light) combination, both
 precisions and the snippets, validated by glslangValidator (and spirv-val for
-vk450); determinism; hostile material names; the command-line errors."""
+vk450), in the exact mode and the scene-lit mode (--lights); the std140 layout
+of the light block; determinism; hostile material names; the command-line
+errors."""
 
 import itertools
 import os
+import re
 import shutil
 import subprocess
 
@@ -60,6 +63,100 @@ def test_isotropic_uniforms_validate(tmp_path, model, target):
     assert "oss_alpha_x" in listed and "oss_alpha_y" not in listed
 
 
+@pytest.mark.parametrize("model,target,uniforms,precision", [
+    c for c in itertools.product(MODELS, TARGETS, [False, True], ["highp", "mediump"])
+])
+def test_every_scene_lit_combination_validates(tmp_path, model, target, uniforms, precision):
+    frag = tmp_path / "lit.frag"
+    args = ["--model", model, "--target", target, "--lights", "4", "--precision", precision,
+            "--preset", "skin1", "-o", str(frag)]
+    if uniforms:
+        args.append("--uniforms")
+    run(*args)
+    text = frag.read_text()
+    assert "#define OSS_MAX_LIGHTS 4" in text and f"node_oss_{model}_lit(" in text
+    assert "oss_light_L" not in text and "oss_dL_min" not in text and "#define OSS_L_ALL" not in text
+    vert = (tmp_path / "lit.vert").read_text()
+    # The thickness attribute where the model reads it (OSS, the scaled BSSRDF).
+    assert ("a_thickness" in vert) == (model != "brdf") and ("v_thickness" in text) == (model != "brdf")
+    validate(frag, target)
+    validate(tmp_path / "lit.vert", target)
+
+
+@pytest.mark.parametrize("n", [1, 3, 16])
+def test_vk450_light_block_is_std140_with_16_byte_elements(tmp_path, n):
+    # The documented layout: count at 0, array k at 16 + 16 n k, every element 16 bytes.
+    frag = tmp_path / "lit.frag"
+    run("--model", "oss", "--target", "vk450", "--lights", str(n), "-o", str(frag))
+    spv = tmp_path / "lit.spv"
+    subprocess.run(["glslangValidator", "-V", "-o", str(spv), str(frag)], check=True, capture_output=True)
+    dis = subprocess.run(["spirv-dis", str(spv)], check=True, capture_output=True, text=True).stdout
+    names = dict(re.findall(r'OpMemberName %OssLights (\d+) "(\w+)"', dis))
+    offsets = {names[i]: int(o) for i, o in re.findall(r"OpMemberDecorate %OssLights (\d+) Offset (\d+)", dis)}
+    order = ["oss_light_type", "oss_light_position", "oss_light_direction", "oss_light_color",
+             "oss_light_power", "oss_light_spot", "oss_light_shadow"]
+    assert offsets == {"oss_light_count": 0, **{a: 16 + 16 * n * k for k, a in enumerate(order)}}
+    if n > 1:
+        assert set(re.findall(r"ArrayStride (\d+)", dis)) == {"16"}
+    assert re.search(r"OpDecorate %\w+ Binding 2", dis)
+
+
+def test_exact_oss_reads_mm_per_unit_and_thickness(tmp_path):
+    # The exact OSS: dL in metres (mm_per_unit) and the thickness transmittance;
+    # the other exact models do not read a_thickness.
+    frag = tmp_path / "x.frag"
+    run("--model", "oss", "--target", "gles300", "--uniforms", "-o", str(frag))
+    text, vert = frag.read_text(), (tmp_path / "x.vert").read_text()
+    assert "uniform float oss_mm_per_unit;" in text and "uniform vec3 oss_sigma_tr;" in text
+    assert "in float a_thickness;" in vert and "node_oss_oss_thickness(v_position" in text
+    for model in ["brdf", "bssrdf"]:
+        run("--model", model, "--target", "gles300", "-o", str(frag))
+        assert "a_thickness" not in (tmp_path / "x.vert").read_text() and "v_thickness" not in frag.read_text()
+
+
+@pytest.mark.parametrize("model,lights", [("oss", []), ("oss", ["--lights", "2"]), ("bssrdf", ["--lights", "2"])])
+def test_no_thickness_drops_the_attribute(tmp_path, model, lights):
+    frag = tmp_path / "n.frag"
+    run("--model", model, "--target", "vk450", *lights, "--no-thickness", "-o", str(frag))
+    assert "a_thickness" not in (tmp_path / "n.vert").read_text() and "v_thickness" not in frag.read_text()
+    validate(frag, "vk450")
+    validate(tmp_path / "n.vert", "vk450")
+
+
+def test_list_uniforms_of_the_scene_lit_mode():
+    oss = run("--model", "oss", "--lights", "4", "--list-uniforms").stdout
+    names = [l.split()[0] for l in oss.splitlines()]
+    assert "oss_sigma_tr" in names and "oss_mm_per_unit" in names and "oss_dL_min" not in names
+    bssrdf = [l.split()[0] for l in run("--model", "bssrdf", "--lights", "2", "--list-uniforms").stdout.splitlines()]
+    assert {"oss_Fdr_eta", "oss_R_d_total", "oss_R_d_0", "oss_mm_per_unit"} <= set(bssrdf)
+    assert "oss_k" not in bssrdf
+
+
+LIT_CALL = "(vec3(0.0), vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0), 0.1, r)"
+
+
+@pytest.mark.parametrize("model,target,uniforms", [
+    c for c in itertools.product(MODELS, TARGETS, [False, True])
+])
+def test_scene_lit_snippets_compile_inside_a_host_shader(tmp_path, model, target, uniforms):
+    # Two materials share one declaration of the light arrays; the host's own
+    # per-fragment shadow lookup replaces oss_light_shadow (OSS_LIGHT_SHADOW).
+    args = ["--model", model, "--target", target, "--lights", "3", "--snippet"]
+    if uniforms:
+        args.append("--uniforms")
+    a = run(*args, "--name", "skin", "--preset", "skin1").stdout
+    b = run(*args, "--name", "marble", "--preset", "marble").stdout
+    assert "#version" not in a and "void main" not in a
+    head, out = SNIPPET_MAIN[target]
+    shadow = "float host_shadow(int j) { return j == 0 ? 0.5 : 1.0; }\n#define OSS_LIGHT_SHADOW(j, P) host_shadow(j)\n"
+    host = (head + shadow + a + b + "void main() {\n  vec3 r;\n"
+            f"  node_oss_{model}_lit_skin{LIT_CALL};\n  vec3 s = r;\n  node_oss_{model}_lit_marble{LIT_CALL};\n"
+            f"  {out} = vec4(r + s, 1.0);\n}}\n")
+    path = tmp_path / "host.frag"
+    path.write_text(host)
+    validate(path, target)
+
+
 SNIPPET_MAIN = {
     "gles100": ("#version 100\nprecision highp float;\n", "gl_FragColor"),
     "gles300": ("#version 300 es\nprecision highp float;\nout vec4 c;\n", "c"),
@@ -112,7 +209,9 @@ def test_hostile_material_names_are_sanitised(tmp_path, name):
             assert line.startswith("// Material: "), line
         assert "\\" not in line
     # It still compiles inside a host shader, and the node name is one identifier.
-    node = [l for l in text.splitlines() if l.startswith("void node_oss_oss")][0].split("(")[0].split()[1]
+    # The node function is the last one (node_oss_oss_thickness_<name> precedes it).
+    node = [l for l in text.splitlines() if l.startswith("void node_oss_oss")][-1].split("(")[0].split()[1]
+    assert "_thickness" not in node
     assert node.replace("_", "").isalnum() and "__" not in node and len(node) <= 64
     host = tmp_path / "host.frag"
     host.write_text("#version 300 es\nprecision highp float;\nout vec4 c;\n" + text +
@@ -171,11 +270,17 @@ def test_ocio_view_transform_validates(tmp_path, target):
     (["--ocio-view", "NoSuchView"], "has no view 'NoSuchView'"),
     (["--model"], "--model needs a value"),
     (["--uniforms", "--isotropic", "--param", "alpha_y=0.5"], "--isotropic needs alpha_x == alpha_y"),
+    (["--lights", "0"], "--lights 0: expected a whole number of lights, 1..16"),
+    (["--lights", "17"], "--lights 17: expected a whole number of lights, 1..16"),
+    (["--lights", "abc"], "--lights abc: expected a whole number of lights, 1..16"),
+    (["--lights", "2.5"], "--lights 2.5: expected"),
+    (["--lights", "-1"], "--lights -1: expected"),
+    (["--light", "directional", "--lights", "4"], "--light chooses the exact mode's one key light"),
 ])
 def test_bad_input_is_one_line_error(tmp_path, args, fragment):
     out = tmp_path / "never.frag"
     p = run(*args, "-o", str(out), check=False) if args[-1] != "--model" else run(*args, check=False)
-    assert p.returncode != 0
+    assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("oss-glsl: error:"), p.stderr
     assert fragment in lines[0]

@@ -1,8 +1,10 @@
-// Execution parity: the generated gles300 and gles100 fragment shaders run on
-// Mesa (surfaceless EGL, llvmpipe) on exactly known shading points, one pixel
-// each, and their float pixels are compared with the core's evaluation of the
-// same inputs. highp: 1e-4 relative plus a 1e-7 absolute floor; mediump: the
-// measured error is reported (llvmpipe's mediump outputs are fp16-quantised).
+// Execution parity of the exact mode (the scene-lit mode:
+// test_gles_lit_parity.cpp): the generated gles300 and gles100 fragment
+// shaders run on Mesa (surfaceless EGL, llvmpipe) on exactly known shading
+// points, one pixel each, and their float pixels are compared with the core's
+// evaluation of the same inputs. highp: 1e-4 relative plus a 1e-7 absolute
+// floor; mediump: the measured error is reported (llvmpipe's mediump outputs
+// are fp16-quantised).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,58 +18,19 @@
 #include "egl_context.h"
 #include "oss/glsl.h"
 #include "oss/models.h"
+#include "parity_harness.h"
 
 namespace oss {
 namespace {
 
-constexpr int kWidth = 64, kHeight = 64;  // 4096 shading points per draw
+using parity::kHeight;
+using parity::kWidth;
+
 constexpr double kRelTol = 1e-4, kAbsTol = 1e-7;
 // Inputs whose cosines are this close to 0 are compared for finiteness only:
 // there the float rounding of a dot product (about 1e-7) is no longer small
 // relative to the cosine, and 1/sqrt(NoV) amplifies it (MODELS.md conventions).
 constexpr double kMinCos = 0.02;
-
-// The harness's vertex shader: point i goes to pixel i and carries its
-// shading inputs as the generated fragment shader's varyings.
-std::string point_vertex_shader(glsl::Target t) {
-  const bool es1 = t == glsl::Target::gles100;
-  const std::string in = es1 ? "attribute" : "in", out = es1 ? "varying" : "out";
-  return std::string(es1 ? "#version 100\n" : "#version 300 es\n") + "precision highp float;\n" + in +
-         " vec3 a_position;\n" + in + " vec3 a_normal;\n" + in + " vec3 a_tangent;\n" + in +
-         " vec2 a_pixel;\n" + out + " vec3 v_position;\n" + out + " vec3 v_normal;\n" + out +
-         " vec3 v_tangent;\n" + out + " vec2 v_uv;\n" +
-         "uniform vec2 u_viewport;\n"
-         "void main() {\n"
-         "  v_position = a_position; v_normal = a_normal; v_tangent = a_tangent; v_uv = vec2(0.0);\n"
-         "  gl_Position = vec4((a_pixel + 0.5) / u_viewport * 2.0 - 1.0, 0.0, 1.0);\n"
-         "  gl_PointSize = 1.0;\n"
-         "}\n";
-}
-
-struct Points {
-  std::vector<float> P, N, T, pixel;  // xyz per point; pixel xy
-};
-
-Points random_points(unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<float> normal;
-  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
-  Points p;
-  for (int i = 0; i < kWidth * kHeight; ++i) {
-    float n[3] = {normal(gen), normal(gen), normal(gen)};
-    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    for (int c = 0; c < 3; ++c) {
-      p.P.push_back(uni(gen));
-      p.N.push_back(n[c] / len);
-      p.T.push_back(normal(gen));
-    }
-    p.pixel.push_back(static_cast<float>(i % kWidth));
-    p.pixel.push_back(static_cast<float>(i / kWidth));
-  }
-  return p;
-}
-
-Vec3 vec3_at(const std::vector<float>& a, int i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
 
 struct Case {
   Model model;
@@ -79,6 +42,8 @@ struct Case {
   ParamList params = {};
   bool ocio = false;  // append Blender's Standard view; compare with OCIO's CPU processor
   bool isotropic = false;  // with uniforms: one roughness uniform
+  float thickness_max = 0.0f;  // random thickness in [0, thickness_max] scene units
+  bool thickness = true;       // false: --no-thickness (the paper's form, no a_thickness)
 };
 
 using glsl::kBlenderOcioConfig;
@@ -132,15 +97,6 @@ struct Result {
   std::string first_failure;
 };
 
-// Sets the material inputs as uniforms (for Options::uniforms).
-void set_material_uniforms(GLuint program, const glsl::Options& o) {
-  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic)) {
-    const GLint loc = glGetUniformLocation(program, glsl::input_identifier("", in.name).c_str());
-    if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
-    else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
-  }
-}
-
 Result run_case(const Case& c) {
   glsl::Options o;
   o.model = c.model;
@@ -149,35 +105,28 @@ Result run_case(const Case& c) {
   o.light = c.light;
   o.precision = c.precision;
   o.isotropic = c.isotropic;
+  o.thickness = c.thickness;
   o.material = make_material(c.preset, c.params);
   if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcioConfig, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
-  const GLuint program = gles::link_program(point_vertex_shader(c.target), shader.fragment,
-                                      {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}});
+  const GLuint program = gles::link_program(parity::point_vertex_shader(c.target), shader.fragment,
+                                            parity::point_attributes());
   glUseProgram(program);
   glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-  if (c.uniforms) set_material_uniforms(program, o);
+  if (c.uniforms) parity::set_material_uniforms(program, o);
   // The render target first: creating it binds its texture on unit 0.
   gles::FloatTarget target(kWidth, kHeight);
   const std::vector<GLuint> textures = upload_textures(program, shader.textures);
   const auto cpu = c.ocio ? ocio_cpu() : nullptr;
 
-  const Points pts = random_points(11);
+  const parity::Points pts = parity::random_points(11, c.thickness_max);
   std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
   switch (c.model) {
     case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
     case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
     case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
   }
-  GLuint buffers[4];
-  glGenBuffers(4, buffers);
-  const std::vector<float>* arrays[] = {&pts.P, &pts.N, &pts.T, &pts.pixel};
-  for (GLuint a = 0; a < 4; ++a) {
-    glBindBuffer(GL_ARRAY_BUFFER, buffers[a]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[a]->size() * sizeof(float)), arrays[a]->data(), GL_STATIC_DRAW);
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, a == 3 ? 2 : 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-  }
+  const parity::PointBuffers buffers(pts);
 
   const float camera[3] = {0.3f, 0.5f, 4.0f};
   glUniform3fv(glGetUniformLocation(program, "oss_camera_position"), 1, camera);
@@ -205,8 +154,7 @@ Result run_case(const Case& c) {
     const Vec3 light_vec(lp[0], lp[1], lp[2]);
     const Vec3 cam(camera[0], camera[1], camera[2]);
     for (int i = 0; i < kWidth * kHeight; ++i) {
-      ShadingPoint s{vec3_at(pts.P, i), vec3_at(pts.N, i), vec3_at(pts.T, i), Vec3(0.0)};
-      s.V = cam - s.P;
+      const ShadingPoint s = pts.point(i, cam);
       PointLight light{light_vec, Vec3(color[0], color[1], color[2]), L};
       if (c.light == glsl::LightType::directional)
         light.position = s.P + static_cast<double>(distance) * glm::normalize(light_vec);
@@ -246,7 +194,6 @@ Result run_case(const Case& c) {
       conditioned ? ++r.compared : ++r.finite_only;
     }
   }
-  glDeleteBuffers(4, buffers);
   glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
   glDeleteProgram(program);
   return r;
@@ -270,7 +217,8 @@ std::string describe(const Case& c) {
   return std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
          (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
          std::string(glsl::light_name(c.light)) + " " +
-         std::string(glsl::precision_name(c.precision)) + " " + c.preset;
+         std::string(glsl::precision_name(c.precision)) + " " + c.preset +
+         (c.thickness_max > 0.0f ? " thickness" : "") + (c.thickness ? "" : " --no-thickness");
 }
 
 TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
@@ -306,11 +254,41 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
   iso_brdf.preset = "marble";
   cases.push_back(iso_oss);
   cases.push_back(iso_brdf);
+  Case paper_form{Model::oss, glsl::Target::gles100, true, glsl::LightType::point, glsl::Precision::highp, "skin2",
+                  {{"mm_per_unit", 50.0}}};
+  paper_form.thickness = false;  // node_oss_oss: thickness 0
+  cases.push_back(paper_form);
   for (const Case& c : cases) {
     const Result r = run_case(c);
     std::printf("%-40s max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel, r.compared);
     EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
   }
+}
+
+TEST_F(GlesParity, ExactModeWithMmPerUnitAndThicknessMatchesTheCore) {
+  // A scene built in centimetres (mm_per_unit = 10: eq. (6)'s dL = dist / 100
+  // m) with a thickness of 0-2 cm (every 16th point negative, read as 0): the
+  // exact OSS reads both; the BRDF model and the exact scaled BSSRDF neither.
+  for (Model m : {Model::oss, Model::bssrdf, Model::brdf})
+    for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
+      for (bool uniforms : {false, true}) {
+        Case c{m, t, uniforms, glsl::LightType::point};
+        c.params = {{"mm_per_unit", 10.0}};
+        if (m == Model::oss) c.params.push_back({"dL_min", 0.005});
+        c.thickness_max = 2.0f;
+        const Result r = run_case(c);
+        std::printf("%-40s mm_per_unit 10: max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel,
+                    r.compared);
+        EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+        EXPECT_GT(r.compared, 10000);
+      }
+  Case directional{Model::oss, glsl::Target::gles300, true, glsl::LightType::directional, glsl::Precision::highp,
+                    "marble", {{"mm_per_unit", 25.4}, {"dL_min", 0.01}}};
+  directional.thickness_max = 1.0f;
+  const Result r = run_case(directional);
+  std::printf("%-40s mm_per_unit 25.4: max rel error %.2e over %ld points\n", describe(directional).c_str(),
+              r.max_rel, r.compared);
+  EXPECT_EQ(r.failures, 0) << describe(directional) << ": " << r.first_failure;
 }
 
 TEST_F(GlesParity, OcioStandardViewMatchesOcioCpu) {
@@ -330,7 +308,7 @@ TEST_F(GlesParity, OcioStandardViewMatchesOcioCpu) {
 TEST_F(GlesParity, MediumPrecisionIsFiniteAndReported) {
   // llvmpipe evaluates mediump at reduced precision (its outputs are
   // fp16-quantised), so this measures fp16 rounding plus the mediump clamps.
-  // Measured on Mesa 22.3 llvmpipe: at most 4.5e-2 relative; 0.1 guards it.
+  // Measured on Mesa 22.3 llvmpipe: at most 3.4e-2 relative; 0.1 guards it.
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
       Case c{m, t, false, glsl::LightType::point, glsl::Precision::mediump};

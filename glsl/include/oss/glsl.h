@@ -1,8 +1,10 @@
 // The GLSL generator: assembles the shader library (glsl/shaders/*.glsl) into
 // a complete forward-pass shader pair, or a snippet of node functions, for a
 // target dialect, with the material's parameters baked as constants or
-// exposed as uniforms. Per-material constants that do not vary per pixel (OSS
-// f_d, the dipole's alpha', sigma_tr, z_r, z_v, the BRDF albedo) are computed
+// exposed as uniforms; for one key light (the exact mode) or for up to
+// kMaxLights scene lights in a loop (the scene-lit mode). Per-material
+// constants that do not vary per pixel (OSS f_d and sigma_tr, the dipole's
+// alpha', sigma_tr, z_r, z_v, R_d, R_d(0), Fdr, the BRDF albedo) are computed
 // here, on the CPU, by the core.
 #pragma once
 
@@ -18,6 +20,13 @@ namespace oss::glsl {
 enum class Target { gles100, gles300, glsl330, vk450 };
 enum class LightType { point, directional };
 enum class Precision { highp, mediump };
+// The two modes (README "The two modes", oss/params.h ModeMask): exact, one key
+// light and the paper's equations; scene, the models' radiance_lit forms inside
+// a light loop over the engine's lights.
+enum class Lighting { exact, scene };
+
+// The largest compile-time light count of the scene-lit mode (OSS_MAX_LIGHTS).
+inline constexpr int kMaxLights = 16;
 
 std::string_view target_name(Target t) noexcept;
 Target target_from_name(std::string_view name);  // throws std::invalid_argument
@@ -39,13 +48,20 @@ struct ShaderInput {
 };
 
 // The inputs of a model's shader, in a fixed order, with the material's
-// values (isotropic: one roughness, alpha_x, for both directions). Throws
-// std::invalid_argument if the material is invalid for the model.
-std::vector<ShaderInput> shader_inputs(Model model, const Material& material, bool isotropic = false);
+// values (isotropic: one roughness, alpha_x, for both directions), for the
+// exact or the scene-lit mode. Throws std::invalid_argument if the material is
+// invalid for the model.
+std::vector<ShaderInput> shader_inputs(Model model, const Material& material, bool isotropic = false,
+                                       Lighting lighting = Lighting::exact);
 
-// The compile-time switches of a model (table Enum and Bool parameters):
-// {"OSS_WARD_VARIANT", 0}, ...
-std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& material);
+// The compile-time switches of a model in a mode (table Enum and Bool
+// parameters that the mode reads): {"OSS_WARD_VARIANT", 0}, ...
+std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& material,
+                                                         Lighting lighting = Lighting::exact);
+
+// Whether a model's shader reads the thickness (the a_thickness attribute):
+// OSS in both modes, the scaled BSSRDF in the scene-lit mode.
+bool reads_thickness(Model model, Lighting lighting) noexcept;
 
 // The OCIO config that Debian's Blender ships: the default of the export.
 inline constexpr const char* kBlenderOcioConfig = "/usr/share/blender/datafiles/colormanagement/config.ocio";
@@ -73,7 +89,11 @@ struct Options {
   bool uniforms = false;       // material inputs as uniforms (default: baked constants)
   bool isotropic = false;      // with uniforms: one roughness uniform (needs alpha_x == alpha_y);
                                // baked materials with equal roughnesses are isotropic anyway
-  LightType light = LightType::point;
+  LightType light = LightType::point;  // the exact mode's key light
+  int lights = 0;              // 0: the exact mode (one key light); 1..kMaxLights: the
+                               // scene-lit mode with OSS_MAX_LIGHTS = lights
+  bool thickness = true;       // read a_thickness where the model uses it (reads_thickness);
+                               // false: thickness 0, the paper's form, and no attribute
   Precision precision = Precision::highp;
   bool snippet = false;        // node functions only, no main()
   std::string name;            // material name (sanitised into identifiers); may be empty
@@ -84,7 +104,8 @@ struct Shader {
   std::string vertex;    // empty for a snippet
   std::string fragment;  // the fragment shader, or the snippet
   std::vector<OcioTexture> textures;  // OCIO lookup textures (may be empty)
-  std::string node_function;          // e.g. "node_oss_oss" or "node_oss_oss_skin"
+  std::string node_function;          // e.g. "node_oss_oss", "node_oss_oss_skin", "node_oss_oss_lit"
+  bool reads_thickness = false;       // the vertex shader reads a_thickness (location 4)
 };
 
 // Generates the shader; deterministic (the same options give the same bytes).

@@ -1,0 +1,26 @@
+// The scaled dipole BSSRDF in the scene-lit mode, inside the light loop; core
+// BssrdfModel::radiance_lit. r becomes the path through the body: the lit side
+// sees the total diffuse reflectance R_d, the far side the same attenuated by
+// the dipole profile across the thickness t_mm = thickness * mm_per_unit:
+//   f = (1 - Fdr) Ft(NoV) R_d / pi * ( NoL+ + R_d(t_mm)/R_d(0) (-NoL)+ ),
+// Ft(|NoL|) replaced by its cosine-weighted mean 1 - Fdr(eta). oss_Fdr_eta,
+// oss_R_d_total and oss_R_d_0 come from the CPU.
+void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                         out vec3 radiance) {
+  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  V = oss_safe_normalize(V, N);
+  vec3 front = ((1.0 - oss_Fdr_eta) * oss_fresnel_transmittance(dot(N, V), oss_eta) * OSS_INV_PI) *
+               oss_R_d_total;
+  // A negative or NaN thickness (a broken bake) counts as 0, as in the core.
+  float t_mm = thickness > 0.0 ? thickness * oss_mm_per_unit : 0.0;
+  // R_d(0) > 0 wherever sigma_t' > 0 (checked by the core): d_r = z_r.
+  vec3 back = front * oss_R_d(oss_alpha, oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;
+  radiance = vec3(0.0);
+  for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
+    if (j >= oss_light_count) break;
+    vec3 L;
+    vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
+    float NoL = dot(N, L);
+    radiance += E * (NoL > 0.0 ? NoL * front : -NoL * back);
+  }
+}

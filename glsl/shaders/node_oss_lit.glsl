@@ -1,0 +1,31 @@
+// OSS in the scene-lit mode, inside the light loop; core OssModel::radiance_lit.
+// f_d is a diffuse reflectance, so eq. (6)'s diffuse term becomes Lambert's;
+// the translucency term keeps its ratio to it and lights the far side through
+// the body (t_mm = thickness * mm_per_unit); Ward stays a BRDF:
+//   f = f_d rho_d / pi NoL+ + f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+
+//       + f_s f_ward NoL+,
+// radiance = sum_j vis_j E_j f(L_j). The 1/dL^2.5 of eq. (6) becomes the
+// light's own 1/d^2 inside E; dL_min and L_all have no role here.
+void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                      out vec3 radiance) {
+  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  V = oss_safe_normalize(V, N);
+  vec3 Tw, Bw;
+  oss_ward_frame(N, T, Tw, Bw);  // once per point, for every light
+  vec3 diffuse = oss_f_d * (oss_rho_d * OSS_INV_PI);
+  vec3 translucent = oss_f_d * (20.0 * oss_rho_ts * OSS_INV_PI) *
+                     oss_thickness_transmittance(oss_sigma_tr, thickness * oss_mm_per_unit);
+  radiance = vec3(0.0);
+  for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
+    if (j >= oss_light_count) break;
+    vec3 L;
+    vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
+    float NoL = dot(N, L);
+    if (NoL > 0.0) {
+      float fw = oss_ward_term_in_frame(N, Tw, Bw, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+      radiance += E * (NoL * (diffuse + oss_f_s * fw));
+    } else {
+      radiance += E * (-NoL * translucent);  // the far side, no Ward lobe
+    }
+  }
+}

@@ -1,0 +1,87 @@
+#include "parity_harness.h"
+
+#include <cmath>
+#include <random>
+
+namespace oss::parity {
+
+std::string point_vertex_shader(glsl::Target t) {
+  const bool es1 = t == glsl::Target::gles100;
+  const std::string in = es1 ? "attribute" : "in", out = es1 ? "varying" : "out";
+  return std::string(es1 ? "#version 100\n" : "#version 300 es\n") + "precision highp float;\n" + in +
+         " vec3 a_position;\n" + in + " vec3 a_normal;\n" + in + " vec3 a_tangent;\n" + in +
+         " vec2 a_pixel;\n" + in + " float a_thickness;\n" + out + " vec3 v_position;\n" + out +
+         " vec3 v_normal;\n" + out + " vec3 v_tangent;\n" + out + " vec2 v_uv;\n" + out +
+         " float v_thickness;\n" +
+         "uniform vec2 u_viewport;\n"
+         "void main() {\n"
+         "  v_position = a_position; v_normal = a_normal; v_tangent = a_tangent; v_uv = vec2(0.0);\n"
+         "  v_thickness = a_thickness;\n"
+         "  gl_Position = vec4((a_pixel + 0.5) / u_viewport * 2.0 - 1.0, 0.0, 1.0);\n"
+         "  gl_PointSize = 1.0;\n"
+         "}\n";
+}
+
+const std::vector<std::pair<GLuint, const char*>>& point_attributes() {
+  static const std::vector<std::pair<GLuint, const char*>> kAttributes = {
+      {0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}, {4, "a_thickness"}};
+  return kAttributes;
+}
+
+ShadingPoint Points::point(int i, const Vec3& camera) const {
+  ShadingPoint s{at(P, i), at(N, i), at(T, i), Vec3(0.0), static_cast<double>(thickness[i])};
+  s.V = camera - s.P;
+  return s;
+}
+
+Points random_points(unsigned seed, float thickness_max) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  Points p;
+  for (int i = 0; i < kWidth * kHeight; ++i) {
+    float n[3] = {normal(gen), normal(gen), normal(gen)};
+    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int c = 0; c < 3; ++c) {
+      p.P.push_back(uni(gen));
+      p.N.push_back(n[c] / len);
+      p.T.push_back(normal(gen));
+    }
+    p.pixel.push_back(static_cast<float>(i % kWidth));
+    p.pixel.push_back(static_cast<float>(i / kWidth));
+  }
+  // Drawn after the geometry, so that the points do not depend on thickness_max.
+  std::uniform_real_distribution<float> t01(0.0f, 1.0f);
+  for (int i = 0; i < kWidth * kHeight; ++i)
+    p.thickness.push_back(i % 16 == 15 ? -0.1f * thickness_max : thickness_max * t01(gen));
+  return p;
+}
+
+PointBuffers::PointBuffers(const Points& p) {
+  glGenBuffers(5, buffers_);
+  const std::vector<float>* arrays[] = {&p.P, &p.N, &p.T, &p.pixel, &p.thickness};
+  const GLint sizes[] = {3, 3, 3, 2, 1};
+  for (GLuint a = 0; a < 5; ++a) {
+    glBindBuffer(GL_ARRAY_BUFFER, buffers_[a]);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[a]->size() * sizeof(float)), arrays[a]->data(),
+                 GL_STATIC_DRAW);
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+  }
+}
+
+PointBuffers::~PointBuffers() {
+  for (GLuint a = 0; a < 5; ++a) glDisableVertexAttribArray(a);
+  glDeleteBuffers(5, buffers_);
+}
+
+void set_material_uniforms(GLuint program, const glsl::Options& o) {
+  const glsl::Lighting lighting = o.lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
+  for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting)) {
+    const GLint loc = glGetUniformLocation(program, glsl::input_identifier("", in.name).c_str());
+    if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
+    else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
+  }
+}
+
+}  // namespace oss::parity

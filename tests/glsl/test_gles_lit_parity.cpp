@@ -1,0 +1,316 @@
+// Execution parity of the scene-lit mode (oss-glsl --lights): the generated
+// gles300 and gles100 light loops run on Mesa (surfaceless EGL, llvmpipe) on
+// 4096 random shading points with random thickness, lit by a point, a spot, a
+// sun and a second point light of different colours, powers and shadow
+// factors (one fully shadowed), and their float pixels are compared with the
+// core's radiance_lit of the same lights: 1e-4 relative plus a 1e-7 absolute
+// floor. A second run puts 7 lights in arrays of 8: among them a NaN-power, an
+// infinite-power and a negative-colour light (skipped, as the core's
+// light_usable skips them), shadow factors out of [0, 1] (clamped), and a
+// bright light past oss_light_count (ignored).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <memory>
+
+#include "egl_context.h"
+#include "oss/glsl.h"
+#include "oss/models.h"
+#include "parity_harness.h"
+
+namespace oss {
+namespace {
+
+using parity::kHeight;
+using parity::kWidth;
+
+constexpr double kRelTol = 1e-4, kAbsTol = 1e-7;
+// Compared for finiteness only where a cosine is this close to 0 (as in the
+// exact-mode test: float rounding of a dot product is no longer small relative
+// to it, and Ward's 1/sqrt(NoL NoV) amplifies it) ...
+constexpr double kMinCos = 0.02;
+// ... or where a spot's c - cos(size/2) is below this: the smoothstep's
+// x^2 (3 - 2x) there turns the ~1e-7 rounding of c into 2e-7 / (c - c0) relative.
+constexpr double kMinSpotEdge = 5e-3;
+
+struct Scene {
+  std::vector<Light> lights;   // the arrays the engine fills (may hold more than `count`)
+  std::vector<double> shadow;  // oss_light_shadow, one per light
+  int count = 0;               // oss_light_count
+};
+
+Light point_light(Vec3 position, Vec3 color, double power) {
+  Light l;
+  l.type = LightType::point;
+  l.position = position;
+  l.color = color;
+  l.power = power;
+  return l;
+}
+
+// A point, a spot, a sun and a second point (inside the cloud of points, so
+// 1/d^2 is large), the second point fully shadowed.
+Scene four_lights() {
+  Scene s;
+  s.lights.push_back(point_light({0.5, 1.5, 2.0}, {1.0, 0.9, 0.8}, 300.0));
+  Light spot;
+  spot.type = LightType::spot;
+  spot.position = {-0.4, 2.6, 1.2};
+  spot.direction = {0.4, -2.6, -1.2};  // toward the origin
+  spot.color = {0.6, 0.8, 1.0};
+  spot.power = 800.0;
+  spot.spot_size = 1.0;  // rad: cos(size/2) = 0.878
+  spot.spot_blend = 0.3;
+  s.lights.push_back(spot);
+  Light sun;
+  sun.type = LightType::sun;
+  sun.direction = {0.3, -0.5, -0.8};
+  sun.color = {1.0, 0.95, 0.9};
+  sun.power = 3.0;  // W m^-2
+  s.lights.push_back(sun);
+  s.lights.push_back(point_light({0.3, -0.2, -0.4}, {1.0, 0.5, 0.3}, 40.0));
+  s.shadow = {1.0, 0.6, 0.35, 0.0};
+  s.count = 4;
+  return s;
+}
+
+// Seven lights in arrays of eight: the four above with shadow factors outside
+// [0, 1] and three unusable lights between them, and a bright light past the
+// count.
+Scene seven_of_eight() {
+  const Scene four = four_lights();
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  Scene s;
+  s.lights = {four.lights[0],
+              four.lights[1],
+              point_light({0.0, 0.5, 1.0}, {1.0, 1.0, 1.0}, nan),
+              four.lights[2],
+              point_light({0.5, 0.5, 1.0}, {1.0, -0.5, 1.0}, 100.0),
+              four.lights[3],
+              point_light({-0.5, 0.5, 1.0}, {1.0, 1.0, 1.0}, inf),
+              point_light({0.1, 0.2, 0.3}, {5.0, 5.0, 5.0}, 1e6)};
+  s.shadow = {1.7, -0.3, 1.0, 0.8, 1.0, 0.5, 1.0, 1.0};
+  s.count = 7;
+  return s;
+}
+
+struct LitCase {
+  Model model;
+  glsl::Target target;
+  bool uniforms;
+  bool seven_of_eight = false;  // the second scene (OSS_MAX_LIGHTS 8), else four lights (4)
+  const char* preset = "skin1";
+  ParamList params = {};
+  float thickness_max = 0.02f;  // scene units: 0-20 mm at the default mm_per_unit = 1000
+  glsl::Precision precision = glsl::Precision::highp;
+  bool isotropic = false;
+  bool thickness = true;  // false: --no-thickness (thickness 0, no a_thickness)
+};
+
+std::string describe(const LitCase& c) {
+  std::string s = std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
+                  (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
+                  (c.seven_of_eight ? "7 of 8 lights " : "4 lights ") + std::string(glsl::precision_name(c.precision)) +
+                  " " + c.preset;
+  if (!c.thickness) s += " --no-thickness";
+  for (const auto& [name, value] : c.params)
+    if (auto* v = std::get_if<double>(&value)) s += " " + name + "=" + std::to_string(*v).substr(0, 5);
+  return s;
+}
+
+struct Result {
+  double max_rel = 0.0;  // over well-conditioned points
+  std::string worst;
+  long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
+  std::string first_failure;
+};
+
+void set_light_uniforms(GLuint program, const Scene& scene) {
+  const auto n = static_cast<GLsizei>(scene.lights.size());
+  std::vector<GLint> type;
+  std::vector<float> position, direction, color, power, spot, shadow;
+  for (std::size_t j = 0; j < scene.lights.size(); ++j) {
+    const Light& l = scene.lights[j];
+    type.push_back(l.type == LightType::point ? 0 : l.type == LightType::spot ? 1 : 2);
+    for (int c = 0; c < 3; ++c) {
+      position.push_back(static_cast<float>(l.position[c]));
+      direction.push_back(static_cast<float>(l.direction[c]));
+      color.push_back(static_cast<float>(l.color[c]));
+    }
+    power.push_back(static_cast<float>(l.power));
+    // oss_light_spot: cos(size/2) on the CPU, and the blend.
+    spot.push_back(static_cast<float>(std::cos(0.5 * l.spot_size)));
+    spot.push_back(static_cast<float>(l.spot_blend));
+    shadow.push_back(static_cast<float>(scene.shadow[j]));
+  }
+  auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
+  glUniform1i(loc("oss_light_count"), scene.count);
+  glUniform1iv(loc("oss_light_type"), n, type.data());
+  glUniform3fv(loc("oss_light_position"), n, position.data());
+  glUniform3fv(loc("oss_light_direction"), n, direction.data());
+  glUniform3fv(loc("oss_light_color"), n, color.data());
+  glUniform1fv(loc("oss_light_power"), n, power.data());
+  glUniform2fv(loc("oss_light_spot"), n, spot.data());
+  glUniform1fv(loc("oss_light_shadow"), n, shadow.data());
+}
+
+// Whether every light that reaches P is away from the ill-conditioned places.
+bool conditioned(const ShadingPoint& s, const Scene& scene) {
+  const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
+  if (std::abs(glm::dot(N, V)) <= kMinCos) return false;
+  for (int j = 0; j < scene.count; ++j) {
+    const Light& l = scene.lights[j];
+    if (!light_usable(l) || !(scene.shadow[j] > 0.0)) continue;
+    const LightSample ls = sample_light(l, s.P, N);
+    if (std::abs(glm::dot(N, ls.L)) <= kMinCos) return false;
+    if (l.type == LightType::spot &&
+        std::abs(-glm::dot(ls.L, glm::normalize(l.direction)) - std::cos(0.5 * l.spot_size)) <= kMinSpotEdge)
+      return false;
+  }
+  return true;
+}
+
+Result run_case(const LitCase& c) {
+  const Scene scene = c.seven_of_eight ? seven_of_eight() : four_lights();
+  glsl::Options o;
+  o.model = c.model;
+  o.target = c.target;
+  o.uniforms = c.uniforms;
+  o.isotropic = c.isotropic;
+  o.thickness = c.thickness;
+  o.precision = c.precision;
+  o.lights = static_cast<int>(scene.lights.size());
+  o.material = make_material(c.preset, c.params);
+  const glsl::Shader shader = glsl::generate(o);
+  const GLuint program =
+      gles::link_program(parity::point_vertex_shader(c.target), shader.fragment, parity::point_attributes());
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+  if (c.uniforms) parity::set_material_uniforms(program, o);
+  set_light_uniforms(program, scene);
+  const Vec3 camera(0.3, 0.5, 4.0);
+  glUniform3f(glGetUniformLocation(program, "oss_camera_position"), 0.3f, 0.5f, 4.0f);
+  gles::FloatTarget target(kWidth, kHeight);
+  const parity::Points pts = parity::random_points(23, c.thickness_max);
+  const parity::PointBuffers buffers(pts);
+  glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+  const std::vector<float> px = target.read();
+  glDeleteProgram(program);
+
+  // The core, with the same lights (as double) and shadow factors.
+  const SceneLights lights{scene.lights.data(), static_cast<std::size_t>(scene.count), scene.shadow.data()};
+  std::function<Vec3(const ShadingPoint&)> core;
+  switch (c.model) {
+    case Model::brdf: core = [m = BrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
+    case Model::bssrdf: core = [m = BssrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
+    case Model::oss: core = [m = OssModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
+  }
+  Result r;
+  for (int i = 0; i < kWidth * kHeight; ++i) {
+    const ShadingPoint s = pts.point(i, camera);
+    const Vec3 want = core(s);
+    const bool good = conditioned(s, scene);
+    for (int ch = 0; ch < 3; ++ch) {
+      const double got = px[4 * i + ch];
+      if (!std::isfinite(got) || got < 0.0) {
+        ++r.non_finite;
+        if (++r.failures == 1) r.first_failure = "non-finite or negative pixel " + std::to_string(i);
+        continue;
+      }
+      if (!good) continue;
+      const double err = std::abs(got - want[ch]);
+      const double rel = err / std::max(std::abs(want[ch]), 1e-3);
+      char buf[200];
+      if (rel > r.max_rel) {
+        r.max_rel = rel;
+        std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g, thickness %.4g", i, ch, got,
+                      want[ch], s.thickness);
+        r.worst = buf;
+      }
+      if (err > kRelTol * std::abs(want[ch]) + kAbsTol && ++r.failures == 1) {
+        std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
+        r.first_failure = buf;
+      }
+    }
+    good ? ++r.compared : ++r.finite_only;
+  }
+  return r;
+}
+
+class GlesLitParity : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
+  static void TearDownTestSuite() { context_.reset(); }
+  void SetUp() override {
+    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
+  }
+  static std::unique_ptr<gles::EglContext> context_;
+};
+std::unique_ptr<gles::EglContext> GlesLitParity::context_;
+
+void expect_match(const LitCase& c) {
+  const Result r = run_case(c);
+  std::printf("%-52s max rel error %.2e over %ld points (%ld finite only)\n", describe(c).c_str(), r.max_rel,
+              r.compared, r.finite_only);
+  EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+  EXPECT_GT(r.compared, 3000) << describe(c);
+}
+
+TEST_F(GlesLitParity, EveryModelTargetAndModeMatchesRadianceLit) {
+  for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
+    for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
+      for (bool uniforms : {false, true})
+        for (bool seven : {false, true}) {
+          LitCase c{m, t, uniforms};
+          c.seven_of_eight = seven;
+          expect_match(c);
+        }
+}
+
+TEST_F(GlesLitParity, PresetsVariantsAndUnits) {
+  std::vector<LitCase> cases = {
+      {Model::oss, glsl::Target::gles300, false, false, "marble"},
+      {Model::oss, glsl::Target::gles100, true, true, "ketchup",
+       {{"ward_variant", std::string("balanced")}, {"alpha_x", 0.1}, {"d", 2.0}}},
+      // A scene in centimetres: thickness 0-2 units = 0-20 mm.
+      {Model::oss, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
+      {Model::bssrdf, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
+      {Model::bssrdf, glsl::Target::gles100, false, true, "apple", {{"fresnel", std::string("schlick")}}},
+      {Model::bssrdf, glsl::Target::gles300, false, false, "ketchup"},
+      {Model::brdf, glsl::Target::gles100, false, false, "white_coated",
+       {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
+  };
+  LitCase iso{Model::oss, glsl::Target::gles300, true, true, "marble"};
+  iso.isotropic = true;
+  cases.push_back(iso);
+  for (Model m : {Model::oss, Model::bssrdf}) {
+    LitCase no_thickness{m, glsl::Target::gles100, false, false, "skin1"};
+    no_thickness.thickness = false;  // the shader passes 0.0: compared with the core at thickness 0
+    no_thickness.thickness_max = 0.0f;
+    cases.push_back(no_thickness);
+  }
+  for (const LitCase& c : cases) expect_match(c);
+}
+
+TEST_F(GlesLitParity, MediumPrecisionIsFiniteAndReported) {
+  // As in the exact mode: llvmpipe's mediump outputs are fp16-quantised, so
+  // this reports the fp16 rounding; non-finite or negative pixels fail.
+  for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
+    for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
+      LitCase c{m, t, false};
+      c.precision = glsl::Precision::mediump;
+      const Result r = run_case(c);
+      std::printf("%-52s max rel error %.2e (mediump, reported; %s)\n", describe(c).c_str(), r.max_rel,
+                  r.worst.c_str());
+      EXPECT_EQ(r.non_finite, 0) << describe(c) << ": " << r.first_failure;
+      EXPECT_LT(r.max_rel, 0.1) << describe(c) << ": " << r.worst;
+    }
+}
+
+}  // namespace
+}  // namespace oss

@@ -1,0 +1,43 @@
+"""The generator from Python (plugin/bind_glsl.cpp): oss.generate_glsl(...,
+lights=N) gives the text oss-glsl --lights N writes, and oss.shader_inputs(...,
+lights=N) the scene-lit mode's inputs with the core's values."""
+
+import os
+import subprocess
+
+import pytest
+
+oss = pytest.importorskip("oss", reason="the oss module is not on PYTHONPATH (build the oss_python target)")
+OSS_GLSL = os.environ.get("OSS_GLSL", "oss-glsl")
+
+
+def test_generate_glsl_lights_matches_the_tool(tmp_path):
+    m = oss.Material("skin1")
+    s = oss.generate_glsl("oss", m, target="vk450", uniforms=True, lights=4)
+    frag = tmp_path / "lit.frag"
+    subprocess.run([OSS_GLSL, "--model", "oss", "--target", "vk450", "--uniforms", "--lights", "4",
+                    "--preset", "skin1", "-o", str(frag)], check=True)
+    assert s["fragment"] == frag.read_text() and s["vertex"] == (tmp_path / "lit.vert").read_text()
+    assert s["node_function"] == "node_oss_oss_lit" and s["reads_thickness"]
+    assert not oss.generate_glsl("brdf", m, lights=2)["reads_thickness"]
+    # The exact mode stays the default.
+    assert oss.generate_glsl("oss", m)["node_function"] == "node_oss_oss"
+
+
+@pytest.mark.parametrize("lights", [-1, 17])
+def test_generate_glsl_lights_out_of_range(lights):
+    with pytest.raises(ValueError, match=f"lights = {lights} is out of range: expected 0 .* or 1..16"):
+        oss.generate_glsl("oss", oss.Material("skin1"), lights=lights)
+
+
+def test_shader_inputs_of_the_scene_lit_mode():
+    m = oss.Material("skin1")
+    lit = {i["name"]: i for i in oss.shader_inputs("bssrdf", m, lights=4)}
+    assert {"Fdr_eta", "R_d_total", "R_d_0", "mm_per_unit"} <= set(lit) and "k" not in lit
+    # MODELS.md: Skin1 R_d (eta 1.3) = (0.4360, 0.2273, 0.1310); R_d(0) = (0.0444311, 0.0628239, 0.0892566).
+    assert lit["R_d_total"]["value"] == pytest.approx((0.4360, 0.2273, 0.1310), abs=5e-5)
+    assert lit["R_d_0"]["value"] == pytest.approx((0.0444311, 0.0628239, 0.0892566), rel=1e-5)
+    assert lit["Fdr_eta"]["value"] == pytest.approx(0.444763, abs=1e-6) and lit["Fdr_eta"]["derived"]
+    exact = {i["name"] for i in oss.shader_inputs("oss", m)}
+    assert {"sigma_tr", "mm_per_unit", "dL_min"} <= exact
+    assert "dL_min" not in {i["name"] for i in oss.shader_inputs("oss", m, lights=1)}
