@@ -43,13 +43,16 @@ OSS_HIGHP float oss_spot_attenuation(OSS_HIGHP vec3 axis, OSS_HIGHP vec2 spot, O
 //   point: E = color * power / (4 pi d^2)      spot: the same times the spot mask
 //   sun:   E = color * power (strength)
 // The shadow factor is clamped to [0, 1] (shadows only remove light).
-// An unusable light gives 0 (core light_usable: a negative, NaN or infinite
-// colour or power): min() >= 0 rejects negative values, and the sum, NaN or
-// Inf if any term is, must stay below 1e30 (the core's bound is the largest
-// double; no light comes near either). GLSL does not guarantee NaN semantics
-// (min(NaN, x) may be x, and compilers may merge comparisons), so this holds
-// where the driver keeps IEEE comparisons, as Mesa's llvmpipe does (tested):
-// an engine should not send such lights.
+// A light that the core's light_problem rejects gives 0 (models.h SceneLights:
+// such lights are skipped): a negative, NaN or infinite colour or power
+// (min() >= 0 rejects negative values, and the sum, NaN or Inf if any term
+// is, must stay below 1e30, where the core's bound is the largest double), a
+// spot or sun without a direction, a spot outside 0 < size <= pi (0 <=
+// cos(size/2) < 1) or 0 <= blend <= 1. Positions and directions are not
+// checked for NaN. GLSL does not guarantee NaN semantics (min(NaN, x) may be
+// x, and compilers may merge comparisons), so this holds where the driver
+// keeps IEEE comparisons, as Mesa's llvmpipe does (tested): an engine should
+// not send such lights.
 vec3 oss_scene_light(int type, OSS_HIGHP vec3 position, OSS_HIGHP vec3 direction, vec3 color,
                      float power, OSS_HIGHP vec2 spot, float shadow, OSS_HIGHP vec3 P, vec3 N,
                      out vec3 L) {
@@ -58,12 +61,13 @@ vec3 oss_scene_light(int type, OSS_HIGHP vec3 position, OSS_HIGHP vec3 direction
   float lowest = min(min(color.r, color.g), min(color.b, power));
   float total = color.r + color.g + color.b + power;
   bool usable = lowest >= 0.0 && total < 1e30;
+  OSS_HIGHP float axis_len2 = dot(direction, direction);
+  if (type != OSS_LIGHT_POINT) usable = usable && axis_len2 > OSS_HIGHP_MIN_LEN2;
+  if (type == OSS_LIGHT_SPOT)
+    usable = usable && spot.x >= 0.0 && spot.x < 1.0 && spot.y >= 0.0 && spot.y <= 1.0;
   vec3 E = vec3(0.0);
   if (usable && vis > 0.0) {
-    // A zero direction has none: Blender's default, -Z, as in the core.
-    OSS_HIGHP float axis_len2 = dot(direction, direction);
-    OSS_HIGHP vec3 axis = axis_len2 > OSS_HIGHP_MIN_LEN2 ? direction * inversesqrt(axis_len2)
-                                                         : vec3(0.0, 0.0, -1.0);
+    OSS_HIGHP vec3 axis = direction * inversesqrt(max(axis_len2, OSS_HIGHP_MIN_LEN2));  // unused by a point
     OSS_HIGHP float scale = vis * power;  // sun: its strength
     if (type == OSS_LIGHT_SUN) {
       L = -axis;

@@ -4,10 +4,12 @@
 // sun and a second point light of different colours, powers and shadow
 // factors (one fully shadowed), and their float pixels are compared with the
 // core's radiance_lit of the same lights: 1e-4 relative plus a 1e-7 absolute
-// floor. A second run puts 7 lights in arrays of 8: among them a NaN-power, an
-// infinite-power and a negative-colour light (skipped, as the core's
-// light_usable skips them), shadow factors out of [0, 1] (clamped), and a
-// bright light past oss_light_count (ignored).
+// floor. A second run puts 10 lights in arrays of 12: among them a NaN-power,
+// an infinite-power and a negative-colour light, a spot wider than pi, a spot
+// with blend 2 and a sun without a direction (skipped, as models.h says the
+// core skips every light that light_problem rejects: the core is given the
+// other lights), shadow factors out of [0, 1] (clamped), and a bright light
+// past oss_light_count (ignored).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,23 +79,45 @@ Scene four_lights() {
   return s;
 }
 
-// Seven lights in arrays of eight: the four above with shadow factors outside
-// [0, 1] and three unusable lights between them, and a bright light past the
+// Ten lights in arrays of twelve: the four above with shadow factors outside
+// [0, 1] and six unusable lights between them, and a bright light past the
 // count.
-Scene seven_of_eight() {
+Scene ten_of_twelve() {
   const Scene four = four_lights();
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  Light wide = four.lights[1], blend = four.lights[1], sun = four.lights[2];
+  wide.spot_size = 4.0;  // rad, > pi: cos(size/2) < 0
+  blend.spot_blend = 2.0;
+  sun.direction = Vec3(0.0);
   Scene s;
   s.lights = {four.lights[0],
               four.lights[1],
               point_light({0.0, 0.5, 1.0}, {1.0, 1.0, 1.0}, nan),
+              wide,
               four.lights[2],
               point_light({0.5, 0.5, 1.0}, {1.0, -0.5, 1.0}, 100.0),
+              blend,
               four.lights[3],
+              sun,
               point_light({-0.5, 0.5, 1.0}, {1.0, 1.0, 1.0}, inf),
-              point_light({0.1, 0.2, 0.3}, {5.0, 5.0, 5.0}, 1e6)};
-  s.shadow = {1.7, -0.3, 1.0, 0.8, 1.0, 0.5, 1.0, 1.0};
-  s.count = 7;
+              point_light({0.1, 0.2, 0.3}, {5.0, 5.0, 5.0}, 1e6),
+              point_light({0.2, 0.2, 0.3}, {5.0, 5.0, 5.0}, 1e6)};
+  s.shadow = {1.7, -0.3, 1.0, 1.0, 0.8, 1.0, 1.0, 0.5, 1.0, 1.0, 1.0, 1.0};
+  s.count = 10;
+  return s;
+}
+
+// The lights the core evaluates: models.h says lights that light_problem()
+// rejects are skipped, so they are left out here (the core's light_loop
+// itself skips only those that light_usable() rejects).
+Scene usable_part(const Scene& scene) {
+  Scene s;
+  for (int j = 0; j < scene.count; ++j)
+    if (light_problem(scene.lights[j], "").empty()) {
+      s.lights.push_back(scene.lights[j]);
+      s.shadow.push_back(scene.shadow[j]);
+    }
+  s.count = static_cast<int>(s.lights.size());
   return s;
 }
 
@@ -101,7 +125,7 @@ struct LitCase {
   Model model;
   glsl::Target target;
   bool uniforms;
-  bool seven_of_eight = false;  // the second scene (OSS_MAX_LIGHTS 8), else four lights (4)
+  bool ten_of_twelve = false;  // the second scene (OSS_MAX_LIGHTS 12), else four lights (4)
   const char* preset = "skin1";
   ParamList params = {};
   float thickness_max = 0.02f;  // scene units: 0-20 mm at the default mm_per_unit = 1000
@@ -113,7 +137,7 @@ struct LitCase {
 std::string describe(const LitCase& c) {
   std::string s = std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
                   (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
-                  (c.seven_of_eight ? "7 of 8 lights " : "4 lights ") + std::string(glsl::precision_name(c.precision)) +
+                  (c.ten_of_twelve ? "10 of 12 lights " : "4 lights ") + std::string(glsl::precision_name(c.precision)) +
                   " " + c.preset;
   if (!c.thickness) s += " --no-thickness";
   for (const auto& [name, value] : c.params)
@@ -174,7 +198,7 @@ bool conditioned(const ShadingPoint& s, const Scene& scene) {
 }
 
 Result run_case(const LitCase& c) {
-  const Scene scene = c.seven_of_eight ? seven_of_eight() : four_lights();
+  const Scene scene = c.ten_of_twelve ? ten_of_twelve() : four_lights();
   glsl::Options o;
   o.model = c.model;
   o.target = c.target;
@@ -202,8 +226,9 @@ Result run_case(const LitCase& c) {
   const std::vector<float> px = target.read();
   glDeleteProgram(program);
 
-  // The core, with the same lights (as double) and shadow factors.
-  const SceneLights lights{scene.lights.data(), static_cast<std::size_t>(scene.count), scene.shadow.data()};
+  // The core, with the same usable lights (as double) and shadow factors.
+  const Scene usable = usable_part(scene);
+  const SceneLights lights{usable.lights.data(), static_cast<std::size_t>(usable.count), usable.shadow.data()};
   std::function<Vec3(const ShadingPoint&)> core;
   switch (c.model) {
     case Model::brdf: core = [m = BrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
@@ -214,7 +239,7 @@ Result run_case(const LitCase& c) {
   for (int i = 0; i < kWidth * kHeight; ++i) {
     const ShadingPoint s = pts.point(i, camera);
     const Vec3 want = core(s);
-    const bool good = conditioned(s, scene);
+    const bool good = conditioned(s, usable);
     for (int ch = 0; ch < 3; ++ch) {
       const double got = px[4 * i + ch];
       if (!std::isfinite(got) || got < 0.0) {
@@ -265,9 +290,9 @@ TEST_F(GlesLitParity, EveryModelTargetAndModeMatchesRadianceLit) {
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
       for (bool uniforms : {false, true})
-        for (bool seven : {false, true}) {
+        for (bool ten : {false, true}) {
           LitCase c{m, t, uniforms};
-          c.seven_of_eight = seven;
+          c.ten_of_twelve = ten;
           expect_match(c);
         }
 }
