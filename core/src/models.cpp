@@ -85,7 +85,10 @@ Vec3 light_loop(const ShadingPoint& s, const SceneLights& lights, const double* 
     vis = vis > 0.0 ? std::min(vis, 1.0) : 0.0;
     if (vis == 0.0) continue;
     const LightSample ls = sample_light(light, s.P, N);
-    sum += vis * ls.E * f(N, V, ls.L, glm::dot(N, ls.L));
+    // A usable light can still overflow E to Inf (power 1e308 up close);
+    // capped, so that a zero lobe gives 0, not Inf * 0 = NaN.
+    const Vec3 E = glm::min(ls.E, Vec3(std::numeric_limits<double>::max()));
+    sum += vis * E * f(N, V, ls.L, glm::dot(N, ls.L));
   }
   // Finite inputs give finite sums; a light of power 1e308 could still
   // overflow, and a renderer would rather show white than Inf.

@@ -212,11 +212,6 @@ def test_invalid_light_raises_or_is_skipped(model, bad, field):
                                   mdl.radiance_lit(P, N, T, V, [good[0], good[2]]))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "core bug: light_loop (core/src/models.cpp) skips only lights that fail light_usable(), not every light "
-    "that light_problem() rejects (models.h, SceneLights); a spot of spot_size NaN or 4 rad gives negative "
-    "radiance behind it. The C++ test core.LightsLit.LightsThatLightProblemRejectsAreSkipped covers the same. "
-    "strict: this test fails as soon as the core is fixed, so the mark must then be removed."))
 @pytest.mark.parametrize("bad", [
     oss.Light("spot", position=(0.0, 0.0, 1.0), direction=(0.0, 0.0, 1.0), spot_size=float("nan")),
     oss.Light("spot", position=(0.0, 0.0, 1.0), direction=(math.sin(1.745), 0.0, -math.cos(1.745)), spot_size=4.0),

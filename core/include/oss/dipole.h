@@ -3,6 +3,8 @@
 // Subsurface Light Transport", SIGGRAPH 2001.
 #pragma once
 
+#include <algorithm>
+
 #include "oss/common.h"
 #include "oss/fresnel.h"
 
@@ -50,6 +52,9 @@ struct DipoleConstants {
 // finite.
 inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v,
                           double r) noexcept {
+  // Past 1e100 mm R_d is 0 to double precision (it falls as 1/r^3 at least);
+  // the cap keeps r^2 finite for a light at infinity or an infinite thickness.
+  r = std::min(std::abs(r), 1e100);
   const double r2 = r * r;
   // 1/d and d = (r^2 + z^2) / d: one square root and one division per source.
   const double dr2 = r2 + z_r * z_r, dv2 = r2 + z_v * z_v;

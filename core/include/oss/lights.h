@@ -50,15 +50,22 @@ struct LightSample {
 // `name` goes into the message.
 std::string light_problem(const Light& light, const std::string& name);
 
-// The light loop's cheap check: a finite position and direction, and a
-// colour and power that are finite and >= 0 (light_problem() says which is not).
+// The light loop's check, without building a message: true exactly when
+// light_problem() is "" (tests/core/test_lights.cpp checks that they agree).
 inline bool light_usable(const Light& light) noexcept {
   auto ok = [](double v) { return v >= 0.0 && v <= 1.7976931348623157e308; };  // NaN fails
   auto finite = [](const Vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
   };
-  return ok(light.color.x) && ok(light.color.y) && ok(light.color.z) && ok(light.power) &&
-         finite(light.position) && finite(light.direction);
+  if (!(ok(light.color.x) && ok(light.color.y) && ok(light.color.z) && ok(light.power) &&
+        finite(light.position) && finite(light.direction)))
+    return false;
+  if (light.type != LightType::point && !(glm::dot(light.direction, light.direction) > 1e-300))
+    return false;
+  if (light.type == LightType::spot)
+    return light.spot_size > 0.0 && light.spot_size <= kPi && light.spot_blend >= 0.0 &&
+           light.spot_blend <= 1.0;
+  return true;
 }
 
 // Throws std::invalid_argument with light_problem's text.
@@ -89,11 +96,13 @@ inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N
     s.E = light.color * light.power;
     return s;
   }
-  const Vec3 to_light = light.position - P;
-  // Scaled first: the squared length of a vector 1e200 long overflows.
-  const double scale = std::max({std::abs(to_light.x), std::abs(to_light.y), std::abs(to_light.z)});
-  s.dist = scale > 0.0 ? scale * glm::length(to_light / scale) : 0.0;
-  s.L = scale > 0.0 ? to_light / s.dist : N;
+  // Halved first: positions near the largest double would overflow their
+  // difference; and scaled: the squared length of a vector 1e200 long would.
+  const Vec3 half = 0.5 * light.position - 0.5 * P;
+  const double scale = std::max({std::abs(half.x), std::abs(half.y), std::abs(half.z)});
+  const double half_len = scale > 0.0 ? scale * glm::length(half / scale) : 0.0;
+  s.dist = 2.0 * half_len;  // may be Inf: the falloff below is then 0
+  s.L = scale > 0.0 ? half / half_len : N;
   const double d = std::max(s.dist, 1e-4);
   double falloff = light.power / (4.0 * kPi * d * d);
   if (light.type == LightType::spot) falloff *= spot_attenuation(light, s.L);

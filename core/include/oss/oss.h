@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <limits>
 
 #include "oss/common.h"
 #include "oss/fresnel.h"
@@ -88,8 +89,9 @@ inline double oss_translucency(double rho_ts, double dL, double dL_min) noexcept
 // 2001, eq. 4's exponent) attenuates it: exp(-sigma_tr t). Ears and fingers
 // glow red, a torso does not. t = 0 (no bake) gives the paper's term.
 inline Vec3 thickness_transmittance(const Vec3& sigma_tr, double t_mm) noexcept {
-  // A thickness is never negative; a NaN one (a broken bake) counts as 0.
-  const double t = t_mm > 0.0 ? t_mm : 0.0;
+  // A thickness is never negative; a NaN one (a broken bake) counts as 0; an
+  // infinite one is capped so that sigma_tr = 0 gives exp(0), not exp(NaN).
+  const double t = t_mm > 0.0 ? std::min(t_mm, std::numeric_limits<double>::max()) : 0.0;
   return glm::exp(-sigma_tr * t);
 }
 
