@@ -177,6 +177,10 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     links.new(thickness.outputs["Fac"], node.inputs["thickness"])
     links.new(node.outputs[0], out.inputs["Surface"])
     set_values(node, params.socket_values(native, model, oss_material, mode))
+    if mode == "scene":
+        # EEVEE: shadow maps that read the material, so that the body's
+        # thickness transmittance (nodes/scene.py, through_body) reaches them.
+        mat.shadow_method = "HASHED"
     bind_units(mat, node, scene or bpy.context.scene)
     if mode == "exact":
         bind_light(mat, node, light)

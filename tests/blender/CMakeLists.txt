@@ -28,6 +28,15 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_thickness.py)
   set_tests_properties(blender.thickness PROPERTIES ENVIRONMENT "${module_env}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 600)
+  add_test(NAME blender.scene_lit
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_lit.py)
+  add_test(NAME blender.scene_edits
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_edits.py)
+  set_tests_properties(blender.scene_lit blender.scene_edits PROPERTIES
+                       ENVIRONMENT "${module_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                       TIMEOUT 900 RUN_SERIAL TRUE)
   add_test(NAME blender.addon_zip_install
            COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts

@@ -1,0 +1,165 @@
+"""The scene-lit material as an artist edits the scene: lights added, moved,
+re-coloured and deleted change the next render with no operator; unusable
+lights are skipped and named; one scene built in metres and in centimetres
+renders the same; a saved .blend renders the same without the add-on."""
+
+import os
+import subprocess
+
+import bpy
+import numpy as np
+import pytest
+
+import scene_util as su
+
+ENGINES = ["BLENDER_EEVEE", "CYCLES"]
+
+
+@pytest.fixture
+def addon():
+    scene, sphere, plane, key = su.build(48, 36)
+    key.data.shadow_soft_size = 0.0
+    scene.eevee.use_soft_shadows = False
+    scene.cycles.light_sampling_threshold = 0.0
+    mod = su.use_addon()
+    mod.register()
+    yield dict(scene=scene, objects=[sphere, plane], key=key)
+    mod.unregister()
+
+
+def _assign(world, **kwargs):
+    bpy.ops.object.select_all(action="DESELECT")
+    for o in world["objects"]:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = world["objects"][0]
+    assert bpy.ops.oss.assign_material(replace=True, **kwargs) == {"FINISHED"}
+    return world["objects"][0].active_material
+
+
+def _render(world, engine, path):
+    return su.read_combined(su.render(world["scene"], engine, path))[:, :3]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_light_edits_change_the_next_render(addon, engine, tmp_path):
+    _assign(addon, model="oss", preset="skin1")
+    base = _render(addon, engine, str(tmp_path / "base.exr"))
+    fill = bpy.data.objects.new("Fill", bpy.data.lights.new("Fill", "POINT"))
+    fill.data.energy, fill.data.shadow_soft_size = 500.0, 0.0
+    fill.location = (-2.0, -2.0, 2.0)
+    addon["scene"].collection.objects.link(fill)
+    added = _render(addon, engine, str(tmp_path / "added.exr"))
+    assert added.sum() > base.sum() * 1.05  # a second light adds light
+    fill.data.color = (1.0, 0.0, 0.0)
+    red = _render(addon, engine, str(tmp_path / "red.exr"))
+    assert red[:, 0].sum() > red[:, 2].sum() * 1.05 and red[:, 1].sum() < added[:, 1].sum()
+    fill.location = (2.0, -2.0, 0.5)
+    moved = _render(addon, engine, str(tmp_path / "moved.exr"))
+    assert np.abs(moved - red).max() > 1e-2
+    bpy.data.objects.remove(fill)
+    back = _render(addon, engine, str(tmp_path / "back.exr"))
+    np.testing.assert_allclose(back, base, rtol=1e-5, atol=1e-7)  # deleted: as before
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_unusable_lights_are_skipped_and_named(addon, engine, tmp_path):
+    _assign(addon, model="oss", preset="skin1")
+    good = _render(addon, engine, str(tmp_path / "good.exr"))
+    bad = []
+    for name, energy, color in (("Negative", -500.0, (1.0, 1.0, 1.0)), ("NaN power", float("nan"), (1.0, 1.0, 1.0)),
+                                ("NaN colour", 500.0, (float("nan"), 1.0, 1.0))):
+        obj = bpy.data.objects.new(name, bpy.data.lights.new(name, "POINT"))
+        obj.data.energy, obj.data.color = energy, color
+        obj.location = (-1.0, -2.0, 2.0)
+        addon["scene"].collection.objects.link(obj)
+        bad.append(obj)
+    with pytest.raises(RuntimeError) as info:
+        bpy.ops.oss.check_material()
+    for obj in bad:
+        assert f"light '{obj.name}'" in str(info.value)
+    px = _render(addon, engine, str(tmp_path / "bad.exr"))
+    assert np.all(np.isfinite(px)) and np.all(px >= 0.0)
+    np.testing.assert_allclose(px, good, rtol=1e-5, atol=1e-7)  # skipped, not clamped
+    assert not any(o.hide_render for o in bad)  # the user's scene is as it was
+
+
+def _scale_scene(world, factor):
+    """The same scene built in other units: every position and size times
+    `factor`, the unit scale divided by it, and point-light powers times
+    factor^2 (Blender's falloff is in its own units)."""
+    scene = world["scene"]
+    for obj in scene.objects:
+        obj.location = obj.location * factor
+        if obj.type == "MESH":
+            obj.scale = obj.scale * factor
+        elif obj.type == "LIGHT" and obj.data.type != "SUN":
+            obj.data.energy *= factor * factor
+            obj.data.shadow_buffer_clip_start *= factor
+        elif obj.type == "CAMERA":
+            obj.data.clip_start *= factor
+            obj.data.clip_end *= factor
+    scene.unit_settings.scale_length /= factor
+    bpy.context.view_layer.update()
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("mode", ["scene", "exact"])
+def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
+    from oss_material import material as materials
+    sphere = addon["objects"][0]
+    # Cycles: light through a thin shell (thickness in scene units), so that
+    # the mm conversion of the thickness shows. EEVEE draws that light through
+    # hashed shadow maps, noisy at one sample: it renders the opaque sphere.
+    t = 0.003 if engine == "CYCLES" else 0.0
+    attr = sphere.data.attributes.new(materials.THICKNESS_ATTRIBUTE, "FLOAT_COLOR", "POINT")
+    attr.data.foreach_set("color", [t, t, t, 1.0] * len(sphere.data.vertices))
+    if t:
+        addon["key"].location = (0.5, 2.5, 1.5)  # behind the shell
+    mat = _assign(addon, model="oss", preset="skin1", mode=mode, light="Key")
+    node = materials.find_node(mat)
+    if mode == "exact" or engine == "BLENDER_EEVEE":
+        # The Ward lobe has no length in it, but EEVEE draws a point light's
+        # highlight with a minimum light size in Blender units (measured: the
+        # highlight of the centimetre scene is up to 2x dimmer); and the
+        # exact mode's lobe is unit-free as well, only dL is not.
+        node.inputs["rho_s"].default_value = 0.0
+    metres = _render(addon, engine, str(tmp_path / "m.exr"))
+    assert node.inputs["mm_per_unit"].default_value == pytest.approx(1000.0)
+    _scale_scene(addon, 100.0)
+    # The thickness a bake measures is in scene units: 100 times larger.
+    attr.data.foreach_set("color", [100 * t, 100 * t, 100 * t, 1.0] * len(sphere.data.vertices))
+    if mode == "exact":
+        addon["key"].data.energy /= 1e4  # the exact mode's L is power * L_per_W, with no falloff
+    centimetres = _render(addon, engine, str(tmp_path / "cm.exr"))
+    assert node.inputs["mm_per_unit"].default_value == pytest.approx(10.0)
+    assert metres.max() > 0.05
+    # Same pixels to float precision of the scaled geometry (positions are
+    # 100x). EEVEE's shadow-map texels and biases are in Blender units: at
+    # shadow edges (1.5% of the pixels, measured) the two scales differ.
+    close = np.all(np.isclose(centimetres, metres, rtol=2e-3, atol=2e-4), axis=1)
+    assert close.mean() > (0.97 if engine == "BLENDER_EEVEE" else 1.0 - 1e-9), close.mean()
+
+
+@pytest.mark.parametrize("mode", ["scene", "exact"])
+def test_saved_blend_renders_the_same_without_the_addon(addon, mode, tmp_path):
+    from oss_material import material as materials
+    sphere = addon["objects"][0]
+    attr = sphere.data.attributes.new(materials.THICKNESS_ATTRIBUTE, "FLOAT_COLOR", "POINT")
+    attr.data.foreach_set("color", [0.004, 0.004, 0.004, 1.0] * len(sphere.data.vertices))
+    _assign(addon, model="oss", preset="skin1", mode=mode, light="Key")
+    scene = addon["scene"]
+    scene.unit_settings.scale_length = 0.5  # the driver must survive too
+    here = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / "here.exr")))
+    blend = str(tmp_path / "farm.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend, copy=True)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    out = str(tmp_path / "farm.exr")
+    r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
+                        "--python-expr",
+                        f"import bpy, sys; assert 'oss' not in sys.modules; "
+                        f"bpy.context.scene.render.filepath = {out!r}; bpy.ops.render.render(write_still=True)"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    farm = su.read_combined(out)
+    assert np.max(here[:, :3]) > 0.05
+    np.testing.assert_allclose(farm, here, rtol=1e-6, atol=0.0)
