@@ -171,7 +171,7 @@ def test_export_glsl_validates(addon, tmp_path):
         r = subprocess.run(["glslangValidator", p], capture_output=True, text=True)
         assert r.returncode == 0, r.stdout
     text = open(path).read()
-    assert "oss_OSS_skin1_oss_f_d" in text  # the material name, sanitised
+    assert "oss_OSS_skin1_oss_exact_f_d" in text  # the material name "OSS skin1 (oss, exact)", sanitised
     with pytest.raises(RuntimeError, match="Export GLSL"):
         bpy.ops.oss.export_glsl(filepath=str(tmp_path / "no" / "such" / "dir" / "x.frag"))
     assert sorted(os.listdir(tmp_path)) == ["skin.frag", "skin.vert"]
