@@ -154,7 +154,10 @@ class BssrdfModel {
 //       + f_s f_ward NoL+.
 // The 1/dL^2.5 of eq. (6) becomes the light's own 1/d^2 inside E (the
 // remaining dL^-0.5 is not a falloff any renderer has), its missing cosine a
-// cosine on the far side, and L_all and dL_min have no role.
+// cosine on the far side, and L_all and dL_min have no role. The visibility
+// of a far-side point counts occluders other than the body itself: a
+// renderer, whose shadow ray meets the body's lit side, applies the
+// exp(-sigma_tr t_mm) there instead (python-addon nodes/scene.py).
 class OssModel {
  public:
   explicit OssModel(const Material& m);
