@@ -1,14 +1,12 @@
 """The add-on inside Blender: registration, the operators' errors, material
-slots, presets, light binding, GLSL export, and the render-farm case (a saved
-.blend rendered by a Blender without the add-on)."""
+slots, presets, light binding and GLSL export. The render-farm case (a saved
+.blend rendered by a Blender without the add-on) is in test_scene_edits.py,
+for both modes."""
 
 import os
-import shutil
 import subprocess
-import sys
 
 import bpy
-import numpy as np
 import pytest
 
 import scene_util as su
@@ -175,31 +173,6 @@ def test_export_glsl_validates(addon, tmp_path):
     with pytest.raises(RuntimeError, match="Export GLSL"):
         bpy.ops.oss.export_glsl(filepath=str(tmp_path / "no" / "such" / "dir" / "x.frag"))
     assert sorted(os.listdir(tmp_path)) == ["skin.frag", "skin.vert"]
-
-
-def test_saved_blend_renders_the_same_without_the_addon(addon, tmp_path):
-    sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
-    _select(sphere, plane)
-    bpy.ops.oss.assign_material(model="oss", preset="skin1", mode="exact", light="Key")
-    scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    here = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / "here.exr")))
-    blend = str(tmp_path / "farm.blend")
-    bpy.ops.wm.save_as_mainfile(filepath=blend, copy=True)
-    # A fresh Blender: factory settings, no add-on, no native module on the path.
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    out = str(tmp_path / "farm.exr")
-    r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
-                        "--python-expr",
-                        f"import bpy, sys; assert 'oss' not in sys.modules; "
-                        f"bpy.context.scene.render.filepath = {out!r}; bpy.ops.render.render(write_still=True)"],
-                       capture_output=True, text=True, env=env, timeout=300)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    farm = su.read_combined(out)
-    assert np.max(here[:, :3]) > 0.05  # lit, not black
-    # Identical to float rounding: two Cycles processes under load differ in a
-    # few pixels by one ulp (seen: 7.5e-9 at 0.1), so 1e-6 relative, no more.
-    np.testing.assert_allclose(farm, here, rtol=1e-6, atol=0.0)
 
 
 def test_missing_native_module_is_one_clear_message(tmp_path):

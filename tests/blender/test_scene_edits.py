@@ -152,6 +152,7 @@ def test_saved_blend_renders_the_same_without_the_addon(addon, mode, tmp_path):
     here = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / "here.exr")))
     blend = str(tmp_path / "farm.blend")
     bpy.ops.wm.save_as_mainfile(filepath=blend, copy=True)
+    # A fresh Blender: factory settings, no add-on, no native module on the path.
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     out = str(tmp_path / "farm.exr")
     r = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", blend, "--python-exit-code", "1",
@@ -161,5 +162,27 @@ def test_saved_blend_renders_the_same_without_the_addon(addon, mode, tmp_path):
                        capture_output=True, text=True, env=env, timeout=300)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     farm = su.read_combined(out)
-    assert np.max(here[:, :3]) > 0.05
+    assert np.max(here[:, :3]) > 0.05  # lit, not black
+    # Identical to float rounding: two Cycles processes under load differ in a
+    # few pixels by one ulp (seen: 7.5e-9 at 0.1), so 1e-6 relative, no more.
     np.testing.assert_allclose(farm, here, rtol=1e-6, atol=0.0)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_world_lights_the_material(addon, engine, tmp_path):
+    scene = addon["scene"]
+    addon["key"].hide_render = True
+    scene.world.color = (0.5, 0.5, 0.5)  # a uniform grey sky of radiance 0.5
+    scene.cycles.samples = 64
+    _assign(addon, model="brdf", preset="marble")
+    from oss_material import material as materials
+    node = materials.find_node(addon["objects"][0].active_material)
+    node.inputs["rho_s"].default_value = 0.0
+    px = su.read_combined(su.render(scene, engine, str(tmp_path / "world.exr")))
+    import oss
+    albedo = np.array(oss.BrdfModel(oss.Material("marble")).albedo)
+    # The sphere's top faces the sky: Lambert under a uniform sky of radiance
+    # 0.5 gives albedo * 0.5 where the whole hemisphere is sky; the floor
+    # hides part of it lower down, so the brightest pixels are compared.
+    top = np.sort(px[px[:, 3] > 0.5, 0])[-20:].mean()
+    assert top == pytest.approx(albedo[0] * 0.5, rel=0.1), (top, albedo[0] * 0.5)
