@@ -186,3 +186,16 @@ def test_the_world_lights_the_material(addon, engine, tmp_path):
     # hides part of it lower down, so the brightest pixels are compared.
     top = np.sort(px[px[:, 3] > 0.5, 0])[-20:].mean()
     assert top == pytest.approx(albedo[0] * 0.5, rel=0.1), (top, albedo[0] * 0.5)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_values_out_of_range_never_make_negative_light(addon, engine, tmp_path):
+    mat = _assign(addon, model="oss", preset="skin1")
+    from oss_material import material as materials
+    node = materials.find_node(mat)
+    for name, value in (("rho_d", -2.0), ("rho_ts", -1.0), ("rho_s", -0.5)):
+        linked = mat.node_tree.nodes.new("ShaderNodeValue")  # a linked value: no socket range stops it
+        linked.outputs[0].default_value = value
+        mat.node_tree.links.new(linked.outputs[0], node.inputs[name])
+    px = su.read_combined(su.render(addon["scene"], engine, str(tmp_path / "neg.exr")))
+    assert np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)

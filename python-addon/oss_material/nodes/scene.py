@@ -66,16 +66,23 @@ def ward_lobe(g, s, p, color=None):
     scale = g.prod(p["rho_s"], c_v, cos4)
     bsdf = g.node(compat.ANISOTROPIC_BSDF, distribution="BECKMANN")
     # color None: white (the BRDF model); else a colour socket (OSS's f_s).
-    g.feed(bsdf.inputs["Color"], g.combine(scale, scale, scale) if color is None else g.scale(color, scale))
+    g.feed(bsdf.inputs["Color"],
+           _nonnegative(g, g.combine(scale, scale, scale) if color is None else g.scale(color, scale)))
     g.feed(bsdf.inputs["Roughness"], roughness)
     g.feed(bsdf.inputs["Anisotropy"], anisotropy)
     g.feed(bsdf.inputs["Tangent"], s["T"])
     return bsdf.outputs[0]
 
 
+def _nonnegative(g, color):
+    """A BSDF colour never below 0: a value typed or linked out of the
+    parameters' ranges must not make negative light."""
+    return g.vmath("MAXIMUM", color, (0.0, 0.0, 0.0))
+
+
 def _bsdf(g, kind, color):
     n = g.node(kind)
-    g.feed(n.inputs["Color"], color)
+    g.feed(n.inputs["Color"], _nonnegative(g, color))
     return n.outputs[0]
 
 
