@@ -177,7 +177,7 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     links.new(thickness.outputs["Fac"], node.inputs["thickness"])
     links.new(node.outputs[0], out.inputs["Surface"])
     set_values(node, params.socket_values(native, model, oss_material, mode))
-    if mode == "scene":
+    if mode == "scene" and model in ("oss", "bssrdf"):
         # EEVEE: shadow maps that read the material, so that the body's
         # thickness transmittance (nodes/scene.py, through_body) reaches them.
         mat.shadow_method = "HASHED"
