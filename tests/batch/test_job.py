@@ -16,6 +16,29 @@ def test_defaults_and_image_list():
     assert job.image_path("cycles", "oss", 61).endswith(os.path.join("exr", "oss_cycles_0061.exr"))
 
 
+def test_default_models_compare_scene_lit_exact_oss_principled_and_truth():
+    job = jobs.from_values({})
+    assert job.models == ("brdf", "bssrdf", "oss", "oss-exact", "principled", "principled-sss", "groundtruth")
+    assert set(job.models) <= set(jobs.MODELS) and set(jobs.EXACT_MODELS) <= set(jobs.MODELS)
+
+
+@pytest.mark.parametrize("models,refused", [("oss", "oss"), ("bssrdf,brdf", "bssrdf"), ("brdf,oss,bssrdf", "oss, bssrdf")])
+def test_grey_texture_is_refused_for_the_scene_lit_oss_and_bssrdf(models, refused):
+    with pytest.raises(jobs.JobError) as err:
+        jobs.from_values({"models": models, "texture": "grey"})
+    msg = str(err.value)
+    assert msg.startswith("texture 'grey'") and f"the scene-lit {refused} have no colour input" in msg
+    assert "-exact" in msg
+
+
+def test_grey_texture_is_accepted_for_brdf_exact_models_and_principled():
+    job = jobs.from_values({"models": "brdf,brdf-exact,bssrdf-exact,oss-exact,principled,principled-sss,groundtruth",
+                            "texture": "grey"})
+    assert job.texture == "grey"
+    with pytest.raises(jobs.JobError, match="texture 'grey'"):  # the default models include oss and bssrdf
+        jobs.from_values({"texture": "grey"})
+
+
 @pytest.mark.parametrize("text,frames", [("1-120:30", (1, 31, 61, 91)), ("5", (5,)), ("1,31,31,7", (1, 7, 31)),
                                          ("120", (120,))])
 def test_frames(text, frames):

@@ -1,14 +1,23 @@
 """oss-compare: renders the character with every model and engine, headless,
 against a path-traced ground truth, and writes the report.
 
-  oss-compare --scene character --models brdf,bssrdf,oss,principled,principled-sss \
+  oss-compare --scene character --models brdf,bssrdf,oss,oss-exact,principled,principled-sss,groundtruth \
       --engines eevee,cycles --frames 1-120:30 --resolution 960x540 --out out/compare
   oss-compare --job job.toml
 
+Models: brdf, bssrdf, oss are the scene-lit mode (Blender's light loop: every
+light, shadows, the world, light through the body from the thickness bake);
+brdf-exact, bssrdf-exact, oss-exact the paper's equations for the one key
+light, emitted (thickness 0); principled, principled-sss Blender's Principled
+BSDF; groundtruth Cycles path tracing of the exact medium.
+
 One Blender process per engine renders all its models and frames (--jobs N
-splits the frames over N processes). Completed images are skipped on rerun;
-every file is written under a temporary name and renamed, so a killed run
-leaves no truncated image; a failed image is reported and the rest go on.
+splits the frames over N processes). A process that renders a scene-lit oss
+or bssrdf first bakes the thickness of the meshes that get the OSS materials
+(a .blend's existing "OSS Thickness" attribute is kept) and prints it.
+Completed images are skipped on rerun; every file is written under a
+temporary name and renamed, so a killed run leaves no truncated image; a
+failed image is reported and the rest go on.
 """
 
 import argparse
@@ -39,7 +48,8 @@ def parse_args(argv):
     ap.add_argument("--job", help="a JSON or TOML job file (its keys: " + ", ".join(sorted(jobs.KEYS)) + ")")
     ap.add_argument("--scene", help="character (Skin1), character-white (the paper's Figure 1), or a .blend "
                                     "(its meshes, camera and first point light)")
-    ap.add_argument("--models", help="comma list of " + ", ".join(jobs.MODELS))
+    ap.add_argument("--models", help="comma list of " + ", ".join(jobs.MODELS) + " (default "
+                    + ",".join(jobs.Job.models) + ")")
     ap.add_argument("--engines", help="comma list of " + ", ".join(jobs.ENGINES))
     ap.add_argument("--frames", help="START-END:STEP, a list 1,31,61 or one frame (default 1-120:30)")
     ap.add_argument("--resolution", help="WIDTHxHEIGHT (default 960x540)")
@@ -99,6 +109,19 @@ class Progress:
         print(f"[{self.done}/{self.total}] {msg}  (elapsed {elapsed:.0f} s, ~{left:.0f} s left)", flush=True)
 
 
+def bake_line(rec):
+    """The progress line of one mesh's thickness bake (OSS_BAKE)."""
+    head = f"thickness bake ({rec['engine']}) '{rec['object']}'"
+    if rec["status"] == "failed":
+        return f"{head}: FAILED, rendered without a thickness (opaque to shadow rays): {rec['error']}"
+    stats = (f"thickness min {rec['min']:.4g} / mean {rec['mean']:.4g} / max {rec['max']:.4g} scene units, "
+             f"mm_per_unit {rec['mm_per_unit']:g}") if "mean" in rec else "no values"
+    if rec["status"] == "kept":
+        return f"{head}: kept the scene's '{rec['attribute']}' attribute ({stats})"
+    return (f"{head}: {rec['vertices']} vertices x {rec['rays']} rays on {rec['triangles']} triangles in "
+            f"{rec['seconds']:.3f} s, {stats}")
+
+
 class Worker:
     """One Blender process over a list of images, read line by line."""
 
@@ -130,6 +153,12 @@ class Worker:
             self.current = json.loads(line[10:])
         elif line.startswith("OSS_ERROR "):
             raise SceneFailure(json.loads(line[10:])["error"])
+        elif line.startswith("OSS_BAKE "):
+            rec = json.loads(line[9:])
+            print(bake_line(rec), flush=True)
+            if rec["status"] != "failed":
+                with open(self.timing_log, "a") as log_file:
+                    log_file.write(json.dumps({"kind": "thickness_bake"} | rec) + "\n")
         elif line.startswith("OSS_IMAGE "):
             rec = json.loads(line[10:])
             key = [rec["engine"], rec["model"], rec["frame"]]

@@ -27,7 +27,9 @@ class JobError(ValueError):
 @dataclass
 class Job:
     scene: str = "character"
-    models: tuple = ("brdf", "bssrdf", "oss", "principled", "principled-sss", "groundtruth")
+    # The scene-lit models, the paper's OSS to the letter, Principled with and
+    # without subsurface, and the path-traced truth.
+    models: tuple = ("brdf", "bssrdf", "oss", "oss-exact", "principled", "principled-sss", "groundtruth")
     engines: tuple = ENGINES
     frames: tuple = (1, 31, 61, 91)
     resolution: tuple = (960, 540)

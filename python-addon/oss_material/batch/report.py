@@ -98,14 +98,39 @@ def metrics(image, truth, truth_luminance):
     return {"rmse": rmse, "psnr": psnr, "ssim": ssim}
 
 
-def timing_rows(job):
+def _log(job):
     path = os.path.join(job.out, "timings.jsonl")
+    if not os.path.exists(path):
+        return []
+    return [json.loads(line) for line in open(path) if line.strip()]
+
+
+def bake_rows(job):
+    """The thickness bakes (or kept attributes) of the log: the latest per
+    engine and object (each Blender process bakes once, before rendering)."""
+    latest = {}
+    for rec in _log(job):
+        if rec.get("kind") == "thickness_bake":
+            latest[(rec["engine"], rec["object"])] = rec
+    return [latest[k] for k in sorted(latest)]
+
+
+def bake_text(job):
+    lines = []
+    for b in bake_rows(job):
+        stats = (f"min {b['min']:.4g} / mean {b['mean']:.4g} / max {b['max']:.4g} scene units"
+                 if "mean" in b else "no values")
+        how = "kept from the scene" if b["status"] == "kept" else \
+            f"baked in {b['seconds']:.3f} s ({b['vertices']} vertices x {b['rays']} rays, {b['triangles']} triangles)"
+        lines.append(f"thickness_bake  {b['engine']:7s} '{b['object']}': {how}, {stats}")
+    return "\n".join(lines)
+
+
+def timing_rows(job):
     records = {}
-    if os.path.exists(path):
-        for line in open(path):
-            if line.strip():
-                rec = json.loads(line)
-                records[(rec["model"], rec["engine"], rec["frame"])] = rec  # the latest run wins
+    for rec in _log(job):
+        if "kind" not in rec:
+            records[(rec["model"], rec["engine"], rec["frame"])] = rec  # the latest run wins
     rows = []
     for model in job.models:
         for engine in job.engines if model != "groundtruth" else ["cycles"]:
@@ -131,7 +156,8 @@ def timing_text(job):
         fmt = lambda v: f"{v:.3f}" if v is not None else "-"
         lines.append(f"{r['model']:15s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
                      f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} {r['peak_mb']:8.1f}")
-    return "\n".join(lines)
+    bakes = bake_text(job)
+    return "\n".join(lines) + ("\n" + bakes if bakes else "")
 
 
 def _plot(job, rows, path):
@@ -216,6 +242,7 @@ def build(job):
             _sheet(job, frame, tiles, sheet)
             sheets.append((frame, os.path.relpath(sheet, out)))
     rows = timing_rows(job)
+    bakes = bake_rows(job)
     if rows:
         _plot(job, rows, os.path.join(out, "frame_time.png"))
     summary = []
@@ -227,13 +254,14 @@ def build(job):
     _atomic(os.path.join(out, "metrics.json"),
             lambda tmp: open(tmp, "w").write(json.dumps({"metrics": summary, "groundtruth_noise_rmse": noise,
                                                          "timing": [
-                {k: v for k, v in r.items() if k != "series"} for r in rows]}, indent=2)))
+                {k: v for k, v in r.items() if k != "series"} for r in rows],
+                "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2)))
     index = os.path.join(out, "index.html")
-    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets, noise)))
+    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets, noise, bakes)))
     return index
 
 
-def _html(job, summary, rows, sheets, noise):
+def _html(job, summary, rows, sheets, noise, bakes=()):
     e = html.escape
     parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -265,6 +293,22 @@ def _html(job, summary, rows, sheets, noise):
                          f"<td>{r['max']:.3f}</td><td>{f(r['every30'])}</td><td>{f(r['compile'])}</td>"
                          f"<td>{r['peak_mb']:.1f}</td></tr>")
         parts.append("</table><p><img src='frame_time.png' alt='frame time per model'></p>")
+    if bakes:
+        parts.append("<h2>Thickness bake</h2><p>Before its first image, each Blender process that renders a "
+                     "scene-lit oss or bssrdf bakes the thickness of the meshes that get the OSS materials "
+                     "(<code>oss_material.thickness.bake_thickness</code>, default cone and rays, render "
+                     "subdivision); a scene's own <code>OSS Thickness</code> attribute is kept. The -exact models "
+                     "ignore it (thickness 0, the paper's form).</p><table><tr><th>engine</th><th>object</th>"
+                     "<th>status</th><th>vertices</th><th>rays</th><th>triangles</th><th>min</th><th>mean</th>"
+                     "<th>max</th><th>mm per unit</th><th>seconds</th></tr>")
+        g = lambda b, k, fmt: fmt.format(b[k]) if k in b else "-"
+        for b in bakes:
+            parts.append(f"<tr><td>{e(b['engine'])}</td><td>{e(b['object'])}</td><td>{e(b['status'])}</td>"
+                         f"<td>{g(b, 'vertices', '{}')}</td><td>{g(b, 'rays', '{}')}</td>"
+                         f"<td>{g(b, 'triangles', '{}')}</td><td>{g(b, 'min', '{:.4g}')}</td>"
+                         f"<td>{g(b, 'mean', '{:.4g}')}</td><td>{g(b, 'max', '{:.4g}')}</td>"
+                         f"<td>{g(b, 'mm_per_unit', '{:g}')}</td><td>{g(b, 'seconds', '{:.3f}')}</td></tr>")
+        parts.append("</table>")
     for frame, sheet in sheets:
         parts.append(f"<h2>Frame {frame}</h2><p><img src='{e(sheet)}' alt='frame {frame}'></p>")
     return "\n".join(parts) + "\n"

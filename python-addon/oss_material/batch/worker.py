@@ -1,7 +1,8 @@
 """The Blender side of oss-compare: builds the scene once and renders a list
 of (engine, model, frame) images, each to a temporary file renamed when
-complete. Protocol on stdout, one line each: `OSS_START {...}` before an image
-and `OSS_IMAGE {...}` after it (seconds, peak memory, status).
+complete. Protocol on stdout, one line each: `OSS_BAKE {...}` per mesh when
+the thickness is baked (or kept), before the first image; `OSS_START {...}`
+before an image and `OSS_IMAGE {...}` after it (seconds, peak memory, status).
 
   blender -b --factory-startup --python-exit-code 1 --python worker.py -- PLAN.json
 """
@@ -18,6 +19,9 @@ import bpy
 
 EEVEE, CYCLES = "BLENDER_EEVEE", "CYCLES"
 ENGINE_IDS = {"eevee": EEVEE, "cycles": CYCLES}
+# The scene-lit models that read the thickness bake (nodes/scene.py: the light
+# through the body on shadow rays); the scene-lit BRDF does not.
+THICKNESS_MODELS = ("oss", "bssrdf")
 
 
 def _emit(tag, **data):
@@ -64,6 +68,13 @@ class Materials:
             if self.texture == "grey":  # only brdf passes the job's check
                 mat.node_tree.links.new(self._grey(mat.node_tree), node.inputs["texture_color"])
             return mat
+        # The -exact models are the paper's equations to the letter: thickness
+        # 0 (no attenuation of OSS's translucency), whatever the mesh holds, so
+        # that they render the same with or without the bake of this process.
+        if "thickness" in node.inputs:
+            for link in list(node.inputs["thickness"].links):
+                mat.node_tree.links.remove(link)
+            node.inputs["thickness"].default_value = 0.0
         # L = light power / (4 pi R^2): the irradiance at the light's orbit, as
         # the physically based materials receive it there.
         node.inputs["L_per_W"].default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)
@@ -238,7 +249,59 @@ def _load_scene(plan, character):
     variant = "white" if plan["scene"] == "character-white" else "skin"
     objs = character.build(variant=variant, resolution=tuple(plan["resolution"]))
     objs["scene"].camera = objs["closeup"] if plan["camera"] == "closeup" else objs["camera"]
+    # Built in metres: unit scale 1 m, so the materials' driven mm_per_unit
+    # (1000 x scale_length, material.bind_units) is character.MM_PER_UNIT.
+    units = objs["scene"].unit_settings
+    units.system, units.scale_length = "METRIC", character.MM_PER_UNIT / 1000.0
     return objs | {"meshes": [objs["character"]], "light_radius": character.LIGHT_RADIUS}
+
+
+def _attribute_stats(mesh, name):
+    """(min, mean, max) of the first channel of an existing attribute, or None."""
+    import numpy as np
+    attr = mesh.attributes[name]
+    if attr.data_type in ("FLOAT_COLOR", "BYTE_COLOR"):
+        values = np.empty(4 * len(attr.data), dtype=np.float32)
+        attr.data.foreach_get("color", values)
+        values = values[0::4]
+    elif attr.data_type == "FLOAT":
+        values = np.empty(len(attr.data), dtype=np.float32)
+        attr.data.foreach_get("value", values)
+    else:
+        return None
+    return (float(values.min()), float(values.mean()), float(values.max())) if values.size else None
+
+
+def bake_thickness(meshes, engine, mm_per_unit):
+    """The thickness bake of every mesh that gets an OSS material, once per
+    process, before the first image: oss_material.thickness.bake_thickness
+    with its defaults (cone, rays, seed) at render subdivision. A mesh that
+    already has the attribute (a user's .blend) keeps it. One OSS_BAKE line
+    per mesh; a bake that fails is reported and the mesh renders without it
+    (opaque to shadow rays)."""
+    from oss_material import thickness
+    from oss_material.material import OssError
+    done = set()
+    for obj in meshes:
+        if obj.data.name in done:  # a mesh shared by several objects: once
+            continue
+        done.add(obj.data.name)
+        rec = {"engine": engine, "object": obj.name, "attribute": thickness.DEFAULT_ATTRIBUTE,
+               "mm_per_unit": mm_per_unit}
+        if thickness.DEFAULT_ATTRIBUTE in obj.data.attributes:
+            stats = _attribute_stats(obj.data, thickness.DEFAULT_ATTRIBUTE)
+            rec |= {"status": "kept", "seconds": 0.0, "vertices": len(obj.data.vertices)}
+            if stats:
+                rec |= dict(zip(("min", "mean", "max"), stats))
+        else:
+            try:
+                r = thickness.bake_thickness(obj)
+            except OssError as exc:
+                _emit("OSS_BAKE", **rec, status="failed", error=str(exc))
+                continue
+            rec |= {"status": "baked", "seconds": r.seconds, "vertices": r.vertices, "triangles": r.triangles,
+                    "rays": r.rays, "min": r.min, "mean": r.mean, "max": r.max}
+        _emit("OSS_BAKE", **rec)
 
 
 def main():
@@ -267,6 +330,8 @@ def main():
     for obj in targets:
         obj.data.materials.clear()
         obj.data.materials.append(None)
+    if any(model in THICKNESS_MODELS for _, model, _, _ in plan["images"]):
+        bake_thickness(targets, plan["images"][0][0], 1000.0 * scene.unit_settings.scale_length)
     warmed = set()
     for engine_name, model, frame, path in plan["images"]:
         engine = ENGINE_IDS[engine_name]
