@@ -26,12 +26,8 @@ is opaque to shadow rays. Cycles applies the colour per channel; EEVEE's
 hashed shadow maps (the material's shadow mode) apply its mean.
 """
 
-import math
-
 from . import models
 from .. import compat
-
-INV_PI = 1.0 / math.pi
 
 
 def ward_lobe(g, s, p, color=None):
@@ -48,8 +44,9 @@ def ward_lobe(g, s, p, color=None):
     cos^4(theta_h) = 1 / (1 + tan^2 theta_h)^2, with tan^2 theta_h ~ ax ay
     over the lobe (Beckmann's mean slope), is replaced by its lobe value
     1 / (1 + ax ay)^2. Measured on the test scene (tests/blender), this brings
-    the highlight's energy from 1.18x Ward's to within a few per cent. Cycles' roughness r and anisotropy a give
-    alpha_x alpha_y = r^4 and alpha_y / alpha_x = 1 / (1 - a)^2 (a >= 0), or
+    Cycles' highlight energy from 1.18x Ward's to 0.99x (isotropic 0.3).
+
+    Cycles' roughness r and anisotropy a give alpha_x alpha_y = r^4 and alpha_y / alpha_x = 1 / (1 - a)^2 (a >= 0), or
     alpha_x / alpha_y = 1 / (1 + a)^2 (a < 0); the inverse is below. EEVEE has
     no anisotropic or Beckmann lobe: it draws an isotropic GGX lobe of the same
     roughness. The errors of both are measured by tests/blender."""
