@@ -21,13 +21,22 @@ class OssError(Exception):
     """A problem to report to the user (operators turn it into a report)."""
 
 
-def check_light(light):
+def check_light(light, native=None):
+    """Raises OssError unless `light` is a usable key light: a point light
+    whose power and colour the core accepts (a negative, NaN or infinite
+    value is named in the core's words, oss.Light.problem). `native`: the
+    `oss` module (loaded when not given)."""
     if light is None:
         raise OssError("no key light: pick a point light in the OSS Material panel (or add one)")
     if light.name not in bpy.data.objects or light.type != "LIGHT":
         raise OssError(f"'{light.name}' is not a light object")
     if light.data.type != "POINT":
         raise OssError(f"light '{light.name}' is a {light.data.type} light; the OSS models need a POINT light")
+    from . import lights
+    from .native import load
+    problem = lights.core_light(native or load(), light).problem(light.name)
+    if problem:
+        raise OssError(problem)
 
 
 def find_node(material):

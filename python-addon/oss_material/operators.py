@@ -3,7 +3,7 @@ validation. Problems are reported with self.report({'ERROR'}, ...), never as
 tracebacks, and the scene is left as it was."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from . import export, lights, material as materials, params
@@ -166,7 +166,7 @@ class OSS_OT_check_material(bpy.types.Operator):
             if light is None:
                 raise materials.OssError("the material's light inputs are not driven by a light "
                                          "(Use as OSS Key Light)")
-            materials.check_light(light)
+            materials.check_light(light, native)  # also names a NaN or negative power or colour
             self.report({"INFO"}, f"OSS material OK (key light '{light.name}')")
             return {"FINISHED"}
         problems = lights.light_problems(native, context.scene)
@@ -178,7 +178,7 @@ class OSS_OT_check_material(bpy.types.Operator):
 
 
 class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
-    """Export the active OSS material as GLSL for a game engine"""
+    """Export the active OSS material as GLSL for a game engine, in its mode (scene lights or the key light)"""
     bl_idname = "oss.export_glsl"
     bl_label = "Export GLSL"
     filename_ext = ".frag"
@@ -193,6 +193,10 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
     snippet: BoolProperty(name="Functions Only", default=False, description="node_oss_* functions, no main()")
     ocio: BoolProperty(name="View Transform", default=False,
                        description="Append the scene's OCIO view transform (Blender's config)")
+    lights: IntProperty(name="Max Lights", default=4, min=export.MIN_LIGHTS, max=export.MAX_LIGHTS,
+                        description="Scene-lit materials: the size of the shader's light arrays (OSS_MAX_LIGHTS), "
+                                    "the most lights the engine sends; an exact-mode material exports its one "
+                                    "key light")
 
     @reports_errors
     def execute(self, context):
@@ -201,8 +205,8 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
         view = context.scene.view_settings.view_transform if self.ocio else None
         written = export.export(native, node, self.filepath, target=self.target, uniforms=self.uniforms,
                                 precision=self.precision, snippet=self.snippet, ocio_view=view,
-                                name=mat.name)
-        self.report({"INFO"}, "wrote " + ", ".join(written))
+                                name=mat.name, lights=self.lights)
+        self.report({"INFO"}, f"wrote {', '.join(written)} ({export.describe(node, self.lights)})")
         return {"FINISHED"}
 
 

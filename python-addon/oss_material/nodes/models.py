@@ -177,10 +177,34 @@ def translucency(g, rho_ts, dL, dL_min):
     return g.div(g.mul(20.0, rho_ts), g.prod(dl, dl, g.sqrt(dl)))
 
 
+# -- the key light's driven inputs -----------------------------------------------------------
+
+def nonneg(g, x):
+    """x where x > 0, else 0, NaN included. Not max(x, 0): GLSL leaves
+    max(NaN, 0) undefined (EEVEE on Mesa and Cycles give 0, measured with
+    3.4, but a GPU may keep the NaN), and not (x > 0) * x, since 0 * NaN is
+    NaN (measured: NaN in both engines). Blender's Divide is a select in
+    both engines, (b != 0) ? a / b : 0, so x / (x > 0) is exactly x or 0."""
+    return g.div(x, g.gt(x, 0.0))
+
+
+def usable_light(g, p):
+    """The key light's colour and intensity, never negative or NaN. They come
+    through drivers from the light (material.py bind_light), and Blender
+    allows a power of -500 or NaN (an infinite power reaches the socket as
+    NaN) and a NaN colour channel (measured with 3.4); the core skips such a
+    light and the panel's Check names it. L = light_power x L_per_W (the
+    group, group.py) is clamped: for L_per_W >= 0, its socket's range, that
+    is the clamped power. Valid values pass unchanged (x / 1 = x)."""
+    p["L"] = nonneg(g, p["L"])
+    p["light_color"] = g.per_channel(lambda c: nonneg(g, c), p["light_color"])
+
+
 # -- node_*.glsl: the three models ---------------------------------------------------------
 
 def brdf(g, s, p):
     """The paper's BRDF comparison model: Ward + Lambert(R_d(alpha') * texture)."""
+    usable_light(g, p)
     L, _ = light_vector(g, s["P"], s["N"], p["light_position"])
     NoL = g.dot(s["N"], L)
     A = boundary_A(g, p["eta"])
@@ -194,6 +218,7 @@ def brdf(g, s, p):
 
 def bssrdf(g, s, p):
     """The scaled dipole (paper Sec. 3.2): r = k |x - x_light|, Ft(|NoL|) R_d(r) Ft(NoV) / pi."""
+    usable_light(g, p)
     L, dist = light_vector(g, s["P"], s["N"], p["light_position"])
     r = g.mul(p["k"], dist)
     A = boundary_A(g, p["eta"])
@@ -210,6 +235,7 @@ def bssrdf(g, s, p):
 def oss(g, s, p):
     """OSS, paper eqs. (5) and (6); dL in metres (dist * mm_per_unit / 1000) and
     the translucency through the thickness times exp(-sigma_tr t_mm) (oss.h)."""
+    usable_light(g, p)
     L, dist = light_vector(g, s["P"], s["N"], p["light_position"])
     dL = g.mul(dist, g.mul(p["mm_per_unit"], 1e-3))
     t_mm = thickness_mm(g, p, s["thickness"])
