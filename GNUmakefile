@@ -5,6 +5,7 @@
 #   make demo   deps + build + the main job
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/oss_material-VERSION.zip, the installable add-on
+#   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
 
 BUILD_DIR ?= build
@@ -21,7 +22,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench addon clean
+.PHONY: all deps build test demo bench addon docs-images clean
 
 all: build
 
@@ -47,14 +48,16 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The main job: every model of the character in EEVEE and Cycles against the
-# path-traced ground truth (about 5 minutes on 2 cores); prints the report's
-# path and the timing table. DEMO_ARGS adds or overrides oss-compare options.
+# The main job: the scene-lit models, the paper's OSS (oss-exact) and
+# Principled with and without subsurface, in EEVEE and Cycles, against the
+# path-traced ground truth (about 7 minutes on 2 cores); prints the report's
+# path, the timing table and the thickness bake. DEMO_ARGS adds or overrides
+# oss-compare options.
 DEMO_ARGS ?=
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
 	$(BUILD_DIR)/bin/oss-compare --scene character \
-	  --models brdf,bssrdf,oss,principled,principled-sss,groundtruth --engines eevee,cycles \
+	  --models brdf,bssrdf,oss,oss-exact,principled,principled-sss,groundtruth --engines eevee,cycles \
 	  --frames 1-120:30 --resolution 960x540 --samples 16 --groundtruth-samples 256 \
 	  --out out/demo $(DEMO_ARGS)
 
@@ -64,6 +67,12 @@ bench: build
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
+
+# The README's picture: the character close up, scene-lit OSS, oss-exact,
+# Principled with subsurface and the ground truth side by side (a few minutes).
+docs-images: build
+	PYTHONPATH=python-addon $(PYTHON) -m oss_material.batch.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
+	  --out out/docs --png docs/scene_lit_character.png
 
 addon: build
 	cmake --build $(BUILD_DIR) --target addon

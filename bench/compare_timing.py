@@ -1,9 +1,14 @@
 """Timing targets of the batch comparison, as ratios measured in one run: the
 character close up (head and shoulders fill the 960x540 frame, so shading
-dominates), EEVEE at 16 samples, frames 1-120 every 10, interleaved by
-oss-compare's single Blender process. Targets: OSS at most 1.00x Principled
-without subsurface (and so below Principled with EEVEE's subsurface), and no
-slower than the scaled BSSRDF or the BRDF model.
+dominates), EEVEE at 16 samples, frames 1-120 every 10, every model
+interleaved frame by frame in oss-compare's single EEVEE Blender process (one
+process, so every ratio comes from the same session; the thickness bake runs
+once, before the first image, and is reported apart). Models: the scene-lit
+brdf, bssrdf and oss (Blender's light loop, hashed shadows, the thickness
+bake), oss-exact (the paper's equations, one key light, emitted), and
+Principled without and with subsurface (EEVEE's screen-space SSS). Targets:
+the scene-lit OSS at most 1.00x Principled without subsurface (and so below
+Principled with it), and no slower than the scene-lit BSSRDF or BRDF.
 
     /usr/bin/python3 bench/compare_timing.py [--oss-compare build/bin/oss-compare] [--out out/timing]
 """
@@ -15,7 +20,10 @@ import statistics
 import subprocess
 import sys
 
-MODELS = ["brdf", "bssrdf", "oss", "principled", "principled-sss"]
+MODELS = ["brdf", "bssrdf", "oss", "oss-exact", "principled", "principled-sss"]
+# (numerator, denominator, target: at most this ratio, or None: reported only)
+RATIOS = [("oss", "principled", 1.00), ("oss", "principled-sss", 1.00), ("oss", "bssrdf", 1.00),
+          ("oss", "brdf", 1.00), ("oss", "oss-exact", None), ("principled-sss", "principled", None)]
 
 
 def main(argv=None):
@@ -30,25 +38,35 @@ def main(argv=None):
         os.remove(log)  # one run: every ratio from the same session
     for f in os.listdir(os.path.join(args.out, "exr")) if os.path.isdir(os.path.join(args.out, "exr")) else []:
         os.remove(os.path.join(args.out, "exr", f))
+    # One engine and --jobs 1 (the default): oss-compare renders every image
+    # in one Blender process.
     subprocess.run([args.oss_compare, "--camera", "closeup", "--engines", "eevee", "--models", ",".join(MODELS),
                     "--frames", args.frames, "--resolution", args.resolution, "--samples", "16", "--out", args.out,
-                    "--no-report"], check=True)
-    times = {}
+                    "--jobs", "1", "--no-report"], check=True)
+    times, compile_s, bakes = {}, {}, []
     for line in open(log):
         rec = json.loads(line)
+        if rec.get("kind") == "thickness_bake":
+            bakes.append(rec)
+            continue
         times.setdefault(rec["model"], []).append(rec["seconds"])
+        if rec.get("compile_seconds") is not None:
+            compile_s[rec["model"]] = rec["compile_seconds"]
     med = {m: statistics.median(t) for m, t in times.items()}
-    print(f"EEVEE, close-up {args.resolution}, 16 samples, frames {args.frames}: median seconds per frame")
+    print(f"EEVEE, close-up {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
+          "median seconds per frame")
     for m in MODELS:
-        print(f"  {m:15s} {med[m]:.3f} s  ({len(times[m])} frames)")
-    checks = [("oss / principled", med["oss"] / med["principled"], 1.00),
-              ("oss / principled-sss", med["oss"] / med["principled-sss"], 1.00),
-              ("oss / bssrdf", med["oss"] / med["bssrdf"], 1.00),
-              ("oss / brdf", med["oss"] / med["brdf"], 1.00),
-              ("principled-sss / principled", med["principled-sss"] / med["principled"], None)]
-    for name, ratio, target in checks:
-        verdict = "" if target is None else (" (target <= 1.00x: met)" if ratio <= target else " (target <= 1.00x: NOT met)")
-        print(f"  {name:28s} {ratio:.2f}x{verdict}")
+        print(f"  {m:15s} {med[m]:.3f} s  ({len(times[m])} frames; mean {statistics.mean(times[m]):.3f}, "
+              f"min {min(times[m]):.3f}, max {max(times[m]):.3f}; first-render compile {compile_s.get(m, 0):.2f} s)")
+    for b in bakes:
+        print(f"  thickness bake  {b['seconds']:.3f} s once ('{b['object']}', {b['vertices']} vertices x "
+              f"{b['rays']} rays, {b['triangles']} triangles)" if b["status"] == "baked"
+              else f"  thickness bake  {b['status']} ('{b['object']}')")
+    for num, den, target in RATIOS:
+        ratio = med[num] / med[den]
+        verdict = "" if target is None else \
+            f" (target <= {target:.2f}x: {'met' if ratio <= target else 'NOT met'})"
+        print(f"  {num + ' / ' + den:28s} {ratio:.2f}x{verdict}")
     return 0
 
 

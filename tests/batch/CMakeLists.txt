@@ -2,6 +2,8 @@
 # oss-compare, which runs Blender) at small resolutions.
 add_test(NAME batch.job
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_job.py)
+add_test(NAME batch.docs
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_docs.py)
 if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.compare
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
