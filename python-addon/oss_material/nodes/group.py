@@ -14,7 +14,7 @@ from . import models, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 3
+GRAPH_VERSION = 4
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 TITLES = {"brdf": "BRDF", "bssrdf": "Scaled BSSRDF", "oss": "OSS"}

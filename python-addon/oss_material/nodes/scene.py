@@ -18,7 +18,8 @@ mesh would always be in shadow. The attenuation through the body therefore
 rides on the shadow rays (`through_body`): for them the surface is a
 Transparent BSDF of colour exp(-sigma_tr t_mm) (OSS) or R_d(t_mm) / R_d(0)
 (BSSRDF), t the baked thickness where the ray crosses it, and the Translucent
-BSDF carries the rest of the term. Where the light reaches the far side after
+BSDF carries the rest of the term (`far_side_gate` closes it where the
+thickness lets almost nothing through). Where the light reaches the far side after
 one crossing, this is the core's term with the thickness at the crossing; a
 torso (t ~ 0.2 m) stays opaque, an ear lets red light through, and the body's
 shadows on other objects are attenuated alike. Without a bake (t = 0) the body
@@ -83,6 +84,21 @@ def _bsdf(g, kind, color):
     return n.outputs[0]
 
 
+# Below this transmittance (the largest channel's) the far side of a baked
+# body gets no light: the shadow rays would bring less than 1e-4 of the term
+# (Cycles), and EEVEE's shadow maps, biased, let the Translucent BSDF through
+# just past the terminator of a thick part (seen as a lit seam on a torso).
+OPAQUE_TRANSMITTANCE = 1e-4
+
+
+def far_side_gate(g, transmittance, t_mm):
+    """0 where a baked thickness lets less than OPAQUE_TRANSMITTANCE through,
+    1 elsewhere (no bake included: there the shadows decide)."""
+    x, y, z = g.split(transmittance)
+    opaque = g.mul(g.gt(t_mm, 0.0), g.lt(g.max(g.max(x, y), z), OPAQUE_TRANSMITTANCE))
+    return g.sub(1.0, opaque)
+
+
 def through_body(g, shader, transmittance, t_mm):
     """For shadow rays, a Transparent BSDF of colour `transmittance` where the
     body has a thickness (t > 0); elsewhere, and for every other ray, `shader`."""
@@ -115,9 +131,10 @@ def oss(g, s, p):
                        p["sigma_a"], p["sigma_s"])
     transmit = g.per_channel(lambda sa, ss: models.thickness_transmittance(g, sa, ss, t_mm),
                              p["sigma_a"], p["sigma_s"])
+    far = g.prod(20.0, p["rho_ts"], far_side_gate(g, transmit, t_mm))
     shader = _add(g,
                   _bsdf(g, "ShaderNodeBsdfDiffuse", g.scale(fd, p["rho_d"])),
-                  _bsdf(g, "ShaderNodeBsdfTranslucent", g.scale(fd, g.mul(20.0, p["rho_ts"]))),
+                  _bsdf(g, "ShaderNodeBsdfTranslucent", g.scale(fd, far)),
                   ward_lobe(g, s, p, p["f_s"]))
     return through_body(g, shader, transmit, t_mm)
 
@@ -146,8 +163,10 @@ def bssrdf(g, s, p):
         consts = models.dipole_channel(g, sa, ss, A)
         return g.div(models.R_d_channel(g, *consts, t_mm), models.R_d_channel(g, *consts, 0.0))
 
-    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", front))
-    return through_body(g, shader, g.per_channel(profile, p["sigma_a"], p["sigma_s"]), t_mm)
+    transmit = g.per_channel(profile, p["sigma_a"], p["sigma_s"])
+    back = g.scale(front, far_side_gate(g, transmit, t_mm))
+    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", back))
+    return through_body(g, shader, transmit, t_mm)
 
 
 MODELS = {"brdf": brdf, "bssrdf": bssrdf, "oss": oss}
