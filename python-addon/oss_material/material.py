@@ -186,15 +186,47 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     links.new(thickness.outputs["Fac"], node.inputs["thickness"])
     links.new(node.outputs[0], out.inputs["Surface"])
     set_values(node, params.socket_values(native, model, oss_material, mode))
-    if mode == "scene" and model in ("oss", "bssrdf"):
-        # EEVEE: shadow maps that read the material, so that the body's
-        # thickness transmittance (nodes/scene.py, through_body) reaches them.
-        mat.shadow_method = "HASHED"
+    _bind(mat, node, model, mode, light, scene)
+    mat["oss_preset"] = preset or ""
+    return mat
+
+
+def _bind(mat, node, model, mode, light, scene):
+    """The mode's material settings and drivers."""
+    # EEVEE: shadow maps that read the material, so that the body's thickness
+    # transmittance (nodes/scene.py, through_body) reaches them.
+    mat.shadow_method = "HASHED" if mode == "scene" and model in ("oss", "bssrdf") else "OPAQUE"
     bind_units(mat, node, scene or bpy.context.scene)
     if mode == "exact":
         bind_light(mat, node, light)
-    mat["oss_preset"] = preset or ""
-    return mat
+
+
+def switch_mode(native, mat, node, mode, light=None, scene=None):
+    """Turns an OSS material to the other mode in place: the group node gets
+    the mode's group, the values both modes share are kept (the others come
+    from the material's preset), the links to the Tangent and thickness nodes
+    and from the shader output are restored, and the drivers are rebound. The
+    rest of the user's node tree is left as it is."""
+    model = groups.group_model(node.node_tree)
+    if groups.group_mode(node.node_tree) == mode:
+        return
+    if mode == "exact":
+        check_light(light)
+    preset = mat.get("oss_preset") or ""
+    values = params.socket_values(native, model, native.Material(preset) if preset else native.Material(), mode)
+    values.update({k: v for k, v in read_values(native, node).items() if k in values})
+    unbind_light(mat, node)
+    targets = [link.to_socket for link in node.outputs[0].links]
+    node.node_tree = groups.ensure_group(native, model, mode)
+    links = mat.node_tree.links
+    for source, socket in ((TANGENT_NAME, "T"), (THICKNESS_NAME, "thickness")):
+        feeder = mat.node_tree.nodes.get(source)
+        if feeder is not None:
+            links.new(feeder.outputs[0 if source == TANGENT_NAME else "Fac"], node.inputs[socket])
+    for socket in targets:
+        links.new(node.outputs[0], socket)
+    set_values(node, values)
+    _bind(mat, node, model, mode, light, scene)
 
 
 def assign(obj, mat, replace):

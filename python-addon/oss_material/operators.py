@@ -151,6 +151,24 @@ class OSS_OT_set_light(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class OSS_OT_set_mode(bpy.types.Operator):
+    """Switch the active OSS material between the scene's lights and the exact key-light mode"""
+    bl_idname = "oss.set_mode"
+    bl_label = "Set OSS Mode"
+    bl_options = {"REGISTER", "UNDO"}
+
+    mode: EnumProperty(name="Mode", items=MODE_ITEMS, default="scene")
+    light: StringProperty(name="Light", default="", description="Exact mode: the key light object")
+
+    @reports_errors
+    def execute(self, context):
+        native = _native()
+        mat, node = _active_node(context)
+        light = _resolve_light(context, self.light) if self.mode == "exact" else None
+        materials.switch_mode(native, mat, node, self.mode, light, context.scene)
+        return {"FINISHED"}
+
+
 class OSS_OT_check_material(bpy.types.Operator):
     """Check the active OSS material's values and key light"""
     bl_idname = "oss.check_material"
@@ -210,5 +228,5 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-CLASSES = (OSS_OT_assign_material, OSS_OT_apply_preset, OSS_OT_set_light, OSS_OT_check_material,
+CLASSES = (OSS_OT_assign_material, OSS_OT_apply_preset, OSS_OT_set_light, OSS_OT_set_mode, OSS_OT_check_material,
            OSS_OT_export_glsl)

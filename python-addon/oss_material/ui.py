@@ -48,6 +48,9 @@ class OSS_PT_material(bpy.types.Panel):
                        f"{'exact (key light)' if exact else 'scene lights'}", icon="NODE_MATERIAL")
         row = box.row()
         row.menu("OSS_MT_presets", text="Preset")
+        switch = box.operator("oss.set_mode", text="Use Exact Mode" if not exact else "Use Scene Lights")
+        switch.mode = "scene" if exact else "exact"
+        switch.light = scene.oss_light.name if scene.oss_light else ""
         if exact:
             light = materials.bound_light(mat, node)
             box.label(text=f"Key light: {light.name if light else 'none'}", icon="LIGHT_POINT")

@@ -199,3 +199,46 @@ def test_values_out_of_range_never_make_negative_light(addon, engine, tmp_path):
         mat.node_tree.links.new(linked.outputs[0], node.inputs[name])
     px = su.read_combined(su.render(addon["scene"], engine, str(tmp_path / "neg.exr")))
     assert np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_an_area_light_lights_the_material(addon, engine, tmp_path):
+    _assign(addon, model="oss", preset="skin1")
+    key = addon["key"]
+    key.hide_render = True
+    area = bpy.data.objects.new("Area", bpy.data.lights.new("Area", "AREA"))
+    area.data.energy, area.data.size = 800.0, 0.5
+    area.location = (1.5, -1.0, 2.5)  # where the key light was, facing down
+    addon["scene"].collection.objects.link(area)
+    addon["scene"].cycles.samples = 16
+    lit = su.read_combined(su.render(addon["scene"], engine, str(tmp_path / "area.exr")))
+    assert np.all(np.isfinite(lit)) and np.all(lit[:, :3] >= 0.0)
+    assert lit[lit[:, 3] > 0.5, :3].mean() > 0.01  # Blender's own area light, in its light loop
+
+
+def test_switching_the_mode_keeps_the_values(addon, tmp_path):
+    from oss_material import material as materials
+    scene = addon["scene"]
+    mat = _assign(addon, model="oss", preset="marble")
+    node = materials.find_node(mat)
+    node.inputs["rho_d"].default_value = 0.7  # the artist's edit, shared by both modes
+    fresh = {}
+    for mode in ("exact", "scene"):
+        other = materials.new_material(__import__("oss"), "oss", "marble", addon["key"], mode=mode, scene=scene)
+        materials.find_node(other).inputs["rho_d"].default_value = 0.7
+        for o in addon["objects"]:
+            o.active_material = other
+        fresh[mode] = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / f"fresh_{mode}.exr")))
+    for o in addon["objects"]:
+        o.active_material = mat
+    for mode in ("exact", "scene"):
+        assert bpy.ops.oss.set_mode(mode=mode, light="Key") == {"FINISHED"}
+        node = materials.find_node(mat)
+        from oss_material.nodes import group as groups
+        assert groups.group_mode(node.node_tree) == mode
+        assert node.inputs["rho_d"].default_value == pytest.approx(0.7)
+        switched = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / f"switched_{mode}.exr")))
+        np.testing.assert_allclose(switched, fresh[mode], rtol=1e-6, atol=1e-9)
+    addon["key"].data.type = "SUN"
+    with pytest.raises(RuntimeError, match="POINT light"):
+        bpy.ops.oss.set_mode(mode="exact", light="Key")
