@@ -72,16 +72,15 @@ inline Vec3 oss_kernel(const WardParams& ward, const OssShading& sh, const Vec3&
 // The scene-lit loop: sum over the usable lights of visibility * E * f(L),
 // where f(N, V, L, NoL) is a model's per-light shading function.
 template <class PerLight>
-Vec3 light_loop(const ShadingPoint& s, const SceneLights& lights, const double* visibility,
-                PerLight&& f) noexcept {
+Vec3 light_loop(const ShadingPoint& s, const SceneLights& lights, PerLight&& f) noexcept {
   const Vec3 N = safe_normalize(s.N, Vec3(0.0, 0.0, 1.0));
   const Vec3 V = safe_normalize(s.V, N);
   Vec3 sum(0.0);
   for (std::size_t j = 0; j < lights.count; ++j) {
     const Light& light = lights.lights[j];
-    if (!light_usable(light)) continue;  // NaN or negative lights are skipped
+    if (!light_usable(light)) continue;  // what light_problem() rejects is skipped
     // A visibility outside [0, 1] (or NaN) is clamped: shadows only remove light.
-    double vis = visibility ? visibility[j] : 1.0;
+    double vis = lights.visibility ? lights.visibility[j] : 1.0;
     vis = vis > 0.0 ? std::min(vis, 1.0) : 0.0;
     if (vis == 0.0) continue;
     const LightSample ls = sample_light(light, s.P, N);
@@ -144,7 +143,7 @@ void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light,
 
 Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
   const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
-  return light_loop(s, lights, lights.visibility, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
+  return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
     if (NoL <= 0.0) return Vec3(0.0);
     return NoL * (albedo_ * kInvPi + f_ward(ward_, N, tb, L, V));
   });
@@ -186,7 +185,7 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
   // R_d(0) > 0 wherever sigma_t' > 0 (checked at construction): d_r = z_r.
   const double t_mm = s.thickness > 0.0 ? s.thickness * mm_per_unit_ : 0.0;
   const Vec3 back = front * R_d(dipole_, t_mm) / R_d_0_;
-  return light_loop(s, lights, lights.visibility, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
+  return light_loop(s, lights, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
     return NoL > 0.0 ? NoL * front : -NoL * back;
   });
 }
@@ -221,7 +220,7 @@ Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) co
   const Vec3 diffuse = f_d_ * (shading_.rho_d * kInvPi);
   const Vec3 translucent = f_d_ * (20.0 * shading_.rho_ts * kInvPi) *
                            thickness_transmittance(sigma_tr_, s.thickness * mm_per_unit_);
-  return light_loop(s, lights, lights.visibility, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
+  return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
     if (NoL <= 0.0) return -NoL * translucent;
     return NoL * (diffuse + shading_.f_s * f_ward(ward_, N, tb, L, V));
   });
