@@ -95,3 +95,50 @@ def test_output_folder_must_be_writable(tmp_path):
         jobs.check_output_folder(str(tmp_path / "file" / "out"))
     jobs.check_output_folder(str(tmp_path / "ok"))
     assert (tmp_path / "ok" / "exr").is_dir() and os.listdir(tmp_path / "ok") == ["exr"]
+
+
+@pytest.mark.parametrize("values,message", [
+    ({"samples": float("inf")}, "samples 'inf': expected an integer"),
+    ({"jobs": float("-inf")}, "jobs '-inf': expected an integer"),
+    ({"groundtruth_samples": float("nan")}, "expected an integer"),
+    ({"resolution": []}, "resolution []: expected [WIDTH, HEIGHT]"),
+    ({"resolution": [960]}, "resolution [960]: expected [WIDTH, HEIGHT]"),
+    ({"resolution": [float("inf"), 540]}, "expected [WIDTH, HEIGHT]"),
+    ({"scene": ["character"]}, "scene [\"character\"]: expected a name"),
+    ({"frames": "12345678901234567890"}, "frame 12345678901234567890 is outside"),
+    ({"frames": [12345678901234567890]}, "frame 12345678901234567890 is outside"),
+    ({"frames": "1-300000000"}, "frame 121 is outside the scene 'character'"),
+    ({"frames": []}, "expected a list of frame numbers"),
+    ({"frames": float("inf")}, "expected START-END:STEP"),
+    ({"out": None}, "out null: expected the path of the output folder"),
+    ({"out": ""}, "expected the path of the output folder"),
+    ({"out": ["a"]}, "expected the path of the output folder"),
+])
+def test_hostile_values_are_one_line_errors(values, message):
+    """Values that raised OverflowError, IndexError, TypeError or MemoryError
+    (or made a folder './None') before they were checked."""
+    with pytest.raises(jobs.JobError) as err:
+        jobs.from_values(values)
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_huge_range_of_a_blend_scene_is_refused_before_it_is_built(tmp_path):
+    blend = tmp_path / "x.blend"
+    blend.write_bytes(b"BLENDER")
+    with pytest.raises(jobs.JobError, match="frame 1048577 is outside"):
+        jobs.from_values({"scene": str(blend), "frames": "1-300000000"})
+
+
+@pytest.mark.parametrize("text", ['samples = inf\n', 'jobs = -inf\n', 'resolution = []\n', 'scene = ["a"]\n'])
+def test_toml_inf_and_wrong_types(tmp_path, text):
+    t = tmp_path / "job.toml"
+    t.write_text(text)
+    with pytest.raises(jobs.JobError):
+        jobs.from_values(jobs.load_job_file(str(t)))
+
+
+def test_json_infinity(tmp_path):
+    j = tmp_path / "job.json"
+    j.write_text('{"samples": Infinity, "jobs": 1}')
+    with pytest.raises(jobs.JobError, match="samples 'inf'"):
+        jobs.from_values(jobs.load_job_file(str(j)))

@@ -66,26 +66,35 @@ class Job:
                 "view": self.view}
 
 
+MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned into a range
+
+
 def parse_frames(text, scene):
     """'1-120:30' (start-end:step), '1,31,61' or '5' -> frames, inside the scene
-    (a .blend scene's range is checked by the worker, which reads it)."""
+    (a .blend scene's range is checked by the worker, which reads it). The
+    bounds are checked before any range is built, so '1-300000000' is an
+    error, not a MemoryError."""
     last = SCENES.get(scene, 1 << 20)
-    frames = []
+    frames = set()
     for part in str(text).split(","):
         part = part.strip()
-        m = re.fullmatch(r"(\d+)(?:-(\d+)(?::(\d+))?)?", part)
+        m = re.fullmatch(r"([0-9]+)(?:-([0-9]+)(?::([0-9]+))?)?", part)
         if not m:
             raise JobError(f"frames '{text}': expected START-END:STEP, a list like 1,31,61, or a frame number")
+        for g in m.groups():
+            if g is not None and len(g.lstrip("0")) > MAX_DIGITS:
+                raise JobError(f"frames '{text}': frame {g} is outside the scene '{scene}' (frames 1-{last})")
         start = int(m.group(1))
         end = int(m.group(2) or start)
         step = int(m.group(3) or 1)
         if step < 1 or end < start:
             raise JobError(f"frames '{text}': expected START <= END and STEP >= 1")
-        frames.extend(range(start, end + 1, step))
-    bad = [f for f in frames if not 1 <= f <= last]
-    if bad:
-        raise JobError(f"frames '{text}': frame {bad[0]} is outside the scene '{scene}' (frames 1-{last})")
-    return tuple(sorted(set(frames)))
+        # The first frame of the range outside the scene, found without building it.
+        outside = start if not 1 <= start <= last else start + ((last - start) // step + 1) * step
+        if outside <= end:
+            raise JobError(f"frames '{text}': frame {outside} is outside the scene '{scene}' (frames 1-{last})")
+        frames.update(range(start, end + 1, step))
+    return tuple(sorted(frames))
 
 
 def parse_resolution(text):
@@ -106,9 +115,11 @@ def _names(value, allowed, what):
 
 
 def _positive_int(value, what, lo=1, hi=1 << 20):
+    if isinstance(value, bool):
+        raise JobError(f"{what} '{value}': expected an integer")
     try:
-        n = int(value)
-    except (TypeError, ValueError):
+        n = int(value)  # OverflowError: JSON's Infinity, TOML's inf
+    except (TypeError, ValueError, OverflowError):
         raise JobError(f"{what} '{value}': expected an integer") from None
     if not lo <= n <= hi or n != float(value):
         raise JobError(f"{what} '{value}': expected an integer from {lo} to {hi}")
@@ -137,11 +148,24 @@ def check_output_folder(path):
 
 def from_values(values):
     """A Job from a dict of option values (command line or job file)."""
+    try:
+        return _from_values(values)
+    except JobError:
+        raise
+    except (TypeError, ValueError, OverflowError, MemoryError) as exc:
+        # A value of a type no check above foresaw: still one line, not a traceback.
+        raise JobError(f"job: a value of an unexpected type or size ({type(exc).__name__}: {exc})") from None
+
+
+def _from_values(values):
     unknown = set(values) - KEYS
     if unknown:
         raise JobError(f"unknown key '{sorted(unknown)[0]}': expected {', '.join(sorted(KEYS))}")
     job = Job()
     scene = values.get("scene", job.scene)
+    if not isinstance(scene, str):
+        raise JobError(f"scene {json.dumps(scene, default=str)}: expected a name ({', '.join(SCENES)}) "
+                       f"or the path of a .blend file")
     if scene not in SCENES and not str(scene).endswith(".blend"):
         raise JobError(f"unknown scene '{scene}': expected one of {', '.join(SCENES)}, or a .blend file")
     if str(scene).endswith(".blend"):
@@ -154,13 +178,27 @@ def from_values(values):
     if "engines" in values:
         job.engines = _names(values["engines"], ENGINES, "engines")
     if "frames" in values:
-        job.frames = parse_frames(",".join(map(str, values["frames"])) if isinstance(values["frames"], list)
-                                  else values["frames"], scene)
+        f = values["frames"]
+        if isinstance(f, list):
+            if not f or not all(isinstance(v, int) and not isinstance(v, bool) for v in f):
+                raise JobError(f"frames {json.dumps(f, default=str)}: expected a list of frame numbers")
+            f = ",".join(map(str, f))
+        elif not isinstance(f, (str, int)) or isinstance(f, bool):
+            raise JobError(f"frames {json.dumps(f, default=str)}: expected START-END:STEP, a list like 1,31,61, "
+                           f"or a frame number")
+        job.frames = parse_frames(f, scene)
     if "resolution" in values:
         r = values["resolution"]
-        job.resolution = parse_resolution(f"{r[0]}x{r[1]}" if isinstance(r, (list, tuple)) else r)
+        if isinstance(r, (list, tuple)):
+            if len(r) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in r):
+                raise JobError(f"resolution {json.dumps(r, default=str)}: expected [WIDTH, HEIGHT], two integers "
+                               f"from 8 to 8192 (e.g. [960, 540])")
+            r = f"{r[0]}x{r[1]}"
+        job.resolution = parse_resolution(r)
     if "out" in values:
-        job.out = str(values["out"])
+        if not isinstance(values["out"], str) or not values["out"].strip():
+            raise JobError(f"out {json.dumps(values['out'], default=str)}: expected the path of the output folder")
+        job.out = values["out"]
     if "jobs" in values:
         job.jobs = _positive_int(values["jobs"], "jobs", 1, 64)
     if "samples" in values:
