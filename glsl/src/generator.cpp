@@ -379,6 +379,16 @@ Shader generate(const Options& o) {
   if (!o.snippet) f << version_line(o.target);
   f << header(o, o.snippet ? "snippet" : "fragment shader");
   if (is_es(o.target) && !o.snippet) f << "precision " << precision_name(o.precision) << " float;\n";
+  // GLSL ES 3.00 gives sampler3D no default precision (ES 3.00 section 4.5.4),
+  // and sampler2D defaults to lowp in both ES versions, too coarse for OCIO's
+  // lookup tables: their samplers get the shader's precision. (ES 1.00 refuses
+  // 3D LUTs in ocio_shader.)
+  if (is_es(o.target) && !o.snippet && o.ocio) {
+    if (ocio.text.find("sampler2D") != std::string::npos)
+      f << "precision " << precision_name(o.precision) << " sampler2D;\n";
+    if (o.target == Target::gles300 && ocio.text.find("sampler3D") != std::string::npos)
+      f << "precision " << precision_name(o.precision) << " sampler3D;\n";
+  }
   f << prelude(o) << material_block(o, inputs, id);
   if (o.lights > 0) f << scene_light_uniforms(o);  // the lit node functions read them
   f << library(o, id, &out.node_function);

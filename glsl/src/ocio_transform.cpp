@@ -57,9 +57,15 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
   }
   const std::string display = o.display.empty() ? config->getDefaultDisplay() : o.display;
   bool display_found = false;
-  for (int i = 0; i < config->getNumDisplays(); ++i) display_found |= display == config->getDisplay(i);
+  std::string displays;
+  for (int i = 0; i < config->getNumDisplays(); ++i) {
+    const std::string d = config->getDisplay(i);
+    display_found |= display == d;
+    displays += (displays.empty() ? "" : ", ") + d;
+  }
   if (!display_found)
-    throw std::runtime_error("OCIO config '" + o.config_path + "' has no display '" + display + "'");
+    throw std::runtime_error("OCIO config '" + o.config_path + "' has no display '" + display +
+                             "'; its displays: " + displays);
   bool view_found = false;
   std::string views;
   for (int i = 0; i < config->getNumViews(display.c_str()); ++i) {
@@ -104,6 +110,13 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
       t.values.assign(values, values + static_cast<std::size_t>(t.width) * t.height * t.channels);
       out.textures.push_back(std::move(t));
     }
+    // OpenGL ES 1.00 has no 3D textures (OES_texture_3D is an optional
+    // extension few devices carry), and OCIO writes its 3D LUTs as sampler3D:
+    // such a view is refused rather than exported as a shader that does not compile.
+    if (target == Target::gles100 && desc->getNum3DTextures() > 0)
+      throw std::runtime_error("OCIO view '" + o.view + "' of display '" + display +
+                               "' needs a 3D lookup texture, which OpenGL ES 1.00 (--target gles100) cannot "
+                               "sample; use gles300, glsl330 or vk450, or a view without a 3D LUT");
     for (unsigned i = 0; i < desc->getNum3DTextures(); ++i) {
       const char *tex_name = nullptr, *sampler = nullptr;
       OcioTexture t;

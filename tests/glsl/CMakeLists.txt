@@ -21,6 +21,10 @@ add_test(NAME glsl.generated
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
 set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
 
+add_test(NAME glsl.ocio_views
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_ocio_views.py)
+set_tests_properties(glsl.ocio_views PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+
 if(TARGET oss_python)
   add_test(NAME glsl.python
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)
