@@ -36,7 +36,8 @@ target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(oss_glsl PUBLIC oss::core PRIVATE PkgConfig::OCIO)
 oss_warnings(oss_glsl)
 
-add_executable(oss-glsl tools/oss_glsl.cpp)
+add_executable(oss-glsl tools/oss_glsl.cpp src/output_files.cpp)
+target_include_directories(oss-glsl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss-glsl PRIVATE oss::glsl)
 oss_warnings(oss-glsl)
 install(TARGETS oss-glsl RUNTIME DESTINATION bin)

@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -16,6 +14,7 @@
 
 #include "oss/glsl.h"
 #include "oss/presets.h"
+#include "output_files.h"
 
 namespace {
 
@@ -54,9 +53,16 @@ Exports a reflectance model of OSS Material as GLSL.
   -h, --help         this text
 )";
 
-[[noreturn]] void fail(const std::string& msg) {
+// One line on stderr; status 2 for bad input, 1 for a failed write.
+[[noreturn]] void fail(const std::string& msg, int status = 2) {
   std::fprintf(stderr, "oss-glsl: error: %s\n", msg.c_str());
-  std::exit(2);
+  std::_Exit(status);  // not exit(): stdout's buffer, if it is what failed, is not flushed again
+}
+
+// Flushes stdout; a failed write (a full disk, a closed pipe) is an error with its errno.
+int flush_stdout() {
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) fail(std::string("cannot write to stdout: ") + std::strerror(errno), 1);
+  return 0;
 }
 
 // --lights N: a whole number 1..kMaxLights.
@@ -93,36 +99,6 @@ ParamValue parse_value(const std::string& name, const std::string& text) {
   double x;
   if (number(text, &x)) return x;
   return text;
-}
-
-// Writes every file to a temporary name first, then renames them all, so a
-// failure leaves no partial output and earlier files untouched.
-void write_files(const std::vector<std::pair<std::string, std::string>>& files) {
-  std::vector<std::string> temps;
-  auto cleanup = [&] {
-    for (const auto& t : temps) std::remove(t.c_str());
-  };
-  for (const auto& [path, data] : files) {
-    const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) {
-      cleanup();
-      fail("cannot write '" + path + "': " + std::strerror(errno));
-    }
-    temps.push_back(tmp);
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    out.close();
-    if (!out) {
-      cleanup();
-      fail("cannot write '" + path + "': " + std::strerror(errno));
-    }
-  }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    if (std::rename(temps[i].c_str(), files[i].first.c_str()) != 0) {
-      cleanup();
-      fail("cannot write '" + files[i].first + "': " + std::strerror(errno));
-    }
-  }
 }
 
 std::string vertex_path(const std::string& frag) {
@@ -219,8 +195,8 @@ int run(int argc, char** argv) {
   const glsl::Shader shader = glsl::generate(o);
   if (output.empty()) {
     if (!shader.textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
-    if (!o.snippet) std::cout << shader.vertex << "// ---- fragment shader ----\n";
-    std::cout << shader.fragment;
+    glsl::write_all(STDOUT_FILENO, (o.snippet ? "" : shader.vertex + "// ---- fragment shader ----\n") + shader.fragment,
+                    "stdout");
     return 0;
   }
   std::vector<std::pair<std::string, std::string>> files = {{output, shader.fragment}};
@@ -241,7 +217,7 @@ int run(int argc, char** argv) {
     manifest << "  ]\n}\n";
     files.push_back({output + ".textures.json", manifest.str()});
   }
-  write_files(files);
+  glsl::write_file_set(files);
   return 0;
 }
 
@@ -249,7 +225,10 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    return run(argc, argv);
+    run(argc, argv);
+    return flush_stdout();
+  } catch (const glsl::OutputError& e) {
+    fail(e.what(), 1);
   } catch (const std::exception& e) {
     fail(e.what());
   }

@@ -25,6 +25,10 @@ add_test(NAME glsl.ocio_views
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_ocio_views.py)
 set_tests_properties(glsl.ocio_views PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
 
+add_test(NAME glsl.output_files
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py)
+set_tests_properties(glsl.output_files PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" TIMEOUT 300)
+
 if(TARGET oss_python)
   add_test(NAME glsl.python
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)
