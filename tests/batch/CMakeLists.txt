@@ -9,6 +9,11 @@ if(OSS_BLENDER AND TARGET oss_python)
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
   set_tests_properties(batch.compare PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
                        TIMEOUT 1200 RUN_SERIAL TRUE)
+  # kill -9, bad inputs, a .blend of random bytes, a full disk (simulated with /dev/full).
+  add_test(NAME batch.hardening
+           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py)
+  set_tests_properties(batch.hardening PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
+                       TIMEOUT 600 RUN_SERIAL TRUE)
 else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
   set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")

@@ -18,15 +18,21 @@ or bssrdf first bakes the thickness of the meshes that get the OSS materials
 Completed images are skipped on rerun; every file is written under a
 temporary name and renamed, so a killed run leaves no truncated image; a
 failed image is reported and the rest go on.
+
+Blender workers die with oss-compare (see _die_with_parent and the worker's
+watchdog); a rerun removes the temporaries of dead runs (clean_stale).
 """
 
 import argparse
+import contextlib
+import itertools
 import json
 import os
+import re
 import shutil
+import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 from . import job as jobs
@@ -36,6 +42,14 @@ ADDON_DIR = os.path.dirname(os.path.dirname(HERE))
 ROOT = os.path.dirname(ADDON_DIR)
 SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+# Temporaries: '.NAME.tmp-PID' (and '.NAME.tmp-PIDEXT' from the report), never
+# ending in '.exr', so that nothing that lists exr/*.exr can take one for an
+# image; 'NAME.tmpPID.EXT' is the form of earlier versions. The plan of a
+# Blender worker: '.plan-PID-N.json' in the output folder.
+STALE = (re.compile(r"^\..+\.tmp-(\d+)(\.\w+)?$"), re.compile(r"^.+\.tmp(\d+)\.\w+$"),
+         re.compile(r"^\.plan-(\d+)-\d+\.json$"))
+_plans = itertools.count()
 
 
 class SceneFailure(Exception):
@@ -122,21 +136,92 @@ def bake_line(rec):
             f"{rec['seconds']:.3f} s, {stats}")
 
 
+def _pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def clean_stale(out):
+    """Removes the temporaries and plans that runs killed before they could
+    rename or delete them left in the output folder; those of a live process
+    (a concurrent run) are kept. Returns the paths removed."""
+    removed = []
+    for folder in (out, *(os.path.join(out, sub) for sub in ("exr", os.path.join("exr", "halves"), "png", "diff",
+                                                              "sheets"))):
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for name in names:
+            m = next((m for m in (r.match(name) for r in STALE) if m), None)
+            if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
+                path = os.path.join(folder, name)
+                with contextlib.suppress(FileNotFoundError):
+                    os.remove(path)
+                    removed.append(path)
+    return removed
+
+
+def _die_with_parent(parent):
+    """In the Blender child, between fork and exec (Linux): SIGKILL when
+    oss-compare dies, even by kill -9. PR_SET_PDEATHSIG fires when the thread
+    that forked the child ends; run_worker keeps that thread alive as long as
+    its Blender runs. If oss-compare died before this ran, exit at once. The
+    worker's watchdog (worker.py) is the second guard: it exits when the pipe
+    from oss-compare closes or its parent pid changes."""
+    def preexec():
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        if os.getppid() != parent:
+            os._exit(1)
+    return preexec
+
+
+def _append(path, rec):
+    """One line of timings.jsonl, appended (earlier lines are never rewritten);
+    an OSError (a full disk) reaches main(), which reports it in one line."""
+    try:
+        with open(path, "a") as log_file:
+            log_file.write(json.dumps(rec) + "\n")
+    except OSError as exc:  # the error of a failed flush on close names no file
+        raise OSError(exc.errno, exc.strerror, path) from None
+
+
 class Worker:
     """One Blender process over a list of images, read line by line."""
 
     def __init__(self, job, blender, pending, progress, failures, timing_log):
         self.pending, self.current, self.log = list(pending), None, []
         self.progress, self.failures, self.timing_log = progress, failures, timing_log
-        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        # The plan lies in the output folder (its path is on Blender's command
+        # line, which names the run); it is deleted when the worker ends, and
+        # by clean_stale() after a run that was killed.
+        self.plan = os.path.join(job.out, f".plan-{os.getpid()}-{next(_plans)}.json")
+        with open(self.plan, "w") as f:
             json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
-            self.plan = f.name
         self.cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1",
                     "--python", os.path.join(HERE, "worker.py"), "--", self.plan]
 
     def run(self):
         """Returns Blender's exit status; raises SceneFailure if the scene is unusable."""
-        proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        watch_r, watch_w = os.pipe()  # the worker sees EOF on watch_r when oss-compare dies
+        try:
+            env = dict(os.environ, OSS_COMPARE_WATCH_FD=str(watch_r), OSS_COMPARE_PARENT=str(os.getpid()))
+            proc = subprocess.Popen(self.cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                    env=env, pass_fds=(watch_r,), preexec_fn=_die_with_parent(os.getpid()))
+        except BaseException:
+            os.close(watch_w)
+            with contextlib.suppress(OSError):
+                os.remove(self.plan)
+            raise
+        finally:
+            os.close(watch_r)
         try:
             for line in proc.stdout:
                 self.log.append(line)
@@ -146,7 +231,9 @@ class Worker:
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-            os.remove(self.plan)
+            os.close(watch_w)
+            with contextlib.suppress(OSError):
+                os.remove(self.plan)
 
     def _line(self, line):
         if line.startswith("OSS_START "):
@@ -157,8 +244,7 @@ class Worker:
             rec = json.loads(line[9:])
             print(bake_line(rec), flush=True)
             if rec["status"] != "failed":
-                with open(self.timing_log, "a") as log_file:
-                    log_file.write(json.dumps({"kind": "thickness_bake"} | rec) + "\n")
+                _append(self.timing_log, {"kind": "thickness_bake"} | rec)
         elif line.startswith("OSS_IMAGE "):
             rec = json.loads(line[10:])
             key = [rec["engine"], rec["model"], rec["frame"]]
@@ -166,8 +252,7 @@ class Worker:
             self.current = None
             if rec["status"] == "ok":
                 # Logged at once: a killed run keeps the timings of its finished images.
-                with open(self.timing_log, "a") as log_file:
-                    log_file.write(json.dumps(rec) + "\n")
+                _append(self.timing_log, rec)
                 self.progress.line(f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: "
                                    f"{rec['seconds']:.2f} s")
             else:
@@ -208,6 +293,18 @@ def main(argv=None):
     except jobs.JobError as exc:
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 2
+    try:
+        return _run(job, args)
+    except OSError as exc:  # a full disk, a folder removed under the run: one line; timings.jsonl is only appended to
+        where = f"'{exc.filename}'" if exc.filename else f"in '{job.out}'"
+        print(f"oss-compare: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+
+
+def _run(job, args):
+    removed = clean_stale(job.out)
+    if removed:
+        print(f"oss-compare: removed {len(removed)} temporary file(s) of an earlier, killed run", flush=True)
     images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]
     todo = [i for i in images if not is_complete(i[3])]
     print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
@@ -236,7 +333,7 @@ def main(argv=None):
                 def run(part):
                     try:
                         run_worker(job, args.blender, part, progress, failures, timing_log)
-                    except (RuntimeError, SceneFailure) as exc:
+                    except (RuntimeError, SceneFailure, OSError) as exc:
                         errors.append(exc)
                 threads = [threading.Thread(target=run, args=(p,)) for p in procs]
                 for t in threads:
@@ -255,9 +352,18 @@ def main(argv=None):
         print(f"oss-compare: {len(failures)} image(s) failed:", file=sys.stderr)
         for rec in failures:
             print(f"  {rec['model']} {rec['engine']} frame {rec['frame']}: {rec.get('error')}", file=sys.stderr)
+    from . import report
+    missing = report.missing_timings(job)
+    if missing:
+        print(f"oss-compare: {len(missing)} image(s) without a timing in timings.jsonl (rendered by a run that was "
+              f"killed before it logged them; delete an image to render and time it again): "
+              + ", ".join(f"{m} {e} frame {f}" for e, m, f in missing), flush=True)
     if not args.no_report:
-        from . import report
-        index = report.build(job)
+        try:
+            index = report.build(job)
+        except RuntimeError as exc:  # OpenImageIO cannot write a PNG (a full disk)
+            print(f"oss-compare: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+            return 2
         print(f"oss-compare: report {index}")
         print(report.timing_text(job))
     return 1 if failures else 0

@@ -18,9 +18,29 @@ DIFF_GAIN = 4.0
 
 
 def _atomic(path, write):
-    tmp = f"{path}.tmp{os.getpid()}{os.path.splitext(path)[1]}"
-    write(tmp)
-    os.replace(tmp, path)
+    """write(tmp), then rename over path. The temporary '.NAME.tmp-PID.EXT'
+    keeps the extension (OpenImageIO and matplotlib pick the format by it)
+    and is hidden; it is removed if the write fails, and a rerun removes one
+    left by a killed run (cli.clean_stale)."""
+    folder, name = os.path.split(path)
+    ext = os.path.splitext(name)[1]
+    tmp = os.path.join(folder, f".{name}.tmp-{os.getpid()}{ext}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _write_text(path, text):
+    def write(tmp):
+        with open(tmp, "w") as f:
+            f.write(text)
+    _atomic(path, write)
 
 
 def load(path):
@@ -126,6 +146,15 @@ def bake_text(job):
     return "\n".join(lines)
 
 
+def missing_timings(job):
+    """The (engine, model, frame) images of the job that are in exr/ but have
+    no timing line in timings.jsonl: rendered by a run killed between the
+    image's rename and its log line (or, before workers died with their
+    parent, by an orphaned Blender)."""
+    timed = {(r["engine"], r["model"], r["frame"]) for r in _log(job) if "kind" not in r}
+    return [i for i in job.images() if i not in timed and os.path.isfile(job.image_path(*i))]
+
+
 def timing_rows(job):
     records = {}
     for rec in _log(job):
@@ -156,6 +185,10 @@ def timing_text(job):
         fmt = lambda v: f"{v:.3f}" if v is not None else "-"
         lines.append(f"{r['model']:15s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
                      f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} {r['peak_mb']:8.1f}")
+    missing = missing_timings(job)
+    if missing:
+        lines.append("missing timings (image present, no timing line: rendered by a killed run): "
+                     + ", ".join(f"{m} {e} frame {f}" for e, m, f in missing))
     bakes = bake_text(job)
     return "\n".join(lines) + ("\n" + bakes if bakes else "")
 
@@ -251,17 +284,18 @@ def build(job):
                         "rmse": statistics.mean(m["rmse"] for m in ms),
                         "psnr": statistics.mean(m["psnr"] for m in ms),
                         "ssim": statistics.mean(m["ssim"] for m in ms)})
-    _atomic(os.path.join(out, "metrics.json"),
-            lambda tmp: open(tmp, "w").write(json.dumps({"metrics": summary, "groundtruth_noise_rmse": noise,
-                                                         "timing": [
-                {k: v for k, v in r.items() if k != "series"} for r in rows],
-                "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2)))
+    missing = missing_timings(job)
+    _write_text(os.path.join(out, "metrics.json"), json.dumps({
+        "metrics": summary, "groundtruth_noise_rmse": noise,
+        "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
+        "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
+        "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2))
     index = os.path.join(out, "index.html")
-    _atomic(index, lambda tmp: open(tmp, "w").write(_html(job, summary, rows, sheets, noise, bakes)))
+    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing))
     return index
 
 
-def _html(job, summary, rows, sheets, noise, bakes=()):
+def _html(job, summary, rows, sheets, noise, bakes=(), missing=()):
     e = html.escape
     parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -293,6 +327,11 @@ def _html(job, summary, rows, sheets, noise, bakes=()):
                          f"<td>{r['max']:.3f}</td><td>{f(r['every30'])}</td><td>{f(r['compile'])}</td>"
                          f"<td>{r['peak_mb']:.1f}</td></tr>")
         parts.append("</table><p><img src='frame_time.png' alt='frame time per model'></p>")
+    if missing:
+        parts.append("<p><b>Missing timings</b>: these images are present but have no timing line in "
+                     "<code>timings.jsonl</code> (rendered by a run killed before it logged them; delete an image "
+                     "to render and time it again): "
+                     + ", ".join(e(f"{m} ({en}) frame {f}") for en, m, f in missing) + "</p>")
     if bakes:
         parts.append("<h2>Thickness bake</h2><p>Before its first image, each Blender process that renders a "
                      "scene-lit oss or bssrdf bakes the thickness of the meshes that get the OSS materials "

@@ -5,6 +5,11 @@ the thickness is baked (or kept), before the first image; `OSS_START {...}`
 before an image and `OSS_IMAGE {...}` after it (seconds, peak memory, status).
 
   blender -b --factory-startup --python-exit-code 1 --python worker.py -- PLAN.json
+
+It dies with oss-compare: the driver sets PR_SET_PDEATHSIG (SIGKILL) before
+exec, and the watchdog below exits when the pipe from the driver closes or
+the parent pid changes (a thread, so it acts between Blender's renders; the
+signal acts inside one).
 """
 
 import json
@@ -12,6 +17,7 @@ import math
 import os
 import resource
 import sys
+import threading
 import time
 import traceback
 
@@ -26,6 +32,37 @@ THICKNESS_MODELS = ("oss", "bssrdf")
 
 def _emit(tag, **data):
     print(f"{tag} {json.dumps(data)}", flush=True)
+
+
+def _watchdog():
+    """os._exit(137) when oss-compare is gone: EOF on the pipe it holds open
+    (OSS_COMPARE_WATCH_FD), or a parent pid other than OSS_COMPARE_PARENT."""
+    fd, parent = os.environ.get("OSS_COMPARE_WATCH_FD"), os.environ.get("OSS_COMPARE_PARENT")
+
+    def watch_pipe():
+        try:
+            while os.read(int(fd), 1):
+                pass
+        except OSError:
+            pass
+        os._exit(137)
+
+    def watch_pid():
+        while os.getppid() == int(parent):
+            time.sleep(0.5)
+        os._exit(137)
+    if fd:
+        threading.Thread(target=watch_pipe, daemon=True, name="oss-watch-pipe").start()
+    if parent:
+        if os.getppid() != int(parent):
+            os._exit(137)
+        threading.Thread(target=watch_pid, daemon=True, name="oss-watch-pid").start()
+
+
+def _tmp_name(path):
+    """'.NAME.tmp-PID' beside path: never ends in .exr (cli.clean_stale removes it after a killed run)."""
+    folder, name = os.path.split(path)
+    return os.path.join(folder, f".{name}.tmp-{os.getpid()}")
 
 
 def _peak_rss_mb():
@@ -173,7 +210,7 @@ def _configure(scene, engine, model, plan):
 
 
 def _render(scene, path):
-    tmp = f"{path}.tmp{os.getpid()}.exr"
+    tmp = _tmp_name(path)  # use_file_extension False: Blender writes the file format of image_settings
     scene.render.filepath = tmp
     scene.render.use_file_extension = False
     t0 = time.perf_counter()
@@ -210,8 +247,10 @@ def _render_groundtruth(scene, path, samples):
     spec.attribute("compression", "zip")
     buf = oiio.ImageBuf(spec)
     buf.set_pixels(oiio.ROI(), mean.astype(np.float32))
-    tmp = f"{path}.tmp{os.getpid()}.exr"
-    if not buf.write(tmp):
+    tmp = _tmp_name(path)
+    if not buf.write(tmp, fileformat="openexr"):
+        if os.path.exists(tmp):
+            os.remove(tmp)
         raise RuntimeError(f"cannot write {path}: {buf.geterror()}")
     os.replace(tmp, path)
     return seconds
@@ -225,9 +264,13 @@ def _load_scene(plan, character):
     """The scripted character, or a user's .blend (its meshes, camera and first
     point light; frames must lie in its range)."""
     if plan["scene"].endswith(".blend"):
-        bpy.ops.wm.open_mainfile(filepath=plan["scene"])
-        scene = bpy.context.scene
         name = os.path.basename(plan["scene"])
+        try:
+            bpy.ops.wm.open_mainfile(filepath=plan["scene"])
+        except RuntimeError as exc:  # not a .blend, truncated, or from a newer Blender
+            first = next((ln.strip() for ln in str(exc).splitlines() if ln.strip()), "")
+            raise SceneError(f"scene '{name}' cannot be opened by Blender: {first}") from None
+        scene = bpy.context.scene
         if scene.camera is None:
             raise SceneError(f"scene '{name}' has no camera")
         lights = [o for o in scene.objects if o.type == "LIGHT" and o.data.type == "POINT"]
@@ -305,6 +348,7 @@ def bake_thickness(meshes, engine, mm_per_unit):
 
 
 def main():
+    _watchdog()
     plan = json.load(open(sys.argv[sys.argv.index("--") + 1]))
     sys.path[:0] = [plan["addon_dir"], plan["scenes_dir"]]
     import character
@@ -339,6 +383,10 @@ def main():
         # Fault injection for the tests: Blender dies inside this image.
         if os.environ.get("OSS_COMPARE_CRASH_IN") == f"{model}:{engine_name}:{frame}":
             os.abort()
+        # And for the kill test: a slow image (seconds of sleep before it renders).
+        slow = os.environ.get("OSS_COMPARE_SLOW_IN", "").rsplit(":", 1)
+        if len(slow) == 2 and slow[0] == f"{model}:{engine_name}:{frame}":
+            time.sleep(float(slow[1]))
         try:
             for obj in targets:
                 obj.material_slots[0].material = mats.get(model)
