@@ -178,7 +178,8 @@ class OSS_OT_check_material(bpy.types.Operator):
     def execute(self, context):
         native = _native()
         mat, node = _active_node(context)
-        export.material_of(native, node)  # raises ValueError naming a value out of range
+        model, optics = export.material_of(native, node)  # raises ValueError naming a value out of range
+        native.make_model(model, optics)  # the model's own checks (the dipole needs sigma_a + sigma_s > 0)
         if groups.group_mode(node.node_tree) == "exact":
             light = materials.bound_light(mat, node)
             if light is None:

@@ -2,6 +2,7 @@
 (bpy-free, so plain tests can import it). Nothing here is retyped by hand:
 names, defaults, ranges and tooltips come from `oss.param_table()`."""
 
+import math
 from dataclasses import dataclass
 
 # Choices of Enum parameters become float sockets holding the choice index.
@@ -89,6 +90,8 @@ def material_from_sockets(native, model, values):
     kwargs = {}
     for name, v in values.items():
         row = table[name]
+        if any(not math.isfinite(x) for x in (tuple(v) if isinstance(v, (tuple, list)) else (v,))):
+            raise ValueError(f"parameter '{name}' = {v}: expected a finite value (the render uses the default)")
         if row["type"] == "enum":
             index = int(round(v))
             if not 0 <= index < len(row["choices"]) or abs(v - index) > 1e-6:

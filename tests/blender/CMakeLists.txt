@@ -42,6 +42,11 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_export_modes.py)
   set_tests_properties(blender.export_modes PROPERTIES ENVIRONMENT "${module_env}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 600)
+  add_test(NAME blender.hostile_inputs
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_inputs.py)
+  set_tests_properties(blender.hostile_inputs PROPERTIES ENVIRONMENT "${module_env}"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
   add_test(NAME blender.addon_zip_install
            COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts

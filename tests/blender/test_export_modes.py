@@ -157,9 +157,6 @@ def test_ocio_view_in_scene_mode(addon, tmp_path):
         _validate(p, "gles300")
 
 
-@pytest.mark.xfail(strict=True, reason="glsl/ generator bug: a view with a 3D LUT (Filmic) declares a sampler3D "
-                                       "without a default precision in gles300 (oss-glsl --ocio-view Filmic fails "
-                                       "glslangValidator too, with or without --lights)")
 def test_ocio_view_with_a_3d_lut_validates(addon, tmp_path):
     _, path = _export_view(addon, tmp_path, "Filmic")
     _validate(path, "gles300")

@@ -10,11 +10,11 @@ import bpy
 
 from .. import compat
 from .. import params
-from . import models, scene
+from . import models, sanitize, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 4
+GRAPH_VERSION = 5
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 TITLES = {"brdf": "BRDF", "bssrdf": "Scaled BSSRDF", "oss": "OSS"}
@@ -69,10 +69,14 @@ def _build(tree, native, model, mode):
     group_in = g.node("NodeGroupInput")
     group_out = g.node("NodeGroupOutput")
     geometry = g.node("ShaderNodeNewGeometry")
-    p = {spec.name: group_in.outputs[spec.name] for spec in specs}
+    # A driven key light of a terawatt is already far past any scene's; the
+    # other light inputs keep their sockets' ranges (positions within 1e6). A
+    # NaN power or colour is no light (0), as the core skips such a light.
+    p = sanitize.inputs(g, group_in, specs, ranges={"light_power": (0.0, 1e12)},
+                        defaults={"light_power": 0.0, "light_color": (0.0, 0.0, 0.0)})
     shading = {"P": geometry.outputs["Position"], "N": geometry.outputs["Normal"],
                "V": geometry.outputs["Incoming"], "T": group_in.outputs["T"],
-               "thickness": group_in.outputs["thickness"]}
+               "thickness": p["thickness"]}
     shown = [group_in, group_out, geometry]
     if mode == "exact":
         p["L"] = g.mul(p["light_power"], p["L_per_W"])

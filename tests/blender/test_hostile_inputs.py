@@ -1,0 +1,83 @@
+"""The add-on never renders NaN or negative pixels: every input of the group
+node, one at a time, gets NaN, +1e30 and -1e30 (values a link, a driver or a
+script can bring past a socket's range), in both modes, for every model, in
+EEVEE and Cycles; and Check names what it cannot accept."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+import scene_util as su
+
+HOSTILE = (float("nan"), 1e30, -1e30)
+
+
+@pytest.fixture(scope="module")
+def world():
+    scene, sphere, plane, key = su.build(16, 12)
+    scene.eevee.use_soft_shadows = False
+    addon = su.use_addon()
+    addon.register()
+    yield dict(scene=scene, objects=[sphere, plane])
+    addon.unregister()
+
+
+def _assign(world, model, mode):
+    bpy.ops.object.select_all(action="DESELECT")
+    for o in world["objects"]:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = world["objects"][0]
+    assert bpy.ops.oss.assign_material(model=model, preset="skin1", mode=mode, light="Key",
+                                       replace=True) == {"FINISHED"}
+    mat = world["objects"][0].active_material
+    from oss_material import material as materials
+    return mat, materials.find_node(mat)
+
+
+def _set(socket, value):
+    if socket.type == "RGBA":
+        socket.default_value = (value, value, value, 1.0)
+    elif socket.type == "VECTOR":
+        socket.default_value = (value, value, value)
+    else:
+        socket.default_value = value
+
+
+@pytest.mark.parametrize("engine", ["BLENDER_EEVEE", "CYCLES"])
+@pytest.mark.parametrize("mode", ["scene", "exact"])
+@pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
+def test_every_input_hostile_renders_finite_and_nonnegative(world, engine, model, mode, tmp_path):
+    mat, node = _assign(world, model, mode)
+    # Every input through a linked Value node (a link passes any float, and
+    # overrides the drivers of the exact mode's light inputs). Three renders:
+    # input i gets HOSTILE[(i + k) % 3] in render k, so each input meets each
+    # hostile value once, beside the others'.
+    sockets = [s for s in node.inputs if s.type in ("VALUE", "RGBA", "VECTOR") and s.name != "T"]
+    values = []
+    for socket in sockets:
+        value = mat.node_tree.nodes.new("ShaderNodeValue")
+        mat.node_tree.links.new(value.outputs[0], socket)
+        values.append(value)
+    bad = []
+    for k in range(len(HOSTILE)):
+        for i, value in enumerate(values):
+            value.outputs[0].default_value = HOSTILE[(i + k) % len(HOSTILE)]
+        px = su.read_combined(su.render(world["scene"], engine, str(tmp_path / f"h{k}.exr")))
+        if not (np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)):
+            bad.append(", ".join(f"{s.name} = {HOSTILE[(i + k) % 3]}" for i, s in enumerate(sockets)))
+    assert not bad, f"{model} {mode} {engine}: NaN or negative pixels with " + " / ".join(bad)
+
+
+def test_check_names_what_it_cannot_accept(world):
+    mat, node = _assign(world, "oss", "scene")
+    node.inputs["ward_variant"].default_value = math.nan
+    with pytest.raises(RuntimeError, match="'ward_variant' = nan"):
+        bpy.ops.oss.check_material()
+    node.inputs["ward_variant"].default_value = 0.0
+    mat, node = _assign(world, "bssrdf", "scene")
+    node.inputs["sigma_a"].default_value = (0.0, 0.0, 0.0)
+    node.inputs["sigma_s"].default_value = (0.0, 0.0, 0.0)
+    with pytest.raises(RuntimeError, match="sigma_a' \\+ 'sigma_s' must be > 0"):
+        bpy.ops.oss.check_material()
