@@ -41,6 +41,14 @@ def processes_with(marker):
     return found
 
 
+def _stat(pid):
+    """/proc/PID/stat after the command name: [state, ppid, ...]; [19] is the start time. None if gone."""
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
 def temporaries(out):
     """Every temporary or plan file left anywhere in the output folder."""
     return [os.path.join(d, f) for d, _, fs in os.walk(out) for f in fs if ".tmp" in f or f.startswith(".plan-")]
@@ -94,7 +102,8 @@ def test_full_disk_is_one_line_error(tmp_path):
     assert not processes_with(str(out)) and not temporaries(str(out))
 
 
-def test_kill_9_of_oss_compare_kills_its_blender_and_the_rerun_cleans_up(tmp_path):
+@pytest.mark.parametrize("jobs", ["1", "2"])  # 2: Blender processes started from threads
+def test_kill_9_of_oss_compare_kills_its_blender_and_the_rerun_cleans_up(tmp_path, jobs):
     out = str(tmp_path / "cmp")
     exr = os.path.join(out, "exr")
     os.makedirs(os.path.join(exr, "halves"))
@@ -107,28 +116,32 @@ def test_kill_9_of_oss_compare_kills_its_blender_and_the_rerun_cleans_up(tmp_pat
     for path in stale:
         open(path, "w").close()
     args = ["--models", "principled,oss-exact", "--engines", "cycles", "--frames", "1,31,61", "--out", out, *SMALL]
-    # The second image (oss-exact, frame 1) sleeps 30 s before it renders: the Blender that oss-compare
-    # leaves behind would be alive all that time, and then write that image.
-    env = dict(os.environ, OSS_COMPARE_SLOW_IN="oss-exact:cycles:1:30")
-    proc = subprocess.Popen([OSS_COMPARE, *args, "--no-report"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    # Each oss-exact image sleeps 30 s before it renders (each worker renders a
+    # principled image first): a Blender that oss-compare left behind would be
+    # alive all that time, and then write that image.
+    env = dict(os.environ, OSS_COMPARE_SLOW_IN="oss-exact:cycles:*:30")
+    proc = subprocess.Popen([OSS_COMPARE, *args, "--no-report", "--jobs", jobs], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True, env=env)
     blender = []
     for line in proc.stdout:
         if line.startswith("["):  # the first image is logged; Blender is at work on the next
-            blender = [pid for pid, cmd in processes_with(out) if "blender" in cmd and pid != proc.pid]
+            blender = [(pid, _stat(pid)[19]) for pid, cmd in processes_with(out)
+                       if "blender" in cmd and pid != proc.pid and _stat(pid)]
             break
     assert blender, "no Blender process of the run was found"
     os.kill(proc.pid, signal.SIGKILL)  # oss-compare alone, not its process group
     proc.wait()
+    def alive(pid, started):  # by pid and start time (a pid may be reused meanwhile); a zombie is dead
+        st = _stat(pid)
+        return st is not None and st[19] == started and st[0] not in "ZX"
+    # A killed Blender takes a moment to free its memory (its cmdline is empty by then).
     deadline = time.monotonic() + 5
-    while processes_with(out) and time.monotonic() < deadline:
+    while (processes_with(out) or any(alive(*b) for b in blender)) and time.monotonic() < deadline:
         time.sleep(0.2)
-    survivors = processes_with(out)
+    survivors = processes_with(out) + [b for b in blender if alive(*b)]
     for pid, _ in survivors:  # leave no orphan behind when the test fails
         os.kill(pid, signal.SIGKILL)
     assert not survivors, survivors
-    for pid in blender:
-        assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] == "Z"
     images = sorted(f for f in os.listdir(exr) if f.endswith(".exr"))
     time.sleep(2)  # an orphan would go on and write more images
     assert sorted(f for f in os.listdir(exr) if f.endswith(".exr")) == images

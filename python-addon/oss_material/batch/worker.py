@@ -383,10 +383,11 @@ def main():
         # Fault injection for the tests: Blender dies inside this image.
         if os.environ.get("OSS_COMPARE_CRASH_IN") == f"{model}:{engine_name}:{frame}":
             os.abort()
-        # And for the kill test: a slow image (seconds of sleep before it renders).
-        slow = os.environ.get("OSS_COMPARE_SLOW_IN", "").rsplit(":", 1)
-        if len(slow) == 2 and slow[0] == f"{model}:{engine_name}:{frame}":
-            time.sleep(float(slow[1]))
+        # And for the kill test: slow images, MODEL:ENGINE:FRAME:SECONDS (FRAME * for
+        # every frame), that sleep before they render.
+        slow = os.environ.get("OSS_COMPARE_SLOW_IN", "").split(":")
+        if len(slow) == 4 and slow[:2] == [model, engine_name] and slow[2] in ("*", str(frame)):
+            time.sleep(float(slow[3]))
         try:
             for obj in targets:
                 obj.material_slots[0].material = mats.get(model)
