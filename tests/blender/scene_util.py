@@ -22,6 +22,17 @@ def use_addon():
     return oss_material
 
 
+def assign(objects, **kwargs):
+    """bpy.ops.oss.assign_material on `objects` (the first one active), into
+    the active slot; returns the material."""
+    bpy.ops.object.select_all(action="DESELECT")
+    for o in objects:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = objects[0]
+    assert bpy.ops.oss.assign_material(replace=True, **kwargs) == {"FINISHED"}
+    return objects[0].active_material
+
+
 def empty_scene():
     if bpy.app.background:
         bpy.ops.wm.read_factory_settings(use_empty=True)

@@ -32,12 +32,7 @@ def addon():
 
 
 def _assign(world, **kwargs):
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in world["objects"]:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = world["objects"][0]
-    assert bpy.ops.oss.assign_material(replace=True, **kwargs) == {"FINISHED"}
-    return world["objects"][0].active_material
+    return su.assign(world["objects"], **kwargs)
 
 
 def _validate(path, target):

@@ -25,13 +25,7 @@ def world():
 
 
 def _assign(world, model, mode):
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in world["objects"]:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = world["objects"][0]
-    assert bpy.ops.oss.assign_material(model=model, preset="skin1", mode=mode, light="Key",
-                                       replace=True) == {"FINISHED"}
-    mat = world["objects"][0].active_material
+    mat = su.assign(world["objects"], model=model, preset="skin1", mode=mode, light="Key")
     from oss_material import material as materials
     return mat, materials.find_node(mat)
 

@@ -81,11 +81,7 @@ def world(tmp_path_factory):
 
 
 def _assign(world, model, preset="skin1", **values):
-    for o in world["objects"]:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = world["objects"][0]
-    assert bpy.ops.oss.assign_material(model=model, preset=preset, replace=True) == {"FINISHED"}
-    mat = world["objects"][0].active_material
+    mat = su.assign(world["objects"], model=model, preset=preset)
     from oss_material import material as materials
     node = materials.find_node(mat)
     for k, v in values.items():
