@@ -11,6 +11,8 @@ import shutil
 import subprocess
 
 import pytest
+from glslang import validate
+
 
 OSS_GLSL = os.environ.get("OSS_GLSL", "oss-glsl")
 MODELS = ["brdf", "bssrdf", "oss"]
@@ -23,19 +25,6 @@ def run(*args, check=True):
     if check and p.returncode != 0:
         raise AssertionError(f"oss-glsl {' '.join(args)} failed: {p.stderr}")
     return p
-
-
-def validate(path, target):
-    """glslangValidator on one file (stage from the extension); vk450 to SPIR-V + spirv-val."""
-    if target == "vk450":
-        spv = str(path) + ".spv"
-        p = subprocess.run(["glslangValidator", "-V", "-o", spv, str(path)], capture_output=True, text=True)
-        assert p.returncode == 0, p.stdout + p.stderr
-        v = subprocess.run(["spirv-val", spv], capture_output=True, text=True)
-        assert v.returncode == 0, v.stdout + v.stderr
-    else:
-        p = subprocess.run(["glslangValidator", str(path)], capture_output=True, text=True)
-        assert p.returncode == 0, p.stdout + p.stderr
 
 
 @pytest.mark.parametrize("model,target,uniforms,light,precision", [

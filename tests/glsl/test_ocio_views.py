@@ -9,6 +9,8 @@ import re
 import subprocess
 
 import pytest
+from glslang import validate
+
 
 OSS_GLSL = os.environ.get("OSS_GLSL", "oss-glsl")
 TARGETS = ["gles100", "gles300", "glsl330", "vk450"]
@@ -40,18 +42,6 @@ def display_views():
         for v in listed(["--ocio-display", d, "--ocio-view", "NoSuchView"], "views"):
             pairs.append((d, v))
     return pairs
-
-
-def validate(path, target):
-    if target == "vk450":
-        spv = str(path) + ".spv"
-        p = subprocess.run(["glslangValidator", "-V", "-o", spv, str(path)], capture_output=True, text=True)
-        assert p.returncode == 0, p.stdout + p.stderr
-        v = subprocess.run(["spirv-val", spv], capture_output=True, text=True)
-        assert v.returncode == 0, v.stdout + v.stderr
-    else:
-        p = subprocess.run(["glslangValidator", str(path)], capture_output=True, text=True)
-        assert p.returncode == 0, p.stdout + p.stderr
 
 
 def test_the_walk_covers_blenders_views():
