@@ -14,25 +14,12 @@
 namespace oss::py_bind {
 namespace {
 
-// Checks a value against its table row (ValueError naming it) and returns it.
-double checked(std::string_view name, double v) {
-  Material scratch;
-  set_param(scratch, name, v);
-  return v;
-}
-
-Vec3 checked_color(std::string_view name, const py::handle& obj) {
-  Material scratch;
-  set_param(scratch, name, to_param_value(name, obj));
-  return std::get<Vec3>(get_param(scratch, name));
-}
-
-template <class Enum>
-Enum checked_enum(std::string_view name, const std::string& choice) {
-  Material scratch;
-  set_param(scratch, name, choice);
-  const auto& info = param_info(name);
-  return scratch.*std::get<Enum Material::*>(info.field);
+// A material made of the table's defaults and these parameters, each checked
+// against its table row by the core (ValueError naming it).
+Material material_of(std::initializer_list<std::pair<const char*, py::handle>> values) {
+  ParamList list;
+  for (const auto& [name, obj] : values) list.emplace_back(name, to_param_value(name, obj));
+  return make_material({}, list);
 }
 
 // A table default as a Python keyword default.
@@ -44,18 +31,38 @@ py::object default_of(std::string_view name) {
   return py::float_(info.default_value.x);
 }
 
-DipoleConstants dipole_from(const py::handle& sigma_a, const py::handle& sigma_s, double eta) {
-  const Vec3 sa = checked_color("sigma_a", sigma_a), ss = checked_color("sigma_s", sigma_s);
-  for (int c = 0; c < 3; ++c)
-    if (!(sa[c] + ss[c] > 0.0))
-      throw py::value_error("parameters 'sigma_a' + 'sigma_s' must be > 0 in every channel");
-  return DipoleConstants::from({sa, ss, checked("eta", eta)});
+// The dipole's constants, with the models' own extinction check.
+DipoleConstants dipole_from(const py::handle& sigma_a, const py::handle& sigma_s, const py::handle& eta) {
+  const Material m = material_of({{"sigma_a", sigma_a}, {"sigma_s", sigma_s}, {"eta", eta}});
+  validate_extinction(m);
+  return DipoleConstants::from(dipole_params(m));
 }
 
-OssLayer layer_from(const py::handle& sigma_a, const py::handle& sigma_s, double g, double d,
-                    double eta_t, double eta_b) {
-  return {checked_color("sigma_a", sigma_a), checked_color("sigma_s", sigma_s), checked("g", g),
-          checked("d", d), checked("eta_t", eta_t), checked("eta_b", eta_b)};
+OssLayer layer_from(const py::handle& sigma_a, const py::handle& sigma_s, const py::handle& g, const py::handle& d,
+                    const py::handle& eta_t, const py::handle& eta_b) {
+  return oss_layer(material_of(
+      {{"sigma_a", sigma_a}, {"sigma_s", sigma_s}, {"g", g}, {"d", d}, {"eta_t", eta_t}, {"eta_b", eta_b}}));
+}
+
+// R_d(r) of each radius, r >= 0 mm (Inf allowed: R_d = 0 there).
+py::object R_d_of(const DipoleConstants& c, const py::handle& r) {
+  if (!py::isinstance<py::array>(r) && (PyUnicode_Check(r.ptr()) || !PySequence_Check(r.ptr())))
+    return to_tuple(R_d(c, to_distance("r", r, "mm")));
+  const DoubleArray a = to_real_array("r", r, "a number or an (n,) array of real numbers");
+  if (a.ndim() > 1)
+    throw py::value_error("r: expected a number or an array of shape (n,), got shape " + shape_of(a));
+  const auto n = static_cast<py::ssize_t>(a.size());
+  const double* rd = a.data();
+  for (py::ssize_t i = 0; i < n; ++i)
+    if (!(rd[i] >= 0.0))  // NaN fails
+      throw py::value_error("r[" + std::to_string(i) + "] = " + fmt_real(rd[i]) + ": expected a distance r >= 0 (mm)");
+  py::array_t<double> out({n, static_cast<py::ssize_t>(3)});
+  auto o = out.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Vec3 v = R_d(c, rd[i]);
+    o(i, 0) = v.x, o(i, 1) = v.y, o(i, 2) = v.z;
+  }
+  return std::move(out);
 }
 
 }  // namespace
@@ -63,76 +70,71 @@ OssLayer layer_from(const py::handle& sigma_a, const py::handle& sigma_s, double
 void bind_formulas(py::module_& m) {
   using namespace pybind11::literals;
 
-  m.def("P", [](double g) { return P_hg(checked("g", g)); }, "g"_a = default_of("g"),
+  def(m, "P", [](const Number& g) { return P_hg(param_real("g", g)); }, "g"_a = default_of("g"),
         "Back-hemisphere integral of the Henyey-Greenstein phase function, paper eq. (5).");
-  m.def("Fdr", [](double eta) { return Fdr(checked("eta", eta)); }, "eta"_a = default_of("eta"),
+  def(m, "Fdr", [](const Number& eta) { return Fdr(param_real("eta", eta)); }, "eta"_a = default_of("eta"),
         "Diffuse Fresnel reflectance fit, paper eq. (4) (and its eta < 1 branch).");
-  m.def("fresnel_dielectric",
-        [](double cos_i, double eta) { return fresnel_dielectric(cos_i, checked("eta", eta)); },
+  def(m, "fresnel_dielectric",
+        [](const Number& cos_i, const Number& eta) {
+          return fresnel_dielectric(to_cosine("cos_i", cos_i), param_real("eta", eta));
+        },
         "cos_i"_a, "eta"_a = default_of("eta"),
-        "Exact unpolarised Fresnel reflectance of a dielectric boundary.");
-  m.def("fresnel_transmittance",
-        [](double cos_i, double eta, const std::string& fresnel) {
-          return fresnel_transmittance(cos_i, checked("eta", eta),
-                                       checked_enum<FresnelMode>("fresnel", fresnel));
+        "Exact unpolarised Fresnel reflectance of a dielectric boundary, -1 <= cos_i <= 1.");
+  def(m, "fresnel_transmittance",
+        [](const Number& cos_i, const Number& eta, const Text& fresnel) {
+          const double c = to_cosine("cos_i", cos_i);
+          const Material mat = material_of({{"eta", eta}, {"fresnel", fresnel}});
+          return fresnel_transmittance(c, mat.eta, mat.fresnel);
         },
         "cos_i"_a, "eta"_a = default_of("eta"), "fresnel"_a = default_of("fresnel"),
         "Ft = 1 - Fr (exact or Schlick).");
 
-  m.def("f_ward",
-        [](const py::handle& N, const py::handle& T, const py::handle& L, const py::handle& V,
-           double alpha_x, double alpha_y, double rho_s, const std::string& ward_variant) {
-          const WardParams p{checked("alpha_x", alpha_x), checked("alpha_y", alpha_y),
-                             checked("rho_s", rho_s),
-                             checked_enum<WardVariant>("ward_variant", ward_variant)};
-          const Vec3 n = to_vec3("N", N);
-          return f_ward(p, n, make_tangent_frame(n, to_vec3("T", T)), to_vec3("L", L),
-                        to_vec3("V", V));
+  def(m, "f_ward",
+        [](const Vector& N, const Vector& T, const Vector& L, const Vector& V,
+           const Number& alpha_x, const Number& alpha_y, const Number& rho_s,
+           const Text& ward_variant) {
+          // N, L, V: directions, normalised here as the models do; T: a finite
+          // tangent hint (zero or parallel to N: make_tangent_frame's fallback).
+          const Vec3 n = glm::normalize(to_direction("N", N)), t = to_finite_vec3("T", T);
+          const Vec3 l = glm::normalize(to_direction("L", L)), v = glm::normalize(to_direction("V", V));
+          const WardParams p = ward_params(material_of(
+              {{"alpha_x", alpha_x}, {"alpha_y", alpha_y}, {"rho_s", rho_s}, {"ward_variant", ward_variant}}));
+          return f_ward(p, n, make_tangent_frame(n, t), l, v);
         },
         "N"_a, "T"_a, "L"_a, "V"_a, "alpha_x"_a = default_of("alpha_x"),
         "alpha_y"_a = default_of("alpha_y"), "rho_s"_a = default_of("rho_s"),
         "ward_variant"_a = default_of("ward_variant"),
-        "Ward anisotropic BRDF value (sr^-1, no cosine), paper eq. (1).");
+        "Ward anisotropic BRDF value (sr^-1, no cosine), paper eq. (1). N, L, V: non-zero directions "
+        "(normalised here); T: a tangent hint (zero or parallel to N: a frame around N, oss/ward.h).");
 
-  m.def("R_d",
-        [](double r, const py::handle& sigma_a, const py::handle& sigma_s, double eta) {
-          return to_tuple(R_d(dipole_from(sigma_a, sigma_s, eta), r));
+  def(m, "R_d",
+        [](const NumberOrArray& r, const Colour& sigma_a, const Colour& sigma_s, const Number& eta) {
+          return R_d_of(dipole_from(sigma_a, sigma_s, eta), r);
         },
         "r"_a, "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
-        "eta"_a = default_of("eta"), "Dipole diffuse reflectance R_d(r) in mm^-2, paper eq. (3).");
-  m.def("R_d",
-        [](py::array_t<double, py::array::c_style | py::array::forcecast> r,
-           const py::handle& sigma_a, const py::handle& sigma_s, double eta) {
-          const DipoleConstants c = dipole_from(sigma_a, sigma_s, eta);
-          const auto n = r.size();
-          py::array_t<double> out({n, static_cast<py::ssize_t>(3)});
-          auto o = out.mutable_unchecked<2>();
-          const double* rd = r.data();
-          for (py::ssize_t i = 0; i < n; ++i) {
-            const Vec3 v = R_d(c, rd[i]);
-            o(i, 0) = v.x, o(i, 1) = v.y, o(i, 2) = v.z;
-          }
-          return out;
-        },
-        "r"_a, "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
-        "eta"_a = default_of("eta"), "R_d(r) for an array of radii: shape (n, 3).");
-  m.def("R_d_total",
-        [](const py::handle& sigma_a, const py::handle& sigma_s, double eta) {
+        "eta"_a = default_of("eta"),
+        "Dipole diffuse reflectance R_d(r) in mm^-2, paper eq. (3), of a radius r >= 0 mm: an (r, g, b) "
+        "tuple; of an array of radii: shape (n, 3).");
+  def(m, "R_d_total",
+        [](const Colour& sigma_a, const Colour& sigma_s, const Number& eta) {
           return to_tuple(R_d_total(dipole_from(sigma_a, sigma_s, eta)));
         },
         "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
         "eta"_a = default_of("eta"), "Total diffuse reflectance of the dipole (Jensen 2001, eq. 6).");
-  m.def("S_d",
-        [](double r, double cos_i, double cos_o, const py::handle& sigma_a,
-           const py::handle& sigma_s, double eta, const std::string& fresnel) {
-          return to_tuple(S_d(dipole_from(sigma_a, sigma_s, eta), r, cos_i, cos_o,
-                              checked_enum<FresnelMode>("fresnel", fresnel)));
+  def(m, "S_d",
+        [](const Number& r, const Number& cos_i, const Number& cos_o, const Colour& sigma_a,
+           const Colour& sigma_s, const Number& eta, const Text& fresnel) {
+          const double radius = to_distance("r", r, "mm");
+          const double ci = to_cosine("cos_i", cos_i), co = to_cosine("cos_o", cos_o);
+          const DipoleConstants c = dipole_from(sigma_a, sigma_s, eta);
+          return to_tuple(S_d(c, radius, ci, co, material_of({{"fresnel", fresnel}}).fresnel));
         },
         "r"_a, "cos_i"_a, "cos_o"_a, "sigma_a"_a = default_of("sigma_a"),
         "sigma_s"_a = default_of("sigma_s"), "eta"_a = default_of("eta"),
-        "fresnel"_a = default_of("fresnel"), "Dipole diffusion term S_d, paper eq. (2).");
-  m.def("dipole_constants",
-        [](const py::handle& sigma_a, const py::handle& sigma_s, double eta) {
+        "fresnel"_a = default_of("fresnel"),
+        "Dipole diffusion term S_d, paper eq. (2); r >= 0 mm, cosines in [-1, 1].");
+  def(m, "dipole_constants",
+        [](const Colour& sigma_a, const Colour& sigma_s, const Number& eta) {
           const DipoleConstants c = dipole_from(sigma_a, sigma_s, eta);
           py::dict d;
           d["sigma_t"] = to_tuple(c.sigma_t);
@@ -147,26 +149,30 @@ void bind_formulas(py::module_& m) {
         "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
         "eta"_a = default_of("eta"), "The per-material dipole constants (paper eq. (4)).");
 
-  m.def("f_d",
-        [](const py::handle& sigma_a, const py::handle& sigma_s, double g, double d, double eta_t,
-           double eta_b) { return to_tuple(f_d(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b))); },
+  def(m, "f_d",
+        [](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d,
+           const Number& eta_t, const Number& eta_b) {
+          return to_tuple(f_d(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b)));
+        },
         "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
         "g"_a = default_of("g"), "d"_a = default_of("d"), "eta_t"_a = default_of("eta_t"),
         "eta_b"_a = default_of("eta_b"), "OSS subsurface colour, paper eq. (5), reading A.");
-  m.def("f_d_exact",
-        [](const py::handle& sigma_a, const py::handle& sigma_s, double g, double d, double eta_t,
-           double eta_b) {
+  def(m, "f_d_exact",
+        [](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d,
+           const Number& eta_t, const Number& eta_b) {
           return to_tuple(f_d_exact(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b)));
         },
         "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
         "g"_a = default_of("g"), "d"_a = default_of("d"), "eta_t"_a = default_of("eta_t"),
         "eta_b"_a = default_of("eta_b"), "Reading E of eq. (5), the exact-exponential oracle.");
-  m.def("translucency",
-        [](double dL, double rho_ts, double dL_min) {
-          return oss_translucency(checked("rho_ts", rho_ts), dL, checked("dL_min", dL_min));
+  def(m, "translucency",
+        [](const Number& dL, const Number& rho_ts, const Number& dL_min) {
+          const double distance = to_distance("dL", dL, "m");
+          const Material mat = material_of({{"rho_ts", rho_ts}, {"dL_min", dL_min}});
+          return oss_translucency(mat.rho_ts, distance, mat.dL_min);
         },
         "dL"_a, "rho_ts"_a = default_of("rho_ts"), "dL_min"_a = default_of("dL_min"),
-        "The translucency factor 20 rho_ts / dL^2.5 of eq. (6).");
+        "The translucency factor 20 rho_ts / dL^2.5 of eq. (6), dL >= 0 m.");
 }
 
 }  // namespace oss::py_bind

@@ -7,30 +7,41 @@
 #include "oss/glsl.h"
 
 namespace oss::py_bind {
+namespace {
+
+// The light counts of the generator (oss/glsl.h Options::lights).
+std::string lights_range() {
+  return "0 (the exact mode's one key light) or 1.." + std::to_string(glsl::kMaxLights) + " (OSS_MAX_LIGHTS)";
+}
+
+}  // namespace
 
 void bind_glsl(py::module_& m) {
   using namespace pybind11::literals;
-  m.def(
-      "generate_glsl",
-      [](const std::string& model, const Material& material, const std::string& target, bool uniforms,
-         bool isotropic, const std::string& light, int lights, bool thickness, const std::string& precision, bool snippet,
-         const std::string& name, const py::object& ocio_view, const py::object& ocio_config) {
+  def(
+      m, "generate_glsl",
+      [](const Text& model, const MaterialArg& material, const Text& target, const Flag& uniforms,
+         const Flag& isotropic, const Text& light, const Integer& lights, const Flag& thickness,
+         const Text& precision, const Flag& snippet, const Text& name,
+         const TextOrNone& ocio_view, const TextOrNone& ocio_config) {
         glsl::Options o;
-        o.model = model_from_name(model);
-        o.material = material;
-        o.target = glsl::target_from_name(target);
-        o.uniforms = uniforms;
-        o.isotropic = isotropic;
-        o.light = glsl::light_from_name(light);
-        o.lights = lights;  // generate() checks the range
-        o.thickness = thickness;
-        o.precision = glsl::precision_from_name(precision);
-        o.snippet = snippet;
-        o.name = name;
+        o.model = model_from_name(to_name("model", model));
+        o.material = to_material("material", material);
+        o.target = glsl::target_from_name(to_name("target", target));
+        o.uniforms = to_bool("uniforms", uniforms);
+        o.isotropic = to_bool("isotropic", isotropic);
+        o.light = glsl::light_from_name(to_name("light", light));
+        o.lights = to_int("lights", lights, lights_range());  // generate() checks the range
+        o.thickness = to_bool("thickness", thickness);
+        o.precision = glsl::precision_from_name(to_name("precision", precision));
+        o.snippet = to_bool("snippet", snippet);
+        o.name = to_text("name", name);  // sanitised into identifiers by the generator
         if (!ocio_view.is_none())
           o.ocio = glsl::OcioOptions{ocio_config.is_none() ? std::string(glsl::kBlenderOcioConfig)
-                                                           : ocio_config.cast<std::string>(),
-                                     ocio_view.cast<std::string>(), ""};
+                                                           : to_plain_text("ocio_config", ocio_config),
+                                     to_plain_text("ocio_view", ocio_view), ""};
+        else if (!ocio_config.is_none())
+          to_plain_text("ocio_config", ocio_config);  // checked, though unused without a view
         glsl::Shader s;
         {
           py::gil_scoped_release release;
@@ -65,12 +76,17 @@ void bind_glsl(py::module_& m) {
       "lights=0: the exact mode's one key light (`light`); lights=N (1..16): the scene-lit mode, "
       "a loop over up to N engine lights. thickness=False: no a_thickness attribute (thickness 0, "
       "the paper's form).");
-  m.def(
-      "shader_inputs",
-      [](const std::string& model, const Material& material, int lights) {
+  def(
+      m, "shader_inputs",
+      [](const Text& model, const MaterialArg& material, const Integer& lights_obj) {
+        const Model mdl = model_from_name(to_name("model", model));
+        const Material& mat = to_material("material", material);
+        const int lights = to_int("lights", lights_obj, lights_range());
+        if (lights < 0 || lights > glsl::kMaxLights)
+          throw py::value_error("lights = " + std::to_string(lights) + " is out of range: expected " + lights_range());
         py::list out;
         const glsl::Lighting lighting = lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
-        for (const auto& in : glsl::shader_inputs(model_from_name(model), material, false, lighting)) {
+        for (const auto& in : glsl::shader_inputs(mdl, mat, false, lighting)) {
           py::dict d;
           d["name"] = in.name;
           d["glsl_name"] = glsl::input_identifier("", in.name);

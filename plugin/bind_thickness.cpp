@@ -7,29 +7,15 @@
 #include <vector>
 
 #include "bindings.h"
+#include "convert.h"
 #include "oss/thickness.h"
 
 namespace oss::py_bind {
 namespace {
 
-namespace py = pybind11;
-
-std::string shape_of(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
-// An (n, 3) array of numbers as float64 rows; `what` names the argument.
+// An (n, 3) array of real numbers as float64 rows; `what` names the argument.
 std::vector<glm::dvec3> to_rows(const char* what, const py::handle& obj) {
-  using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  Array a;
-  try {
-    a = Array::ensure(obj);
-  } catch (const py::error_already_set&) {
-    a = {};
-  }
-  if (!a) throw py::value_error(std::string(what) + ": expected an (n, 3) array of numbers");
+  const DoubleArray a = to_real_array(what, obj, "an (n, 3) array of numbers");
   if (a.ndim() != 2 || a.shape(1) != 3)
     throw py::value_error(std::string(what) + ": expected shape (n, 3), got " + shape_of(a));
   std::vector<glm::dvec3> rows(static_cast<std::size_t>(a.shape(0)));
@@ -42,14 +28,11 @@ std::vector<glm::dvec3> to_rows(const char* what, const py::handle& obj) {
 // truncated) as vertex-index triples.
 std::vector<std::array<std::uint32_t, 3>> to_triangles(const py::handle& obj) {
   py::array raw;
-  try {
-    raw = py::array::ensure(obj);
-  } catch (const py::error_already_set&) {
-    raw = {};
-  }
+  if (!PyUnicode_Check(obj.ptr()) && !PyBytes_Check(obj.ptr())) raw = py::array::ensure(obj);  // null if it fails
   if (raw && raw.size() == 0) return {};  // the core says "mesh has no triangles"
   if (!raw || (raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
-    throw py::value_error("triangles: expected an (m, 3) array of integers (vertex indices)");
+    throw py::value_error("triangles: expected an (m, 3) array of integers (vertex indices), got " +
+                          (raw ? "dtype " + escaped(py::str(raw.dtype()).cast<std::string>()) : type_name(obj)));
   if (raw.ndim() != 2 || raw.shape(1) != 3)
     throw py::value_error("triangles: expected shape (m, 3), got " + shape_of(raw));
   using Array = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
@@ -67,12 +50,13 @@ std::vector<std::array<std::uint32_t, 3>> to_triangles(const py::handle& obj) {
   return tris;
 }
 
-ThicknessOptions options_of(double cone_angle, int rays, double max_distance, std::uint64_t seed) {
+ThicknessOptions options_of(const py::handle& cone_angle, const py::handle& rays, const py::handle& max_distance,
+                            const py::handle& seed) {
   ThicknessOptions o;
-  o.cone_angle = cone_angle;
-  o.rays = rays;
-  o.max_distance = max_distance;
-  o.seed = seed;
+  o.cone_angle = to_real("cone_angle", cone_angle);
+  o.rays = to_int("rays", rays, "1 <= rays <= " + std::to_string(kThicknessMaxRays));
+  o.max_distance = to_real("max_distance", max_distance);
+  o.seed = to_uint64("seed", seed);
   validate(o);
   return o;
 }
@@ -82,10 +66,11 @@ ThicknessOptions options_of(double cone_angle, int rays, double max_distance, st
 void bind_thickness(py::module_& m) {
   using namespace pybind11::literals;
   const ThicknessOptions defaults;
-  m.def(
-      "bake_thickness",
-      [](const py::handle& vertices, const py::handle& triangles, const py::handle& origins,
-         const py::handle& normals, double cone_angle, int rays, double max_distance, std::uint64_t seed) {
+  def(
+      m, "bake_thickness",
+      [](const ArrayLike& vertices, const ArrayLike& triangles, const ArrayLike& origins,
+         const ArrayLike& normals, const Number& cone_angle, const Integer& rays,
+         const Number& max_distance, const Integer& seed) {
         const ThicknessOptions o = options_of(cone_angle, rays, max_distance, seed);
         const auto v = to_rows("vertices", vertices);
         const auto t = to_triangles(triangles);
@@ -107,11 +92,10 @@ void bind_thickness(py::module_& m) {
       "triangles (m, 3) int, counter-clockwise from outside). Rays that exit nowhere within max_distance\n"
       "(0: the bounding-box diagonal) are ignored; an origin none of whose rays exits gets max_distance.\n"
       "Returns an (len(origins),) float64 array. Deterministic for a seed. See core/include/oss/thickness.h.");
-  m.def(
-      "validate_thickness_options",
-      [](double cone_angle, int rays, double max_distance, std::uint64_t seed) {
-        options_of(cone_angle, rays, max_distance, seed);
-      },
+  def(
+      m, "validate_thickness_options",
+      [](const Number& cone_angle, const Integer& rays, const Number& max_distance,
+         const Integer& seed) { options_of(cone_angle, rays, max_distance, seed); },
       "cone_angle"_a = defaults.cone_angle, "rays"_a = defaults.rays, "max_distance"_a = defaults.max_distance,
       "seed"_a = defaults.seed,
       "Raises ValueError (naming the option and its range) if bake_thickness would refuse these options.");

@@ -2,28 +2,44 @@
 #include "oss/lights.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace oss {
 namespace {
 
+// The shortest of %.6g (as the parameter table's messages) .. %.17g that reads
+// back as v, so a message shows the value that was refused (1.0000001, not 1).
 std::string fmt(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
+  for (int digits = 6;; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
+  }
 }
 
-// Written so that NaN fails.
-bool usable(double v) { return v >= 0.0 && std::isfinite(v); }
+std::string fmt(const Vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
+
+bool usable(double v) { return usable_amount(v); }
 
 }  // namespace
+
+std::string point_light_problem(const PointLight& light) {
+  if (!all_finite(light.position))
+    return "light_position = " + fmt(light.position) + ": expected finite coordinates (scene units)";
+  for (int c = 0; c < 3; ++c)
+    if (!usable(light.color[c]))
+      return "light_color = " + fmt(light.color) + ": expected finite values >= 0 in every channel";
+  if (!usable(light.L))
+    return "L (light intensity) = " + fmt(light.L) + ": expected a finite value >= 0";
+  return "";
+}
 
 std::string light_problem(const Light& light, const std::string& name) {
   const std::string who = "light '" + name + "'";
   for (int c = 0; c < 3; ++c)
     if (!usable(light.color[c]))
-      return who + " has colour (" + fmt(light.color.x) + ", " + fmt(light.color.y) + ", " +
-             fmt(light.color.z) + "): expected finite values >= 0";
+      return who + " has colour " + fmt(light.color) + ": expected finite values >= 0";
   if (!usable(light.power))
     return who + " has power " + fmt(light.power) + ": expected a finite value >= 0";
   for (int c = 0; c < 3; ++c) {

@@ -94,9 +94,101 @@ Vec3 light_loop(const ShadingPoint& s, const SceneLights& lights, PerLight&& f) 
   return glm::min(sum, Vec3(std::numeric_limits<double>::max()));
 }
 
+// The exact mode's light, applied to a kernel(point, light): 0 for a light
+// that point_light_problem() rejects (it would give NaN or negative radiance).
+// A usable light can still overflow a kernel's products to Inf when its
+// colour or intensity is near 1e308 (L NoL with NoL a rounding above 1,
+// light_color L f_ward), and Inf times a zero term is NaN. Where the kernel's
+// value is not finite, it is evaluated again for a white light of the same
+// intensity, the colour multiplied afterwards, each step capped at the
+// largest double (white, never Inf); and where even the white light's value
+// is NaN, `split(point, white light)` gives it from factors evaluated for
+// L = 1, times L. Finite values, the usual case, are the kernel's own.
+constexpr double kMax = std::numeric_limits<double>::max();
+
+inline bool any_nan(const Vec3& v) noexcept { return std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z); }
+
+template <class Kernel, class Split>
+class ExactLight {
+ public:
+  ExactLight(const PointLight& light, const Kernel& kernel, const Split& split) noexcept
+      : light_(light), white_(light), usable_(point_light_usable(light)), kernel_(kernel), split_(split) {
+    white_.color = Vec3(1.0);
+  }
+  Vec3 operator()(const ShadingPoint& s) const noexcept {
+    if (!usable_) return Vec3(0.0);
+    const Vec3 v = kernel_(s, light_);
+    // x * 0 is 0 for a finite x, NaN for Inf or NaN: one test for the three.
+    if (v.x * 0.0 + v.y * 0.0 + v.z * 0.0 == 0.0) return v;
+    return overflowed(s);
+  }
+
+ private:
+  // Out of the batch loop's way (not inlined): it keeps the loop as tight
+  // as the kernel alone, a tenth faster for OSS.
+  [[gnu::noinline, gnu::cold]] Vec3 overflowed(const ShadingPoint& s) const noexcept {
+    Vec3 w = kernel_(s, white_);
+    if (any_nan(w)) w = split_(s, white_);
+    return glm::min(light_.color * glm::min(w, Vec3(kMax)), Vec3(kMax));
+  }
+
+  PointLight light_, white_;
+  bool usable_;
+  const Kernel& kernel_;
+  const Split& split_;
+};
+
+// The split of a model whose radiance is linear in L (BRDF, scaled BSSRDF):
+// the kernel for L = 1, times L (finite times finite: Inf at worst, not NaN).
 template <class Kernel>
-void for_each_point(const ShadingBatch& b, Vec3OutView out, Kernel&& kernel) noexcept {
-  for (std::size_t i = 0; i < b.n; ++i) out.set(i, kernel(b[i]));
+auto linear_in_L(const Kernel& kernel) noexcept {
+  return [&kernel](const ShadingPoint& s, const PointLight& white) {
+    PointLight one = white;
+    one.L = 1.0;
+    return glm::min(kernel(s, one), Vec3(kMax)) * white.L;
+  };
+}
+
+// OSS's kernel and split: eq. (6) is linear in L but for its diffuse terms
+// without L_all, so the split evaluates the diffuse terms (f_s = 0) and the
+// specular one (rho_d = rho_ts = 0) apart for L = 1, each exactly its terms
+// (the dropped ones are exact zeros).
+struct OssExact {
+  WardParams ward;  // copies, not references: kept in registers over a batch
+  OssShading shading;
+  Vec3 fd;
+  Vec3 sigma_tr;
+  double mm_per_unit;
+
+  Vec3 operator()(const ShadingPoint& s, const PointLight& light) const noexcept {
+    return oss_kernel(ward, shading, fd, sigma_tr, mm_per_unit, s, light);
+  }
+  auto split() const noexcept {
+    return [this](const ShadingPoint& s, const PointLight& white) {
+      PointLight one = white;
+      one.L = 1.0;
+      OssShading diffuse = shading, specular = shading;
+      diffuse.f_s = Vec3(0.0);
+      diffuse.L_all = specular.L_all = false;
+      specular.rho_d = specular.rho_ts = 0.0;
+      const Vec3 d = glm::min(oss_kernel(ward, diffuse, fd, sigma_tr, mm_per_unit, s, one), Vec3(kMax));
+      const Vec3 f = glm::min(oss_kernel(ward, specular, fd, sigma_tr, mm_per_unit, s, one), Vec3(kMax));
+      return glm::min(d * (shading.L_all ? white.L : 1.0), Vec3(kMax)) + glm::min(f * white.L, Vec3(kMax));
+    };
+  }
+};
+
+template <class Kernel, class Split>
+Vec3 exact_radiance(const ShadingPoint& s, const PointLight& light, const Kernel& kernel,
+                    const Split& split) noexcept {
+  return ExactLight<Kernel, Split>(light, kernel, split)(s);
+}
+
+template <class Kernel, class Split>
+void for_each_point(const ShadingBatch& b, const PointLight& light, Vec3OutView out, const Kernel& kernel,
+                    const Split& split) noexcept {
+  const ExactLight<Kernel, Split> exact(light, kernel, split);
+  for (std::size_t i = 0; i < b.n; ++i) out.set(i, exact(b[i]));
 }
 
 template <class Model>
@@ -133,12 +225,14 @@ BrdfModel::BrdfModel(const Material& m) {
 }
 
 Vec3 BrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  return brdf_kernel(ward_, albedo_, s, light);
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return brdf_kernel(ward_, albedo_, p, l); };
+  return exact_radiance(s, light, kernel, linear_in_L(kernel));
 }
 
 void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light,
                          Vec3OutView out) const noexcept {
-  for_each_point(b, out, [&](const ShadingPoint& s) { return brdf_kernel(ward_, albedo_, s, light); });
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return brdf_kernel(ward_, albedo_, p, l); };
+  for_each_point(b, light, out, kernel, linear_in_L(kernel));
 }
 
 Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
@@ -166,14 +260,18 @@ BssrdfModel::BssrdfModel(const Material& m) {
 }
 
 Vec3 BssrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  return bssrdf_kernel(dipole_, k_, fresnel_, s, light);
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) {
+    return bssrdf_kernel(dipole_, k_, fresnel_, p, l);
+  };
+  return exact_radiance(s, light, kernel, linear_in_L(kernel));
 }
 
 void BssrdfModel::radiance(const ShadingBatch& b, const PointLight& light,
                            Vec3OutView out) const noexcept {
-  for_each_point(b, out, [&](const ShadingPoint& s) {
-    return bssrdf_kernel(dipole_, k_, fresnel_, s, light);
-  });
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) {
+    return bssrdf_kernel(dipole_, k_, fresnel_, p, l);
+  };
+  for_each_point(b, light, out, kernel, linear_in_L(kernel));
 }
 
 Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
@@ -205,14 +303,14 @@ OssModel::OssModel(const Material& m) {
 }
 
 Vec3 OssModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  return oss_kernel(ward_, shading_, f_d_, sigma_tr_, mm_per_unit_, s, light);
+  const OssExact kernel{ward_, shading_, f_d_, sigma_tr_, mm_per_unit_};
+  return exact_radiance(s, light, kernel, kernel.split());
 }
 
 void OssModel::radiance(const ShadingBatch& b, const PointLight& light,
                         Vec3OutView out) const noexcept {
-  for_each_point(b, out, [&](const ShadingPoint& s) {
-    return oss_kernel(ward_, shading_, f_d_, sigma_tr_, mm_per_unit_, s, light);
-  });
+  const OssExact kernel{ward_, shading_, f_d_, sigma_tr_, mm_per_unit_};
+  for_each_point(b, light, out, kernel, kernel.split());
 }
 
 Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
@@ -230,5 +328,7 @@ void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights,
                             Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
 }
+
+void validate_extinction(const Material& m) { require_extinction(m); }
 
 }  // namespace oss

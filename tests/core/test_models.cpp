@@ -3,6 +3,10 @@
 // (degenerate geometry included), and batch == scalar.
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "oss/models.h"
@@ -133,6 +137,125 @@ TEST(Models, BatchEqualsScalar) {
   expect_batch_equals_scalar<BrdfModel>();
   expect_batch_equals_scalar<BssrdfModel>();
   expect_batch_equals_scalar<OssModel>();
+}
+
+// The exact mode's light check (oss/lights.h): a key light with a NaN or
+// infinite position, or a NaN, infinite or negative colour or intensity,
+// gives 0 in all three models, scalar and batch (the light loop skips such a
+// Light the same way); point_light_problem() names the value and agrees with
+// point_light_usable().
+std::vector<std::pair<PointLight, std::string>> unusable_point_lights() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const Vec3 pos(0.3, 0.2, 1.5);
+  return {
+      {{Vec3(nan, 0.0, 1.0), Vec3(1.0), 1.0}, "light_position"},
+      {{Vec3(0.0, inf, 1.0), Vec3(1.0), 1.0}, "light_position"},
+      {{Vec3(0.0, 0.0, -inf), Vec3(1.0), 1.0}, "light_position"},
+      {{pos, Vec3(1.0, nan, 1.0), 1.0}, "light_color"},
+      {{pos, Vec3(1.0, 1.0, -0.5), 1.0}, "light_color"},
+      {{pos, Vec3(inf, 1.0, 1.0), 1.0}, "light_color"},
+      {{pos, Vec3(1.0), nan}, "L (light intensity)"},
+      {{pos, Vec3(1.0), -1.0}, "L (light intensity)"},
+      {{pos, Vec3(1.0), inf}, "L (light intensity)"},
+  };
+}
+
+TEST(Models, PointLightProblemNamesTheValue) {
+  EXPECT_EQ(point_light_problem(PointLight{}), "");
+  EXPECT_TRUE(point_light_usable(PointLight{}));
+  EXPECT_EQ(point_light_problem({Vec3(-1e300), Vec3(0.0), 0.0}), "");  // black and far: usable
+  EXPECT_EQ(point_light_problem({Vec3(0.0), Vec3(1.7e308), 1.7e308}), "");
+  for (const auto& [light, field] : unusable_point_lights()) {
+    const std::string problem = point_light_problem(light);
+    EXPECT_EQ(problem.rfind(field + " = ", 0), 0u) << problem;
+    EXPECT_EQ(problem.find('\n'), std::string::npos) << problem;
+    EXPECT_FALSE(point_light_usable(light)) << problem;
+  }
+  // The value shows enough digits to be seen out of range.
+  EXPECT_NE(point_light_problem({Vec3(0.0), Vec3(1.0), -1e-7}).find("-1e-07"), std::string::npos);
+}
+
+template <class ModelT>
+void expect_unusable_lights_give_zero(const char* name) {
+  const ModelT model(make_material("skin1"));
+  test::Rng rng(6);
+  const std::size_t n = 64;
+  std::vector<ShadingPoint> points(n);
+  std::vector<double> P(3 * n), N(3 * n), T(3 * n), V(3 * n), thickness(n, 1e-3);
+  for (std::size_t i = 0; i < n; ++i) {
+    PointLight unused;
+    points[i] = random_point(rng, static_cast<int>(i), unused);
+    points[i].thickness = 1e-3;
+    for (int c = 0; c < 3; ++c) {
+      P[3 * i + c] = points[i].P[c];
+      N[3 * i + c] = points[i].N[c];
+      T[3 * i + c] = points[i].T[c];
+      V[3 * i + c] = points[i].V[c];
+    }
+  }
+  const ShadingBatch batch{n, {P.data()}, {N.data()}, {T.data()}, {V.data()}, thickness.data()};
+  for (const auto& [light, field] : unusable_point_lights()) {
+    std::vector<double> out(3 * n, -1.0);
+    model.radiance(batch, light, Vec3OutView{out.data()});
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(model.radiance(points[i], light), Vec3(0.0)) << name << " " << point_light_problem(light);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(out[3 * i + c], 0.0) << name << " " << point_light_problem(light);
+    }
+  }
+}
+
+TEST(Models, UnusablePointLightGivesZero) {
+  expect_unusable_lights_give_zero<BrdfModel>("brdf");
+  expect_unusable_lights_give_zero<BssrdfModel>("bssrdf");
+  expect_unusable_lights_give_zero<OssModel>("oss");
+}
+
+// Usable lights at the top of double's range: finite, non-negative radiance
+// (white where a product overflows), never Inf, nor NaN from Inf times a zero
+// colour channel, in both modes.
+template <class ModelT>
+void expect_huge_lights_finite(const char* name) {
+  const double big = std::numeric_limits<double>::max();
+  const ModelT model(make_material("skin1", {{"texture_color", Vec3(0.0, 1.0, 1.0)}}));
+  test::Rng rng(7);
+  const Light scene[] = {
+      {LightType::point, Vec3(0.0, 0.0, 1e-5), Vec3(0.0), Vec3(0.0, 1.0, big), big},
+      {LightType::spot, Vec3(0.0, 0.0, 1e-5), Vec3(0.0, 0.0, 1.0), Vec3(big, 0.0, 1.0), big},
+      {LightType::sun, Vec3(0.0), Vec3(0.0, 0.0, -1.0), Vec3(big, 0.0, 2.0), big},
+  };
+  for (int i = 0; i < 2000; ++i) {
+    PointLight light;
+    ShadingPoint s = random_point(rng, i, light);
+    light.color = i % 2 ? Vec3(0.0, big, 1.0) : Vec3(big);
+    light.L = i % 3 ? big : 1e300;
+    s.thickness = i % 5 ? 0.0 : 1e-3;
+    const Vec3 exact = model.radiance(s, light);
+    const Vec3 lit = model.radiance_lit(s, SceneLights{scene, 3, nullptr});
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_TRUE(std::isfinite(exact[c]) && exact[c] >= 0.0)
+          << name << " exact, sample " << i << " channel " << c << " = " << exact[c];
+      ASSERT_TRUE(std::isfinite(lit[c]) && lit[c] >= 0.0)
+          << name << " scene-lit, sample " << i << " channel " << c << " = " << lit[c];
+    }
+    if (i % 2) {
+      ASSERT_EQ(exact.x, 0.0) << name << ": a black channel stays black";
+    }
+  }
+}
+
+TEST(Models, HugeLightsGiveFiniteRadiance) {
+  expect_huge_lights_finite<BrdfModel>("brdf");
+  expect_huge_lights_finite<BssrdfModel>("bssrdf");
+  expect_huge_lights_finite<OssModel>("oss");
+}
+
+TEST(Models, ModelListComesFromTheEnum) {
+  ASSERT_EQ(std::size(kModels), 3u);
+  for (std::size_t i = 0; i < std::size(kModels); ++i) {
+    EXPECT_EQ(static_cast<std::size_t>(kModels[i]), i);
+    EXPECT_EQ(model_from_name(model_name(kModels[i])), kModels[i]);
+  }
 }
 
 }  // namespace

@@ -160,9 +160,11 @@ def test_visibility_shapes():
     got = mdl.radiance_lit(P, N, T, V, lights, visibility=vis)
     for i in range(n):
         np.testing.assert_array_equal(got[i], mdl.radiance_lit(P[i], N[i], T[i], V[i], [lights[i % 3]]))
-    # Out of [0, 1] and NaN are clamped (NaN counts as 0), exactly.
-    np.testing.assert_array_equal(mdl.radiance_lit(P, N, T, V, lights, visibility=[2.0, -1.0, float("nan")]),
-                                  mdl.radiance_lit(P, N, T, V, lights, visibility=[1.0, 0.0, 0.0]))
+    # Out of [0, 1] and NaN are refused, naming the value (the core clamps them for C++ callers).
+    for bad, where in (([2.0, 1.0, 1.0], r"visibility\[0\] = 2:"), ([1.0, -1.0, 1.0], r"visibility\[1\] = -1:"),
+                       ([1.0, 1.0, float("nan")], r"visibility\[2\] = nan:")):
+        with pytest.raises(ValueError, match=where):
+            mdl.radiance_lit(P, N, T, V, lights, visibility=bad)
     # A single point takes (lights,) or (1, lights).
     one = mdl.radiance_lit(P[0], N[0], T[0], V[0], lights, visibility=[[1.0, 0.0, 0.5]])
     np.testing.assert_array_equal(one, row[0])

@@ -19,13 +19,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+
+#include <glm/common.hpp>
 
 #include "oss/common.h"
 
 namespace oss {
 
 enum class LightType { point, spot, sun };
+
+// An amount of light (a colour channel, a power, an intensity) that a light
+// may have: finite and >= 0. Written so that NaN fails.
+inline bool usable_amount(double v) noexcept {
+  return v >= 0.0 && v <= std::numeric_limits<double>::max();
+}
+
+inline bool all_finite(const Vec3& v) noexcept {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 struct Light {
   LightType type = LightType::point;
@@ -36,6 +49,30 @@ struct Light {
   double spot_size = kPi / 4.0;    // spot: full cone angle, rad, (0, pi]
   double spot_blend = 0.15;        // spot: softness of the cone's edge, [0, 1]
 };
+
+// The key light of the exact mode (oss/models.h radiance()): a point light at
+// `position` (scene units) of colour `color` and intensity L. MODELS.md, the
+// GLSL uniforms and the Python keywords call them light_position, light_color
+// and L; the problems below use those names.
+struct PointLight {
+  Vec3 position{0.0, 0.0, 1.0};
+  Vec3 color{1.0};  // linear RGB, >= 0
+  double L = 1.0;   // >= 0
+};
+
+// The reason a key light is unusable, or "" when it is fine: a NaN or
+// infinite position, a NaN, infinite or negative colour or intensity. The
+// models' exact-mode radiance() is 0 for such a light (it would render NaN or
+// negative pixels), as the light loop skips a Light that light_problem()
+// rejects.
+std::string point_light_problem(const PointLight& light);
+
+// radiance()'s check, without building a message: true exactly when
+// point_light_problem() is "" (tests/core/test_models.cpp checks that they agree).
+inline bool point_light_usable(const PointLight& light) noexcept {
+  return all_finite(light.position) && usable_amount(light.color.x) && usable_amount(light.color.y) &&
+         usable_amount(light.color.z) && usable_amount(light.L);
+}
 
 // What a light gives at one point.
 struct LightSample {
@@ -53,12 +90,8 @@ std::string light_problem(const Light& light, const std::string& name);
 // The light loop's check, without building a message: true exactly when
 // light_problem() is "" (tests/core/test_lights.cpp checks that they agree).
 inline bool light_usable(const Light& light) noexcept {
-  auto ok = [](double v) { return v >= 0.0 && v <= 1.7976931348623157e308; };  // NaN fails
-  auto finite = [](const Vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-  };
-  if (!(ok(light.color.x) && ok(light.color.y) && ok(light.color.z) && ok(light.power) &&
-        finite(light.position) && finite(light.direction)))
+  if (!(usable_amount(light.color.x) && usable_amount(light.color.y) && usable_amount(light.color.z) &&
+        usable_amount(light.power) && all_finite(light.position) && all_finite(light.direction)))
     return false;
   if (light.type != LightType::point && !(glm::dot(light.direction, light.direction) > 1e-300))
     return false;
@@ -91,9 +124,15 @@ inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
 // light, and a tenth of a millimetre is below any shading detail.
 inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N) noexcept {
   LightSample s;
+  // E is capped at the largest double: a usable power or colour near 1e308
+  // (up close: 1/d^2 up to 1e8) would overflow to Inf, and Inf times a zero
+  // colour channel or a spot's zero attenuation is NaN. Capped, such a light
+  // gives white, never Inf or NaN. (color * power of two finite values >= 0
+  // is finite or Inf, never NaN, so one cap after the product suffices.)
+  constexpr double kMax = std::numeric_limits<double>::max();
   if (light.type == LightType::sun) {
     s.L = -safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
-    s.E = light.color * light.power;
+    s.E = glm::min(light.color * light.power, Vec3(kMax));
     return s;
   }
   // Halved first: positions near the largest double would overflow their
@@ -104,9 +143,9 @@ inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N
   s.dist = 2.0 * half_len;  // may be Inf: the falloff below is then 0
   s.L = scale > 0.0 ? half / half_len : N;
   const double d = std::max(s.dist, 1e-4);
-  double falloff = light.power / (4.0 * kPi * d * d);
-  if (light.type == LightType::spot) falloff *= spot_attenuation(light, s.L);
-  s.E = light.color * falloff;
+  double falloff = std::min(light.power / (4.0 * kPi * d * d), kMax);
+  if (light.type == LightType::spot) falloff *= spot_attenuation(light, s.L);  // in [0, 1]
+  s.E = glm::min(light.color * falloff, Vec3(kMax));
   return s;
 }
 

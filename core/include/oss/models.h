@@ -16,23 +16,23 @@
 
 namespace oss {
 
+// The three models, in the order of the Model enum (the Python module's MODELS).
+inline constexpr Model kModels[] = {Model::brdf, Model::bssrdf, Model::oss};
+
 // One shading point. P is in scene units; N, V are unit vectors (normalised
 // again here for safety); T is a tangent hint for Ward's anisotropy, made
-// orthogonal to N (any vector not parallel to N works). `thickness` is the
-// body's local thickness at P in scene units (the thickness bake), 0 where
-// unknown: it attenuates the light that crosses the body (OSS, scaled BSSRDF).
+// orthogonal to N (any vector not parallel to N works; a zero T, or one
+// parallel to N, falls back to a basis around N, make_tangent_frame in
+// oss/ward.h). `thickness` is the body's local thickness at P in scene units
+// (the thickness bake), 0 where unknown: it attenuates the light that crosses
+// the body (OSS, scaled BSSRDF).
 struct ShadingPoint {
   Vec3 P{0.0}, N{0.0, 0.0, 1.0}, T{1.0, 0.0, 0.0}, V{0.0, 0.0, 1.0};
   double thickness = 0.0;
 };
 
-// The key light: a point light at `position` (scene units), colour and
-// intensity L (MODELS.md names).
-struct PointLight {
-  Vec3 position{0.0, 0.0, 1.0};
-  Vec3 color{1.0};
-  double L = 1.0;
-};
+// The key light of the exact mode, PointLight, is defined in oss/lights.h with
+// its check point_light_problem(): radiance() is 0 for a light it rejects.
 
 // A strided view of n 3-vectors: element i, component c is at
 // data[i * point_stride + c * component_stride]. Covers structure-of-arrays
@@ -181,6 +181,12 @@ class OssModel {
   Vec3 sigma_tr_;
   double mm_per_unit_;
 };
+
+// The dipole's check of a validated material (BrdfModel and BssrdfModel run
+// it at construction; the free formulas of the Python module too): throws
+// std::invalid_argument naming sigma_a + sigma_s unless their sum is large
+// enough for the dipole in every channel.
+void validate_extinction(const Material& m);
 
 // The parameter-struct views of a Material used by the models.
 WardParams ward_params(const Material& m) noexcept;
