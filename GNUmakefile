@@ -6,6 +6,7 @@
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/oss_material-VERSION.zip, the installable add-on
 #   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
+#   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
 
 BUILD_DIR ?= build
@@ -22,7 +23,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench addon docs-images clean
+.PHONY: all deps build test demo bench addon docs-images readme clean
 
 all: build
 
@@ -73,6 +74,11 @@ bench: build
 docs-images: build
 	PYTHONPATH=python-addon $(PYTHON) -m oss_material.batch.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
+
+# The README's parameter and input tables, from the core's table and the
+# add-on's inputs (tests/python/test_readme_tables.py fails when stale).
+readme: build
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/readme_tables.py README.md
 
 addon: build
 	cmake --build $(BUILD_DIR) --target addon

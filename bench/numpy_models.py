@@ -9,8 +9,9 @@ module's Material, so the two implementations read the same parameters.
 """
 
 import numpy as np
+import oss
 
-WARD_MIN_COS = 1e-7  # the core's kWardMinCos
+WARD_MIN_COS = oss.WARD_MIN_COS  # the core's kWardMinCos, read (not restated)
 
 
 def _normalize(v, fallback):

@@ -42,6 +42,15 @@ py::dict info_dict(const ParamInfo& p) {
   if (p.modes & kModeExact) modes.append("exact");
   if (p.modes & kModeScene) modes.append("scene");
   d["modes"] = modes;
+  // The models that read it in each mode (param_read: a row's scene-only models).
+  py::dict read_by;
+  for (const auto& [key, mode] : {std::pair<const char*, unsigned>{"exact", kModeExact}, {"scene", kModeScene}}) {
+    py::list names;
+    for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
+      if (param_read(p, model, mode)) names.append(std::string(model_name(model)));
+    read_by[key] = names;
+  }
+  d["read_by"] = read_by;
   d["doc"] = std::string(p.doc);
   d["follows"] = p.follows.empty() ? py::object(py::none()) : py::str(std::string(p.follows));
   return d;

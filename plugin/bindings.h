@@ -9,4 +9,5 @@ void bind_models(pybind11::module_& m);    // bind_models.cpp: table, presets, m
 void bind_glsl(pybind11::module_& m);      // bind_glsl.cpp: the GLSL generator
 void bind_lights(pybind11::module_& m);    // bind_lights.cpp: the scene-lit mode's lights
 void bind_thickness(pybind11::module_& m); // bind_thickness.cpp: the thickness bake (Embree)
+void bind_facts(pybind11::module_& m);     // bind_facts.cpp: constants the other layers read
 }  // namespace oss::py_bind

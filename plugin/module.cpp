@@ -13,4 +13,5 @@ PYBIND11_MODULE(oss, m) {
   oss::py_bind::bind_models(m);
   oss::py_bind::bind_glsl(m);
   oss::py_bind::bind_thickness(m);
+  oss::py_bind::bind_facts(m);
 }

@@ -3,6 +3,7 @@
 #include "oss/models.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -11,15 +12,19 @@ namespace oss {
 namespace {
 
 // The dipole divides by sigma_t' = sigma_a + sigma_s; each parameter may be 0
-// on its own (Spectralon has sigma_a = 0) but not both in one channel.
+// on its own (Spectralon has sigma_a = 0), but their sum must reach
+// kMinExtinction (oss/dipole.h) in every channel.
 void require_extinction(const Material& m) {
   static const char* kChannel[] = {"R", "G", "B"};
   for (int c = 0; c < 3; ++c)
-    if (!(m.sigma_a[c] + m.sigma_s[c] > 0.0))
+    if (!(m.sigma_a[c] + m.sigma_s[c] >= kMinExtinction)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%.17g", m.sigma_a[c] + m.sigma_s[c]);
       throw std::invalid_argument(
-          std::string("parameters 'sigma_a' + 'sigma_s' must be > 0 in every channel for the "
-                      "dipole (channel ") +
-          kChannel[c] + " is 0): expected sigma_a + sigma_s > 0 (mm^-1)");
+          std::string("parameters 'sigma_a' + 'sigma_s' = ") + value + " in channel " + kChannel[c] +
+          ": expected sigma_a + sigma_s >= 0.001 (mm^-1, a mean free path of at most 1 m) in every "
+          "channel for the dipole");
+    }
 }
 
 // Shading geometry common to all models: normalised N, V, the light direction
@@ -52,7 +57,8 @@ inline Vec3 brdf_kernel(const WardParams& ward, const Vec3& albedo, const Shadin
 inline Vec3 bssrdf_kernel(const DipoleConstants& c, double k, FresnelMode mode,
                           const ShadingPoint& s, const PointLight& light) noexcept {
   const Geometry g = geometry(s, light);
-  const double r = k * g.dist;  // the scaled distance, mm
+  // The scaled distance, mm; k = 0 gives r = 0 also for a light at infinity.
+  const double r = k > 0.0 ? k * g.dist : 0.0;
   const double cos_i = std::abs(glm::dot(g.N, g.L));
   return light.color * light.L * S_d(c, r, cos_i, glm::dot(g.N, g.V), mode);
 }
@@ -64,7 +70,9 @@ inline Vec3 oss_kernel(const WardParams& ward, const OssShading& sh, const Vec3&
   const double NoL = glm::dot(g.N, g.L);
   // f_ward is 0 for NoL <= 0 already; skipping the frame there saves work.
   const double fw = NoL > 0.0 ? f_ward(ward, g.N, make_tangent_frame(g.N, s.T), g.L, g.V) : 0.0;
-  const double dL = g.dist * (mm_per_unit * 1e-3);  // metres
+  // Metres; multiplied in this order so that a tiny mm_per_unit times an
+  // infinite distance stays infinite (mm_per_unit * 1e-3 may underflow to 0).
+  const double dL = (g.dist * mm_per_unit) * 1e-3;
   return oss_radiance(fd, sh, NoL, dL, fw, light.color, light.L,
                       thickness_transmittance(sigma_tr, s.thickness * mm_per_unit));
 }
@@ -253,7 +261,6 @@ BssrdfModel::BssrdfModel(const Material& m) {
   require_extinction(m);
   dipole_ = DipoleConstants::from(dipole_params(m));
   R_d_total_ = R_d_total(dipole_);
-  R_d_0_ = R_d(dipole_, 0.0);
   k_ = m.k;
   mm_per_unit_ = m.mm_per_unit;
   fresnel_ = m.fresnel;
@@ -280,9 +287,8 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
   // Per point: the view-side Fresnel and the light-side mean 1 - Fdr.
   const Vec3 front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) *
                      R_d_total_ * kInvPi;
-  // R_d(0) > 0 wherever sigma_t' > 0 (checked at construction): d_r = z_r.
   const double t_mm = s.thickness > 0.0 ? s.thickness * mm_per_unit_ : 0.0;
-  const Vec3 back = front * R_d(dipole_, t_mm) / R_d_0_;
+  const Vec3 back = front * R_d_falloff(dipole_, t_mm);
   return light_loop(s, lights, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
     return NoL > 0.0 ? NoL * front : -NoL * back;
   });

@@ -32,10 +32,12 @@ const std::vector<ParamInfo> kTable = {
    "Henyey-Greenstein anisotropy of P(g); 0 with reduced coefficients", "", &Material::g},
   {"d", ParamType::Float, "mm", Vec3(0.5), 0.0, 100.0, false, "", kModelOss,
    "Depth of the subsurface layer of eq. 5", "", &Material::d},
-  {"alpha_x", ParamType::Float, "", Vec3(0.3), 0.0, 1.0, true, "", kModelBrdf | kModelOss,
-   "Ward roughness along the tangent", "", &Material::alpha_x},
-  {"alpha_y", ParamType::Float, "", Vec3(0.3), 0.0, 1.0, true, "", kModelBrdf | kModelOss,
-   "Ward roughness along the bitangent", "", &Material::alpha_y},
+  // alpha >= 1e-3 (kWardMinAlpha): the lobe's 1/(alpha_x alpha_y (h.n)^4) at
+  // the grazing cut overflows float below about 2e-6, and double below 1e-160.
+  {"alpha_x", ParamType::Float, "", Vec3(0.3), kWardMinAlpha, 1.0, false, "", kModelBrdf | kModelOss,
+   "Ward roughness along the tangent (a mirror-like lobe at the minimum)", "", &Material::alpha_x},
+  {"alpha_y", ParamType::Float, "", Vec3(0.3), kWardMinAlpha, 1.0, false, "", kModelBrdf | kModelOss,
+   "Ward roughness along the bitangent (a mirror-like lobe at the minimum)", "", &Material::alpha_y},
   {"rho_s", ParamType::Float, "", Vec3(0.2), 0.0, 1.0, false, "", kModelBrdf | kModelOss,
    "Ward specular coefficient rho_s", "", &Material::rho_s},
   {"ward_variant", ParamType::Enum, "", Vec3(0.0), 0.0, 2.0, false, "original|duer|balanced",
@@ -65,7 +67,7 @@ const std::vector<ParamInfo> kTable = {
   {"mm_per_unit", ParamType::Float, "mm/unit", Vec3(1000.0), 0.0, 1e9, true, "",
    kModelOss | kModelBssrdf,
    "Millimetres per scene unit (Blender: 1000 x the scene's unit scale): the thickness in mm, "
-   "and eq. 6's light distance dL in metres", "", &Material::mm_per_unit},
+   "and eq. 6's light distance dL in metres", "", &Material::mm_per_unit, kModeAll, kModelBssrdf},
 };
 // clang-format on
 

@@ -13,8 +13,9 @@ void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickne
                oss_R_d_total;
   // A negative or NaN thickness (a broken bake) counts as 0, as in the core.
   float t_mm = thickness > 0.0 ? thickness * oss_mm_per_unit : 0.0;
-  // R_d(0) > 0 wherever sigma_t' > 0 (checked by the core): d_r = z_r.
-  vec3 back = front * oss_R_d(oss_alpha, oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;
+  // The falloff R_d(t_mm)/R_d(0), alpha' cancelled (core R_d_falloff): oss_R_d_0
+  // is the profile at 0 for alpha' = 1, > 0 since sigma_t' >= 1e-3 (the core).
+  vec3 back = front * oss_R_d(vec3(1.0), oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;

@@ -1,10 +1,11 @@
 // Assembles the shader library into shaders for each target (see oss/glsl.h).
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
-#include "embedded_shaders.h"
+#include "library.h"
 #include "ocio_transform.h"
 #include "oss/glsl.h"
 #include "scene_lights.h"
@@ -12,49 +13,32 @@
 namespace oss::glsl {
 namespace {
 
-std::string_view library_file(std::string_view file) {
-  for (const auto& s : embedded_shaders())
-    if (s.file == file) return s.source;
-  throw std::logic_error("embedded shader missing: " + std::string(file));
-}
-
 Lighting lighting(const Options& o) { return o.lights > 0 ? Lighting::scene : Lighting::exact; }
 
 // Whether the forward pass reads the a_thickness attribute.
 bool uses_thickness(const Options& o) { return o.thickness && reads_thickness(o.model, lighting(o)); }
 
-// The library files a model's node function needs, in dependency order: the
-// key light and node_<model>.glsl (exact), or the scene lights and
-// node_<model>_lit.glsl (scene-lit).
-std::vector<std::string_view> library_files(Model m, Lighting l) {
-  const bool exact = l == Lighting::exact;
-  switch (m) {
-    case Model::brdf:
-      if (exact) return {"common.glsl", "ward.glsl", "light.glsl", "node_brdf.glsl"};
-      return {"common.glsl", "ward.glsl", "scene_light.glsl", "node_brdf_lit.glsl"};
-    case Model::bssrdf:
-      if (exact) return {"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"};
-      return {"common.glsl", "dipole.glsl", "scene_light.glsl", "node_bssrdf_lit.glsl"};
-    case Model::oss: break;
-  }
-  if (exact) return {"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"};
-  return {"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl"};
-}
-
 // A float literal that round-trips the float32 value and is a GLSL float
 // (never an int literal: "1" becomes "1.0").
-std::string float_literal(double v) {
+// A value that float cannot hold (past 3.4e38) is refused: "inf" is no
+// GLSL, and the core's ranges keep every input and constant inside float.
+std::string float_literal(double v, std::string_view what = "a constant") {
+  const float f = static_cast<float>(v);
+  if (!std::isfinite(f))
+    throw std::invalid_argument(std::string(what) + " = " + std::to_string(v) +
+                                " does not fit a GLSL float (|x| <= 3.4e38)");
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(v)));
+  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(f));
   std::string s = buf;
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
 
 std::string value_literal(const ShaderInput& in) {
-  if (in.components == 1) return float_literal(in.value.x);
-  return "vec3(" + float_literal(in.value.x) + ", " + float_literal(in.value.y) + ", " +
-         float_literal(in.value.z) + ")";
+  const std::string what = "shader input '" + in.name + "'";
+  if (in.components == 1) return float_literal(in.value.x, what);
+  return "vec3(" + float_literal(in.value.x, what) + ", " + float_literal(in.value.y, what) + ", " +
+         float_literal(in.value.z, what) + ")";
 }
 
 std::string glsl_type(const ShaderInput& in) { return in.components == 1 ? "float" : "vec3"; }
@@ -107,13 +91,15 @@ std::string prelude(const Options& o) {
   }
   if (o.precision == Precision::highp) {
     s << "#define OSS_MIN_LEN2 1e-30  // fp32: 1/sqrt stays finite above this\n"
-      << "#define OSS_WARD_MIN_COS 1e-7  // as the core's kWardMinCos\n";
+      << "#define OSS_WARD_MIN_COS " << float_literal(kWardMinCos) << "  // the core's kWardMinCos\n"
+      << "#define OSS_R_D_MAX_R 1e18  // mm: the dipole's r^2 stays below float's 3.4e38\n";
   } else {
     s << "// mediump (fp16: largest 65504, smallest normal 6.1e-5) clamps:\n"
       << "#define OSS_MIN_LEN2 1e-4  // 1/sqrt(1e-4) = 100 is representable\n"
       << "#define OSS_WARD_MIN_COS 1e-3  // keeps NoL NoV above fp16 underflow\n"
       << "#define OSS_WARD_MAX 16384.0  // the Ward peak, below 65504\n"
       << "#define OSS_INV_D_MAX 40.0  // 1/d^3 <= 64000 < 65504 (dipole depths below 0.025 mm)\n"
+      << "#define OSS_R_D_MAX_R 200.0  // mm: the dipole's r^2 <= 40000 < 65504\n"
       << "#define OSS_TRANSLUCENCY_MAX 16384.0  // 20 rho_ts / dL^2.5, below 65504\n";
   }
   if (o.lights > 0)
@@ -122,8 +108,12 @@ std::string prelude(const Options& o) {
     s << "#define OSS_LIGHT_DIRECTIONAL " << (o.light == LightType::directional ? 1 : 0) << "\n";
   // Equal roughnesses need no tangent frame (ward.glsl): baked ones always,
   // uniform ones when asked for (one roughness uniform).
-  const bool isotropic = o.material.alpha_x == o.material.alpha_y && (!o.uniforms || o.isotropic);
-  s << "#define OSS_WARD_ISOTROPIC " << (isotropic ? 1 : 0) << "\n";
+  if (param_read(param_info("alpha_x"), o.model, lighting(o) == Lighting::exact ? kModeExact : kModeScene)) {
+    const bool isotropic = o.material.alpha_x == o.material.alpha_y && (!o.uniforms || o.isotropic);
+    s << "#define OSS_WARD_ISOTROPIC " << (isotropic ? 1 : 0) << "\n";
+  }
+  for (const auto& [macro, value] : shader_choices(o.model, lighting(o)))
+    s << "#define " << macro << " " << value << "\n";
   for (const auto& [macro, value] : shader_switches(o.model, o.material, lighting(o)))
     s << "#define " << macro << " " << value << "\n";
   return s.str();

@@ -2,6 +2,7 @@
 #include <cctype>
 #include <stdexcept>
 
+#include "library.h"
 #include "oss/glsl.h"
 #include "oss/models.h"
 
@@ -10,26 +11,29 @@ namespace {
 
 unsigned mode_bit(Lighting l) { return l == Lighting::exact ? kModeExact : kModeScene; }
 
-// The table parameters each node function reads per pixel
-// (glsl/shaders/node_*.glsl in the exact mode, node_*_lit.glsl in the scene-lit mode).
+// The table parameters a node function reads per pixel: the Float and Color
+// rows of the model and mode whose uniform (oss_<name>) the library's code
+// names (glsl/shaders/node_*.glsl and what they include), in table order. The
+// rest reach the shader through the derived constants below, or as switches.
 std::vector<std::string_view> pixel_params(Model m, Lighting l) {
-  const bool exact = l == Lighting::exact;
-  switch (m) {
-    case Model::brdf: return {"alpha_x", "alpha_y", "rho_s"};
-    case Model::bssrdf:
-      if (exact) return {"eta", "k"};
-      return {"eta", "mm_per_unit"};
-    case Model::oss: break;
+  std::vector<std::string_view> out;
+  for (const ParamInfo& p : param_table()) {
+    if (!param_read(p, m, mode_bit(l))) continue;
+    if (p.type != ParamType::Float && p.type != ParamType::Color) continue;
+    if (library_reads(m, l, input_identifier("", p.name))) out.push_back(p.name);
   }
-  if (exact) return {"alpha_x", "alpha_y", "rho_s", "rho_d", "rho_ts", "f_s", "dL_min", "mm_per_unit"};
-  return {"alpha_x", "alpha_y", "rho_s", "rho_d", "rho_ts", "f_s", "mm_per_unit"};
+  return out;
 }
 
-ShaderInput from_table(const Material& m, std::string_view name, Lighting l) {
+// OSS_WARD_VARIANT from "ward_variant".
+std::string macro_name(std::string_view name) {
+  std::string macro = "OSS_";
+  for (char c : name) macro += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return macro;
+}
+
+ShaderInput from_table(const Material& m, std::string_view name) {
   const ParamInfo& p = param_info(name);
-  // The table says which modes read a parameter; the lists above must agree.
-  if (!(p.modes & mode_bit(l)))
-    throw std::logic_error("shader input '" + std::string(name) + "' is not read in this mode");
   const ParamValue v = get_param(m, name);
   ShaderInput in{std::string(name), p.type == ParamType::Color ? 3 : 1, Vec3(0.0),
                  std::string(p.unit), std::string(p.doc), false};
@@ -66,7 +70,9 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isot
       if (scene) {
         out.push_back(derived("Fdr_eta", c.Fdr, "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"));
         out.push_back(derived("R_d_total", R_d_total(c), "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"));
-        out.push_back(derived("R_d_0", R_d(c, 0.0), "mm^-2", "dipole profile R_d(r = 0) (paper eq. 3)"));
+        DipoleConstants unit = c;
+        unit.alpha = Vec3(1.0);  // the falloff R_d(r)/R_d(0): alpha' cancels (core R_d_falloff)
+        out.push_back(derived("R_d_0", R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"));
       }
       break;
     }
@@ -78,17 +84,16 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isot
     }
   }
   for (std::string_view name : pixel_params(model, lighting))
-    if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name, lighting));
+    if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name));
   return out;
 }
 
 std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& m, Lighting lighting) {
   std::vector<std::pair<std::string, int>> out;
   for (const ParamInfo& p : param_table()) {
-    if (!(p.models & model_bit(model)) || !(p.modes & mode_bit(lighting))) continue;
+    if (!param_read(p, model, mode_bit(lighting))) continue;
     if (p.type != ParamType::Enum && p.type != ParamType::Bool) continue;
-    std::string macro = "OSS_";
-    for (char c : p.name) macro += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    const std::string macro = macro_name(p.name);
     const ParamValue v = get_param(m, p.name);
     int value = 0;
     if (p.type == ParamType::Bool) {
@@ -99,6 +104,17 @@ std::vector<std::pair<std::string, int>> shader_switches(Model model, const Mate
         if (choices[i] == std::get<std::string>(v)) value = static_cast<int>(i);
     }
     out.emplace_back(macro, value);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, int>> shader_choices(Model model, Lighting lighting) {
+  std::vector<std::pair<std::string, int>> out;
+  for (const ParamInfo& p : param_table()) {
+    if (!param_read(p, model, mode_bit(lighting)) || p.type != ParamType::Enum) continue;
+    const auto choices = param_choices(p);
+    for (std::size_t i = 0; i < choices.size(); ++i)
+      out.emplace_back(macro_name(p.name) + "_" + macro_name(choices[i]).substr(4), static_cast<int>(i));
   }
   return out;
 }

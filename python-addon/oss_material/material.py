@@ -186,16 +186,16 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     links.new(thickness.outputs["Fac"], node.inputs["thickness"])
     links.new(node.outputs[0], out.inputs["Surface"])
     set_values(node, params.socket_values(native, model, oss_material, mode))
-    _bind(mat, node, model, mode, light, scene)
+    _bind(native, mat, node, model, mode, light, scene)
     mat["oss_preset"] = preset or ""
     return mat
 
 
-def _bind(mat, node, model, mode, light, scene):
+def _bind(native, mat, node, model, mode, light, scene):
     """The mode's material settings and drivers."""
     # EEVEE: shadow maps that read the material, so that the body's thickness
     # transmittance (nodes/scene.py, through_body) reaches them.
-    mat.shadow_method = "HASHED" if mode == "scene" and model in ("oss", "bssrdf") else "OPAQUE"
+    mat.shadow_method = "HASHED" if mode == "scene" and native.reads_thickness(model, mode) else "OPAQUE"
     bind_units(mat, node, scene or bpy.context.scene)
     if mode == "exact":
         bind_light(mat, node, light)
@@ -226,7 +226,7 @@ def switch_mode(native, mat, node, mode, light=None, scene=None):
     for socket in targets:
         links.new(node.outputs[0], socket)
     set_values(node, values)
-    _bind(mat, node, model, mode, light, scene)
+    _bind(native, mat, node, model, mode, light, scene)
 
 
 def assign(obj, mat, replace):

@@ -10,9 +10,10 @@ from . import export, lights, material as materials, params
 from .native import load
 from .nodes import group as groups
 
-MODEL_ITEMS = [("oss", "OSS", "The paper's subsurface model (eqs. 5 and 6)"),
-               ("bssrdf", "Scaled BSSRDF", "Jensen 2001 dipole with the scaled light distance"),
-               ("brdf", "BRDF", "Ward specular + Lambert with the dipole's total diffuse reflectance")]
+# The menu of models, from the groups' titles (the test that the add-on knows
+# exactly the core's models, oss.MODELS, is tests/python/test_addon_params.py:
+# the menu is made at import, before the native module may be loaded).
+MODEL_ITEMS = [(model, title, groups.DESCRIPTIONS[model]) for model, title in groups.TITLES.items()]
 MODE_ITEMS = [("scene", "Scene Lights", "Every light of the scene, with shadows and the world, in Blender's light loop"),
               ("exact", "Exact (Key Light)", "The paper's equations to the letter for one key point light, "
                                              "without shadows (for comparisons)")]
@@ -179,7 +180,7 @@ class OSS_OT_check_material(bpy.types.Operator):
         native = _native()
         mat, node = _active_node(context)
         model, optics = export.material_of(native, node)  # raises ValueError naming a value out of range
-        native.make_model(model, optics)  # the model's own checks (the dipole needs sigma_a + sigma_s > 0)
+        native.make_model(model, optics)  # the model's own checks (the dipole's extinction floor)
         if groups.group_mode(node.node_tree) == "exact":
             light = materials.bound_light(mat, node)
             if light is None:

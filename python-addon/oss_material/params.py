@@ -43,7 +43,7 @@ def material_sockets(native, model, mode="exact"):
     """The sockets of one model's group in a mode ('exact' or 'scene'), in table order."""
     specs = []
     for row in native.param_table():
-        if model not in row["models"] or mode not in row["modes"]:
+        if model not in row["read_by"][mode]:  # the core's param_read
             continue
         doc = row["doc"] + (f" ({row['unit']})" if row["unit"] else "")
         lo = row["min"] + (1e-6 if row["min_exclusive"] else 0.0)

@@ -4,6 +4,8 @@ add_test(NAME batch.job
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_job.py)
 add_test(NAME batch.docs
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_docs.py)
+# The job reads the core's model list and OCIO config from the native module.
+set_tests_properties(batch.job batch.docs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
 if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.compare
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)

@@ -40,6 +40,16 @@ def test_register_unregister_twenty_times():
         assert "OSS_PT_material" not in dir(bpy.types)
 
 
+def test_the_add_on_knows_exactly_the_cores_models(addon):
+    # The menu, the titles and both graphs cover oss.MODELS, no more, no less.
+    import oss
+    from oss_material import operators
+    from oss_material.nodes import group, models, scene
+    core = set(oss.MODELS)
+    assert set(group.TITLES) == set(group.DESCRIPTIONS) == set(models.MODELS) == set(scene.MODELS) == core
+    assert {item[0] for item in operators.MODEL_ITEMS} == core
+
+
 def test_enabling_twice_is_a_clear_error(addon):
     with pytest.raises(RuntimeError, match="already registered"):
         addon.register()

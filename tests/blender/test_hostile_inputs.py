@@ -1,7 +1,8 @@
 """The add-on never renders NaN or negative pixels: every input of the group
-node, one at a time, gets NaN, +1e30 and -1e30 (values a link, a driver or a
-script can bring past a socket's range), in both modes, for every model, in
-EEVEE and Cycles; and Check names what it cannot accept."""
+node gets NaN, +1e30 and -1e30 (values a link, a driver or a script can bring
+past a socket's range), and every input sits at the ends of its range, in
+both modes, for every model, in EEVEE and Cycles; and Check names what it
+cannot accept."""
 
 import math
 
@@ -64,6 +65,33 @@ def test_every_input_hostile_renders_finite_and_nonnegative(world, engine, model
     assert not bad, f"{model} {mode} {engine}: NaN or negative pixels with " + " / ".join(bad)
 
 
+@pytest.mark.parametrize("engine", ["BLENDER_EEVEE", "CYCLES"])
+@pytest.mark.parametrize("mode", ["scene", "exact"])
+@pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
+def test_every_input_at_the_ends_of_its_range_renders_finite_and_nonnegative(world, engine, model, mode, tmp_path):
+    # The range walk of the core's and the GLSL's tests, on the graph: every
+    # input at its socket's minimum, then its maximum, then alternating, with
+    # sigma_a = sigma_s = 1e-40 (a float subnormal, below the dipole's
+    # extinction floor, which the graph applies) in the last render.
+    import oss
+    from oss_material import params
+    mat, node = _assign(world, model, mode)
+    specs = {s.name: s for s in params.material_sockets(oss, model, mode) + params.shading_sockets() +
+             (params.light_sockets() if mode == "exact" else [])}
+    sockets = [s for s in node.inputs if s.name in specs]
+    assert len(sockets) == len(specs)
+    ends = [[specs[s.name].min for s in sockets], [specs[s.name].max for s in sockets],
+            [specs[s.name].min if i % 2 else specs[s.name].max for i, s in enumerate(sockets)]]
+    bad = []
+    for k, values in enumerate(ends):
+        for socket, value in zip(sockets, values):
+            _set(socket, 1e-40 if k == 2 and socket.name in ("sigma_a", "sigma_s") else value)
+        px = su.read_combined(su.render(world["scene"], engine, str(tmp_path / f"e{k}.exr")))
+        if not (np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)):
+            bad.append(", ".join(f"{s.name} = {v}" for s, v in zip(sockets, values)))
+    assert not bad, f"{model} {mode} {engine}: NaN or negative pixels with " + " / ".join(bad)
+
+
 def test_check_names_what_it_cannot_accept(world):
     mat, node = _assign(world, "oss", "scene")
     node.inputs["ward_variant"].default_value = math.nan
@@ -73,5 +101,5 @@ def test_check_names_what_it_cannot_accept(world):
     mat, node = _assign(world, "bssrdf", "scene")
     node.inputs["sigma_a"].default_value = (0.0, 0.0, 0.0)
     node.inputs["sigma_s"].default_value = (0.0, 0.0, 0.0)
-    with pytest.raises(RuntimeError, match="sigma_a' \\+ 'sigma_s' must be > 0"):
+    with pytest.raises(RuntimeError, match="sigma_a' \\+ 'sigma_s' = 0 in channel R: expected sigma_a \\+ sigma_s >= 0.001"):
         bpy.ops.oss.check_material()

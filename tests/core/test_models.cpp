@@ -82,7 +82,7 @@ void expect_finite_non_negative(const char* name) {
   const std::vector<Material> materials = {
       make_material("skin1"),
       make_material("spectralon"),
-      make_material("ketchup", {{"alpha_x", 1e-6}, {"alpha_y", 1.0}, {"rho_s", 1.0}, {"ward_variant", std::string("duer")}}),
+      make_material("ketchup", {{"alpha_x", kWardMinAlpha}, {"alpha_y", 1.0}, {"rho_s", 1.0}, {"ward_variant", std::string("duer")}}),
       make_material({}, {{"sigma_a", Vec3(1e4)}, {"sigma_s", Vec3(1e-6)}, {"eta", 0.4}, {"k", 1e4}, {"d", 100.0}}),
       make_material({}, {{"sigma_a", Vec3(0.0)}, {"sigma_s", Vec3(1e4)}, {"eta", 3.5}, {"k", 0.0}, {"d", 0.0},
                          {"dL_min", 1e-3}, {"rho_ts", 10.0}, {"ward_variant", std::string("balanced")}}),

@@ -89,9 +89,11 @@ TEST(Params, RejectsEtaNotPositive) {
   expect_rejected({{"eta_t", 0.0}}, {"'eta_t'", "0.4 <= eta_t <= 3.5"});
 }
 
-TEST(Params, RejectsAlphaNotPositive) {
-  expect_rejected({{"alpha_x", 0.0}}, {"'alpha_x'", "0 < alpha_x <= 1"});
-  expect_rejected({{"alpha_y", -0.1}}, {"'alpha_y'", "-0.1", "0 < alpha_y <= 1"});
+TEST(Params, RejectsAlphaBelowTheMinimum) {
+  expect_rejected({{"alpha_x", 0.0}}, {"'alpha_x'", "0.001 <= alpha_x <= 1"});
+  expect_rejected({{"alpha_x", 1e-160}}, {"'alpha_x'", "0.001 <= alpha_x <= 1"});
+  expect_rejected({{"alpha_y", -0.1}}, {"'alpha_y'", "-0.1", "0.001 <= alpha_y <= 1"});
+  EXPECT_NO_THROW(make_material({}, {{"alpha_x", kWardMinAlpha}, {"alpha_y", kWardMinAlpha}}));
 }
 
 TEST(Params, RejectsNegativeDepth) {

@@ -17,6 +17,11 @@ target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl PkgConfig::OCIO
 oss_warnings(test_gles_parity)
 gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
 
+add_executable(test_gles_ranges test_gles_ranges.cpp parity_harness.cpp)
+target_link_libraries(test_gles_ranges PRIVATE oss::glsl oss_egl GTest::gtest_main)
+oss_warnings(test_gles_ranges)
+gtest_discover_tests(test_gles_ranges TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 add_test(NAME glsl.generated
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
 set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")

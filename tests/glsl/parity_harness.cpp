@@ -84,4 +84,33 @@ void set_material_uniforms(GLuint program, const glsl::Options& o) {
   }
 }
 
+void set_light_uniforms(GLuint program, const Scene& scene) {
+  const auto n = static_cast<GLsizei>(scene.lights.size());
+  std::vector<GLint> type;
+  std::vector<float> position, direction, color, power, spot, shadow;
+  for (std::size_t j = 0; j < scene.lights.size(); ++j) {
+    const Light& l = scene.lights[j];
+    type.push_back(l.type == LightType::point ? 0 : l.type == LightType::spot ? 1 : 2);
+    for (int c = 0; c < 3; ++c) {
+      position.push_back(static_cast<float>(l.position[c]));
+      direction.push_back(static_cast<float>(l.direction[c]));
+      color.push_back(static_cast<float>(l.color[c]));
+    }
+    power.push_back(static_cast<float>(l.power));
+    // oss_light_spot: cos(size/2) on the CPU, and the blend.
+    spot.push_back(static_cast<float>(std::cos(0.5 * l.spot_size)));
+    spot.push_back(static_cast<float>(l.spot_blend));
+    shadow.push_back(static_cast<float>(scene.shadow[j]));
+  }
+  auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
+  glUniform1i(loc("oss_light_count"), scene.count);
+  glUniform1iv(loc("oss_light_type"), n, type.data());
+  glUniform3fv(loc("oss_light_position"), n, position.data());
+  glUniform3fv(loc("oss_light_direction"), n, direction.data());
+  glUniform3fv(loc("oss_light_color"), n, color.data());
+  glUniform1fv(loc("oss_light_power"), n, power.data());
+  glUniform2fv(loc("oss_light_spot"), n, spot.data());
+  glUniform1fv(loc("oss_light_shadow"), n, shadow.data());
+}
+
 }  // namespace oss::parity

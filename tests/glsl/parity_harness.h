@@ -45,6 +45,16 @@ class PointBuffers {
   GLuint buffers_[5] = {};
 };
 
+// The scene-lit mode's lights as an engine fills its arrays.
+struct Scene {
+  std::vector<Light> lights;   // the arrays the engine fills (may hold more than `count`)
+  std::vector<double> shadow;  // oss_light_shadow, one per light
+  int count = 0;               // oss_light_count
+};
+
+// Sets oss_light_count and the oss_light_* arrays (Options::lights).
+void set_light_uniforms(GLuint program, const Scene& scene);
+
 // Sets the material inputs as uniforms (for Options::uniforms).
 void set_material_uniforms(GLuint program, const glsl::Options& o);
 

@@ -15,9 +15,11 @@ from glslang import validate
 
 
 OSS_GLSL = os.environ.get("OSS_GLSL", "oss-glsl")
-MODELS = ["brdf", "bssrdf", "oss"]
-TARGETS = ["gles100", "gles300", "glsl330", "vk450"]
-BLENDER_OCIO = "/usr/share/blender/datafiles/colormanagement/config.ocio"
+# The models, targets and Blender's OCIO config as oss-glsl --help states them.
+_HELP = subprocess.run([OSS_GLSL, "--help"], capture_output=True, text=True).stdout
+MODELS = re.search(r"--model M\s+([\w |]+?) \(", _HELP).group(1).split(" | ")
+TARGETS = re.search(r"--target T\s+([\w |]+?) \(", _HELP).group(1).split(" | ")
+BLENDER_OCIO = re.search(r"Blender's OCIO config: (\S+)", _HELP).group(1)
 
 
 def run(*args, check=True):

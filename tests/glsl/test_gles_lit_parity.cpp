@@ -28,6 +28,8 @@ namespace {
 
 using parity::kHeight;
 using parity::kWidth;
+using parity::Scene;
+using parity::set_light_uniforms;
 
 constexpr double kRelTol = 1e-4, kAbsTol = 1e-7;
 // Compared for finiteness only where a cosine is this close to 0 (as in the
@@ -37,12 +39,6 @@ constexpr double kMinCos = 0.02;
 // ... or where a spot's c - cos(size/2) is below this: the smoothstep's
 // x^2 (3 - 2x) there turns the ~1e-7 rounding of c into 2e-7 / (c - c0) relative.
 constexpr double kMinSpotEdge = 5e-3;
-
-struct Scene {
-  std::vector<Light> lights;   // the arrays the engine fills (may hold more than `count`)
-  std::vector<double> shadow;  // oss_light_shadow, one per light
-  int count = 0;               // oss_light_count
-};
 
 Light point_light(Vec3 position, Vec3 color, double power) {
   Light l;
@@ -151,35 +147,6 @@ struct Result {
   long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
   std::string first_failure;
 };
-
-void set_light_uniforms(GLuint program, const Scene& scene) {
-  const auto n = static_cast<GLsizei>(scene.lights.size());
-  std::vector<GLint> type;
-  std::vector<float> position, direction, color, power, spot, shadow;
-  for (std::size_t j = 0; j < scene.lights.size(); ++j) {
-    const Light& l = scene.lights[j];
-    type.push_back(l.type == LightType::point ? 0 : l.type == LightType::spot ? 1 : 2);
-    for (int c = 0; c < 3; ++c) {
-      position.push_back(static_cast<float>(l.position[c]));
-      direction.push_back(static_cast<float>(l.direction[c]));
-      color.push_back(static_cast<float>(l.color[c]));
-    }
-    power.push_back(static_cast<float>(l.power));
-    // oss_light_spot: cos(size/2) on the CPU, and the blend.
-    spot.push_back(static_cast<float>(std::cos(0.5 * l.spot_size)));
-    spot.push_back(static_cast<float>(l.spot_blend));
-    shadow.push_back(static_cast<float>(scene.shadow[j]));
-  }
-  auto loc = [&](const char* name) { return glGetUniformLocation(program, name); };
-  glUniform1i(loc("oss_light_count"), scene.count);
-  glUniform1iv(loc("oss_light_type"), n, type.data());
-  glUniform3fv(loc("oss_light_position"), n, position.data());
-  glUniform3fv(loc("oss_light_direction"), n, direction.data());
-  glUniform3fv(loc("oss_light_color"), n, color.data());
-  glUniform1fv(loc("oss_light_power"), n, power.data());
-  glUniform2fv(loc("oss_light_spot"), n, spot.data());
-  glUniform1fv(loc("oss_light_shadow"), n, shadow.data());
-}
 
 // Whether every light that reaches P is away from the ill-conditioned places.
 bool conditioned(const ShadingPoint& s, const Scene& scene) {

@@ -34,9 +34,12 @@ def test_shader_inputs_of_the_scene_lit_mode():
     m = oss.Material("skin1")
     lit = {i["name"]: i for i in oss.shader_inputs("bssrdf", m, lights=4)}
     assert {"Fdr_eta", "R_d_total", "R_d_0", "mm_per_unit"} <= set(lit) and "k" not in lit
-    # MODELS.md: Skin1 R_d (eta 1.3) = (0.4360, 0.2273, 0.1310); R_d(0) = (0.0444311, 0.0628239, 0.0892566).
+    # MODELS.md: Skin1 R_d (eta 1.3) = (0.4360, 0.2273, 0.1310); R_d(0) = (0.0444311, 0.0628239, 0.0892566),
+    # and R_d_0 is the profile for alpha' = 1 (the falloff R_d(t)/R_d(0) cancels alpha'): R_d(0) / alpha'.
     assert lit["R_d_total"]["value"] == pytest.approx((0.4360, 0.2273, 0.1310), abs=5e-5)
-    assert lit["R_d_0"]["value"] == pytest.approx((0.0444311, 0.0628239, 0.0892566), rel=1e-5)
+    alpha = [s / (a + s) for a, s in zip(m.sigma_a, m.sigma_s)]
+    assert [v * a for v, a in zip(lit["R_d_0"]["value"], alpha)] == pytest.approx((0.0444311, 0.0628239, 0.0892566),
+                                                                                  rel=1e-5)
     assert lit["Fdr_eta"]["value"] == pytest.approx(0.444763, abs=1e-6) and lit["Fdr_eta"]["derived"]
     exact = {i["name"] for i in oss.shader_inputs("oss", m)}
     assert {"sigma_tr", "mm_per_unit", "dL_min"} <= exact

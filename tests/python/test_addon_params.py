@@ -14,10 +14,11 @@ import params  # noqa: E402  (bpy-free: imported as a plain module)
 
 
 @pytest.mark.parametrize("model", oss.MODELS)
-def test_sockets_come_from_the_table(model):
+@pytest.mark.parametrize("mode", ["exact", "scene"])
+def test_sockets_come_from_the_table(model, mode):
     table = {r["name"]: r for r in oss.param_table()}
-    specs = params.material_sockets(oss, model)
-    assert [s.name for s in specs] == [r["name"] for r in oss.param_table() if model in r["models"]]
+    specs = params.material_sockets(oss, model, mode)
+    assert [s.name for s in specs] == [r["name"] for r in oss.param_table() if model in r["read_by"][mode]]
     for s in specs:
         row = table[s.name]
         assert row["doc"] in s.doc and s.max == row["max"]

@@ -246,14 +246,7 @@ if hasattr(oss, "reads_thickness"):  # a fact of the GLSL layer (bind_facts.cpp)
     CALLS["reads_thickness"] = Call(lambda **k: oss.reads_thickness(**k), dict(model="bssrdf", mode="scene"),
                                     dict(model=NAME, mode=NAME + ["lit"]))
 
-# reads_thickness (plugin/bind_facts.cpp) takes its arguments as std::string:
-# pybind11's caster refuses a wrong type with its multi-line signature list,
-# and the core's message for a model name is cut at a NUL. The fix: take
-# them as `const Text&` and convert with to_name("model", ...) and
-# to_name("mode", ...) (plugin/convert.h).
-CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")
-PENDING = {("reads_thickness", "model"): lambda v: not isinstance(v, str) or bool(CONTROL.search(v)),
-           ("reads_thickness", "mode"): lambda v: not isinstance(v, (str, bytes))}
+CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")  # what a one-line message must escape
 
 # --- helpers -------------------------------------------------------------
 
@@ -292,12 +285,7 @@ def _bad_cases():
     for func, call in CALLS.items():
         for arg, values in call.bad.items():
             for i, v in enumerate(values):
-                marks = []
-                pending = PENDING.get((func, arg))
-                if pending and pending(v):
-                    marks = [pytest.mark.xfail(strict=True, reason="plugin/bind_facts.cpp converts with pybind11's "
-                                                                   "std::string caster (see PENDING)")]
-                yield pytest.param(func, arg, i, id=f"{func}-{arg}-{i}-{_shown(v)}", marks=marks)
+                yield pytest.param(func, arg, i, id=f"{func}-{arg}-{i}-{_shown(v)}")
 
 
 # --- the tests -----------------------------------------------------------
@@ -350,7 +338,7 @@ def test_bad_argument_gives_one_line_naming_it(func, arg, index):
             assert "'" + repr(value)[1:-1] + "'" in str(err.value), str(err.value)
 
 
-@pytest.mark.parametrize("func, arg", [(f, a) for f, c in CALLS.items() for a in c.bad if (f, a) not in PENDING])
+@pytest.mark.parametrize("func, arg", [(f, a) for f, c in CALLS.items() for a in c.bad])
 def test_bad_argument_given_by_position(func, arg):
     """The same for an argument given by position (an object() of no use to any argument)."""
     call = CALLS[func]

@@ -57,7 +57,7 @@ def test_presets_and_material_properties():
     (lambda: oss.Material(eta=0.0), ["'eta'", "0.4 <= eta <= 3.5"]),
     (lambda: oss.Material(sigma_a=(0.1, -1.0, 0.1)), ["'sigma_a'", "channel G", "mm^-1"]),
     (lambda: oss.Material(sigma_s=float("nan")), ["'sigma_s'", "nan"]),
-    (lambda: oss.Material(alpha_x=0.0), ["'alpha_x'", "0 < alpha_x <= 1"]),
+    (lambda: oss.Material(alpha_x=0.0), ["'alpha_x'", "0.001 <= alpha_x <= 1"]),
     (lambda: oss.Material(d=-1.0), ["'d'", "0 <= d <= 100", "mm"]),
     (lambda: oss.Material("skin9"), ["unknown preset 'skin9'", "skin1"]),
     (lambda: oss.Material(sigma_x=1.0), ["unknown parameter 'sigma_x'"]),
@@ -131,6 +131,27 @@ def test_numpy_parity_other_variants(model, variant):
     out = oss.make_model(model, m).radiance(P, N, T, V, light)
     ref = numpy_models.MODELS[model](m, P, N, T, V, light, (1.0, 1.0, 1.0), 1.0)
     np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-300)
+
+
+@pytest.mark.parametrize("model", ["brdf", "oss"])
+def test_the_grazing_cut_is_the_cores_in_numpy(model):
+    # The parity tests above skip nothing, but their random views seldom come
+    # within 1e-7 of the horizon: here the view straddles kWardMinCos (read by
+    # numpy_models, nodes/models.py and the GLSL prelude from the core), just
+    # above and just below it, where Ward switches off.
+    import numpy_models
+    m = oss.Material("marble", rho_s=1.0, ward_variant="balanced")
+    cut = oss.WARD_MIN_COS
+    cosines = np.array([0.5 * cut, 0.999 * cut, 1.001 * cut, 2.0 * cut])
+    V = np.stack([np.sqrt(1.0 - cosines ** 2), np.zeros(4), cosines], axis=1)
+    N, T, P = np.tile([0.0, 0.0, 1.0], (4, 1)), np.tile([1.0, 0.0, 0.0], (4, 1)), np.zeros((4, 3))
+    light = np.array([-1.0, 0.0, 1e-3])  # the mirror side, where the lobe peaks
+    out = oss.make_model(model, m).radiance(P, N, T, V, light)
+    ref = numpy_models.MODELS[model](m, P, N, T, V, light, (1.0, 1.0, 1.0), 1.0)
+    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-300)
+    without_ward = oss.make_model(model, oss.Material("marble", rho_s=0.0)).radiance(P, N, T, V, light)
+    np.testing.assert_array_equal(out[:2], without_ward[:2])  # below the cut: no Ward term
+    assert np.all(out[2:] > without_ward[2:])  # above it: Ward is on
 
 
 def test_batch_input_errors():

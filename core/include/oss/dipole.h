@@ -17,8 +17,16 @@ struct DipoleParams {
   double eta;                 // relative index of refraction
 };
 
+// The smallest reduced extinction sigma_t' = sigma_a + sigma_s' of a channel
+// (mm^-1), checked by the models: a mean free path of at most 1 m. Below it
+// the dipole is no subsurface model at the scale of any object, and its
+// source depths z_r = 1/sigma_t' and z_v (up to 13 z_r at eta = 3.5) leave
+// float's range in z^2 once sigma_t' < 1e-19; at 1e-3, z_v^2 < 2e8.
+inline constexpr double kMinExtinction = 1e-3;
+
 // The per-material constants of the dipole, computed once (on the CPU).
-// Every channel needs sigma_a + sigma_s > 0 (checked by the models).
+// Every channel needs sigma_a + sigma_s >= kMinExtinction (checked by the
+// models).
 struct DipoleConstants {
   Vec3 sigma_t;   // reduced extinction  s_t' = s_a + s_s'
   Vec3 alpha;     // reduced albedo      alpha' = s_s'/s_t'
@@ -54,7 +62,8 @@ inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v,
                           double r) noexcept {
   // Past 1e100 mm R_d is 0 to double precision (it falls as 1/r^3 at least);
   // the cap keeps r^2 finite for a light at infinity or an infinite thickness.
-  r = std::min(std::abs(r), 1e100);
+  // A NaN r (no distance at all) is taken as infinitely far: R_d = 0.
+  r = std::abs(r) < 1e100 ? std::abs(r) : 1e100;
   const double r2 = r * r;
   // 1/d and d = (r^2 + z^2) / d: one square root and one division per source.
   const double dr2 = r2 + z_r * z_r, dv2 = r2 + z_v * z_v;
@@ -70,6 +79,17 @@ inline Vec3 R_d(const DipoleConstants& c, double r) noexcept {
   return {R_d_channel(c.alpha.x, c.sigma_tr.x, c.z_r.x, c.z_v.x, r),
           R_d_channel(c.alpha.y, c.sigma_tr.y, c.z_r.y, c.z_v.y, r),
           R_d_channel(c.alpha.z, c.sigma_tr.z, c.z_r.z, c.z_v.z, r)};
+}
+
+// The dipole's falloff with distance, R_d(r) / R_d(0). alpha' scales both
+// and cancels, so it is taken as 1 here: the falloff is defined for
+// alpha' = 0 as well (sigma_s' = 0), where R_d itself is 0. In (0, 1].
+inline Vec3 R_d_falloff(const DipoleConstants& c, double r) noexcept {
+  Vec3 out;
+  for (int i = 0; i < 3; ++i)
+    out[i] = R_d_channel(1.0, c.sigma_tr[i], c.z_r[i], c.z_v[i], r) /
+             R_d_channel(1.0, c.sigma_tr[i], c.z_r[i], c.z_v[i], 0.0);
+  return out;
 }
 
 // Total diffuse reflectance (Jensen 2001, eq. 6), the integral of

@@ -139,7 +139,6 @@ class BssrdfModel {
  private:
   DipoleConstants dipole_;
   Vec3 R_d_total_;
-  Vec3 R_d_0_;
   double k_;
   double mm_per_unit_;
   FresnelMode fresnel_;

@@ -90,7 +90,17 @@ struct ParamInfo {
   std::string_view follows;  // a parameter whose value this one takes unless set
   ParamField field;
   unsigned modes = kModeAll;  // ModeMask
+  // Models (of `models`) that read it in the scene-lit mode only: the scaled
+  // BSSRDF reads mm_per_unit for the thickness, which its exact mode has not.
+  unsigned scene_only_models = 0;  // ModelMask
 };
+
+// Whether a model reads a parameter in a mode (kModeExact or kModeScene):
+// the row's models and modes, less its scene-only models in the exact mode.
+inline bool param_read(const ParamInfo& p, Model m, unsigned mode) noexcept {
+  const unsigned bit = model_bit(m);
+  return (p.models & bit) && (p.modes & mode) && !(mode == kModeExact && (p.scene_only_models & bit));
+}
 
 // The table, in a fixed order (the order of sockets and uniforms).
 const std::vector<ParamInfo>& param_table();

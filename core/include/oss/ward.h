@@ -51,6 +51,14 @@ inline TangentFrame make_tangent_frame(const Vec3& N, const Vec3& T_hint) noexce
 // The cut is symmetric in L and V, so reciprocity is kept.
 inline constexpr double kWardMinCos = 1e-7;
 
+// The smallest roughness (the table's minimum of alpha_x, alpha_y). At the
+// grazing cut h.n >= 2 kWardMinCos, so the balanced prefactor
+// (h.h)/(pi ax ay (h.n)^4) is at most 4/(pi 1.6e-27 ax ay): finite in float
+// (max 3.4e38) for ax ay >= 1e-6 with a margin of 1e5, where a float lobe
+// would overflow below alpha = 2e-6 and a double one below 1e-160. A lobe
+// with alpha = 1e-3 is already narrower than a pixel under a point light.
+inline constexpr double kWardMinAlpha = 1e-3;
+
 // The Ward BRDF value f (sr^-1), without the cosine factor. phi_h is the
 // azimuth of the half vector in (T, B) (the paper's phi_i, phi_o is a typo),
 // and the exponent uses the angle-free form

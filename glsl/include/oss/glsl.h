@@ -59,6 +59,11 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& material, bo
 std::vector<std::pair<std::string, int>> shader_switches(Model model, const Material& material,
                                                          Lighting lighting = Lighting::exact);
 
+// The index of every choice of the Enum parameters that a model reads in a
+// mode, as the shaders compare OSS_WARD_VARIANT with them:
+// {"OSS_WARD_VARIANT_ORIGINAL", 0}, {"OSS_WARD_VARIANT_DUER", 1}, ...
+std::vector<std::pair<std::string, int>> shader_choices(Model model, Lighting lighting = Lighting::exact);
+
 // Whether a model's shader reads the thickness (the a_thickness attribute):
 // OSS in both modes, the scaled BSSRDF in the scene-lit mode.
 bool reads_thickness(Model model, Lighting lighting) noexcept;

@@ -89,9 +89,10 @@ def build_job(args):
     job = jobs.from_values(values)
     if job.preset:
         from oss_material.native import load
-        names = [p["name"] for p in load().presets()]
-        if job.preset not in names:
-            raise jobs.JobError(f"unknown preset '{job.preset}'; known presets: {', '.join(names)}")
+        try:
+            load().Material(job.preset)  # the core names an unknown preset and lists the known ones
+        except ValueError as exc:
+            raise jobs.JobError(str(exc)) from None
     from .report import BLENDER_OCIO, DISPLAY
     jobs.check_view(job.view, BLENDER_OCIO, DISPLAY)
     jobs.check_output_folder(job.out)

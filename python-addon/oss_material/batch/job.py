@@ -7,11 +7,14 @@ import os
 import re
 from dataclasses import dataclass, field
 
-# brdf, bssrdf, oss: the scene-lit mode (every light, shadows, the thickness
-# bake); the -exact names: one key light and the paper's equations to the letter.
-MODELS = ("brdf", "bssrdf", "oss", "brdf-exact", "bssrdf-exact", "oss-exact", "principled", "principled-sss",
-          "groundtruth")
-EXACT_MODELS = ("brdf-exact", "bssrdf-exact", "oss-exact")
+from ..native import load as _load_native
+
+# The core's models (oss.MODELS: brdf, bssrdf, oss) in the scene-lit mode
+# (every light, shadows, the thickness bake); the same with -exact: one key
+# light and the paper's equations to the letter; and Blender's references.
+CORE_MODELS = tuple(_load_native().MODELS)
+EXACT_MODELS = tuple(f"{m}-exact" for m in CORE_MODELS)
+MODELS = CORE_MODELS + EXACT_MODELS + ("principled", "principled-sss", "groundtruth")
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",

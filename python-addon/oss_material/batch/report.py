@@ -12,7 +12,10 @@ import statistics
 
 import numpy as np
 
-BLENDER_OCIO = "/usr/share/blender/datafiles/colormanagement/config.ocio"
+from ..native import load as _load_native
+
+# The OCIO config of Debian's Blender, as the core's GLSL export knows it.
+BLENDER_OCIO = _load_native().BLENDER_OCIO_CONFIG
 DISPLAY = "sRGB"
 DIFF_GAIN = 4.0
 

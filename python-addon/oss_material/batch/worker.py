@@ -25,9 +25,6 @@ import bpy
 
 EEVEE, CYCLES = "BLENDER_EEVEE", "CYCLES"
 ENGINE_IDS = {"eevee": EEVEE, "cycles": CYCLES}
-# The scene-lit models that read the thickness bake (nodes/scene.py: the light
-# through the body on shadow rays); the scene-lit BRDF does not.
-THICKNESS_MODELS = ("oss", "bssrdf")
 
 
 def _emit(tag, **data):
@@ -374,7 +371,9 @@ def main():
     for obj in targets:
         obj.data.materials.clear()
         obj.data.materials.append(None)
-    if any(model in THICKNESS_MODELS for _, model, _, _ in plan["images"]):
+    # The bake, where a scene-lit model of the plan reads it (the core says
+    # which: OSS and the scaled BSSRDF); the -exact models render thickness 0.
+    if any(model in native.MODELS and native.reads_thickness(model, "scene") for _, model, _, _ in plan["images"]):
         bake_thickness(targets, plan["images"][0][0], 1000.0 * scene.unit_settings.scale_length)
     warmed = set()
     for engine_name, model, frame, path in plan["images"]:

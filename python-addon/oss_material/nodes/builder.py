@@ -21,9 +21,19 @@ def _is_num(x):
 
 
 class Graph:
-    def __init__(self, tree):
+    """`native`: the `oss` module, whose facts (the cut-offs, the parameter
+    table's choices) the graphs read rather than restate."""
+
+    def __init__(self, tree, native):
         self.tree = tree
+        self.native = native
         self.count = 0
+
+    def is_choice(self, value, param, choice):
+        """1 where the Enum socket `value` holds `choice` of the table row
+        `param` (its index in the core's table), else 0."""
+        row = next(r for r in self.native.param_table() if r["name"] == param)
+        return self.lt(self.abs(self.sub(value, float(row["choices"].index(choice)))), 0.5)
 
     # -- nodes and links ------------------------------------------------------
     def node(self, kind, **props):

@@ -14,10 +14,14 @@ from . import models, sanitize, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 5
+GRAPH_VERSION = 6
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
-TITLES = {"brdf": "BRDF", "bssrdf": "Scaled BSSRDF", "oss": "OSS"}
+# Each of the core's models (oss.MODELS) as the add-on shows it, in menu order.
+TITLES = {"oss": "OSS", "bssrdf": "Scaled BSSRDF", "brdf": "BRDF"}
+DESCRIPTIONS = {"oss": "The paper's subsurface model (eqs. 5 and 6)",
+                "bssrdf": "Jensen 2001 dipole with the scaled light distance",
+                "brdf": "Ward specular + Lambert with the dipole's total diffuse reflectance"}
 MODES = ("scene", "exact")
 GRAPHS = {"scene": scene.MODELS, "exact": models.MODELS}
 
@@ -65,7 +69,7 @@ def _build(tree, native, model, mode):
     if mode == "exact":
         compat.new_socket(tree, "Radiance", "OUTPUT", "NodeSocketColor")
 
-    g = Graph(tree)
+    g = Graph(tree, native)
     group_in = g.node("NodeGroupInput")
     group_out = g.node("NodeGroupOutput")
     geometry = g.node("ShaderNodeNewGeometry")

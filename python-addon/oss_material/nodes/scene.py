@@ -58,7 +58,7 @@ def ward_lobe(g, s, p, color=None):
     a_neg = g.sub(g.sqrt(g.div(ay, g.max(ax, 1e-12))), 1.0)
     anisotropy = g.select(wide_y, a_pos, a_neg)
     NoV = g.max(g.dot(s["N"], s["V"]), 0.0)
-    original = g.lt(p["ward_variant"], 0.5)
+    original = g.is_choice(p["ward_variant"], "ward_variant", "original")
     c_v = g.select(original, NoV, 1.0)
     cos4 = g.div(1.0, g.prod(g.add(1.0, g.mul(ax, ay)), g.add(1.0, g.mul(ax, ay))))
     scale = g.prod(p["rho_s"], c_v, cos4)
@@ -160,8 +160,10 @@ def bssrdf(g, s, p):
         p["sigma_a"], p["sigma_s"])
 
     def profile(sa, ss):
-        consts = models.dipole_channel(g, sa, ss, A)
-        return g.div(models.R_d_channel(g, *consts, t_mm), models.R_d_channel(g, *consts, 0.0))
+        # The falloff R_d(t)/R_d(0), alpha' cancelled (core R_d_falloff).
+        _, sigma_tr, z_r, z_v = models.dipole_channel(g, sa, ss, A)
+        return g.div(models.R_d_channel(g, 1.0, sigma_tr, z_r, z_v, t_mm),
+                     models.R_d_channel(g, 1.0, sigma_tr, z_r, z_v, 0.0))
 
     transmit = g.per_channel(profile, p["sigma_a"], p["sigma_s"])
     back = g.scale(front, far_side_gate(g, transmit, t_mm))

@@ -1,0 +1,66 @@
+// The embedded shader library by file (see library.h).
+#include "library.h"
+
+#include <cctype>
+#include <stdexcept>
+
+#include "embedded_shaders.h"
+
+namespace oss::glsl {
+namespace {
+
+bool identifier_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+// The source without its // and /* */ comments.
+std::string code_of(std::string_view src) {
+  std::string out;
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    if (src.compare(i, 2, "//") == 0) {
+      while (i < src.size() && src[i] != '\n') ++i;
+    } else if (src.compare(i, 2, "/*") == 0) {
+      const std::size_t end = src.find("*/", i + 2);
+      i = end == std::string_view::npos ? src.size() : end + 1;
+      out += ' ';
+      continue;
+    }
+    if (i < src.size()) out += src[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view library_file(std::string_view file) {
+  for (const auto& s : embedded_shaders())
+    if (s.file == file) return s.source;
+  throw std::logic_error("embedded shader missing: " + std::string(file));
+}
+
+std::vector<std::string_view> library_files(Model m, Lighting l) {
+  const bool exact = l == Lighting::exact;
+  switch (m) {
+    case Model::brdf:
+      if (exact) return {"common.glsl", "ward.glsl", "light.glsl", "node_brdf.glsl"};
+      return {"common.glsl", "ward.glsl", "scene_light.glsl", "node_brdf_lit.glsl"};
+    case Model::bssrdf:
+      if (exact) return {"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"};
+      return {"common.glsl", "dipole.glsl", "scene_light.glsl", "node_bssrdf_lit.glsl"};
+    case Model::oss: break;
+  }
+  if (exact) return {"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"};
+  return {"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl"};
+}
+
+bool library_reads(Model m, Lighting l, std::string_view identifier) {
+  for (std::string_view file : library_files(m, l)) {
+    const std::string code = code_of(library_file(file));
+    for (std::size_t at = code.find(identifier); at != std::string::npos; at = code.find(identifier, at + 1)) {
+      const std::size_t end = at + identifier.size();
+      if ((at == 0 || !identifier_char(code[at - 1])) && (end == code.size() || !identifier_char(code[end])))
+        return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace oss::glsl
