@@ -1,11 +1,32 @@
-"""What differs between Blender 3.x (the Debian 3.4.1 we run) and 4.x, in one
-place: the node-group interface API (NodeTree.inputs/outputs in 3.x,
-NodeTree.interface.new_socket in 4.0+, documented in the 4.x API), and the
-anisotropic glossy lobe (its own node in 3.x, merged into Glossy in 4.0)."""
+"""What differs between the Blenders we support (3.4, 4.x, 5.x), in one place;
+no other module names a version-specific identifier
+(tests/python/test_compat_only.py greps for them):
+- the node-group interface (NodeTree.inputs/outputs in 3.x,
+  NodeTree.interface in 4.0+);
+- the anisotropic glossy lobe (its own node in 3.x, Glossy's in 4.0+);
+- EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
+  Next has no soft-shadow switch or shadow map sizes, and a material's
+  shadows read its shader with use_transparent_shadow, not shadow_method);
+- Principled v2 (4.0): "Subsurface Weight" and "Subsurface Scale" for 3.x's
+  "Subsurface", the Base Color for "Subsurface Color", and RANDOM_WALK_SKIN
+  for 3.x's RANDOM_WALK; Glass without SHARP (GGX at roughness 0)."""
 
 import bpy
 
-HAS_INTERFACE = bpy.app.version >= (4, 0, 0)
+VERSION = tuple(bpy.app.version)
+HAS_INTERFACE = VERSION >= (4, 0, 0)
+PRINCIPLED_V2 = VERSION >= (4, 0, 0)
+EEVEE_NEXT = VERSION >= (4, 2, 0)
+
+# Render engine ids, by the names the batch tool and the tests use.
+EEVEE = "BLENDER_EEVEE_NEXT" if (4, 2, 0) <= VERSION < (5, 0, 0) else "BLENDER_EEVEE"
+CYCLES = "CYCLES"
+ENGINES = {"eevee": EEVEE, "cycles": CYCLES}
+
+
+def blender_name():
+    """'Blender 4.3.2' (the report and the tests say which Blender rendered)."""
+    return f"Blender {bpy.app.version_string}"
 
 
 def clear_interface(tree):
@@ -34,3 +55,73 @@ def input_names(tree):
 # which took over its Anisotropy and Tangent inputs.
 ANISOTROPIC_BSDF = "ShaderNodeBsdfAnisotropic" if hasattr(bpy.types, "ShaderNodeBsdfAnisotropic") \
     else "ShaderNodeBsdfGlossy"
+
+
+def group_inputs(tree):
+    """{name: interface item} of a group's inputs; each has min_value,
+    max_value, default_value and description in every version."""
+    if HAS_INTERFACE:
+        return {i.name: i for i in tree.interface.items_tree if i.item_type == "SOCKET" and i.in_out == "INPUT"}
+    return {s.name: s for s in tree.inputs}
+
+
+def set_shadows_read_shader(mat, on):
+    """EEVEE: whether the material's shadows evaluate its shader (so that a
+    Transparent BSDF on shadow rays lets light through): shadow_method HASHED
+    in 3.x-4.1, use_transparent_shadow in EEVEE Next."""
+    if EEVEE_NEXT:
+        mat.use_transparent_shadow = on
+    else:
+        mat.shadow_method = "HASHED" if on else "OPAQUE"
+
+
+def shadows_read_shader(mat):
+    return mat.use_transparent_shadow if EEVEE_NEXT else mat.shadow_method == "HASHED"
+
+
+def eevee_hard_shadows(scene, map_size="2048"):
+    """EEVEE's sharpest shadows: 3.x-4.1 turn soft shadows off and size the
+    maps; EEVEE Next's shadows are virtual maps without those settings, and
+    it takes a light's own radius (the tests' lights have none)."""
+    if not EEVEE_NEXT:
+        scene.eevee.use_soft_shadows = False
+        scene.eevee.shadow_cube_size = map_size
+        scene.eevee.shadow_cascade_size = map_size
+
+
+def principled_subsurface(bsdf, radius, albedo):
+    """Full subsurface scattering on a Principled BSDF whose Base Color is
+    already `albedo`, with the per-channel `radius` (scene units) and the
+    random-walk method of 3.4 (4.x calls it RANDOM_WALK_SKIN; its new
+    RANDOM_WALK is another algorithm)."""
+    bsdf.inputs["Subsurface Radius"].default_value = radius
+    if PRINCIPLED_V2:
+        bsdf.inputs["Subsurface Weight"].default_value = 1.0
+        bsdf.inputs["Subsurface Scale"].default_value = 1.0
+        bsdf.subsurface_method = "RANDOM_WALK_SKIN"
+    else:
+        bsdf.inputs["Subsurface"].default_value = 1.0
+        bsdf.inputs["Subsurface Color"].default_value = (*albedo, 1.0)
+        bsdf.subsurface_method = "RANDOM_WALK"
+
+
+GLASS_HAS_SHARP = not PRINCIPLED_V2
+
+
+def sharp_glass(glass):
+    """A smooth dielectric boundary: SHARP in 3.x, GGX at roughness 0 in 4.x."""
+    if GLASS_HAS_SHARP:
+        glass.distribution = "SHARP"
+    else:
+        glass.distribution = "GGX"
+        glass.inputs["Roughness"].default_value = 0.0
+
+
+def reference_settings():
+    """How this Blender makes the comparison's reference materials (the
+    report records it beside the Blender that rendered)."""
+    sss = ("Principled v2: Subsurface Weight 1, Subsurface Scale 1, colour from Base Color, RANDOM_WALK_SKIN "
+           "(3.4's RANDOM_WALK)" if PRINCIPLED_V2 else
+           "Principled: Subsurface 1, Subsurface Color = Base Color, RANDOM_WALK")
+    glass = "Glass SHARP" if GLASS_HAS_SHARP else "Glass GGX at roughness 0 (3.4's SHARP)"
+    return {"principled-sss": sss, "groundtruth": glass + " around the volume", "eevee": EEVEE}

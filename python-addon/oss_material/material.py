@@ -6,7 +6,7 @@ Python: they run in any Blender)."""
 
 import bpy
 
-from . import params
+from . import compat, params
 from .nodes import group as groups
 
 NODE_NAME = "OSS Material"
@@ -195,7 +195,7 @@ def _bind(native, mat, node, model, mode, light, scene):
     """The mode's material settings and drivers."""
     # EEVEE: shadow maps that read the material, so that the body's thickness
     # transmittance (nodes/scene.py, through_body) reaches them.
-    mat.shadow_method = "HASHED" if mode == "scene" and native.reads_thickness(model, mode) else "OPAQUE"
+    compat.set_shadows_read_shader(mat, mode == "scene" and native.reads_thickness(model, mode))
     bind_units(mat, node, scene or bpy.context.scene)
     if mode == "exact":
         bind_light(mat, node, light)

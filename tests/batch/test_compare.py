@@ -47,6 +47,9 @@ def test_report_with_every_model(tmp_path):
         assert p.stdout.index(f"thickness bake ({engine})") < p.stdout.index(f"{'oss':14s} {engine}")
     assert "mm_per_unit 1000" in p.stdout and "32 rays" in p.stdout
     report = json.load(open(os.path.join(out, "metrics.json")))
+    # Which Blender rendered, and how it made the reference materials.
+    assert report["blender"].startswith("Blender ") and report["blender"][8].isdigit()
+    assert set(report["reference_settings"]) == {"principled-sss", "groundtruth", "eevee"}
     bakes = report["thickness_bake"]
     assert sorted(b["engine"] for b in bakes) == ["cycles", "eevee"]
     for b in bakes:
@@ -62,7 +65,7 @@ def test_report_with_every_model(tmp_path):
     assert ("groundtruth", "cycles") in timing and ("oss", "eevee") in timing
     html = open(os.path.join(out, "index.html")).read()
     assert "RMSE" in html and "frame_time.png" in html and "sheets/frame_0001.png" in html
-    assert "(sRGB, Filmic)" in html and "Thickness bake" in html
+    assert "(sRGB, Filmic)" in html and "Thickness bake" in html and f"Rendered by {report['blender']}" in html
     for sub, n in (("exr", 13), ("png", 13), ("diff", 12), ("sheets", 1)):
         assert len([f for f in os.listdir(os.path.join(out, sub)) if not f.startswith(".")]) >= n, sub
     assert "model" in p.stdout and "compile s" in p.stdout  # the timing table is printed

@@ -3,7 +3,8 @@
 # rest in background mode (-b).
 find_program(OSS_BLENDER blender)
 find_program(OSS_XVFB_RUN xvfb-run)
-set(OSS_BLENDER_ARGS --factory-startup --python-exit-code 1)
+# --python-use-system-env: Blender 4.x ignores PYTHONPATH without it (3.4 accepts it too).
+set(OSS_BLENDER_ARGS --factory-startup --python-use-system-env --python-exit-code 1)
 set(OSS_RUN_PYTEST ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py)
 
 if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)

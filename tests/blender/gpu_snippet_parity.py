@@ -11,8 +11,10 @@ Run (the gpu module draws only with a window, so under Xvfb, without -b):
 """
 
 import argparse
+import os
 import subprocess
 import sys
+import traceback
 
 REL_TOL, ABS_TOL, MIN_COS = 1e-4, 1e-7, 0.02
 W, H = 64, 32
@@ -133,8 +135,17 @@ def main():
 
 
 if __name__ == "__main__":
+    # A windowed Blender 4.3 does not quit on wm.quit_blender() from a startup
+    # script; os._exit quits every version, with the script's status.
+    status = 0
     try:
         main()
-    finally:
-        import bpy
-        bpy.ops.wm.quit_blender()
+    except SystemExit as exc:
+        print(exc)
+        status = 1
+    except Exception:
+        traceback.print_exc()
+        status = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)

@@ -13,11 +13,16 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ADDON_DIR = os.path.join(ROOT, "python-addon")
 AOVS = ("P", "N", "T", "V")
+if ADDON_DIR not in sys.path:
+    sys.path.insert(0, ADDON_DIR)
+
+from oss_material import compat  # noqa: E402  (every version difference; the tests name none)
+
+EEVEE, CYCLES = compat.EEVEE, compat.CYCLES
+ENGINES = [EEVEE, CYCLES]
 
 
 def use_addon():
-    if ADDON_DIR not in sys.path:
-        sys.path.insert(0, ADDON_DIR)
     import oss_material
     return oss_material
 

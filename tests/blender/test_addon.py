@@ -66,7 +66,7 @@ def test_assign_skin1_and_its_sockets(addon):
     node = materials.find_node(mat)
     # Names, defaults, ranges and tooltips come from the core's table.
     table = {r["name"]: r for r in oss.param_table()}
-    group_inputs = {s.name: s for s in node.node_tree.inputs}
+    group_inputs = su.compat.group_inputs(node.node_tree)
     assert tuple(node.inputs["sigma_a"].default_value) == pytest.approx((0.032, 0.17, 0.48))
     assert group_inputs["rho_ts"].min_value == table["rho_ts"]["min"]
     assert group_inputs["rho_ts"].max_value == table["rho_ts"]["max"]

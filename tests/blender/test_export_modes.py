@@ -19,7 +19,7 @@ import scene_util as su
 
 MODELS = ["brdf", "bssrdf", "oss"]
 TARGETS = ["gles300", "gles100", "vk450"]
-ENGINES = ["BLENDER_EEVEE", "CYCLES"]
+ENGINES = su.ENGINES
 
 
 @pytest.fixture

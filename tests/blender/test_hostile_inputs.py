@@ -18,7 +18,7 @@ HOSTILE = (float("nan"), 1e30, -1e30)
 @pytest.fixture(scope="module")
 def world():
     scene, sphere, plane, key = su.build(16, 12)
-    scene.eevee.use_soft_shadows = False
+    su.compat.eevee_hard_shadows(scene)
     addon = su.use_addon()
     addon.register()
     yield dict(scene=scene, objects=[sphere, plane])
@@ -40,7 +40,7 @@ def _set(socket, value):
         socket.default_value = value
 
 
-@pytest.mark.parametrize("engine", ["BLENDER_EEVEE", "CYCLES"])
+@pytest.mark.parametrize("engine", su.ENGINES)
 @pytest.mark.parametrize("mode", ["scene", "exact"])
 @pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
 def test_every_input_hostile_renders_finite_and_nonnegative(world, engine, model, mode, tmp_path):
@@ -65,7 +65,7 @@ def test_every_input_hostile_renders_finite_and_nonnegative(world, engine, model
     assert not bad, f"{model} {mode} {engine}: NaN or negative pixels with " + " / ".join(bad)
 
 
-@pytest.mark.parametrize("engine", ["BLENDER_EEVEE", "CYCLES"])
+@pytest.mark.parametrize("engine", su.ENGINES)
 @pytest.mark.parametrize("mode", ["scene", "exact"])
 @pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
 def test_every_input_at_the_ends_of_its_range_renders_finite_and_nonnegative(world, engine, model, mode, tmp_path):

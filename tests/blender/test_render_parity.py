@@ -14,7 +14,7 @@ import pytest
 import scene_util as su
 
 REL_TOL, ABS_TOL, MIN_COS = 1e-3, 1e-6, 0.02
-ENGINES = ["BLENDER_EEVEE", "CYCLES"]
+ENGINES = su.ENGINES
 PRESETS = ["skin1", "marble", "ketchup"]
 RESULTS = {}
 

@@ -12,14 +12,14 @@ import pytest
 
 import scene_util as su
 
-ENGINES = ["BLENDER_EEVEE", "CYCLES"]
+ENGINES = su.ENGINES
 
 
 @pytest.fixture
 def addon():
     scene, sphere, plane, key = su.build(48, 36)
     key.data.shadow_soft_size = 0.0
-    scene.eevee.use_soft_shadows = False
+    su.compat.eevee_hard_shadows(scene)
     scene.cycles.light_sampling_threshold = 0.0
     mod = su.use_addon()
     mod.register()
@@ -112,7 +112,7 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
         addon["key"].location = (0.5, 2.5, 1.5)  # behind the shell
     mat = _assign(addon, model="oss", preset="skin1", mode=mode, light="Key")
     node = materials.find_node(mat)
-    if mode == "exact" or engine == "BLENDER_EEVEE":
+    if mode == "exact" or engine == su.EEVEE:
         # The Ward lobe has no length in it, but EEVEE draws a point light's
         # highlight with a minimum light size in Blender units (measured: the
         # highlight of the centimetre scene is up to 2x dimmer); and the
@@ -132,7 +132,7 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
     # 100x). EEVEE's shadow-map texels and biases are in Blender units: at
     # shadow edges (1.5% of the pixels, measured) the two scales differ.
     close = np.all(np.isclose(centimetres, metres, rtol=2e-3, atol=2e-4), axis=1)
-    assert close.mean() > (0.97 if engine == "BLENDER_EEVEE" else 1.0 - 1e-9), close.mean()
+    assert close.mean() > (0.97 if engine == su.EEVEE else 1.0 - 1e-9), close.mean()
 
 
 @pytest.mark.parametrize("mode", ["scene", "exact"])

@@ -24,7 +24,7 @@ import pytest
 
 import scene_util as su
 
-ENGINES = ["BLENDER_EEVEE", "CYCLES"]
+ENGINES = su.ENGINES
 W, H = 64, 48
 RESULTS = {}
 ADD_REL = 1e-3          # additivity, relative (the issue's bound)
@@ -58,9 +58,7 @@ def world(tmp_path_factory):
     scene, sphere, plane, key = su.build(W, H)
     key.data.shadow_soft_size = 0.0
     spot, sun = _add_lights(scene)
-    scene.eevee.use_soft_shadows = False
-    scene.eevee.shadow_cube_size = "2048"
-    scene.eevee.shadow_cascade_size = "2048"
+    su.compat.eevee_hard_shadows(scene, "2048")
     scene.cycles.seed = 7
     # Cycles' default 0.01 terminates light samples below it at random:
     # unbiased, but noise in every one-sample render.
@@ -131,7 +129,7 @@ def test_three_lights_are_the_sum_of_one_light_renders(world, engine, model):
     hit = together[:, 3] > 0.5
     got = together[:, :3]
     assert np.all(np.isfinite(got)) and np.all(got >= 0.0)
-    if engine == "BLENDER_EEVEE":
+    if engine == su.EEVEE:
         err = np.abs(got[hit] - total[hit]) / np.maximum(total[hit], 1e-3)
         rel = float(err.max())
     else:
@@ -237,7 +235,7 @@ SPHERE_T = 0.002  # m: a thin shell, so that light through the sphere shows
 # EEVEE integrates a point light as a sphere of a minimum radius and a sun as
 # a disc (LTC, Heitz et al. 2016): 1e-3 relative from a point near the
 # horizon (NoL down to 0.02, where values are smallest), 1.7e-3 measured.
-PLAIN_TOL = {"CYCLES": 1e-3, "BLENDER_EEVEE": 3e-3}
+PLAIN_TOL = {su.CYCLES: 1e-3, su.EEVEE: 3e-3}
 
 
 def _set_thickness(obj, t):
@@ -296,7 +294,7 @@ def test_lambert_and_translucent_terms_match_the_core(world, engine, model):
             assert np.all(np.isfinite(got)) and np.all(got >= 0.0)
             err = np.abs(got - want) / (np.abs(want) + 1e-4)
             plain = ok & (crossings == 0)
-            if not (engine == "BLENDER_EEVEE" and light.data.type == "SPOT"):
+            if not (engine == su.EEVEE and light.data.type == "SPOT"):
                 worst[light.name] = float(err[plain].max())
             else:
                 inner = plain & (np.array([-np.dot(l, np.array(cl.direction)) for l in Ld]) > 0.95)

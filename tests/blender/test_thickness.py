@@ -216,8 +216,7 @@ def test_failed_bake_keeps_the_existing_attribute(th):
     # A failure after the modifiers were switched to render levels: an empty
     # geometry-nodes tree leaves nothing for the rays to hit.
     tree = bpy.data.node_groups.new("Nothing", "GeometryNodeTree")
-    tree.outputs.new("NodeSocketGeometry", "Geometry") if hasattr(tree, "outputs") else \
-        tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    su.compat.new_socket(tree, "Geometry", "OUTPUT", "NodeSocketGeometry")
     tree.nodes.new("NodeGroupOutput")
     nodes = sphere.modifiers.new("Empty", "NODES")
     nodes.node_group = tree

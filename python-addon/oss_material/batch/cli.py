@@ -206,7 +206,8 @@ class Worker:
         self.plan = os.path.join(job.out, f".plan-{os.getpid()}-{next(_plans)}.json")
         with open(self.plan, "w") as f:
             json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
-        self.cmd = [blender, "-b", "--factory-startup", "--python-exit-code", "1",
+        # --python-use-system-env: Blender 4.x ignores PYTHONPATH (the native module) without it.
+        self.cmd = [blender, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
                     "--python", os.path.join(HERE, "worker.py"), "--", self.plan]
 
     def run(self):
@@ -241,6 +242,8 @@ class Worker:
             self.current = json.loads(line[10:])
         elif line.startswith("OSS_ERROR "):
             raise SceneFailure(json.loads(line[10:])["error"])
+        elif line.startswith("OSS_SETUP "):
+            _append(self.timing_log, {"kind": "setup"} | json.loads(line[10:]))
         elif line.startswith("OSS_BAKE "):
             rec = json.loads(line[9:])
             print(bake_line(rec), flush=True)

@@ -128,6 +128,13 @@ def _log(job):
     return [json.loads(line) for line in open(path) if line.strip()]
 
 
+def setup_record(job):
+    """The Blender of the run's latest worker and how it made the reference
+    materials (compat.reference_settings), or None."""
+    setups = [rec for rec in _log(job) if rec.get("kind") == "setup"]
+    return setups[-1] if setups else None
+
+
 def bake_rows(job):
     """The thickness bakes (or kept attributes) of the log: the latest per
     engine and object (each Blender process bakes once, before rendering)."""
@@ -288,17 +295,20 @@ def build(job):
                         "psnr": statistics.mean(m["psnr"] for m in ms),
                         "ssim": statistics.mean(m["ssim"] for m in ms)})
     missing = missing_timings(job)
+    setup = setup_record(job)
     _write_text(os.path.join(out, "metrics.json"), json.dumps({
+        "blender": setup["blender"] if setup else None,
+        "reference_settings": setup["settings"] if setup else None,
         "metrics": summary, "groundtruth_noise_rmse": noise,
         "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
         "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
         "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2))
     index = os.path.join(out, "index.html")
-    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing))
+    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing, setup))
     return index
 
 
-def _html(job, summary, rows, sheets, noise, bakes=(), missing=()):
+def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None):
     e = html.escape
     parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -308,6 +318,9 @@ def _html(job, summary, rows, sheets, noise, bakes=(), missing=()):
              f"{e(job.camera)}; models at {job.samples} samples, ground truth: Cycles path tracing of the exact "
              f"medium at {job.groundtruth_samples} samples. Images: linear EXR in <code>exr/</code>, display PNGs "
              f"({DISPLAY}, {e(job.view)}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
+    if setup:
+        parts.append(f"<p>Rendered by {e(setup['blender'])}; reference materials: " +
+                     "; ".join(f"{e(k)}: {e(v)}" for k, v in setup["settings"].items()) + ".</p>")
     if noise:
         parts.append(f"<p>Ground truth residual noise (RMSE of the {job.groundtruth_samples}-sample mean, from two "
                      f"independent halves): {statistics.mean(noise):.4f} on average over {len(noise)} frame(s); "

@@ -23,8 +23,10 @@ import traceback
 
 import bpy
 
-EEVEE, CYCLES = "BLENDER_EEVEE", "CYCLES"
-ENGINE_IDS = {"eevee": EEVEE, "cycles": CYCLES}
+
+
+# oss_material.compat, bound by main() once the add-on is on sys.path.
+compat = None
 
 
 def _emit(tag, **data):
@@ -146,10 +148,7 @@ class Materials:
                                              eta=self.optics.eta)
             # Mean free path 1/sigma_tr (mm) in scene units.
             radius = [1.0 / max(s, 1e-6) / self.mm_per_unit for s in c["sigma_tr"]]
-            bsdf.inputs["Subsurface"].default_value = 1.0
-            bsdf.inputs["Subsurface Radius"].default_value = radius
-            bsdf.inputs["Subsurface Color"].default_value = (*albedo, 1.0)
-            bsdf.subsurface_method = "RANDOM_WALK"
+            compat.principled_subsurface(bsdf, radius, albedo)
         return mat
 
     def _principled_sss(self):
@@ -164,7 +163,7 @@ class Materials:
         t.nodes.clear()
         out = t.nodes.new("ShaderNodeOutputMaterial")
         glass = t.nodes.new("ShaderNodeBsdfGlass")
-        glass.distribution = "SHARP"
+        compat.sharp_glass(glass)
         glass.inputs["IOR"].default_value = self.optics.eta
         glass.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
         t.links.new(glass.outputs[0], out.inputs["Surface"])
@@ -190,7 +189,7 @@ class Materials:
 
 def _configure(scene, engine, model, plan):
     scene.render.engine = engine
-    if engine == CYCLES:
+    if engine == compat.CYCLES:
         c = scene.cycles
         c.use_denoising = False
         c.device = "CPU"
@@ -351,7 +350,10 @@ def main():
     import character
     import oss_material
     from oss_material.native import load
+    global compat
+    from oss_material import compat
     native = load()
+    _emit("OSS_SETUP", blender=compat.blender_name(), settings=compat.reference_settings())
     oss_material.register()
     try:
         objs = _load_scene(plan, character)
@@ -377,7 +379,7 @@ def main():
         bake_thickness(targets, plan["images"][0][0], 1000.0 * scene.unit_settings.scale_length)
     warmed = set()
     for engine_name, model, frame, path in plan["images"]:
-        engine = ENGINE_IDS[engine_name]
+        engine = compat.ENGINES[engine_name]
         _emit("OSS_START", engine=engine_name, model=model, frame=frame)
         # Fault injection for the tests: Blender dies inside this image.
         if os.environ.get("OSS_COMPARE_CRASH_IN") == f"{model}:{engine_name}:{frame}":
