@@ -21,12 +21,13 @@ WIDTH, HEIGHT = 32, 24
 
 
 def eevee_engine():
-    """EEVEE's engine id: BLENDER_EEVEE_NEXT in 4.2-4.5, BLENDER_EEVEE before and in 5.x."""
-    engine = "BLENDER_EEVEE_NEXT" if (4, 2) <= bpy.app.version[:2] < (5, 0) else "BLENDER_EEVEE"
+    """EEVEE's engine id in this Blender (oss_material.compat: every version
+    difference lives there), checked against the engines Blender lists."""
+    from oss_material import compat
     known = {e.identifier for e in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
-    if engine not in known:
-        raise RuntimeError(f"Blender {bpy.app.version_string} has no engine {engine}; engines: {sorted(known)}")
-    return engine
+    if compat.EEVEE not in known:
+        raise RuntimeError(f"{compat.blender_name()} has no engine {compat.EEVEE}; engines: {sorted(known)}")
+    return compat.EEVEE
 
 
 def build_scene():
