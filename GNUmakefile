@@ -7,6 +7,8 @@
 #   make addon  deps + build + dist/oss_material-VERSION.zip, the installable add-on
 #   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
 #   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
+#   make test-blenders  the smoke render and the Blender tests on Blender 4.3 and 5.2 (root;
+#                       cached Debian chroots, tools/blender-chroot; not yet part of make test)
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
 
 BUILD_DIR ?= build
@@ -23,7 +25,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench addon docs-images readme clean
+.PHONY: all deps build test demo bench addon docs-images readme test-blenders clean
 
 all: build
 
@@ -74,6 +76,29 @@ bench: build
 docs-images: build
 	PYTHONPATH=python-addon $(PYTHON) -m oss_material.batch.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
+
+# Blender 4.3 (Debian 13 trixie) and 5.2 (Debian sid) in cached chroots made by
+# tools/blender-chroot (under /var/cache/oss-material/chroots, outside the clone):
+# the module is built inside each with that chroot's Python into build-SUITE/,
+# then the smoke render and CTest's blender.* tests run there. Root only. Not
+# yet run by `make test`: README "Blender versions" lists what still fails.
+BLENDER_SUITES ?= trixie sid
+BLENDER_CHROOT := tools/blender-chroot
+BLENDER_SUITE_TARGETS := $(addprefix test-blender-,$(BLENDER_SUITES))
+.PHONY: $(BLENDER_SUITE_TARGETS)
+
+test-blenders: $(BLENDER_SUITE_TARGETS)
+
+$(BLENDER_SUITE_TARGETS): test-blender-%:
+	$(BLENDER_CHROOT) ensure $*
+	$(BLENDER_CHROOT) info $*
+	$(BLENDER_CHROOT) run $* -- cmake -S . -B build-$* -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
+	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF
+	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_python oss-glsl addon
+	$(BLENDER_CHROOT) run $* -- env PYTHONPATH=$(CURDIR)/python-addon:$(CURDIR)/build-$*/plugin \
+	  blender -b --factory-startup --python-use-system-env --python-exit-code 1 \
+	  --python tests/blender/smoke_render.py
+	$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(JOBS) -R '^blender\.'
 
 # The README's parameter and input tables, from the core's table and the
 # add-on's inputs (tests/python/test_readme_tables.py fails when stale).

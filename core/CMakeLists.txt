@@ -12,9 +12,13 @@ target_link_libraries(oss_core PUBLIC glm::glm)
 target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_core)
 
-# The thickness bake (ray casting with Embree 3, Debian's libembree-dev), a
+# The thickness bake (ray casting with Embree 3 on Debian 12, Embree 4 on 13 and
+# later; Debian's libembree-dev), a
 # library of its own so that oss::core does not depend on Embree.
-find_package(embree 3 CONFIG REQUIRED)
+find_package(embree 4 CONFIG QUIET)  # Debian 13 and later
+if(NOT embree_FOUND)
+  find_package(embree 3 CONFIG REQUIRED)  # Debian 12
+endif()
 find_package(Threads REQUIRED)
 add_library(oss_thickness STATIC src/thickness.cpp)
 add_library(oss::thickness ALIAS oss_thickness)
@@ -22,5 +26,6 @@ target_compile_features(oss_thickness PUBLIC cxx_std_17)
 target_include_directories(oss_thickness PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:include>)
 target_link_libraries(oss_thickness PUBLIC glm::glm PRIVATE embree Threads::Threads)
+target_compile_definitions(oss_thickness PRIVATE OSS_EMBREE_MAJOR=${embree_VERSION_MAJOR})
 target_compile_options(oss_thickness PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_thickness)

@@ -105,9 +105,8 @@ def build(scene=None, variant="skin", frames=FRAMES, resolution=(960, 540)):
     closeup = camera("CloseUp", (0.0, -1.8, 1.55), (0.0, 0.0, 1.5), 50.0)  # head and shoulders fill the frame
     scene.camera = full
 
-    world = bpy.data.worlds.new("World")
-    world.color = (0.0, 0.0, 0.0)
-    scene.world = world
+    from oss_material import compat  # the worker puts the add-on on sys.path first
+    scene.world = compat.new_world("World", (0.0, 0.0, 0.0))
     r = scene.render
     r.resolution_x, r.resolution_y, r.resolution_percentage = resolution[0], resolution[1], 100
     r.film_transparent = True

@@ -2,7 +2,11 @@
 // oss/thickness.h for the definition and its citations).
 #include "oss/thickness.h"
 
+#if OSS_EMBREE_MAJOR >= 4
+#include <embree4/rtcore.h>
+#else
 #include <embree3/rtcore.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -236,8 +240,10 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
       const double phi = 2.0 * kPi * phase;
       const glm::dvec3 d = cos_t * axis + sin_t * (std::cos(phi) * b1 + std::sin(phi) * b2);
 
+#if RTC_VERSION_MAJOR < 4
       RTCIntersectContext context;
       rtcInitIntersectContext(&context);
+#endif
       RTCRayHit rh{};
       rh.ray.org_x = static_cast<float>(of.x);
       rh.ray.org_y = static_cast<float>(of.y);
@@ -250,7 +256,11 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
       rh.ray.mask = 0xFFFFFFFFu;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+#if RTC_VERSION_MAJOR >= 4
+      rtcIntersect1(scene.get(), &rh);  // Embree 4: no context; geometry filters still run
+#else
       rtcIntersect1(scene.get(), &context, &rh);
+#endif
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;  // exits nowhere within max_distance: ignored
       const glm::dvec3 x = o + static_cast<double>(rh.ray.tfar) * d;
       sum += std::min(glm::length(x - p), max_distance);

@@ -7,6 +7,9 @@ no other module names a version-specific identifier
 - EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
   Next has no soft-shadow switch or shadow map sizes, and a material's
   shadows read its shader with use_transparent_shadow, not shadow_method);
+- 5.x: an image format's media type comes before its file format (multilayer
+  EXR is MULTI_LAYER_IMAGE's), and a new world has a node tree whose grey
+  Background overrides world.color;
 - Principled v2 (4.0): "Subsurface Weight" and "Subsurface Scale" for 3.x's
   "Subsurface", the Base Color for "Subsurface Color", and RANDOM_WALK_SKIN
   for 3.x's RANDOM_WALK; Glass without SHARP (GGX at roughness 0)."""
@@ -125,3 +128,26 @@ def reference_settings():
            "Principled: Subsurface 1, Subsurface Color = Base Color, RANDOM_WALK")
     glass = "Glass SHARP" if GLASS_HAS_SHARP else "Glass GGX at roughness 0 (3.4's SHARP)"
     return {"principled-sss": sss, "groundtruth": glass + " around the volume", "eevee": EEVEE}
+
+
+def set_exr(image_settings, multilayer=False):
+    """32-bit float EXR output (ZIP), multilayer (every pass) or plain RGBA;
+    5.x picks the media type before the file format."""
+    if hasattr(image_settings, "media_type"):
+        image_settings.media_type = "MULTI_LAYER_IMAGE" if multilayer else "IMAGE"
+    image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
+    image_settings.color_depth = "32"
+    image_settings.exr_codec = "ZIP"
+
+
+def new_world(name, color):
+    """A world of one flat colour in every version: 5.x gives a new world a
+    node tree, whose Background (grey) would override world.color."""
+    world = bpy.data.worlds.new(name)
+    world.color = color
+    if world.node_tree is not None:
+        for node in world.node_tree.nodes:
+            if node.type == "BACKGROUND":
+                node.inputs["Color"].default_value = (*color, 1.0)
+                node.inputs["Strength"].default_value = 1.0
+    return world

@@ -74,9 +74,7 @@ def build(width=64, height=48):
     r.resolution_x, r.resolution_y, r.resolution_percentage = width, height, 100
     r.filter_size = 0.01
     r.film_transparent = True  # background alpha 0: the hit mask
-    r.image_settings.file_format = "OPEN_EXR_MULTILAYER"
-    r.image_settings.color_depth = "32"
-    r.image_settings.exr_codec = "ZIP"
+    compat.set_exr(r.image_settings, multilayer=True)
     scene.view_settings.view_transform = "Standard"
     scene.view_settings.look = "None"
     scene.view_settings.exposure = 0.0
@@ -86,9 +84,7 @@ def build(width=64, height=48):
     scene.cycles.pixel_filter_type = "BOX"
     scene.cycles.max_bounces = 0
     scene.eevee.taa_render_samples = 1
-    world = bpy.data.worlds.new("World")
-    world.color = (0.0, 0.0, 0.0)
-    scene.world = world
+    scene.world = compat.new_world("World", (0.0, 0.0, 0.0))
     return scene, sphere, plane, light
 
 

@@ -48,17 +48,11 @@ def build_scene():
     cam.rotation_euler = (math.pi / 2, 0.0, 0.0)
     scene.collection.objects.link(cam)
     scene.camera = cam
-    world = bpy.data.worlds.new("World")
-    world.color = (0.0, 0.0, 0.0)
-    if world.node_tree:  # 5.x: new worlds have nodes (a grey background)
-        for node in world.node_tree.nodes:
-            if node.type == "BACKGROUND":
-                node.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
-    scene.world = world
+    from oss_material import compat
+    scene.world = compat.new_world("World", (0.0, 0.0, 0.0))
     r = scene.render
     r.resolution_x, r.resolution_y, r.resolution_percentage = WIDTH, HEIGHT, 100
-    r.image_settings.file_format = "OPEN_EXR"
-    r.image_settings.color_depth = "32"
+    compat.set_exr(r.image_settings)
     scene.view_settings.view_transform = "Standard"
     return scene, sphere
 

@@ -21,6 +21,7 @@ KNOWN = [
     r"\buse_soft_shadows\b|\bshadow_cube_size\b|\bshadow_cascade_size\b",  # EEVEE (legacy) settings
     r"ShaderNodeBsdfAnisotropic",                   # the 3.x anisotropic node
     r"bpy\.app\.version\b",                         # version tests themselves
+    r"\bmedia_type\b",                               # 5.x image formats
 ]
 
 

@@ -363,10 +363,8 @@ def main():
         os._exit(3)
     scene = objs["scene"]
     r = scene.render
-    r.image_settings.file_format = "OPEN_EXR"
+    compat.set_exr(r.image_settings)
     r.image_settings.color_mode = "RGBA"
-    r.image_settings.color_depth = "32"
-    r.image_settings.exr_codec = "ZIP"
     mats = Materials(native, plan["preset"] or objs["preset"], objs["light"], character.MM_PER_UNIT,
                      objs["light_radius"], plan["texture"])
     targets = objs["meshes"]
