@@ -2,6 +2,7 @@
 #include "library.h"
 
 #include <cctype>
+#include <map>
 #include <stdexcept>
 
 #include "embedded_shaders.h"
@@ -26,6 +27,19 @@ std::string code_of(std::string_view src) {
     if (i < src.size()) out += src[i];
   }
   return out;
+}
+
+// The code of a library file, stripped once per process (the generator asks
+// for every table row of every shader it writes).
+const std::string& code_of_file(std::string_view file) {
+  static const std::map<std::string_view, std::string> kCode = [] {
+    std::map<std::string_view, std::string> code;
+    for (const auto& s : embedded_shaders()) code.emplace(s.file, code_of(s.source));
+    return code;
+  }();
+  const auto it = kCode.find(file);
+  if (it == kCode.end()) throw std::logic_error("embedded shader missing: " + std::string(file));
+  return it->second;
 }
 
 }  // namespace
@@ -53,7 +67,7 @@ std::vector<std::string_view> library_files(Model m, Lighting l) {
 
 bool library_reads(Model m, Lighting l, std::string_view identifier) {
   for (std::string_view file : library_files(m, l)) {
-    const std::string code = code_of(library_file(file));
+    const std::string& code = code_of_file(file);
     for (std::size_t at = code.find(identifier); at != std::string::npos; at = code.find(identifier, at + 1)) {
       const std::size_t end = at + identifier.size();
       if ((at == 0 || !identifier_char(code[at - 1])) && (end == code.size() || !identifier_char(code[end])))

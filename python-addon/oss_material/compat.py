@@ -48,12 +48,6 @@ def new_socket(tree, name, in_out, socket_type):
     return sockets.new(socket_type, name)
 
 
-def input_names(tree):
-    if HAS_INTERFACE:
-        return [i.name for i in tree.interface.items_tree if i.item_type == "SOCKET" and i.in_out == "INPUT"]
-    return [s.name for s in tree.inputs]
-
-
 # An anisotropic glossy BSDF: 3.x's Anisotropic BSDF, or 4.0's Glossy BSDF,
 # which took over its Anisotropy and Tangent inputs.
 ANISOTROPIC_BSDF = "ShaderNodeBsdfAnisotropic" if hasattr(bpy.types, "ShaderNodeBsdfAnisotropic") \
@@ -76,10 +70,6 @@ def set_shadows_read_shader(mat, on):
         mat.use_transparent_shadow = on
     else:
         mat.shadow_method = "HASHED" if on else "OPAQUE"
-
-
-def shadows_read_shader(mat):
-    return mat.use_transparent_shadow if EEVEE_NEXT else mat.shadow_method == "HASHED"
 
 
 def eevee_hard_shadows(scene, map_size="2048"):
