@@ -27,6 +27,13 @@ CYCLES = "CYCLES"
 ENGINES = {"eevee": EEVEE, "cycles": CYCLES}
 
 
+def film_rounding(engine):
+    """The largest relative rounding of a pixel in `engine`'s render result:
+    EEVEE Next (4.2+) keeps its film at half precision, even for 32-bit EXR
+    output (2^-11); Cycles and 3.x-4.1 EEVEE keep float (2^-24)."""
+    return 2.0 ** -11 if (engine == EEVEE and EEVEE_NEXT) else 2.0 ** -24
+
+
 def blender_name():
     """'Blender 4.3.2' (the report and the tests say which Blender rendered)."""
     return f"Blender {bpy.app.version_string}"

@@ -88,15 +88,23 @@ def build(width=64, height=48):
     return scene, sphere, plane, light
 
 
-# Shading inputs are rendered as emission into the float32 Combined pass:
-# EEVEE stores AOVs as half floats (checked: its P AOV is fp16-exact), too
-# coarse for a 1e-3 comparison. Encoded positive (Cycles skips negative
-# emission): vectors as 0.5 v + 0.5, positions as P + 16.
-P_OFFSET = 16.0
+# Shading inputs are rendered as emission into the Combined pass, each vector
+# in two renders that survive half-precision film: EEVEE Next stores every
+# pass at half precision even in a 32-bit EXR (a position stored as P + 16
+# keeps 1/64 of a unit), and EEVEE's AOVs are half floats in every version. Each
+# component x in [lo, lo + span) maps to u = (x - lo) / span in [0, 1) (span a
+# power of two, so the scaling is exact), then
+#   coarse = floor(1024 u) / 1024   (a multiple of 2^-10: exact in half)
+#   fine   = fract(1024 u)          (rounded to half: error <= 2^-12)
+# and u = coarse + fine / 1024 to within 2^-22 of the span: 3.8e-6 for
+# positions, 4.8e-7 for unit vectors, in every engine and version.
+# Emission is kept positive (Cycles skips negative emission).
+INPUT_RANGES = {"P": (-8.0, 16.0), "N": (-1.0, 2.0), "T": (-1.0, 2.0), "V": (-1.0, 2.0)}
+INPUT_LEVELS = 1024.0
 
 
-def _input_material(name):
-    mat = bpy.data.materials.new(f"OSS input {name}")
+def _input_material(name, level):
+    mat = bpy.data.materials.new(f"OSS input {name} {level}")
     mat.use_nodes = True
     t = mat.node_tree
     t.nodes.clear()
@@ -108,35 +116,46 @@ def _input_material(name):
     tangent.direction_type, tangent.axis = "RADIAL", "Z"
     source = {"P": geo.outputs["Position"], "N": geo.outputs["Normal"], "T": tangent.outputs["Tangent"],
               "V": geo.outputs["Incoming"]}[name]
-    enc = t.nodes.new("ShaderNodeVectorMath")
-    if name == "P":
-        enc.operation = "ADD"
-        enc.inputs[1].default_value = (P_OFFSET,) * 3
-    else:
-        enc.operation = "MULTIPLY_ADD"
-        enc.inputs[1].default_value = (0.5,) * 3
-        enc.inputs[2].default_value = (0.5,) * 3
-    t.links.new(source, enc.inputs[0])
-    t.links.new(enc.outputs[0], emission.inputs["Color"])
+    lo, span = INPUT_RANGES[name]
+    scaled = t.nodes.new("ShaderNodeVectorMath")  # 1024 u = (x - lo) * (1024 / span)
+    scaled.operation = "MULTIPLY_ADD"
+    scaled.inputs[1].default_value = (INPUT_LEVELS / span,) * 3
+    scaled.inputs[2].default_value = (-lo * INPUT_LEVELS / span,) * 3
+    t.links.new(source, scaled.inputs[0])
+    part = t.nodes.new("ShaderNodeVectorMath")
+    part.operation = "FLOOR" if level == "coarse" else "FRACTION"
+    t.links.new(scaled.outputs[0], part.inputs[0])
+    result = part.outputs[0]
+    if level == "coarse":
+        div = t.nodes.new("ShaderNodeVectorMath")
+        div.operation = "SCALE"
+        div.inputs["Scale"].default_value = 1.0 / INPUT_LEVELS
+        t.links.new(part.outputs[0], div.inputs[0])
+        result = div.outputs[0]
+    t.links.new(result, emission.inputs["Color"])
     t.links.new(emission.outputs[0], out.inputs["Surface"])
     return mat
 
 
 def render_inputs(scene, engine, objects, folder):
-    """{name: (h*w, 3) float64} shading inputs P, N, T, V as `engine` sees them."""
+    """{name: (h*w, 3) float64} shading inputs P, N, T, V as `engine` sees them
+    (eight renders; see INPUT_RANGES for the encoding and its precision)."""
     import numpy as np
     saved = {o.name: [s.material for s in o.material_slots] for o in objects}
     out = {}
     try:
-        for name in AOVS:
-            mat = _input_material(name)
-            for o in objects:
-                for slot in o.material_slots:
-                    slot.material = mat
-            px = read_combined(render(scene, engine, os.path.join(folder, f"input_{engine}_{name}.exr")))
-            rgb = px[:, :3].astype(np.float64)
-            out[name] = rgb - P_OFFSET if name == "P" else (rgb - 0.5) * 2.0
-            bpy.data.materials.remove(mat)
+        for name in INPUT_RANGES:
+            u = 0.0
+            for level, weight in (("coarse", 1.0), ("fine", 1.0 / INPUT_LEVELS)):
+                mat = _input_material(name, level)
+                for o in objects:
+                    for slot in o.material_slots:
+                        slot.material = mat
+                path = os.path.join(folder, f"input_{engine}_{name}_{level}.exr")
+                u = u + weight * read_combined(render(scene, engine, path))[:, :3].astype(np.float64)
+                bpy.data.materials.remove(mat)
+            lo, span = INPUT_RANGES[name]
+            out[name] = lo + span * u
     finally:
         for o in objects:
             for slot, m in zip(o.material_slots, saved[o.name]):

@@ -1,8 +1,10 @@
 """Pixel parity with the core (the heart of the add-on): the test scene is
 rendered with each model and three presets in EEVEE and Cycles, and every
 pixel is compared with the core's evaluation of the shading inputs that the
-same renderer saw (rendered into float32 passes first). Tolerance 1e-3
-relative (+1e-6 absolute); pixels whose NoV or NoL is within 0.02 of 0 are
+same renderer saw (captured exactly, see scene_util.render_inputs).
+Tolerance 1e-3 relative (+1e-6 absolute), or four times the film's rounding
+where that is coarser (EEVEE Next's half-precision film: 4 * 2^-11 = 1.95e-3,
+measured up to 9.7e-4 on 4.3 and 5.2); pixels whose NoV or NoL is within 0.02 of 0 are
 checked for finiteness only (float rounding of the cosines dominates there)."""
 
 import os
@@ -69,8 +71,9 @@ def _compare(world, engine, model, preset, tag):
     rel = float(np.max(err / np.maximum(np.abs(want[cond]), 1e-3)))
     RESULTS[f"{model} {engine} {preset}"] = rel
     assert hit.sum() > 1000 and cond.sum() > 900
-    bad = err > REL_TOL * np.abs(want[cond]) + ABS_TOL
-    assert not bad.any(), (f"{model} {engine} {preset}: {int(bad.any(axis=1).sum())} pixels off; max rel {rel:.2e}; "
+    rel_tol = max(REL_TOL, 4.0 * su.compat.film_rounding(engine))
+    bad = err > rel_tol * np.abs(want[cond]) + ABS_TOL
+    assert not bad.any(), (f"{model} {engine} {preset}: {int(bad.any(axis=1).sum())} pixels off; max rel {rel:.2e} (tolerance {rel_tol:.2e}); "
                            f"first: got {got[cond][bad.any(axis=1)][0]}, core {want[cond][bad.any(axis=1)][0]}")
     return got
 
