@@ -5,6 +5,7 @@ earlier files intact. And the exact mode's driven key light: a negative or
 NaN power or a NaN colour renders as 0 (never NaN or negative) in EEVEE and
 Cycles, and Check names the light."""
 
+import json
 import math
 import os
 import resource
@@ -135,19 +136,39 @@ def _export_view(world, tmp_path, view):
     return mat, path
 
 
+def _check_textures(path, want):
+    """The view's lookup textures beside the shader, with their manifest,
+    exactly when the view samples any: which views do depends on Blender's
+    OCIO config, not on the export (3.4's Standard reads the sRGB curve from
+    a 1D LUT file, 4.x's computes it and needs no texture; Filmic has a 3D
+    LUT in every supported Blender)."""
+    manifest = path + ".textures.json"
+    if not want["textures"]:
+        assert not os.path.lexists(manifest)
+        return
+    for t in want["textures"]:
+        assert _read(f"{path}.{t['sampler']}.f32") == bytes(t["values"])
+    with open(manifest, encoding="utf-8") as f:
+        listed = json.load(f)["textures"]
+    assert [e["sampler"] for e in listed] == [t["sampler"] for t in want["textures"]]
+    for entry, t in zip(listed, want["textures"]):
+        assert entry["file"] == os.path.basename(f"{path}.{t['sampler']}.f32")
+        for key in ("width", "height", "depth", "channels", "interpolation"):
+            assert entry[key] == t[key], key
+
+
 def test_ocio_view_in_scene_mode(addon, tmp_path):
-    texts = {}
+    texts, textures = {}, {}
     for view in ("Standard", "Filmic"):
         mat, path = _export_view(addon, tmp_path, view)
         text = _read(path).decode()
         want = _generated(mat, target="gles300", lights=3, ocio_view=view)
         assert text == want["fragment"] and "oss_ocio_display(" in text
         assert "oss_light_count" in text and "#define OSS_MAX_LIGHTS 3" in text
-        for t in want["textures"]:
-            assert _read(f"{path}.{t['sampler']}.f32") == bytes(t["values"])
-        assert os.path.isfile(path + ".textures.json")
-        texts[view] = text
+        _check_textures(path, want)
+        texts[view], textures[view] = text, want["textures"]
     assert texts["Standard"] != texts["Filmic"]  # the scene's view, not a fixed one
+    assert any(t["depth"] > 0 for t in textures["Filmic"])  # a view with a texture, so the files were checked
     for p in (str(tmp_path / "Standard.frag"), str(tmp_path / "Standard.vert")):
         _validate(p, "gles300")
 
@@ -180,10 +201,13 @@ def _lock_folder(tmp_path):
 
 
 def _block_texture(tmp_path):
-    """The OCIO lookup texture's file name is taken by a folder: its rename
-    fails after the new .frag and .vert were renamed into place."""
+    """The OCIO lookup textures' file names are taken by folders: their
+    rename fails after the new .frag and .vert were renamed into place."""
     mat = bpy.context.object.active_material
-    for t in _generated(mat, target="gles300", lights=8, ocio_view="Standard")["textures"]:
+    view = bpy.context.scene.view_settings.view_transform
+    textures = _generated(mat, target="gles300", lights=8, ocio_view=view)["textures"]
+    assert textures, f"view {view!r} has no lookup texture to block"
+    for t in textures:
         folder = tmp_path / f"skin.frag.{t['sampler']}.f32"
         folder.mkdir()
         (folder / "keep").write_text("not empty")
@@ -197,10 +221,13 @@ def test_failed_export_leaves_earlier_files_intact(addon, tmp_path, failure):
     assert bpy.ops.oss.export_glsl(filepath=path, target="gles300", lights=4) == {"FINISHED"}
     before = {name: _read(str(tmp_path / name)) for name in os.listdir(tmp_path)}
     assert sorted(before) == ["skin.frag", "skin.vert"] and len(before["skin.frag"]) > 4096
+    # The failing export appends the view transform: Filmic, which samples
+    # lookup textures in every supported Blender (4.x's Standard has none).
+    addon["scene"].view_settings.view_transform = "Filmic"
     undo = {"unwritable folder": _lock_folder, "full disk": _fill_disk, "file in the way": _block_texture}[failure](
         tmp_path)
     try:
-        # A different shader (more lights, the view transform): it would change every file.
+        # A different shader (more lights, the view transform, its textures): it would change every file.
         with pytest.raises(RuntimeError, match="Export GLSL"):
             bpy.ops.oss.export_glsl(filepath=path, target="gles300", lights=8, ocio=True)
     finally:
