@@ -4,7 +4,8 @@
 #   make test   deps + build + every test (CTest: GoogleTest and pytest)
 #   make demo   deps + build + the main job
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
-#   make addon  deps + build + dist/oss_material-VERSION.zip, the installable add-on
+#   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
+#               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
 #   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
 #   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
 #   make test-blenders  the smoke render and the Blender tests on Blender 4.3 and 5.2 (root;
@@ -74,7 +75,7 @@ bench: build
 # The README's picture: the character close up, scene-lit OSS, oss-exact,
 # Principled with subsurface and the ground truth side by side (a few minutes).
 docs-images: build
-	PYTHONPATH=python-addon $(PYTHON) -m oss_material.batch.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
+	PYTHONPATH=python-addon $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
 
 # Blender 4.3 (Debian 13 trixie) and 5.2 (Debian sid) in cached chroots made by
@@ -105,10 +106,56 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 readme: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/readme_tables.py README.md
 
+# The add-on's two packages, in dist/:
+# - oss_material-VERSION.zip, the legacy add-on for Blender 3.4 (Preferences >
+#   Add-ons > Install...), with this build's native module (Python 3.11);
+# - oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
+#   (Preferences > Get Extensions > Install from Disk), with one native module
+#   per supported Python: 3.11 from $(BUILD_DIR)/, 3.13 and 3.14 built in the
+#   Debian 13 (trixie) and sid chroots into build-trixie/ and build-sid/,
+#   configured as test-blender-% does; `blender --command extension build`
+#   (Blender 4.3, trixie) packages it and `extension validate` checks it in
+#   Blender 4.3 and 5.2.
+# The chroots need root (debootstrap, chroot, mount): run by another user,
+# `make addon` writes the zip only and says that it skipped the extension.
+ADDON_VERSION := $(shell sed -n 's/^project.oss_material VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
+ADDON_EXTENSION := dist/oss_material-$(ADDON_VERSION)-extension.zip
+ADDON_EXTENSION_SUITES := trixie sid
+ADDON_MODULES_DIR := build-trixie/python-addon/dist_modules
+IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
+.PHONY: addon-extension $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES))
+
 addon: build
 	cmake --build $(BUILD_DIR) --target addon
-	mkdir -p dist && cp $(BUILD_DIR)/python-addon/oss_material-*.zip dist/
-	@echo "make addon: $$(ls dist/oss_material-*.zip) (Blender: Preferences > Add-ons > Install)"
+	mkdir -p dist && cp $(BUILD_DIR)/python-addon/oss_material-$(ADDON_VERSION).zip dist/
+	@echo "make addon: dist/oss_material-$(ADDON_VERSION).zip (Blender 3.4: Preferences > Add-ons > Install...)"
+ifeq ($(IS_ROOT),yes)
+	$(MAKE) --no-print-directory addon-extension
+else
+	@echo "make addon: skipped $(ADDON_EXTENSION) (Blender 4.2 and later): it needs the native modules" \
+	  "for Python 3.13 and 3.14, built in Debian chroots, and tools/blender-chroot needs root" \
+	  "(debootstrap, chroot, mount); run 'sudo make addon' to build it too"
+endif
+
+# The native module of each chroot's Python (the configuration of test-blender-%).
+$(addprefix addon-module-,$(ADDON_EXTENSION_SUITES)): addon-module-%:
+	$(BLENDER_CHROOT) ensure $*
+	$(BLENDER_CHROOT) run $* -- cmake -S . -B build-$* -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
+	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF
+	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_python
+
+# The modules are copied into the repository first, which the chroots see at
+# the same path (BUILD_DIR may lie outside it).
+addon-extension: $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES))
+	rm -rf $(ADDON_MODULES_DIR) && mkdir -p $(ADDON_MODULES_DIR) dist
+	cp $(BUILD_DIR)/plugin/oss.cpython-*.so $(foreach s,$(ADDON_EXTENSION_SUITES),build-$(s)/plugin/oss.cpython-*.so) \
+	  $(ADDON_MODULES_DIR)/
+	$(BLENDER_CHROOT) run trixie -- cmake -DKIND=extension -DVERSION=$(ADDON_VERSION) -DBLENDER=blender \
+	  -DOUTPUT=$(CURDIR)/$(ADDON_EXTENSION) -DSTAGE=$(CURDIR)/build-trixie/python-addon/dist_extension_stage \
+	  -DMODULES=$$(ls -d $(CURDIR)/$(ADDON_MODULES_DIR)/oss.cpython-*.so | paste -sd:) -P python-addon/package.cmake
+	$(BLENDER_CHROOT) run sid -- blender --factory-startup --command extension validate $(CURDIR)/$(ADDON_EXTENSION)
+	@echo "make addon: $(ADDON_EXTENSION) (Blender 4.2 and later: Preferences > Get Extensions > Install from Disk;" \
+	  "native modules: $$(cd $(ADDON_MODULES_DIR) && ls oss.cpython-*.so | paste -sd' ' | sed 's/ /, /g'))"
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -37,8 +37,13 @@ import time
 
 from . import job as jobs
 
+# The same layout in the source tree and installed (cmake --install):
+# <root>/python-addon/{oss_compare,oss_material} and <root>/scenes, or
+# <prefix>/share/oss-material/python/{oss_compare,oss_material} and
+# <prefix>/share/oss-material/scenes. The Blender workers put ADDON_DIR (the
+# folder holding the add-on package oss_material) and SCENES_DIR on sys.path.
 HERE = os.path.dirname(os.path.abspath(__file__))
-ADDON_DIR = os.path.dirname(os.path.dirname(HERE))
+ADDON_DIR = os.path.dirname(HERE)
 ROOT = os.path.dirname(ADDON_DIR)
 SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3

@@ -4,7 +4,7 @@ subsurface and the path-traced ground truth, and this writes the labelled
 side-by-side sheet of one frame, docs/scene_lit_character.png, from the
 report's display PNGs (each tile at its rendered size, no resampling).
 
-    PYTHONPATH=python-addon /usr/bin/python3 -m oss_material.batch.docs \\
+    PYTHONPATH=python-addon /usr/bin/python3 -m oss_compare.docs \\
         [--oss-compare build/bin/oss-compare] [--out out/docs] [--png docs/scene_lit_character.png]
 """
 

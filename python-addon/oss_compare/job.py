@@ -7,7 +7,7 @@ import os
 import re
 from dataclasses import dataclass, field
 
-from ..native import load as _load_native
+from oss_material.native import load as _load_native  # the add-on's guarded import, bpy-free
 
 # The core's models (oss.MODELS: brdf, bssrdf, oss) in the scene-lit mode
 # (every light, shadows, the thickness bake); the same with -exact: one key

@@ -12,7 +12,7 @@ import statistics
 
 import numpy as np
 
-from ..native import load as _load_native
+from oss_material.native import load as _load_native  # the add-on's guarded import, bpy-free
 
 # The OCIO config of Debian's Blender, as the core's GLSL export knows it.
 BLENDER_OCIO = _load_native().BLENDER_OCIO_CONFIG

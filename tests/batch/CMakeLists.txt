@@ -6,6 +6,11 @@ add_test(NAME batch.docs
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_docs.py)
 # The job reads the core's model list and OCIO config from the native module.
 set_tests_properties(batch.job batch.docs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+# oss-compare installed with `cmake --install` (the component oss-compare) into
+# a temporary prefix, moved, and run from there (a tiny render where Blender is).
+add_test(NAME batch.install
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py)
+set_tests_properties(batch.install PROPERTIES ENVIRONMENT "OSS_BUILD_DIR=${PROJECT_BINARY_DIR}" TIMEOUT 600)
 if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.compare
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)

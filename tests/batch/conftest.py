@@ -1,4 +1,5 @@
-"""oss_material.batch is importable from the source tree (python-addon/)."""
+"""oss_compare (and the add-on oss_material it reads the native module through)
+are importable from the source tree (python-addon/)."""
 
 import os
 import sys

@@ -1,11 +1,11 @@
-"""make docs-images' sheet (oss_material.batch.docs), from stand-in tiles: no Blender."""
+"""make docs-images' sheet (oss_compare.docs), from stand-in tiles: no Blender."""
 
 import os
 
 import numpy as np
 import pytest
 
-from oss_material.batch import docs
+from oss_compare import docs
 
 
 def test_the_sheet_has_the_four_tiles_at_their_size_in_order(tmp_path):

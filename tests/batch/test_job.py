@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from oss_material.batch import job as jobs
+from oss_compare import job as jobs
 
 
 def test_defaults_and_image_list():

@@ -53,8 +53,17 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts
                    ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS}
                    --python ${CMAKE_CURRENT_SOURCE_DIR}/check_zip_install.py -- ${OSS_ADDON_ZIP})
+  # The extension (python-addon/CMakeLists.txt builds it where this Blender is 4.2
+  # or later, as part of the target addon): installed with `blender --command
+  # extension install-file` into a temporary BLENDER_USER_RESOURCES, enabled,
+  # rendered. On 3.4 the script prints "skipped: ..." with the reason.
+  add_test(NAME blender.extension_install
+           COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
+                   ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS}
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/check_extension_install.py -- "${OSS_EXTENSION_ZIP}")
+  set_tests_properties(blender.extension_install PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
   set_tests_properties(blender.gpu_snippet_parity blender.addon blender.addon_undo blender.render_parity
-                       blender.addon_zip_install PROPERTIES TIMEOUT 600)
+                       blender.addon_zip_install blender.extension_install PROPERTIES TIMEOUT 600)
   # Blender renders use both cores; running two at once only slows both.
   set_tests_properties(blender.render_parity blender.addon PROPERTIES RUN_SERIAL TRUE)
 else()
