@@ -148,3 +148,36 @@ def new_world(name, color):
                 node.inputs["Color"].default_value = (*color, 1.0)
                 node.inputs["Strength"].default_value = 1.0
     return world
+
+
+def gpu_backend():
+    """The GPU module's backend ('OPENGL', 'VULKAN', ...), for the tests' output."""
+    import gpu
+    get = getattr(gpu.platform, "backend_type_get", None)
+    return get() if get else "OPENGL"
+
+
+def gpu_shader(vertex_source, fragment_source, attributes, varyings, constants, outputs):
+    """A shader of Blender's GPU module from GLSL bodies without in/out/uniform
+    declarations: `attributes` (vertex inputs, slot order), `varyings`
+    (smooth, vertex to fragment), `constants` (uniforms, set with
+    uniform_float) and `outputs` (fragment outputs, slot order) are lists of
+    (type, name), types as the GPU module names them ('VEC3', 'FLOAT').
+    Built with GPUShaderCreateInfo, which 3.2 and later have: 5.x removed the
+    gpu.types.GPUShader(vertex, fragment) constructor of 3.x and 4.x, so one
+    way serves every supported Blender."""
+    import gpu
+    info = gpu.types.GPUShaderCreateInfo()
+    for slot, (kind, name) in enumerate(attributes):
+        info.vertex_in(slot, kind, name)
+    interface = gpu.types.GPUStageInterfaceInfo("oss_varyings")
+    for kind, name in varyings:
+        interface.smooth(kind, name)
+    info.vertex_out(interface)
+    for kind, name in constants:
+        info.push_constant(kind, name)
+    for slot, (kind, name) in enumerate(outputs):
+        info.fragment_out(slot, kind, name)
+    info.vertex_source(vertex_source)
+    info.fragment_source(fragment_source)
+    return gpu.shader.create_from_info(info)

@@ -1,7 +1,8 @@
 """The glsl330 snippet inside Blender's own GPU module: each model's
-node_oss_<model> is compiled by gpu.types.GPUShader, drawn into an RGBA32F
-offscreen buffer at known shading points (one pixel each), and the pixels are
-compared with the core (the `oss` module). This is what "EEVEE-compatible"
+node_oss_<model> is compiled by the GPU module (a GPUShaderCreateInfo, the
+way that 3.4, 4.x and 5.x all offer), drawn into an RGBA32F offscreen buffer
+at known shading points (one pixel each), and the pixels are compared with
+the core (the `oss` module). This is what "EEVEE-compatible"
 means for the export: Blender's GLSL dialect and GPU module accept it and it
 computes the core's numbers.
 
@@ -18,16 +19,18 @@ import traceback
 
 REL_TOL, ABS_TOL, MIN_COS = 1e-4, 1e-7, 0.02
 W, H = 64, 32
+ADDON_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "python-addon")
+
+# The shader's interface, declared through the GPU module (compat.gpu_shader:
+# GPUShaderCreateInfo, the one way that every supported Blender offers), so
+# the GLSL below holds bodies only, no in/out/uniform declarations.
+ATTRIBUTES = [("VEC3", "a_position"), ("VEC3", "a_normal"), ("VEC3", "a_tangent"), ("VEC2", "a_pixel")]
+VARYINGS = [("VEC3", "v_position"), ("VEC3", "v_normal"), ("VEC3", "v_tangent")]
+CONSTANTS = [("VEC2", "u_viewport"), ("VEC3", "oss_camera_position"), ("VEC3", "oss_light_position"),
+             ("VEC3", "oss_light_color"), ("FLOAT", "oss_light_L")]
+OUTPUTS = [("VEC4", "frag_color")]
 
 VERTEX = """
-in vec3 a_position;
-in vec3 a_normal;
-in vec3 a_tangent;
-in vec2 a_pixel;
-out vec3 v_position;
-out vec3 v_normal;
-out vec3 v_tangent;
-uniform vec2 u_viewport;
 void main() {
   v_position = a_position;
   v_normal = a_normal;
@@ -37,14 +40,6 @@ void main() {
 """
 
 FRAGMENT_MAIN = """
-in vec3 v_position;
-in vec3 v_normal;
-in vec3 v_tangent;
-out vec4 frag_color;
-uniform vec3 oss_camera_position;
-uniform vec3 oss_light_position;
-uniform vec3 oss_light_color;
-uniform float oss_light_L;
 void main() {
   vec3 radiance;
   NODE(v_position, v_normal, v_tangent, oss_camera_position - v_position, oss_light_position,
@@ -65,10 +60,12 @@ def args_after_dashes():
 def main():
     args = args_after_dashes()
     sys.path.insert(0, args.module)
+    sys.path.insert(0, ADDON_DIR)
     import gpu
     import numpy as np
-    from gpu_extras.batch import batch_for_shader
     import oss
+    from oss_material import compat
+    print(f"{compat.blender_name()}, GPU backend {compat.gpu_backend()}")
 
     rng = np.random.default_rng(3)
     n = W * H
@@ -92,18 +89,20 @@ def main():
     for model in oss.MODELS:
         snippet = subprocess.run([args.oss_glsl, "--model", model, "--target", "glsl330", "--snippet",
                                   "--preset", "skin1"], check=True, capture_output=True, text=True).stdout
-        shader = gpu.types.GPUShader(VERTEX, snippet + FRAGMENT_MAIN.replace("NODE", f"node_oss_{model}"))
-        content = {"a_position": P.tolist(), "a_normal": N.tolist(), "a_tangent": T.tolist(),
-                   "a_pixel": pixel.tolist()}
-        # The compiler drops attributes a shader does not read (the tangent of
-        # an isotropic baked Ward lobe).
-        def has_attribute(name):
-            try:
-                return shader.attr_from_name(name) != -1
-            except ValueError:
-                return False
-        content = {k: v for k, v in content.items() if has_attribute(k)}
-        batch = batch_for_shader(shader, "POINTS", content)
+        shader = compat.gpu_shader(VERTEX, snippet + FRAGMENT_MAIN.replace("NODE", f"node_oss_{model}"),
+                                   attributes=ATTRIBUTES, varyings=VARYINGS, constants=CONSTANTS, outputs=OUTPUTS)
+        # The vertex buffer's own format, every attribute as F32: an attribute
+        # that the compiler dropped (the tangent of an isotropic baked Ward
+        # lobe) is then left unbound, where batch_for_shader would take its
+        # type from the shader (none, for a dropped one).
+        content = {"a_position": P, "a_normal": N, "a_tangent": T, "a_pixel": pixel}
+        vertex_format = gpu.types.GPUVertFormat()
+        for name, values in content.items():
+            vertex_format.attr_add(id=name, comp_type="F32", len=values.shape[1], fetch_mode="FLOAT")
+        vbo = gpu.types.GPUVertBuf(vertex_format, n)
+        for name, values in content.items():
+            vbo.attr_fill(name, values.tolist())
+        batch = gpu.types.GPUBatch(type="POINTS", buf=vbo)
         offscreen = gpu.types.GPUOffScreen(W, H, format="RGBA32F")
         with offscreen.bind():
             fb = gpu.state.active_framebuffer_get()

@@ -22,6 +22,7 @@ KNOWN = [
     r"ShaderNodeBsdfAnisotropic",                   # the 3.x anisotropic node
     r"bpy\.app\.version\b",                         # version tests themselves
     r"\bmedia_type\b",                               # 5.x image formats
+    r"\bGPUShader\(",                                # the GPU module's constructor (gone in 5.x)
 ]
 
 
