@@ -4,6 +4,9 @@ Lee, Kim, Chin 2014 as a material node for EEVEE and Cycles.
 Registration only; the work is in material.py, nodes/, operators.py,
 thickness.py, lights.py and ui.py."""
 
+# Read by Blender 3.4 (the legacy zip); Blender 4.2 and later read the
+# extension's blender_manifest.toml (python-addon/blender_manifest.toml.in)
+# instead. The version is the project's: python-addon/CMakeLists.txt checks it.
 bl_info = {
     "name": "OSS Material",
     "author": "OSS Material developers",
