@@ -4,9 +4,11 @@ no other module names a version-specific identifier
 - the node-group interface (NodeTree.inputs/outputs in 3.x,
   NodeTree.interface in 4.0+);
 - the anisotropic glossy lobe (its own node in 3.x, Glossy's in 4.0+);
+- Cycles' spot cone (with its cosine in 3.x, without in 4.0+);
 - EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
-  Next has no soft-shadow switch or shadow map sizes, and a material's
-  shadows read its shader with use_transparent_shadow, not shadow_method);
+  Next has no soft-shadow switch or shadow map sizes, a material's shadows
+  read its shader with use_transparent_shadow, not shadow_method, and the
+  Material Output's Thickness shapes its translucency);
 - 5.x: an image format's media type comes before its file format (multilayer
   EXR is MULTI_LAYER_IMAGE's), and a new world has a node tree whose grey
   Background overrides world.color;
@@ -34,6 +36,28 @@ def film_rounding(engine):
     return 2.0 ** -11 if (engine == EEVEE and EEVEE_NEXT) else 2.0 ** -24
 
 
+def light_rounding(engine):
+    """(r, g, b): the largest relative rounding of the light a pixel's BSDFs
+    receive. EEVEE Next keeps the direct light of each closure of a
+    many-closure material in an R11F_G11F_B10F buffer (6, 6 and 5 mantissa
+    bits: 2^-7, 2^-7, 2^-6) before its half-float film; elsewhere it is the
+    film's rounding."""
+    if engine == EEVEE and EEVEE_NEXT:
+        return (2.0 ** -7, 2.0 ** -7, 2.0 ** -6)
+    return (film_rounding(engine),) * 3
+
+
+def closure_colour_error(engine, colour_max):
+    """The largest absolute error of a BSDF's colour whose largest channel is
+    `colour_max` (a number or numpy array): EEVEE Next stores closure colours
+    in its G-buffer as 10-bit unorms with a shared 2-bit exponent (up to 8),
+    so 0.5 / 1023 times 1, 2, 4 or 8; elsewhere colours are floats (0)."""
+    if not (engine == EEVEE and EEVEE_NEXT):
+        return 0.0 * colour_max
+    scale = 1.0 + (colour_max > 1.0) + 2.0 * (colour_max > 2.0) + 4.0 * (colour_max > 4.0)
+    return 0.5 / 1023.0 * scale
+
+
 def blender_name():
     """'Blender 4.3.2' (the report and the tests say which Blender rendered)."""
     return f"Blender {bpy.app.version_string}"
@@ -53,6 +77,12 @@ def new_socket(tree, name, in_out, socket_type):
         return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type)
     sockets = tree.inputs if in_out == "INPUT" else tree.outputs
     return sockets.new(socket_type, name)
+
+
+# Cycles' spot cone: 3.x multiplies the smoothstep mask by the cosine to the
+# axis; 4.0's spot_light_attenuation is the smoothstep alone (measured on 4.3:
+# the 3.x form is 1 / cos brighter, 0.21 for a 70 degree cone).
+CYCLES_SPOT_COSINE = VERSION < (4, 0, 0)
 
 
 # An anisotropic glossy BSDF: 3.x's Anisotropic BSDF, or 4.0's Glossy BSDF,
@@ -77,6 +107,22 @@ def set_shadows_read_shader(mat, on):
         mat.use_transparent_shadow = on
     else:
         mat.shadow_method = "HASHED" if on else "OPAQUE"
+
+
+def eevee_one_interface(tree, output):
+    """EEVEE Next (4.2+) approximates an object's inside from the Material
+    Output's Thickness, by default its smallest dimension: a Translucent BSDF
+    then takes light from the front through a sphere of that size (measured
+    on 4.3: 8 to 33% more light on the scene-lit BSSRDF's lit side). The
+    add-on carries its own thickness (the bake), so it connects 0, which
+    "treats the object as having only one interface" as Cycles does. Earlier
+    versions have no such input."""
+    if "Thickness" in output.inputs:
+        zero = tree.nodes.new("ShaderNodeValue")
+        zero.name = zero.label = "OSS one interface (EEVEE thickness 0)"
+        zero.outputs[0].default_value = 0.0
+        zero.location = (output.location[0] - 200, output.location[1] - 200)
+        tree.links.new(zero.outputs[0], output.inputs["Thickness"])
 
 
 def eevee_hard_shadows(scene, map_size="2048"):

@@ -11,6 +11,8 @@ scene is unchanged afterwards. The panel's Check names them."""
 import bpy
 from bpy.app.handlers import persistent
 
+from . import compat
+
 # Blender light type -> the core's; an area light counts as a point light at
 # its centre (in Blender's own light loop, the scene-lit mode gets the real
 # area light).
@@ -25,12 +27,14 @@ def _direction(obj):
 
 
 def core_light(native, obj):
-    """The oss.Light of a Blender light object (world space)."""
+    """The oss.Light of a Blender light object (world space), with this
+    Blender's Cycles spot cone."""
     data = obj.data
     kwargs = dict(type=CORE_TYPES[data.type], position=tuple(obj.matrix_world.translation),
                   direction=_direction(obj), color=tuple(data.color), power=float(data.energy))
     if data.type == "SPOT":
-        kwargs.update(spot_size=float(data.spot_size), spot_blend=float(data.spot_blend))
+        kwargs.update(spot_size=float(data.spot_size), spot_blend=float(data.spot_blend),
+                      spot_cosine=compat.CYCLES_SPOT_COSINE)
     return native.Light(**kwargs)
 
 

@@ -185,6 +185,7 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     # The bake stores (t, t, t, 1): the Fac output, the mean of r, g, b, is t.
     links.new(thickness.outputs["Fac"], node.inputs["thickness"])
     links.new(node.outputs[0], out.inputs["Surface"])
+    compat.eevee_one_interface(mat.node_tree, out)
     set_values(node, params.socket_values(native, model, oss_material, mode))
     _bind(native, mat, node, model, mode, light, scene)
     mat["oss_preset"] = preset or ""

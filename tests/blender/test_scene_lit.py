@@ -132,6 +132,12 @@ def test_three_lights_are_the_sum_of_one_light_renders(world, engine, model):
     if engine == su.EEVEE:
         err = np.abs(got[hit] - total[hit]) / np.maximum(total[hit], 1e-3)
         rel = float(err.max())
+        # Four roundings of each closure's light (the three parts and the
+        # whole): exact in 3.4's float buffers, 6 or 5 bits in EEVEE Next's.
+        tol = np.maximum(ADD_REL, 4.0 * np.array(su.compat.light_rounding(engine)))
+        RESULTS[f"additivity {model} {engine}"] = f"{rel:.1e} (per channel tolerance {tol.max():.1e})"
+        assert np.all(err < tol), f"{model} {engine}: three lights differ from the sum by {rel:.2e}"
+        return
     else:
         # Object and shadow edges, where a pixel's area straddles a boundary,
         # are left out of the regions (their noise is the largest).
@@ -235,7 +241,21 @@ SPHERE_T = 0.002  # m: a thin shell, so that light through the sphere shows
 # EEVEE integrates a point light as a sphere of a minimum radius and a sun as
 # a disc (LTC, Heitz et al. 2016): 1e-3 relative from a point near the
 # horizon (NoL down to 0.02, where values are smallest), 1.7e-3 measured.
+# EEVEE Next rounds each closure's colour and light besides (_lit_bound).
 PLAIN_TOL = {su.CYCLES: 1e-3, su.EEVEE: 3e-3}
+
+
+def _lit_bound(engine, want, N, L, P, light, vis):
+    """Per pixel and channel, the largest |got - want| the engine's storage
+    and light integration allow for a Diffuse or Translucent BSDF: PLAIN_TOL
+    relative (+1e-4), plus the rounding of each closure's light
+    (compat.light_rounding) and of its colour (compat.closure_colour_error,
+    the colour being want over the light it receives, E |NoL| / pi)."""
+    E = np.array([light.sample(tuple(p))["E"] for p in P]) * vis[:, None]
+    lit = E * np.abs(np.sum(N * L, 1))[:, None] / math.pi
+    colour_max = np.max(want / np.maximum(lit, 1e-30), axis=1)
+    colour = su.compat.closure_colour_error(engine, colour_max)[:, None] * lit
+    return PLAIN_TOL[engine] * (np.abs(want) + 1e-4) + np.array(su.compat.light_rounding(engine)) * want + colour
 
 
 def _set_thickness(obj, t):
@@ -296,6 +316,9 @@ def test_lambert_and_translucent_terms_match_the_core(world, engine, model):
             plain = ok & (crossings == 0)
             if not (engine == su.EEVEE and light.data.type == "SPOT"):
                 worst[light.name] = float(err[plain].max())
+                bad = (np.abs(got - want) > _lit_bound(engine, want, Nn, Ld, P, cl, vis)) & plain[:, None]
+                assert not bad.any(), (f"{model} {engine} {light.name}: {int(bad.any(1).sum())} pixels off; "
+                                       f"largest relative error {worst[light.name]:.2e}")
             else:
                 inner = plain & (np.array([-np.dot(l, np.array(cl.direction)) for l in Ld]) > 0.95)
                 through[f"{light.name} (EEVEE cone core)"] = float(np.median(err[inner]))
@@ -309,7 +332,8 @@ def test_lambert_and_translucent_terms_match_the_core(world, engine, model):
         if through:
             RESULTS[f"core, no specular, {model} {engine}, measured apart"] = ", ".join(
                 f"{k} {v:.3g}" for k, v in through.items())
-        assert max(worst.values()) < PLAIN_TOL[engine], worst
+        if engine == su.CYCLES:  # through the body too
+            assert max(worst.values()) < PLAIN_TOL[engine], worst
     finally:
         from oss_material import material as materials
         sphere.data.attributes.remove(sphere.data.attributes[materials.THICKNESS_ATTRIBUTE])

@@ -86,10 +86,11 @@ double smoothstep(double edge0, double edge1, double x) {
   const double t = (x - edge0) / (edge1 - edge0);
   return t * t * (3.0 - 2.0 * t);
 }
-double cycles_spot_mask(double c, double size, double blend) {
+// Cycles 4.0's (spot_cosine false): smoothstep((c - c0) / s), without the c.
+double cycles_spot_mask(double c, double size, double blend, bool cosine = true) {
   const double c0 = std::cos(size / 2.0);
   if (c <= c0) return 0.0;
-  return c * smoothstep(0.0, (1.0 - c0) * blend, c - c0);
+  return (cosine ? c : 1.0) * smoothstep(0.0, (1.0 - c0) * blend, c - c0);
 }
 
 // ---------------------------------------------------------------------------
@@ -145,13 +146,15 @@ TEST(Lights, SpotOutsideItsConeIsBlack) {
   }
 }
 
-TEST(Lights, SpotBlendBandIsCycles34Smoothstep) {
+TEST(Lights, SpotBlendBandIsCyclesSmoothstepOf34And40) {
   const Vec3 pos(0.3, 0.2, 2.0), axis = glm::normalize(Vec3(0.2, -0.1, -1.0));
   const TangentFrame tb = make_tangent_frame(axis, Vec3(1, 0, 0));
   const double d = 1.7;
+  for (bool cosine : {true, false})
   for (double size : {kPi / 4.0, kPi / 2.0, kPi}) {
     for (double blend : {0.15, 0.5, 1.0}) {
-      const Light spot = spot_light(pos, axis, size, blend, Vec3(1.0, 0.5, 0.25), 600.0);
+      Light spot = spot_light(pos, axis, size, blend, Vec3(1.0, 0.5, 0.25), 600.0);
+      spot.spot_cosine = cosine;
       for (int k = 0; k <= 200; ++k) {
         const double a = 0.5 * size * k / 200.0;  // axis to edge, the band included
         const Vec3 dir = std::cos(a) * axis + std::sin(a) * (0.6 * tb.T + 0.8 * tb.B);
@@ -163,8 +166,8 @@ TEST(Lights, SpotBlendBandIsCycles34Smoothstep) {
         // Absolute in the mask (<= 1): the cubic's slope is at most 1.5 / s,
         // s >= 0.011 here, so a 1e-16 error in c moves the mask by < 1e-13.
         for (int ch = 0; ch < 3; ++ch)
-          ASSERT_NEAR(s.E[ch], point[ch] * cycles_spot_mask(c, size, blend), 1e-12 * point[ch])
-              << "size " << size << " blend " << blend << " angle " << a;
+          ASSERT_NEAR(s.E[ch], point[ch] * cycles_spot_mask(c, size, blend, cosine), 1e-12 * point[ch])
+              << "size " << size << " blend " << blend << " angle " << a << " cosine " << cosine;
       }
     }
   }

@@ -13,7 +13,9 @@
 //   point: E = color * power / (4 pi d^2)                    (power in W)
 //   spot:  E = color * power / (4 pi d^2) * spotmask         (Cycles 3.4's
 //          spot_light_attenuation: with c = dot(-L, axis), c0 = cos(size/2),
-//          s = (1 - c0) blend: 0 for c <= c0, else c * smoothstep(0, s, c - c0))
+//          s = (1 - c0) blend: 0 for c <= c0, else c * smoothstep(0, s, c - c0));
+//          Cycles 4.0 and later drop the factor c (spot_light_attenuation is
+//          smoothstep((c - c0) / s) alone): Light::spot_cosine = false
 //   sun:   E = color * strength                              (strength in W m^-2)
 #pragma once
 
@@ -48,6 +50,7 @@ struct Light {
   double power = 1000.0;           // point, spot: W; sun: strength, W m^-2
   double spot_size = kPi / 4.0;    // spot: full cone angle, rad, (0, pi]
   double spot_blend = 0.15;        // spot: softness of the cone's edge, [0, 1]
+  bool spot_cosine = true;         // spot: the mask times c, as Cycles 3.x (false: Cycles 4.0+)
 };
 
 // The key light of the exact mode (oss/models.h radiance()): a point light at
@@ -104,7 +107,8 @@ inline bool light_usable(const Light& light) noexcept {
 // Throws std::invalid_argument with light_problem's text.
 void validate_light(const Light& light, const std::string& name);
 
-// Cycles 3.4's spot attenuation (see the top of this file).
+// Cycles' spot attenuation, 3.x's or (spot_cosine false) 4.0's (see the top
+// of this file).
 inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
   const Vec3 axis = safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
   const double c = -glm::dot(L, axis);
@@ -112,11 +116,12 @@ inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
   if (c <= c0) return 0.0;
   const double s = (1.0 - c0) * light.spot_blend;
   const double t = c - c0;
+  const double cosine = light.spot_cosine ? c : 1.0;
   if (s > 0.0 && t < s) {
     const double x = t / s;
-    return c * x * x * (3.0 - 2.0 * x);
+    return cosine * x * x * (3.0 - 2.0 * x);
   }
-  return c;
+  return cosine;
 }
 
 // The light at point P; N is the fallback direction for a point light at P.
