@@ -88,6 +88,13 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
     desc->setLanguage(language(target));
     desc->setFunctionName("oss_ocio_display");
     desc->setResourcePrefix("oss_ocio");
+#if OCIO_VERSION_HEX >= 0x02030000
+    // OCIO 2.3 and later may declare a 1D LUT as a sampler1D (desktop GLSL and
+    // Vulkan; Blender 5.x's ACES 2.0 view has two), which GLSL ES lacks and
+    // which the textures' manifest (width, height, depth) cannot tell from a
+    // 2D texture of one row: every 1D LUT stays a sampler2D, as before 2.3.
+    desc->setAllowTexture1D(false);
+#endif
     gpu->extractGpuShaderInfo(desc);
     out.function = "oss_ocio_display";
     out.text = std::string("// OpenColorIO ") + OCIO::GetVersion() + ": display '" + display + "', view '" +
@@ -102,10 +109,13 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
       OCIO::GpuShaderDesc::TextureType type;
       OCIO::Interpolation interp;
 #if OCIO_VERSION_HEX >= 0x02030000
-      // OCIO 2.3 added the texture's dimensions (1D or 2D) to getTexture; a
-      // 1D texture reports height 1, so the value count below is the same.
+      // OCIO 2.3 added the texture's dimensions (1D or 2D) to getTexture;
+      // with 1D textures disallowed above, every one is 2D.
       OCIO::GpuShaderDesc::TextureDimensions dimensions;
       desc->getTexture(i, tex_name, sampler, t.width, t.height, type, dimensions, interp);
+      if (dimensions != OCIO::GpuShaderDesc::TEXTURE_2D)
+        throw std::runtime_error("OCIO view '" + o.view + "' gave a 1D lookup texture, which the export "
+                                 "does not describe");
 #else
       desc->getTexture(i, tex_name, sampler, t.width, t.height, type, interp);
 #endif

@@ -8,6 +8,7 @@ Cycles, and Check names the light."""
 import json
 import math
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -171,6 +172,35 @@ def test_ocio_view_in_scene_mode(addon, tmp_path):
     assert any(t["depth"] > 0 for t in textures["Filmic"])  # a view with a texture, so the files were checked
     for p in (str(tmp_path / "Standard.frag"), str(tmp_path / "Standard.vert")):
         _validate(p, "gles300")
+
+
+def _views():
+    """The views of the OCIO config's default display (the generator's error lists them)."""
+    import oss
+    with pytest.raises(RuntimeError, match="its views: ") as info:
+        oss.generate_glsl("oss", oss.Material("skin1"), ocio_view="NoSuchView")
+    return str(info.value).split("its views: ", 1)[1].split(", ")
+
+
+@pytest.mark.parametrize("target", ["gles300", "glsl330", "vk450"])
+def test_every_view_samples_what_its_manifest_describes(addon, tmp_path, target):
+    """Each lookup texture the shader declares is in the manifest, as the kind
+    it samples: a 3D LUT (depth > 0) a sampler3D, every other one a sampler2D
+    of width x height, never a sampler1D (OCIO 2.3 and later would write
+    Blender 5.x's ACES 2.0 tables as 1D textures, which the manifest cannot
+    describe and GLSL ES lacks)."""
+    mat = _assign(addon, model="oss", preset="skin1")
+    views = _views()
+    assert {"Standard", "Filmic"} <= set(views)
+    for i, view in enumerate(views):
+        addon["scene"].view_settings.view_transform = view
+        path = str(tmp_path / f"view{i}.frag")
+        assert bpy.ops.oss.export_glsl(filepath=path, target=target, ocio=True, lights=2) == {"FINISHED"}
+        text = _read(path).decode()
+        declared = dict((name, kind) for kind, name in re.findall(r"\buniform\s+(sampler\w+)\s+(\w+)\s*;", text))
+        want = _generated(mat, target=target, lights=2, ocio_view=view)
+        _check_textures(path, want)
+        assert declared == {t["sampler"]: "sampler3D" if t["depth"] > 0 else "sampler2D" for t in want["textures"]}, view
 
 
 def test_ocio_view_with_a_3d_lut_validates(addon, tmp_path):
