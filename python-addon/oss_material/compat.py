@@ -184,16 +184,21 @@ def set_exr(image_settings, multilayer=False):
 
 
 def new_world(name, color):
-    """A world of one flat colour in every version: 5.x gives a new world a
-    node tree, whose Background (grey) would override world.color."""
+    """A world of one flat colour in every version (set_world_color)."""
     world = bpy.data.worlds.new(name)
+    set_world_color(world, color)
+    return world
+
+
+def set_world_color(world, color):
+    """A flat world colour: world.color, and in 5.x, whose new worlds have a
+    node tree, its Background's colour as well (which would override it)."""
     world.color = color
     if world.node_tree is not None:
         for node in world.node_tree.nodes:
             if node.type == "BACKGROUND":
                 node.inputs["Color"].default_value = (*color, 1.0)
                 node.inputs["Strength"].default_value = 1.0
-    return world
 
 
 def gpu_backend():

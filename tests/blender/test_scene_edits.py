@@ -118,6 +118,12 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
         # highlight of the centimetre scene is up to 2x dimmer); and the
         # exact mode's lobe is unit-free as well, only dL is not.
         node.inputs["rho_s"].default_value = 0.0
+    if engine == su.EEVEE:
+        # EEVEE's shadow-map texels and biases are in Blender units: shadow
+        # edges differ (1.5% of the pixels on 3.4) and, on 5.2, scattered
+        # pixels of the centimetre scene's lit side go black with any
+        # material. The material's units are what this test is about.
+        addon["key"].data.use_shadow = False
     metres = _render(addon, engine, str(tmp_path / "m.exr"))
     assert node.inputs["mm_per_unit"].default_value == pytest.approx(1000.0)
     _scale_scene(addon, 100.0)
@@ -129,10 +135,18 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
     assert node.inputs["mm_per_unit"].default_value == pytest.approx(10.0)
     assert metres.max() > 0.05
     # Same pixels to float precision of the scaled geometry (positions are
-    # 100x). EEVEE's shadow-map texels and biases are in Blender units: at
-    # shadow edges (1.5% of the pixels, measured) the two scales differ.
-    close = np.all(np.isclose(centimetres, metres, rtol=2e-3, atol=2e-4), axis=1)
-    assert close.mean() > (0.97 if engine == su.EEVEE else 1.0 - 1e-9), close.mean()
+    # 100x).
+    # EEVEE Next rounds each closure's light to 6 or 5 bits (compat.light_rounding)
+    # and sizes its point lights in Blender units, so the two lights differ
+    # slightly and their roundings by up to two steps (4 x light_rounding; at
+    # 2e-3, 22% of the pixels differed on 4.3, by 0.99 to 1.019; at one step
+    # 5.3% did on 5.2).
+    rtol = np.maximum(2e-3, 4.0 * np.array(su.compat.light_rounding(engine)))
+    close = np.all(np.abs(centimetres - metres) <= rtol * np.abs(metres) + 2e-4, axis=1)
+    # EEVEE: up to 0.2% (3 pixels here) where a silhouette's rasterisation
+    # moves with the scaled positions (1 pixel measured on 4.3, 0 on 3.4, 5.2).
+    allowed = 0 if engine == su.CYCLES else int(0.002 * close.size)
+    assert (~close).sum() <= allowed, f"{int((~close).sum())} of {close.size} pixels differ"
 
 
 @pytest.mark.parametrize("mode", ["scene", "exact"])
@@ -167,7 +181,7 @@ def test_saved_blend_renders_the_same_without_the_addon(addon, mode, tmp_path):
 def test_the_world_lights_the_material(addon, engine, tmp_path):
     scene = addon["scene"]
     addon["key"].hide_render = True
-    scene.world.color = (0.5, 0.5, 0.5)  # a uniform grey sky of radiance 0.5
+    su.compat.set_world_color(scene.world, (0.5, 0.5, 0.5))  # a uniform grey sky of radiance 0.5
     scene.cycles.samples = 64
     _assign(addon, model="brdf", preset="marble")
     from oss_material import material as materials
