@@ -1,15 +1,16 @@
 # The project's entry points, in the style of Blender's own GNUmakefile:
 #   make deps   install the Debian packages the project needs (apt-get only)
 #   make        configure and build into build/
-#   make test   deps + build + every test (CTest: GoogleTest and pytest)
+#   make test   deps + build + every test (CTest: GoogleTest and pytest), then (root) test-blenders
 #   make demo   deps + build + the main job
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
 #   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
 #   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
-#   make test-blenders  the smoke render and the Blender tests on Blender 4.3 and 5.2 (root;
-#                       cached Debian chroots, tools/blender-chroot; not yet part of make test)
+#   make test-blenders  the smoke render, a tiny oss-compare and the Blender tests on Blender
+#                       4.3 and 5.2 (root; cached Debian chroots, tools/blender-chroot; run by
+#                       make test as root)
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
 
 BUILD_DIR ?= build
@@ -25,6 +26,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
                 blender xvfb xauth python3-openimageio python3-matplotlib libembree-dev
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
 
 .PHONY: all deps build test demo bench addon docs-images readme test-blenders clean
 
@@ -49,8 +51,18 @@ $(BUILD_DIR)/CMakeCache.txt:
 build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
+# Every test on the host (Blender 3.4 among them), then, as root, the Blender
+# tests on 4.3 and 5.2 (test-blenders); each Blender group's count is printed.
 test: build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS); status=$$?; \
+	  $(CURDIR)/tools/test-counts . '^blender\.' --label "host $$(blender --version 2>/dev/null | head -n1): "; \
+	  exit $$status
+ifeq ($(IS_ROOT),yes)
+	$(MAKE) --no-print-directory test-blenders
+else
+	@echo "make test: skipped test-blenders (Blender 4.3 and 5.2): tools/blender-chroot needs root" \
+	  "(debootstrap, chroot, mount); run 'sudo make test-blenders'"
+endif
 
 # The main job: the scene-lit models, the paper's OSS (oss-exact) and
 # Principled with and without subsurface, in EEVEE and Cycles, against the
@@ -81,9 +93,11 @@ docs-images: build
 # Blender 4.3 (Debian 13 trixie) and 5.2 (Debian sid) in cached chroots made by
 # tools/blender-chroot (under /var/cache/oss-material/chroots, outside the clone):
 # the module is built inside each with that chroot's Python into build-SUITE/,
-# then the smoke render and CTest's blender.* tests run there. Root only. Not
-# yet run by `make test`: README "Blender versions" lists what still fails.
+# then the smoke render, a tiny oss-compare run with every model and CTest's
+# blender.* tests run there. Root only; `make test` runs it as root.
 BLENDER_SUITES ?= trixie sid
+# The tiny oss-compare run in each chroot: every model, both engines.
+COMPARE_SMOKE_MODELS := brdf,bssrdf,oss,brdf-exact,bssrdf-exact,oss-exact,principled,principled-sss,groundtruth
 BLENDER_CHROOT := tools/blender-chroot
 BLENDER_SUITE_TARGETS := $(addprefix test-blender-,$(BLENDER_SUITES))
 .PHONY: $(BLENDER_SUITE_TARGETS)
@@ -99,7 +113,12 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	$(BLENDER_CHROOT) run $* -- env PYTHONPATH=$(CURDIR)/python-addon:$(CURDIR)/build-$*/plugin \
 	  blender -b --factory-startup --python-use-system-env --python-exit-code 1 \
 	  --python tests/blender/smoke_render.py
-	$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(JOBS) -R '^blender\.'
+	$(BLENDER_CHROOT) run $* -- build-$*/bin/oss-compare --scene character --models $(COMPARE_SMOKE_MODELS) \
+	  --engines eevee,cycles --frames 1 --resolution 48x27 --samples 1 --groundtruth-samples 4 \
+	  --out build-$*/compare-smoke
+	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(JOBS) -R '^blender\.'; \
+	  status=$$?; tools/test-counts build-$* '^blender\.' --label "$* $$($(BLENDER_CHROOT) run $* -- blender --version 2>/dev/null | head -n1): "; \
+	  exit $$status
 
 # The README's parameter and input tables, from the core's table and the
 # add-on's inputs (tests/python/test_readme_tables.py fails when stale).
@@ -122,7 +141,6 @@ ADDON_VERSION := $(shell sed -n 's/^project.oss_material VERSION \([0-9.]*\).*/\
 ADDON_EXTENSION := dist/oss_material-$(ADDON_VERSION)-extension.zip
 ADDON_EXTENSION_SUITES := trixie sid
 ADDON_MODULES_DIR := build-trixie/python-addon/dist_modules
-IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
 .PHONY: addon-extension $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES))
 
 addon: build
