@@ -49,11 +49,12 @@ def _link_human(scene):
 
 
 def _keyframe_spin(obj, axis_index, start, end, turns):
+    from oss_material import compat  # the worker puts the add-on on sys.path first
     obj.rotation_euler[axis_index] = 0.0
     obj.keyframe_insert("rotation_euler", index=axis_index, frame=start)
     obj.rotation_euler[axis_index] = 2.0 * math.pi * turns
     obj.keyframe_insert("rotation_euler", index=axis_index, frame=end)
-    for fc in obj.animation_data.action.fcurves:
+    for fc in compat.action_fcurves(obj):
         for k in fc.keyframe_points:
             k.interpolation = "LINEAR"
 

@@ -9,6 +9,7 @@ no other module names a version-specific identifier
   Next has no soft-shadow switch or shadow map sizes, a material's shadows
   read its shader with use_transparent_shadow, not shadow_method, and the
   Material Output's Thickness shapes its translucency);
+- 5.x: an action's F-curves are in its slot's channelbag;
 - 5.x: an image format's media type comes before its file format (multilayer
   EXR is MULTI_LAYER_IMAGE's), and a new world has a node tree whose grey
   Background overrides world.color;
@@ -181,6 +182,17 @@ def set_exr(image_settings, multilayer=False):
     image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
     image_settings.color_depth = "32"
     image_settings.exr_codec = "ZIP"
+
+
+def action_fcurves(obj):
+    """The F-curves animating `obj`: Action.fcurves up to 4.x; 5.0 removed it
+    for slotted actions, whose curves live in the slot's channelbag (4.4+)."""
+    anim = obj.animation_data
+    if hasattr(anim.action, "fcurves"):
+        return list(anim.action.fcurves)
+    from bpy_extras import anim_utils
+    channelbag = anim_utils.action_get_channelbag_for_slot(anim.action, anim.action_slot)
+    return list(channelbag.fcurves) if channelbag is not None else []
 
 
 def new_world(name, color):

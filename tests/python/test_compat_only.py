@@ -23,6 +23,8 @@ KNOWN = [
     r"bpy\.app\.version\b",                         # version tests themselves
     r"\bmedia_type\b",                               # 5.x image formats
     r"\bGPUShader\(",                                # the GPU module's constructor (gone in 5.x)
+    r"\baction\.fcurves\b|\bchannelbag\b",            # F-curves of an action (slotted in 4.4+, 5.x)
+    r"inputs\[[\"']Thickness[\"']\]",                # EEVEE Next's Material Output thickness
 ]
 
 
