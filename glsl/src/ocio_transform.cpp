@@ -3,6 +3,8 @@
 // GPUProcessor::extractGpuShaderInfo(GpuShaderDesc)).
 #include "ocio_transform.h"
 
+#include "ocio_glsl_es.h"
+
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <fstream>
@@ -96,9 +98,32 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
     desc->setAllowTexture1D(false);
 #endif
     gpu->extractGpuShaderInfo(desc);
+    std::string text = desc->getShaderText();
+    std::string note;
+    if (target == Target::gles100 || target == Target::gles300) {
+      // GLSL ES has no implicit int-to-float conversions, and OCIO's code
+      // relies on desktop GLSL's (OCIO 2.4.0 to 2.5.1: ACES 2.0's table lookups):
+      // they are written out as float(), which keeps the code's meaning.
+      const ocio_es::EsText es = ocio_es::analyse(text);
+      // GLSL ES 1.00 has no array constructors; OCIO writes constant tables
+      // with them (ACES 1.3's curves, ACES 2.0's hues): such a view is refused
+      // rather than exported as a shader that does not compile.
+      if (target == Target::gles100 && es.array_constructor)
+        throw std::runtime_error("OCIO view '" + o.view + "' of display '" + display +
+                                 "' needs array constructors (OCIO writes its constant tables with them), which "
+                                 "OpenGL ES 1.00 (--target gles100) lacks; use gles300, glsl330 or vk450, or "
+                                 "another view");
+      if (!es.followed)
+        note = "// oss-glsl did not check this code for GLSL ES's lack of implicit conversions (" +
+               es.not_followed + ")\n";
+      else if (es.conversions > 0)
+        note = "// oss-glsl: " + std::to_string(es.conversions) +
+               " implicit int-to-float conversions of OCIO's code, which GLSL ES lacks, written out as float()\n";
+      text = es.text;
+    }
     out.function = "oss_ocio_display";
     out.text = std::string("// OpenColorIO ") + OCIO::GetVersion() + ": display '" + display + "', view '" +
-               o.view + "' of " + o.config_path + "\n" + desc->getShaderText();
+               o.view + "' of " + o.config_path + "\n" + note + text;
     if (target == Target::vk450) out.text = bind_samplers(out.text);
     if (desc->getNumUniforms() > 0)
       throw std::runtime_error("OCIO view '" + o.view + "' has dynamic properties (uniforms), which the "
