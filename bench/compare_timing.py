@@ -43,17 +43,20 @@ def main(argv=None):
     subprocess.run([args.oss_compare, "--camera", "closeup", "--engines", "eevee", "--models", ",".join(MODELS),
                     "--frames", args.frames, "--resolution", args.resolution, "--samples", "16", "--out", args.out,
                     "--jobs", "1", "--no-report"], check=True)
-    times, compile_s, bakes = {}, {}, []
+    times, compile_s, bakes, blender = {}, {}, [], "Blender (unknown)"
     for line in open(log):
         rec = json.loads(line)
         if rec.get("kind") == "thickness_bake":
             bakes.append(rec)
             continue
+        if rec.get("kind") == "setup":  # which Blender rendered (oss-compare's worker)
+            blender = rec.get("blender", blender)
+            continue
         times.setdefault(rec["model"], []).append(rec["seconds"])
         if rec.get("compile_seconds") is not None:
             compile_s[rec["model"]] = rec["compile_seconds"]
     med = {m: statistics.median(t) for m, t in times.items()}
-    print(f"EEVEE, close-up {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
+    print(f"{blender}, EEVEE, close-up {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
           "median seconds per frame")
     for m in MODELS:
         print(f"  {m:15s} {med[m]:.3f} s  ({len(times[m])} frames; mean {statistics.mean(times[m]):.3f}, "
