@@ -130,7 +130,7 @@ class Materials:
 
     def _principled(self, sss=False):
         mat = bpy.data.materials.new("cmp principled" + ("-sss" if sss else ""))
-        mat.use_nodes = True
+        compat.enable_nodes(mat)
         bsdf = mat.node_tree.nodes["Principled BSDF"]
         albedo = self._albedo()
         bsdf.inputs["Base Color"].default_value = (*albedo, 1.0)
@@ -158,7 +158,7 @@ class Materials:
         """The exact medium: a smooth dielectric boundary of index eta around a
         volume with sigma_a and sigma_s (reduced, isotropic), per scene unit."""
         mat = bpy.data.materials.new("cmp groundtruth")
-        mat.use_nodes = True
+        compat.enable_nodes(mat)
         t = mat.node_tree
         t.nodes.clear()
         out = t.nodes.new("ShaderNodeOutputMaterial")

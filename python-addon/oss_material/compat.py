@@ -9,7 +9,8 @@ no other module names a version-specific identifier
   Next has no soft-shadow switch or shadow map sizes, a material's shadows
   read its shader with use_transparent_shadow, not shadow_method, and the
   Material Output's Thickness shapes its translucency);
-- 5.x: an action's F-curves are in its slot's channelbag;
+- 5.x: an action's F-curves are in its slot's channelbag, and
+  Material.use_nodes is deprecated;
 - 5.x: an image format's media type comes before its file format (multilayer
   EXR is MULTI_LAYER_IMAGE's), and a new world has a node tree whose grey
   Background overrides world.color;
@@ -182,6 +183,21 @@ def set_exr(image_settings, multilayer=False):
     image_settings.file_format = "OPEN_EXR_MULTILAYER" if multilayer else "OPEN_EXR"
     image_settings.color_depth = "32"
     image_settings.exr_codec = "ZIP"
+
+
+def enable_nodes(idblock):
+    """Gives a material a node tree: use_nodes in 3.x and 4.x; 5.0 deprecates
+    it (a material always has one, and the flag warns), so it is set there
+    only if the tree is missing."""
+    if VERSION < (5, 0, 0) or idblock.node_tree is None:
+        idblock.use_nodes = True
+
+
+def has_nodes(idblock):
+    """Whether a material is drawn by its node tree (use_nodes before 5.0)."""
+    if VERSION < (5, 0, 0):
+        return idblock.use_nodes
+    return idblock.node_tree is not None
 
 
 def action_fcurves(obj):

@@ -41,7 +41,7 @@ def check_light(light, native=None):
 
 def find_node(material):
     """The OSS group node of a material, or None."""
-    if material is None or not material.use_nodes:
+    if material is None or not compat.has_nodes(material):
         return None
     node = material.node_tree.nodes.get(NODE_NAME)
     if node is not None and node.type == "GROUP" and groups.is_oss_group(node.node_tree):
@@ -160,7 +160,7 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     tree = groups.ensure_group(native, model, mode)
     suffix = f"{model}, exact" if mode == "exact" else model
     mat = bpy.data.materials.new(name or f"OSS {preset or 'default'} ({suffix})")
-    mat.use_nodes = True
+    compat.enable_nodes(mat)
     nodes = mat.node_tree.nodes
     nodes.clear()
     out = nodes.new("ShaderNodeOutputMaterial")

@@ -105,7 +105,7 @@ INPUT_LEVELS = 1024.0
 
 def _input_material(name, level):
     mat = bpy.data.materials.new(f"OSS input {name} {level}")
-    mat.use_nodes = True
+    compat.enable_nodes(mat)
     t = mat.node_tree
     t.nodes.clear()
     out = t.nodes.new("ShaderNodeOutputMaterial")

@@ -72,8 +72,9 @@ def assign(sphere):
 
 
 def plain_material(sphere):
+    from oss_material import compat
     mat = bpy.data.materials.new("Plain")
-    mat.use_nodes = True
+    compat.enable_nodes(mat)
     sphere.data.materials.append(mat)
     return mat
 

@@ -135,7 +135,7 @@ def test_attribute_domain_type_and_render(th):
     assert not any(a.name.startswith("OSS thickness (baking)") for a in sphere.data.attributes)
 
     mat = bpy.data.materials.new("Thickness")
-    mat.use_nodes = True
+    su.compat.enable_nodes(mat)
     t = mat.node_tree
     t.nodes.clear()
     node = t.nodes.new("ShaderNodeAttribute")

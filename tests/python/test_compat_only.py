@@ -25,6 +25,7 @@ KNOWN = [
     r"\bGPUShader\(",                                # the GPU module's constructor (gone in 5.x)
     r"\baction\.fcurves\b|\bchannelbag\b",            # F-curves of an action (slotted in 4.4+, 5.x)
     r"inputs\[[\"']Thickness[\"']\]",                # EEVEE Next's Material Output thickness
+    r"\.use_nodes\b",                                 # deprecated in 5.x (compat.enable_nodes)
 ]
 
 
