@@ -80,45 +80,41 @@ def write_png(path, rgb):
 
 
 def _ssim(a, b, mask):
-    """SSIM (Wang et al. 2004) of two [0, 1] luminance images, 7x7 box
-    windows, averaged over the windows centred on mask pixels."""
-    c1, c2 = 0.01 ** 2, 0.03 ** 2
-
-    def box(x):
-        k = 7
-        p = np.pad(x, k // 2, mode="edge")
-        c = np.cumsum(np.cumsum(p, 0), 1)
-        c = np.pad(c, ((1, 0), (1, 0)))
-        return (c[k:, k:] - c[:-k, k:] - c[k:, :-k] + c[:-k, :-k]) / (k * k)
-
-    mu_a, mu_b = box(a), box(b)
-    va, vb = box(a * a) - mu_a ** 2, box(b * b) - mu_b ** 2
-    cov = box(a * b) - mu_a * mu_b
-    s = ((2 * mu_a * mu_b + c1) * (2 * cov + c2)) / ((mu_a ** 2 + mu_b ** 2 + c1) * (va + vb + c2))
-    return float(np.mean(s[mask]))
+    """SSIM (Wang et al. 2004) of two display-referred RGB images in [0, 1]:
+    scikit-image's structural_similarity (7x7 windows, data range 1, per
+    channel), its map averaged over the mask's pixels and the channels."""
+    from skimage.metrics import structural_similarity
+    _, ssim_map = structural_similarity(a, b, data_range=1.0, channel_axis=2, full=True)
+    return float(np.mean(ssim_map[mask]))
 
 
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
-
-
-def display_luminance(linear_rgba):
-    """Display-referred luminance (view Standard), the input of SSIM."""
-    return to_display(linear_rgba) @ LUMINANCE
-
-
-def metrics(image, truth, truth_luminance):
-    """RMSE (linear RGB), PSNR (peak: the truth's largest value) and SSIM
-    (display-referred luminance, view Standard whatever the PNGs' view, so
-    that runs compare) over the truth's character pixels."""
+def metrics(image, truth, truth_display):
+    """Over the truth's character pixels:
+    - rmse: linear RGB;
+    - rmse_exposure, exposure_scale: linear RGB after the single scale
+      factor s that fits the image best to the truth (least squares, s =
+      <image, truth> / <image, image>): the error of shape apart from that
+      of brightness;
+    - psnr: display-referred (OCIO view Standard, peak 1), 20 log10(1 / RMSE);
+    - ssim: display-referred RGB (scikit-image).
+    The display metrics use the view Standard whatever the PNGs' view, so that
+    runs compare; `truth_display` is the truth through it (to_display)."""
     mask = truth[:, :, 3] > 0.5
     if not mask.any():
         raise RuntimeError("the ground truth has no character pixels")
-    diff = image[:, :, :3][mask] - truth[:, :, :3][mask]
-    rmse = float(np.sqrt(np.mean(diff ** 2)))
-    peak = float(np.max(truth[:, :, :3][mask]))
-    psnr = float("inf") if rmse == 0 else 20.0 * np.log10(peak / rmse)
-    ssim = _ssim(display_luminance(image), truth_luminance, mask)
-    return {"rmse": rmse, "psnr": psnr, "ssim": ssim}
+    got, want = image[:, :, :3][mask].astype(np.float64), truth[:, :, :3][mask].astype(np.float64)
+    rmse = float(np.sqrt(np.mean((got - want) ** 2)))
+    energy = float(np.sum(got * got))
+    scale = float(np.sum(got * want) / energy) if energy > 0 else 0.0
+    rmse_exposure = float(np.sqrt(np.mean((scale * got - want) ** 2)))
+    display = to_display(image)
+    rmse_display = float(np.sqrt(np.mean((display[mask] - truth_display[mask]) ** 2)))
+    psnr = float("inf") if rmse_display == 0 else 20.0 * np.log10(1.0 / rmse_display)
+    ssim = _ssim(display, truth_display, mask)
+    return {"rmse": rmse, "rmse_exposure": rmse_exposure, "exposure_scale": scale, "psnr": psnr, "ssim": ssim}
+
+
+METRIC_KEYS = ("rmse", "rmse_exposure", "exposure_scale", "psnr", "ssim")
 
 
 def _log(job):
@@ -247,10 +243,11 @@ def build(job):
     table = {}   # (model, engine) -> [metrics per frame]
     sheets = []
     noise = []   # the ground truth's residual noise (RMSE) per frame
+    floor = []   # the metrics of one half of the truth against the other, per frame
     for frame in job.frames:
         truth_path = job.image_path("cycles", "groundtruth", frame)
         truth = load(truth_path) if "groundtruth" in job.models and os.path.exists(truth_path) else None
-        truth_luminance = display_luminance(truth) if truth is not None else None
+        truth_display = to_display(truth) if truth is not None else None
         tiles = []
         for engine in job.engines:
             for model in job.models:
@@ -265,7 +262,7 @@ def build(job):
                 write_png(os.path.join(out, "png", name), rgb)
                 tiles.append((f"{model} ({engine})", rgb))
                 if truth is not None:
-                    table.setdefault((model, engine), []).append(metrics(img, truth, truth_luminance))
+                    table.setdefault((model, engine), []).append(metrics(img, truth, truth_display))
                     diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
                     write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
         if truth is not None:
@@ -277,6 +274,8 @@ def build(job):
                 # The mean of two independent halves has half the variance of
                 # one: its noise is RMSE(a - b) / 2.
                 noise.append(float(np.sqrt(np.mean((a[:, :, :3][mask] - b[:, :, :3][mask]) ** 2))) / 2.0)
+                # The noise floor of every metric: one half against the other.
+                floor.append(dict(metrics(a, b, to_display(b)), frame=frame))
             rgb = to_display(truth, job.view)
             write_png(os.path.join(out, "png", f"groundtruth_cycles_{frame:04d}.png"), rgb)
             tiles.append(("ground truth (Cycles path tracing)", rgb))
@@ -291,24 +290,23 @@ def build(job):
     summary = []
     for (model, engine), ms in sorted(table.items()):
         summary.append({"model": model, "engine": engine, "frames": len(ms),
-                        "rmse": statistics.mean(m["rmse"] for m in ms),
-                        "psnr": statistics.mean(m["psnr"] for m in ms),
-                        "ssim": statistics.mean(m["ssim"] for m in ms)})
+                        **{k: statistics.mean(m[k] for m in ms) for k in METRIC_KEYS}})
     missing = missing_timings(job)
     setup = setup_record(job)
     _write_text(os.path.join(out, "metrics.json"), json.dumps({
         "blender": setup["blender"] if setup else None,
         "reference_settings": setup["settings"] if setup else None,
         "metrics": summary, "groundtruth_noise_rmse": noise,
+        "noise_floor": floor,
         "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
         "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
         "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2))
     index = os.path.join(out, "index.html")
-    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing, setup))
+    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing, setup, floor))
     return index
 
 
-def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None):
+def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, floor=()):
     e = html.escape
     parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
@@ -326,11 +324,20 @@ def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None):
                      f"independent halves): {statistics.mean(noise):.4f} on average over {len(noise)} frame(s); "
                      "model RMSEs below that level are within the truth's own noise.</p>")
     if summary:
-        parts.append("<h2>Against the ground truth (character pixels)</h2><table><tr><th>model</th><th>engine</th>"
-                     "<th>frames</th><th>RMSE</th><th>PSNR dB</th><th>SSIM</th></tr>")
-        for s in summary:
-            parts.append(f"<tr><td>{e(s['model'])}</td><td>{e(s['engine'])}</td><td>{s['frames']}</td>"
-                         f"<td>{s['rmse']:.4f}</td><td>{s['psnr']:.2f}</td><td>{s['ssim']:.4f}</td></tr>")
+        parts.append("<h2>Against the ground truth (character pixels)</h2><p>RMSE in linear RGB, also after "
+                     "the best single exposure scale (the scale beside it); PSNR (peak 1) and SSIM "
+                     "(scikit-image) display-referred, view Standard. The last row is the noise floor: one "
+                     "half of the ground truth's samples against the other.</p><table><tr><th>model</th>"
+                     "<th>engine</th><th>frames</th><th>RMSE</th><th>RMSE, exposure matched</th><th>scale</th>"
+                     "<th>PSNR dB</th><th>SSIM</th></tr>")
+        rows_html = [(s["model"], s["engine"], s["frames"], s) for s in summary]
+        if floor:
+            mean_floor = {k: statistics.mean(f[k] for f in floor) for k in METRIC_KEYS}
+            rows_html.append(("ground truth halves (noise floor)", "cycles", len(floor), mean_floor))
+        for model, engine, frames, m in rows_html:
+            parts.append(f"<tr><td>{e(model)}</td><td>{e(engine)}</td><td>{frames}</td>"
+                         f"<td>{m['rmse']:.4f}</td><td>{m['rmse_exposure']:.4f}</td><td>{m['exposure_scale']:.3f}</td>"
+                         f"<td>{m['psnr']:.2f}</td><td>{m['ssim']:.4f}</td></tr>")
         parts.append("</table>")
     if rows:
         parts.append("<h2>Timing (seconds per frame)</h2><table><tr><th>model</th><th>engine</th><th>frames</th>"
