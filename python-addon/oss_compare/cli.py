@@ -47,6 +47,7 @@ ADDON_DIR = os.path.dirname(HERE)
 ROOT = os.path.dirname(ADDON_DIR)
 SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
+DEFAULT_RETRIES = 2  # --retries: attempts on other Dask workers after the first
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 # Temporaries: '.NAME.tmp-PID' (and '.NAME.tmp-PIDEXT' from the report), never
 # ending in '.exr', so that nothing that lists exr/*.exr can take one for an
@@ -80,7 +81,21 @@ def parse_args(argv):
     ap.add_argument("--preset", help="material preset (default: the scene's)")
     ap.add_argument("--texture", help="none (default) or grey: the paper's grey-level texture on the models")
     ap.add_argument("--view", help="OCIO view of the display PNGs, from Blender's config (default Standard)")
-    ap.add_argument("--blender", default=shutil.which("blender") or "blender", help="the Blender to run")
+    ap.add_argument("--blender", help="the Blender to run (default: blender on PATH; with --scheduler, resolved on "
+                                      "each worker: this option, else the worker's $OSS_COMPARE_BLENDER, else "
+                                      "blender on the worker's PATH)")
+    ap.add_argument("--scheduler", help="render on a Dask cluster instead of local processes: tcp://HOST:PORT (a "
+                                        "running `dask scheduler`) or local:N (a LocalCluster of N worker "
+                                        "processes on this machine, one thread each)")
+    ap.add_argument("--retries", help="with --scheduler: how many times an image whose Blender crashed or whose "
+                                      "worker died is retried on another worker before it fails for good "
+                                      f"(default {DEFAULT_RETRIES})")
+    ap.add_argument("--scratch", help="with --scheduler, for workers without a shared file system: each task "
+                                      "renders into a folder under SCRATCH on its worker and sends the images "
+                                      "back; this process writes them into --out")
+    ap.add_argument("--task-frames", dest="task_frames",
+                    help="with --scheduler: frames per task (default: each engine's frames split evenly over "
+                         "the cluster's workers)")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap.parse_args(argv)
 
@@ -157,19 +172,11 @@ def clean_stale(out):
     rename or delete them left in the output folder; those of a live process
     (a concurrent run) are kept. Returns the paths removed."""
     removed = []
-    for folder in (out, *(os.path.join(out, sub) for sub in ("exr", os.path.join("exr", "halves"), "png", "diff",
-                                                              "sheets"))):
-        try:
-            names = os.listdir(folder)
-        except OSError:
-            continue
-        for name in names:
-            m = next((m for m in (r.match(name) for r in STALE) if m), None)
-            if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
-                path = os.path.join(folder, name)
-                with contextlib.suppress(FileNotFoundError):
-                    os.remove(path)
-                    removed.append(path)
+    for path, pid in list(temporaries(out)):
+        if pid != os.getpid() and not _pid_alive(pid):
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(path)
+                removed.append(path)
     return removed
 
 
@@ -199,16 +206,76 @@ def _append(path, rec):
         raise OSError(exc.errno, exc.strerror, path) from None
 
 
-class Worker:
-    """One Blender process over a list of images, read line by line."""
+class Cancelled(Exception):
+    """The run was cancelled (a Dask task's key released): its Blender was killed."""
 
-    def __init__(self, job, blender, pending, progress, failures, timing_log):
-        self.pending, self.current, self.log = list(pending), None, []
+
+class LocalEvents:
+    """What a chunk's Blender reports, in a local run: a line of timings.jsonl
+    per setup, bake and finished image (appended at once, so that a killed run
+    keeps the timings of its finished images), a progress line per image and
+    the failed images. A Dask task sends the same calls to the client instead
+    (cluster.TaskEvents)."""
+
+    def __init__(self, progress, failures, timing_log):
         self.progress, self.failures, self.timing_log = progress, failures, timing_log
+
+    def setup(self, rec):
+        _append(self.timing_log, {"kind": "setup"} | rec)
+
+    def bake(self, rec):
+        print(bake_line(rec), flush=True)
+        if rec["status"] != "failed":
+            _append(self.timing_log, {"kind": "thickness_bake"} | rec)
+
+    def image(self, rec):
+        if rec["status"] == "ok":
+            _append(self.timing_log, rec)
+            self.progress.line(image_line(rec))
+        else:
+            self.failures.append(rec)
+            self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+
+    def crashed(self, current, code):
+        """Blender died inside this image: reported failed here (the chunk's
+        other images go on in a new Blender); a Dask task has it retried on
+        another worker instead."""
+        error = f"Blender exited with status {code}"
+        self.failures.append(current | {"status": "failed", "error": error})
+        self.progress.line(f"FAILED {current['model']} {current['engine']} frame {current['frame']}: {error}")
+
+
+def image_line(rec):
+    return f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: {rec['seconds']:.2f} s"
+
+
+def temporaries(out):
+    """(path, pid) of every temporary and plan in the output folder (STALE)."""
+    for folder in (out, *(os.path.join(out, sub) for sub in ("exr", os.path.join("exr", "halves"), "png", "diff",
+                                                              "sheets"))):
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for name in names:
+            m = next((m for m in (r.match(name) for r in STALE) if m), None)
+            if m:
+                yield os.path.join(folder, name), int(m.group(1))
+
+
+class Worker:
+    """One Blender process over a list of images, read line by line. `stop`
+    (a threading.Event, or None): when set, Blender is killed and run()
+    raises Cancelled. The plan goes to `plan_dir` (default: the output
+    folder; a Dask task keeps it on its own machine's disk)."""
+
+    def __init__(self, job, blender, pending, events, stop=None, plan_dir=None):
+        self.pending, self.current, self.log = list(pending), None, []
+        self.events, self.stop, self.out = events, stop, job.out
         # The plan lies in the output folder (its path is on Blender's command
         # line, which names the run); it is deleted when the worker ends, and
         # by clean_stale() after a run that was killed.
-        self.plan = os.path.join(job.out, f".plan-{os.getpid()}-{next(_plans)}.json")
+        self.plan = os.path.join(plan_dir or job.out, f".plan-{os.getpid()}-{next(_plans)}.json")
         with open(self.plan, "w") as f:
             json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
         # --python-use-system-env: Blender 4.x ignores PYTHONPATH (the native module) without it.
@@ -216,7 +283,8 @@ class Worker:
                     "--python", os.path.join(HERE, "worker.py"), "--", self.plan]
 
     def run(self):
-        """Returns Blender's exit status; raises SceneFailure if the scene is unusable."""
+        """Returns Blender's exit status; raises SceneFailure if the scene is
+        unusable, Cancelled if `stop` was set."""
         watch_r, watch_w = os.pipe()  # the worker sees EOF on watch_r when oss-compare dies
         try:
             env = dict(os.environ, OSS_COMPARE_WATCH_FD=str(watch_r), OSS_COMPARE_PARENT=str(os.getpid()))
@@ -229,11 +297,22 @@ class Worker:
             raise
         finally:
             os.close(watch_r)
+        self.pid = proc.pid
+        if self.stop is not None:
+            import threading
+
+            def kill_on_stop():
+                while proc.poll() is None:
+                    if self.stop.wait(0.2):
+                        with contextlib.suppress(OSError):
+                            proc.kill()
+                        return
+            threading.Thread(target=kill_on_stop, daemon=True, name="oss-kill-on-stop").start()
         try:
             for line in proc.stdout:
                 self.log.append(line)
                 self._line(line)
-            return proc.wait()
+            code = proc.wait()
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -241,6 +320,16 @@ class Worker:
             os.close(watch_w)
             with contextlib.suppress(OSError):
                 os.remove(self.plan)
+            if proc.returncode != 0:
+                # A Blender that died (a crash, kill, cancellation) may have left
+                # the temporary of the image it was writing: its pid names it.
+                for path, pid in temporaries(self.out):
+                    if pid == proc.pid:
+                        with contextlib.suppress(OSError):
+                            os.remove(path)
+        if self.stop is not None and self.stop.is_set():
+            raise Cancelled("cancelled")
+        return code
 
     def _line(self, line):
         if line.startswith("OSS_START "):
@@ -248,34 +337,30 @@ class Worker:
         elif line.startswith("OSS_ERROR "):
             raise SceneFailure(json.loads(line[10:])["error"])
         elif line.startswith("OSS_SETUP "):
-            _append(self.timing_log, {"kind": "setup"} | json.loads(line[10:]))
+            self.events.setup(json.loads(line[10:]))
         elif line.startswith("OSS_BAKE "):
-            rec = json.loads(line[9:])
-            print(bake_line(rec), flush=True)
-            if rec["status"] != "failed":
-                _append(self.timing_log, {"kind": "thickness_bake"} | rec)
+            self.events.bake(json.loads(line[9:]))
         elif line.startswith("OSS_IMAGE "):
             rec = json.loads(line[10:])
             key = [rec["engine"], rec["model"], rec["frame"]]
             self.pending = [p for p in self.pending if p[:3] != key]
             self.current = None
-            if rec["status"] == "ok":
-                # Logged at once: a killed run keeps the timings of its finished images.
-                _append(self.timing_log, rec)
-                self.progress.line(f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: "
-                                   f"{rec['seconds']:.2f} s")
-            else:
-                self.failures.append(rec)
-                self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+            self.events.image(rec)
 
 
-def run_worker(job, blender, images, progress, failures, timing_log):
-    """Runs Blender over `images`, restarting it after a crash: the image it
-    died in is reported failed and the others go on."""
+def run_chunk(job, blender, images, events, stop=None, plan_dir=None):
+    """The per-chunk runner of both backends (--jobs threads and Dask tasks):
+    runs Blender over `images` ([engine, model, frame, path] each) with the
+    job's plan, restarting it after a crash: the image it died in goes to
+    events.crashed() and the others go on. Raises RuntimeError when Blender
+    dies outside an image (it cannot start) or more than MAX_RESTARTS times,
+    SceneFailure for an unusable scene, Cancelled when `stop` is set."""
     pending = list(images)
     restarts = 0
     while pending:
-        worker = Worker(job, blender, pending, progress, failures, timing_log)
+        if stop is not None and stop.is_set():
+            raise Cancelled("cancelled")
+        worker = Worker(job, blender, pending, events, stop, plan_dir)
         code = worker.run()
         pending, current = worker.pending, worker.current
         if code == 0 and not pending:
@@ -283,9 +368,7 @@ def run_worker(job, blender, images, progress, failures, timing_log):
         if current is not None:  # Blender died inside this image
             key = [current["engine"], current["model"], current["frame"]]
             pending = [p for p in pending if p[:3] != key]
-            failures.append(current | {"status": "failed", "error": f"Blender exited with status {code}"})
-            progress.line(f"FAILED {current['model']} {current['engine']} frame {current['frame']}: "
-                          f"Blender exited with status {code}")
+            events.crashed(current, code)
         if pending:
             restarts += 1
             if restarts > MAX_RESTARTS or current is None:
@@ -293,12 +376,37 @@ def run_worker(job, blender, images, progress, failures, timing_log):
                 raise RuntimeError(f"Blender exited with status {code} before finishing; its last output:\n{tail}")
 
 
+def run_worker(job, blender, images, progress, failures, timing_log):
+    """Runs Blender over `images` in this process (--jobs): the image it died
+    in is reported failed and the others go on."""
+    run_chunk(job, blender, images, LocalEvents(progress, failures, timing_log))
+
+
+def check_cluster_args(args, job):
+    """--scheduler and its options: parsed and checked here, one line on error."""
+    if args.scheduler is None:
+        for opt, value in (("--retries", args.retries), ("--scratch", args.scratch),
+                           ("--task-frames", args.task_frames)):
+            if value is not None:
+                raise jobs.JobError(f"{opt} needs --scheduler (it tunes the Dask backend)")
+        return
+    try:
+        from . import cluster
+    except ImportError as exc:
+        raise jobs.JobError(f"--scheduler needs Dask ({exc.name} is missing: python3-distributed, "
+                            f"make deps installs it)") from None
+    cluster.check_args(args, job)
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         job = build_job(args)
-        if not shutil.which(args.blender) and not os.path.isfile(args.blender):
-            raise jobs.JobError(f"Blender '{args.blender}' not found (make deps installs it)")
+        check_cluster_args(args, job)
+        if args.scheduler is None:
+            args.blender = args.blender or shutil.which("blender") or "blender"
+            if not shutil.which(args.blender) and not os.path.isfile(args.blender):
+                raise jobs.JobError(f"Blender '{args.blender}' not found (make deps installs it)")
     except jobs.JobError as exc:
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 2
@@ -310,16 +418,9 @@ def main(argv=None):
         return 2
 
 
-def _run(job, args):
-    removed = clean_stale(job.out)
-    if removed:
-        print(f"oss-compare: removed {len(removed)} temporary file(s) of an earlier, killed run", flush=True)
-    images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]
-    todo = [i for i in images if not is_complete(i[3])]
-    print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
-    progress = Progress(len(images), len(images) - len(todo))
-    failures = []
-    timing_log = os.path.join(job.out, "timings.jsonl")
+def _render_local(job, args, todo, progress, failures, timing_log):
+    """--jobs N: each engine's frames over N Blender processes (threads of
+    this one). Returns an exit status to stop with, or None."""
     try:
         for engine in jobs.ENGINES:
             mine = [list(i) for i in todo if i[0] == engine]
@@ -357,6 +458,53 @@ def _run(job, args):
     except RuntimeError as exc:
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 1
+    return None
+
+
+def failure_rows(failures):
+    """The failed images as the report lists them (metrics.json 'failed')."""
+    keep = ("engine", "model", "frame", "error", "attempts", "workers")
+    return [{k: rec[k] for k in keep if k in rec} for rec in failures]
+
+
+def note_failures(job, failures):
+    """Adds the images that failed for good to the report: metrics.json
+    'failed' (an empty list when none) and, when any, a paragraph of
+    index.html before its first heading; both rewritten atomically."""
+    from . import report
+    path = os.path.join(job.out, "metrics.json")
+    data = json.load(open(path))
+    data["failed"] = failure_rows(failures)
+    report._write_text(path, json.dumps(data, indent=2))
+    if failures:
+        import html
+        index = os.path.join(job.out, "index.html")
+        text = open(index).read()
+        items = "".join(f"<li>{html.escape(f'{r[1]} ({r[0]}) frame {r[2]}: {r[3]}')}</li>" for r in
+                        ((f["engine"], f["model"], f["frame"], f.get("error", "")) for f in failures))
+        section = (f"<h2>Failed images</h2><p>{len(failures)} image(s) failed for good (not in the tables "
+                   f"below; a rerun renders them again):</p><ul>{items}</ul>\n")
+        cut = text.find("<h2>")
+        report._write_text(index, text[:cut] + section + text[cut:] if cut >= 0 else text + section)
+
+
+def _run(job, args):
+    removed = clean_stale(job.out)
+    if removed:
+        print(f"oss-compare: removed {len(removed)} temporary file(s) of an earlier, killed run", flush=True)
+    images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]
+    todo = [i for i in images if not is_complete(i[3])]
+    print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
+    progress = Progress(len(images), len(images) - len(todo))
+    failures = []
+    timing_log = os.path.join(job.out, "timings.jsonl")
+    if args.scheduler is None:
+        code = _render_local(job, args, todo, progress, failures, timing_log)
+    else:
+        from . import cluster
+        code = cluster.render(job, args, todo, progress, failures, timing_log)
+    if code is not None:
+        return code
     if failures:
         print(f"oss-compare: {len(failures)} image(s) failed:", file=sys.stderr)
         for rec in failures:
@@ -370,6 +518,7 @@ def _run(job, args):
     if not args.no_report:
         try:
             index = report.build(job)
+            note_failures(job, failures)
         except RuntimeError as exc:  # OpenImageIO cannot write a PNG (a full disk)
             print(f"oss-compare: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
             return 2

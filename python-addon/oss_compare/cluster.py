@@ -1,0 +1,655 @@
+"""oss-compare on a Dask cluster: --scheduler tcp://HOST:PORT (a running
+`dask scheduler` whose workers have Blender and this project) or local:N (a
+distributed.LocalCluster of N worker processes, one thread each).
+
+Each Dask task is one Blender process over a chunk of one engine's images
+(some of its frames, every model), run by cli.run_chunk, the per-chunk
+runner of --jobs: the same plan, worker protocol (worker.py) and atomic
+files. The images go to the shared --out (the same path on every machine),
+or, with --scratch, to a fresh folder under SCRATCH on the worker, and come
+back with the task's result; this process then writes them into --out,
+each under a temporary name renamed when complete. Images already complete
+in --out are not submitted (resume), and a task skips those another attempt
+finished meanwhile. The report is built here once every task has ended.
+
+Progress: a line per image as the tasks report it (Worker.log_event on the
+run's topic, which also carries each image's timings.jsonl line as soon as
+the image is in --out) and a line per finished task with the cluster's task
+states (as_completed; queued and running counts from the scheduler) and the
+time left.
+
+Faults. Retries are counted per image by this process, not by Dask's
+`retries=` (which counts only exceptions, would redo a whole chunk and may
+pick the same worker): an image whose Blender crashed, or whose task failed
+or lost its worker (KilledWorker: a LocalCluster here fails a task on its
+first lost worker, distributed.scheduler.allowed-failures 0), goes into a
+new task that prefers the workers it has not failed on yet, at most
+--retries times; then it fails for good and the report lists it (metrics.json
+'failed', index.html). An image Blender itself reports failed (a Python
+error in the scene) is not retried, as in a local run.
+
+Cancellation: Ctrl-C or SIGTERM of oss-compare cancels the run's tasks
+(Client.cancel) and waits for them to end. Inside each task a watcher
+thread kills its Blender as soon as the worker has released the task's key:
+cancelled, or its client gone (the scheduler releases a lost client's keys,
+so kill -9 of oss-compare stops a remote cluster's Blenders too), or the
+worker closing. Blender also dies with the worker process that started it
+(cli._die_with_parent: PR_SET_PDEATHSIG and the watchdog pipe), so a killed
+Dask worker leaves none; and a LocalCluster's workers exit with oss-compare.
+
+Determinism: every seed comes from the plan's code, not from the process
+(Cycles' scene seed of the factory settings, the ground truth's halves
+seeds 1 and 2, the thickness bake's seed 1), so the same image is the same
+whatever worker renders it, as long as the workers run the same Blender and
+project (checked: the client compares a fingerprint of oss_compare and
+oss_material with each worker's, and warns if the workers' Blenders differ).
+"""
+
+import contextlib
+import dataclasses
+import hashlib
+import itertools
+import logging
+import os
+import re
+import shutil
+import signal
+import socket
+import sys
+import tempfile
+import threading
+import time
+import uuid
+
+from . import cli
+from . import job as jobs
+
+import distributed  # noqa: E402  (python3-distributed; cli imports this module only with --scheduler)
+
+
+class BlenderNotFound(RuntimeError):
+    """The worker has no Blender at the path or name it was given."""
+
+
+class Terminated(BaseException):
+    """SIGTERM of oss-compare (handled like Ctrl-C)."""
+
+
+# ----------------------------------------------------------------------------
+# Options
+
+def parse_scheduler(text):
+    """'local:N' -> ('local', N); 'tcp://HOST:PORT' -> ('tcp', text)."""
+    m = re.fullmatch(r"local:(\d{1,3})", text.strip())
+    if m:
+        n = int(m.group(1))
+        if not 1 <= n <= 64:
+            raise jobs.JobError(f"scheduler '{text}': local:N takes 1 to 64 workers")
+        return "local", n
+    if re.fullmatch(r"tcp://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", text.strip()):
+        return "tcp", text.strip()
+    raise jobs.JobError(f"scheduler '{text}': expected tcp://HOST:PORT (a running `dask scheduler`) or local:N "
+                        f"(a LocalCluster of N workers on this machine)")
+
+
+def check_args(args, job):
+    """Parses --scheduler, --retries, --task-frames and --scratch into args
+    (args.cluster, ints); the output folder becomes absolute: the shared
+    folder must have the same path on every machine."""
+    args.cluster = parse_scheduler(args.scheduler)
+    args.retries = cli.DEFAULT_RETRIES if args.retries is None else jobs._positive_int(args.retries, "retries", 0, 100)
+    if args.task_frames is not None:
+        args.task_frames = jobs._positive_int(args.task_frames, "task-frames", 1, 1 << 20)
+    if job.jobs != 1:
+        raise jobs.JobError("jobs splits the frames over local Blender processes; with --scheduler the cluster's "
+                            "workers do (--task-frames sets the frames per task): give one of them")
+    if args.scratch is not None:
+        if not args.scratch.strip():
+            raise jobs.JobError("scratch '': expected a folder on each worker")
+        if args.cluster[0] == "local":
+            args.scratch = os.path.abspath(args.scratch)
+    job.out = os.path.abspath(job.out)
+    if args.cluster[0] == "local":  # the workers are this machine: its Blender is theirs
+        try:
+            resolve_blender(args.blender)
+        except BlenderNotFound as exc:
+            raise jobs.JobError(f"{exc} (make deps installs it)") from None
+
+
+# ----------------------------------------------------------------------------
+# The worker side
+
+def resolve_blender(blender):
+    """The Blender this worker runs: --blender (a path or a name on this
+    worker's PATH), else $OSS_COMPARE_BLENDER of the worker process, else
+    `blender` on its PATH."""
+    name = blender or os.environ.get("OSS_COMPARE_BLENDER") or "blender"
+    path = shutil.which(name)
+    if path is None:
+        raise BlenderNotFound(f"Blender '{name}' not found on {socket.gethostname()}")
+    return path
+
+
+def fingerprint():
+    """sha256 of the Python files of oss_compare and oss_material (the plan,
+    the protocol, the materials): the client and every worker must agree."""
+    h = hashlib.sha256()
+    for top in (cli.HERE, os.path.join(cli.ADDON_DIR, "oss_material")):
+        for folder, dirs, files in os.walk(top):
+            dirs[:] = sorted(d for d in dirs if d != "__pycache__")
+            for name in sorted(f for f in files if f.endswith(".py")):
+                path = os.path.join(folder, name)
+                h.update(os.path.relpath(path, cli.ADDON_DIR).encode() + b"\0")
+                with open(path, "rb") as f:
+                    h.update(f.read() + b"\0")
+    return h.hexdigest()[:16]
+
+
+def worker_info(blender, probe, token, scratch):
+    """Run on every worker before the tasks (Client.run): its host, the
+    Blender it would run, its project's fingerprint, whether it sees the
+    shared --out (the client's probe file) or can write under --scratch."""
+    info = {"host": socket.gethostname(), "pid": os.getpid(), "fingerprint": fingerprint()}
+    try:
+        info["blender"] = resolve_blender(blender)
+    except BlenderNotFound as exc:
+        info["error"] = str(exc)
+    if probe:
+        try:
+            with open(probe) as f:
+                seen = f.read() == token
+        except OSError:
+            seen = False
+        if not seen:
+            info["error"] = (f"the output folder '{os.path.dirname(probe)}' is not shared with "
+                             f"{info['host']} (mount it at the same path, or use --scratch)")
+    if scratch:
+        try:
+            os.makedirs(scratch, exist_ok=True)
+            tempfile.TemporaryFile(dir=scratch).close()
+        except OSError as exc:
+            info["error"] = f"scratch folder '{scratch}' cannot be written on {info['host']}: {exc.strerror or exc}"
+    return info
+
+
+class TaskEvents:
+    """cli.run_chunk's events inside a Dask task: kept for the task's result
+    and sent to the client as they happen (Worker.log_event on the run's
+    topic). Each timings.jsonl record carries an id (this execution and a
+    sequence number): the client logs it once, from the event or the result,
+    whichever comes first."""
+
+    def __init__(self, worker, topic, attempt):
+        self.worker, self.topic, self.attempt = worker, topic, attempt
+        self.run = uuid.uuid4().hex[:12]  # one execution of the task (Dask may run a key again elsewhere)
+        self.records, self.ok, self.failed, self.crashes = [], [], [], []
+        self._seq = itertools.count()
+
+    def send(self, kind, data):
+        self.worker.log_event(self.topic, {"kind": kind, "attempt": self.attempt, "run": self.run, "data": data})
+
+    def _record(self, rec):
+        rec = rec | {"_id": f"{self.run}:{next(self._seq)}"}
+        self.records.append(rec)
+        return rec
+
+    def setup(self, rec):
+        self.send("setup", self._record({"kind": "setup"} | rec))
+
+    def bake(self, rec):
+        rec = {"kind": "thickness_bake"} | rec
+        self.send("bake", self._record(rec) if rec["status"] != "failed" else rec)
+
+    def image(self, rec):
+        if rec["status"] == "ok":
+            self.ok.append([rec["engine"], rec["model"], rec["frame"]])
+            rec = self._record(rec)
+        else:
+            self.failed.append(rec)
+        self.send("image", rec)
+
+    def crashed(self, current, code):
+        rec = current | {"code": code}
+        self.crashes.append(rec)
+        self.send("crashed", rec)
+
+
+def _watch_cancel(worker, key, stop, done):
+    """Sets `stop` (cli.Worker then kills Blender) once the worker has
+    released this task's key (cancelled, or its client gone) or is closing."""
+    from distributed.core import Status
+    closing = {Status.closing, Status.closed, Status.failed, Status.stopping, Status.stopped}
+    while not done.wait(0.25):
+        ts = worker.state.tasks.get(key)
+        if ts is None or ts.state == "cancelled" or worker.status in closing:
+            stop.set()
+            return
+
+
+def _scratch_files(folder):
+    """(relative path, bytes) of every finished image under folder/exr, the
+    ground truth's halves before their mean (temporaries start with '.')."""
+    files = []
+    for sub, _, names in os.walk(os.path.join(folder, "exr")):
+        for name in names:
+            if not name.startswith("."):
+                path = os.path.join(sub, name)
+                with open(path, "rb") as f:
+                    files.append((os.path.relpath(path, folder), f.read()))
+    return sorted(files, key=lambda item: (-item[0].count(os.sep), item[0]))
+
+
+def render_task(job, blender, images, scratch, attempt, topic):
+    """One Dask task: Blender over `images` ((engine, model, frame) of one
+    engine) through cli.run_chunk. Returns what happened to each image (and,
+    with scratch, the files); raises for the client to retry elsewhere."""
+    from distributed import get_worker
+    from distributed.worker import thread_state
+    worker = get_worker()
+    events = TaskEvents(worker, topic, attempt)
+    where = {"worker": worker.address, "host": socket.gethostname(), "pid": os.getpid()}
+    events.send("task-start", where)
+    stop, done = threading.Event(), threading.Event()
+    threading.Thread(target=_watch_cancel, args=(worker, thread_state.key, stop, done), daemon=True,
+                     name="oss-watch-cancel").start()
+    t0 = time.monotonic()
+    folder = None
+    try:
+        path = resolve_blender(blender)
+        if scratch:
+            os.makedirs(scratch, exist_ok=True)
+            folder = tempfile.mkdtemp(prefix="oss-compare-", dir=scratch)
+            job = dataclasses.replace(job, out=folder)
+            os.makedirs(os.path.join(folder, "exr"))
+        else:
+            folder = tempfile.mkdtemp(prefix="oss-compare-plan-")  # the plans: this machine's own disk
+            if not os.path.isdir(os.path.join(job.out, "exr")):
+                raise OSError(f"the output folder '{job.out}' is not shared with {where['host']}")
+        todo = [[e, m, f, job.image_path(e, m, f)] for e, m, f in images]
+        skipped = []
+        if not scratch:  # another execution of this task may have finished some
+            skipped = [i[:3] for i in todo if cli.is_complete(i[3])]
+            todo = [i for i in todo if i[:3] not in skipped]
+        if todo:
+            try:
+                cli.run_chunk(job, path, todo, events, stop=stop, plan_dir=folder)
+            except RuntimeError as exc:
+                raise RuntimeError(f"on {where['host']} ({worker.address}): {exc}") from None
+        result = where | {"attempt": attempt, "run": events.run, "seconds": time.monotonic() - t0,
+                          "ok": events.ok, "failed": events.failed, "crashed": events.crashes,
+                          "skipped": skipped, "records": events.records}
+        if scratch:
+            result["files"] = _scratch_files(folder)
+        return result
+    finally:
+        done.set()
+        if folder:
+            shutil.rmtree(folder, ignore_errors=True)
+        events.send("task-end", where)
+
+
+# ----------------------------------------------------------------------------
+# The client side
+
+def plan_tasks(todo, n_workers, task_frames=None):
+    """The chunks: per engine, its frames split evenly over the workers
+    (round robin, as --jobs does) or in runs of task_frames; a chunk is every
+    model of its frames, [[engine, model, frame], ...]."""
+    tasks = []
+    for engine in jobs.ENGINES:
+        mine = [list(i[:3]) for i in todo if i[0] == engine]
+        frames = sorted({i[2] for i in mine})
+        if not frames:
+            continue
+        if task_frames:
+            groups = [frames[k:k + task_frames] for k in range(0, len(frames), task_frames)]
+        else:
+            n = max(1, min(len(frames), n_workers))
+            groups = [frames[k::n] for k in range(n)]
+        for group in groups:
+            tasks.append([i for i in mine if i[2] in group])
+    return tasks
+
+
+@contextlib.contextmanager
+def _connect(args):
+    """A Client of the --scheduler cluster (and the LocalCluster of local:N)."""
+    import dask
+    kind, where = args.cluster
+    cluster = None
+    workspace = None
+    if kind == "local":
+        workspace = tempfile.mkdtemp(prefix="oss-compare-dask-")
+        # The first lost worker fails its task (KilledWorker): this process counts the retries.
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+            cluster = distributed.LocalCluster(n_workers=where, threads_per_worker=1, processes=True,
+                                               dashboard_address=None, local_directory=workspace,
+                                               silence_logs=logging.ERROR)
+        client = distributed.Client(cluster)
+    else:
+        try:
+            client = distributed.Client(where, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise jobs.JobError(f"cannot reach the Dask scheduler at {where}: {exc}") from None
+    try:
+        yield client
+    finally:
+        with contextlib.suppress(Exception):
+            client.close(timeout=20)
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=20)
+        if workspace:
+            shutil.rmtree(workspace, ignore_errors=True)
+
+
+class ClusterRun:
+    """The client's side of one run: submits the chunks, logs what the tasks
+    report, retries, writes the scratch images back, cancels."""
+
+    def __init__(self, client, job, args, progress, failures, timing_log):
+        self.client, self.job, self.args = client, job, args
+        self.progress, self.failures, self.timing_log = progress, failures, timing_log
+        self.scratch, self.retries = args.scratch, args.retries
+        self.token = uuid.uuid4().hex[:10]
+        self.topic = f"oss-compare-{self.token}"
+        self.lock = threading.Lock()
+        self.logged, self.shown = set(), set()   # record ids in timings.jsonl; images with a counted line
+        self.running = {}      # run id -> worker address, between task-start and task-end
+        self.worker_of = {}    # attempt -> the worker address of its latest execution
+        self.blenders = set()
+        self.attempts, self.tried = {}, {}       # (engine, model, frame) -> failed attempts, workers
+        self.tasks = {}        # future -> {"images", "attempt", "engine"}
+        self.errors = []       # exceptions of the event handler, raised on the main thread
+        self._attempt = itertools.count(1)
+        self.ac = distributed.as_completed()
+        self.start = time.monotonic()
+        self.finished_tasks = 0
+        self.finished_images = 0
+
+    # -- events (the client's event loop thread) --
+
+    def on_event(self, event):
+        try:
+            self._event(event[1])
+        except Exception as exc:  # an OSError appending to timings.jsonl: raised on the main thread
+            self.errors.append(exc)
+
+    def _event(self, msg):
+        kind, data = msg["kind"], msg["data"]
+        with self.lock:
+            if kind == "task-start":
+                self.running[msg["run"]] = data["worker"]
+                self.worker_of[msg["attempt"]] = data["worker"]
+            elif kind == "task-end":
+                self.running.pop(msg["run"], None)
+            elif kind == "setup":
+                self.blenders.add(data["blender"])
+                if not self.scratch:
+                    self._log(data)
+            elif kind == "bake":
+                print(cli.bake_line(data), flush=True)
+                if not self.scratch and "_id" in data:
+                    self._log(data)
+            elif kind == "image":
+                key = (data["engine"], data["model"], data["frame"])
+                if data["status"] == "ok":
+                    if not self.scratch:  # the image is in --out: its timing now, as a local run logs it
+                        self._log(data)
+                    self._count(key, cli.image_line(data))
+                else:
+                    self._count(key, f"FAILED {data['model']} {data['engine']} frame {data['frame']}: "
+                                     f"{data['error']}")
+            elif kind == "crashed":
+                print(f"oss-compare: Blender died in {data['model']} {data['engine']} frame {data['frame']} "
+                      f"(status {data['code']}) on {self.worker_of.get(msg['attempt'], '?')}", flush=True)
+
+    def _log(self, rec):
+        """A timings.jsonl record, once (caller holds the lock)."""
+        if rec["_id"] in self.logged:
+            return
+        self.logged.add(rec["_id"])
+        cli._append(self.timing_log, {k: v for k, v in rec.items() if k != "_id"})
+
+    def _count(self, key, text):
+        """A progress line counted once per image (caller holds the lock)."""
+        if key not in self.shown:
+            self.shown.add(key)
+            self.progress.line(text)
+        elif text.startswith("FAILED"):
+            print(f"        {text}", flush=True)
+
+    # -- tasks (the main thread) --
+
+    def submit(self, images, avoid=()):
+        attempt = next(self._attempt)
+        workers = list(self.client.scheduler_info()["workers"])
+        preferred = [w for w in workers if w not in avoid]
+        where = {"workers": preferred, "allow_other_workers": True} if avoid and preferred else {}
+        fut = self.client.submit(render_task, self.job, self.args.blender, images, self.scratch, attempt,
+                                 self.topic, key=f"oss-compare-{images[0][0]}-{self.token}-{attempt}", pure=False,
+                                 **where)
+        self.tasks[fut] = {"images": images, "attempt": attempt, "engine": images[0][0]}
+        self.ac.add(fut)
+
+    def run(self, todo):
+        n_workers = len(self.client.scheduler_info()["workers"])
+        for images in plan_tasks(todo, n_workers, self.args.task_frames):
+            self.submit(images)
+        print(f"oss-compare: {len(self.tasks)} task(s) on {n_workers} Dask worker(s)", flush=True)
+        for fut in self.ac:
+            info = self.tasks.pop(fut)
+            if fut.status == "finished":
+                self._finished(info, fut.result())
+            else:
+                try:
+                    exc = fut.exception()
+                except distributed.CancelledError as cancelled:  # cancelled by someone else
+                    exc = cancelled
+                if isinstance(exc, cli.SceneFailure):
+                    raise exc
+                self._lost(info, exc)
+            fut.release()
+            if self.errors:
+                raise self.errors[0]
+            self._task_line(info)
+
+    def _task_line(self, info):
+        self.finished_tasks += 1
+        processing = sum(len(keys) for keys in self.client.processing().values())
+        queued = max(0, len(self.tasks) - processing)
+        elapsed = time.monotonic() - self.start
+        left_images = sum(len(t["images"]) for t in self.tasks.values())
+        eta = elapsed / self.finished_images * left_images if self.finished_images else float("nan")
+        frames = sorted({i[2] for i in info["images"]})
+        print(f"[task {self.finished_tasks}/{self.finished_tasks + len(self.tasks)}] {info['engine']} frames "
+              f"{','.join(map(str, frames))} ended; {processing} running, {queued} queued "
+              f"(elapsed {elapsed:.0f} s, ~{eta:.0f} s left)", flush=True)
+
+    def _finished(self, info, result):
+        worker = result["worker"]
+        if self.scratch:
+            self._write_back(result["files"])
+        with self.lock:
+            for rec in result["records"]:
+                if self.scratch and "engine" in rec and "kind" not in rec:
+                    rec = rec | {"path": self.job.image_path(rec["engine"], rec["model"], rec["frame"])}
+                if rec.get("kind") == "setup":
+                    self.blenders.add(rec["blender"])
+                self._log(rec)
+            for rec in result["records"]:
+                if "kind" not in rec:
+                    self._count((rec["engine"], rec["model"], rec["frame"]), cli.image_line(rec))
+            for rec in result["failed"]:
+                key = (rec["engine"], rec["model"], rec["frame"])
+                self.failures.append(rec | {"attempts": self.attempts.get(key, 0) + 1,
+                                            "workers": self.tried.get(key, []) + [worker]})
+                self._count(key, f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+        done = {tuple(i) for i in result["ok"] + result["skipped"]}
+        done |= {(r["engine"], r["model"], r["frame"]) for r in result["failed"]}
+        self.finished_images += len(done)
+        crashed = {(r["engine"], r["model"], r["frame"]): r for r in result["crashed"]}
+        for key, rec in crashed.items():
+            self._retry([list(key)], worker, f"Blender exited with status {rec['code']} on {result['host']}")
+        rest = [i for i in info["images"] if tuple(i) not in done and tuple(i) not in crashed]
+        if rest:  # not expected: every image of a finished task is accounted for
+            self._retry(rest, worker, f"the task on {result['host']} ended without it")
+
+    def _lost(self, info, exc):
+        worker = self.worker_of.get(info["attempt"], "?")
+        if isinstance(exc, distributed.KilledWorker):
+            why = f"its Dask worker {worker} died"
+        elif isinstance(exc, (cli.Cancelled, distributed.CancelledError)):
+            why = f"its task was cancelled on {worker}"
+        else:
+            why = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"
+        lost = [i for i in info["images"]
+                if self.scratch or not cli.is_complete(self.job.image_path(*i))]
+        self.finished_images += len(info["images"]) - len(lost)
+        if lost:
+            print(f"oss-compare: task {info['attempt']} ({info['engine']}, {len(lost)} image(s) left) failed: {why}",
+                  flush=True)
+            self._retry(lost, worker, why)
+
+    def _retry(self, images, worker, why):
+        again = []
+        with self.lock:
+            for img in images:
+                key = tuple(img)
+                self.attempts[key] = self.attempts.get(key, 0) + 1
+                self.tried.setdefault(key, []).append(worker)
+                if self.attempts[key] > self.retries:
+                    self.failures.append({"engine": key[0], "model": key[1], "frame": key[2], "status": "failed",
+                                          "error": f"{why} (failed {self.attempts[key]} time(s), the retry "
+                                                   f"limit is {self.retries})",
+                                          "attempts": self.attempts[key], "workers": self.tried[key]})
+                    self._count(key, f"FAILED {key[1]} {key[0]} frame {key[2]}: {why} "
+                                     f"(after {self.attempts[key]} attempt(s))")
+                    self.finished_images += 1
+                else:
+                    again.append(img)
+        if again:
+            avoid = set(itertools.chain.from_iterable(self.tried[tuple(i)] for i in again))
+            print(f"oss-compare: retrying {len(again)} image(s) on another worker (attempt "
+                  f"{max(self.attempts[tuple(i)] for i in again) + 1} of {self.retries + 1})", flush=True)
+            self.submit(again, avoid)
+
+    def _write_back(self, files):
+        """The images of a --scratch task, written into --out atomically
+        (halves before their mean: a complete mean has its halves)."""
+        out = os.path.realpath(self.job.out)
+        for rel, data in files:
+            path = os.path.realpath(os.path.join(out, rel))
+            if not path.startswith(out + os.sep):
+                raise RuntimeError(f"a worker sent a file outside the output folder: {rel}")
+            folder, name = os.path.split(path)
+            os.makedirs(folder, exist_ok=True)
+            tmp = os.path.join(folder, f".{name}.tmp-{os.getpid()}")
+            try:
+                with open(tmp, "wb") as f:
+                    f.write(data)
+                os.replace(tmp, path)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.remove(tmp)
+                raise
+
+    def cancel(self, timeout=30.0):
+        """Cancels every task of the run and waits until each execution that
+        started has ended (its Blender killed) or its worker is gone.
+        Returns the executions still running at the timeout."""
+        self.client.cancel(list(self.tasks), force=True)
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                alive = set(self.client.scheduler_info()["workers"])
+            except Exception:
+                alive = set()
+            with self.lock:
+                live = {r: w for r, w in self.running.items() if w in alive}
+            if not live or time.monotonic() > deadline:
+                return live
+            time.sleep(0.2)
+
+
+def _preflight(client, job, args, token):
+    """Every worker: its Blender, the same project, the shared --out (or a
+    writable --scratch). Raises JobError naming what is wrong."""
+    probe = None
+    if not args.scratch:
+        probe = os.path.join(job.out, f".plan-{os.getpid()}-{next(cli._plans)}.json")  # clean_stale's pattern
+        with open(probe, "w") as f:
+            f.write(token)
+    try:
+        infos = client.run(worker_info, args.blender, probe, token, args.scratch)
+    finally:
+        if probe:
+            with contextlib.suppress(OSError):
+                os.remove(probe)
+    mine = fingerprint()
+    problems = [f"{addr}: {info['error']}" for addr, info in infos.items() if "error" in info]
+    problems += [f"{addr} ({info['host']}): its oss_compare/oss_material differ from this machine's "
+                 f"(fingerprint {info['fingerprint']}, here {mine}): install the same version"
+                 for addr, info in infos.items() if info["fingerprint"] != mine]
+    if problems:
+        raise jobs.JobError("the Dask workers cannot render this job: " + "; ".join(problems))
+    by_host = {}
+    for info in infos.values():
+        by_host.setdefault((info["host"], info["blender"]), 0)
+        by_host[(info["host"], info["blender"])] += 1
+    print("oss-compare: Dask workers: " + ", ".join(f"{n} on {host} ({blender})"
+                                                   for (host, blender), n in sorted(by_host.items())), flush=True)
+
+
+def render(job, args, todo, progress, failures, timing_log):
+    """Renders `todo` on the cluster. Returns an exit status to stop with
+    (2: the scene or cluster cannot render; 130/143: Ctrl-C/SIGTERM), or
+    None when every task has ended (failures listed in `failures`)."""
+    def on_term(signum, frame):
+        raise Terminated()
+    old_term = signal.signal(signal.SIGTERM, on_term)
+    old_int = signal.getsignal(signal.SIGINT)
+    try:
+        with _connect(args) as client:
+            run = ClusterRun(client, job, args, progress, failures, timing_log)
+            try:
+                if args.cluster[0] == "tcp":
+                    client.wait_for_workers(1, timeout=60)
+                _preflight(client, job, args, run.token)
+                client.subscribe_topic(run.topic, run.on_event)
+                if todo:
+                    run.run(todo)
+            except (KeyboardInterrupt, Terminated) as exc:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the cancellation is not interrupted
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
+                live = run.cancel()
+                print(f"oss-compare: {'SIGTERM' if isinstance(exc, Terminated) else 'interrupted'}: cancelled the "
+                      f"cluster's tasks; " + (f"{len(live)} still running on {', '.join(sorted(set(live.values())))}"
+                                             if live else "every Blender of the run has stopped")
+                      + "; a rerun resumes", file=sys.stderr, flush=True)
+                return 143 if isinstance(exc, Terminated) else 130
+            except cli.SceneFailure as exc:
+                run.cancel()
+                print(f"oss-compare: error: {exc}", file=sys.stderr)
+                return 2
+            except TimeoutError:
+                print(f"oss-compare: error: no Dask worker joined the scheduler at {args.cluster[1]} in 60 s",
+                      file=sys.stderr)
+                return 2
+            except jobs.JobError as exc:
+                print(f"oss-compare: error: {exc}", file=sys.stderr)
+                return 2
+    except jobs.JobError as exc:  # the scheduler cannot be reached
+        print(f"oss-compare: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
+    # The temporaries of Blenders killed on this machine (with a Dask worker killed mid-image).
+    removed = cli.clean_stale(job.out)
+    if removed:
+        print(f"oss-compare: removed {len(removed)} temporary file(s) of killed Blender processes", flush=True)
+    if len(run.blenders) > 1:
+        print(f"oss-compare: warning: the workers ran different Blenders ({', '.join(sorted(run.blenders))}): "
+              f"their images are not comparable pixel for pixel", file=sys.stderr)
+    return None
