@@ -21,6 +21,14 @@ if(OSS_BLENDER AND TARGET oss_python)
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py)
   set_tests_properties(batch.hardening PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
                        TIMEOUT 600 RUN_SERIAL TRUE)
+  # oss-compare --scheduler (Dask): a LocalCluster of 2 against one process,
+  # killed Blenders and Dask workers, SIGTERM, a separate `dask scheduler` and
+  # `dask worker` (PYTHONPATH: the project, for that worker) with --scratch.
+  add_test(NAME batch.dask
+           COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dask.py)
+  set_tests_properties(batch.dask PROPERTIES
+                       ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
+                       TIMEOUT 900 RUN_SERIAL TRUE)
 else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
   set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
