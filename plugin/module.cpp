@@ -3,6 +3,10 @@
 // exception translation.
 #include "bindings.h"
 
+namespace oss::py_bind {
+void bind_preset_file(pybind11::module_& m);  // bind_preset_file.cpp: preset files (after bind_models: Material)
+}  // namespace oss::py_bind
+
 PYBIND11_MODULE(oss, m) {
   m.doc() =
       "OSS Material core: the Ward BRDF, the scaled Jensen dipole BSSRDF and the OSS model of "
@@ -11,6 +15,7 @@ PYBIND11_MODULE(oss, m) {
   oss::py_bind::bind_formulas(m);
   oss::py_bind::bind_lights(m);
   oss::py_bind::bind_models(m);
+  oss::py_bind::bind_preset_file(m);
   oss::py_bind::bind_glsl(m);
   oss::py_bind::bind_thickness(m);
   oss::py_bind::bind_facts(m);

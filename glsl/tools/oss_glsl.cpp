@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "oss/glsl.h"
+#include "oss/preset_file.h"
 #include "oss/presets.h"
 #include "output_files.h"
 
@@ -28,6 +29,9 @@ Exports a reflectance model of OSS Material as GLSL.
   --model M          brdf | bssrdf | oss (default oss)
   --target T         gles100 | gles300 | glsl330 | vk450 (default gles300)
   --preset NAME      a measured material (see --list-presets); default: the table defaults
+  --preset-file FILE a fitted preset file (JSON, README "Preset files"): its model and its
+                     values; --model, if given, must be the file's model; --param sets
+                     values on top of the file's
   --param NAME=VALUE set a parameter (repeatable); VALUE is a number, r,g,b, or a choice
   --uniforms         material inputs as uniforms (default: baked constants)
   --isotropic        with --uniforms: one roughness uniform (alpha_x = alpha_y), no
@@ -132,9 +136,9 @@ void list_uniforms(const glsl::Options& o) {
 
 int run(int argc, char** argv) {
   glsl::Options o;
-  std::string preset, output, ocio_config, ocio_view, ocio_display;
+  std::string preset, preset_file, output, ocio_config, ocio_view, ocio_display;
   ParamList params;
-  bool want_uniform_list = false, light_given = false;
+  bool want_uniform_list = false, light_given = false, model_given = false;
   auto value_of = [&](int& i) -> std::string {
     if (i + 1 >= argc) fail(std::string(argv[i]) + " needs a value");
     return argv[++i];
@@ -146,9 +150,13 @@ int run(int argc, char** argv) {
       std::printf("\nBlender's OCIO config: %s\n", kBlenderOcioConfig);
       return 0;
     }
-    if (a == "--model") o.model = model_from_name(value_of(i));
+    if (a == "--model") {
+      o.model = model_from_name(value_of(i));
+      model_given = true;
+    }
     else if (a == "--target") o.target = glsl::target_from_name(value_of(i));
     else if (a == "--preset") preset = value_of(i);
+    else if (a == "--preset-file") preset_file = value_of(i);
     else if (a == "--param") {
       const std::string kv = value_of(i);
       const auto eq = kv.find('=');
@@ -184,7 +192,20 @@ int run(int argc, char** argv) {
   }
   if (light_given && o.lights > 0)
     fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
-  o.material = make_material(preset, params);
+  if (preset_file.empty()) {
+    o.material = make_material(preset, params);
+  } else {
+    // The file's model and material (its own base preset included), then --param.
+    if (!preset.empty())
+      fail("--preset and --preset-file both give the material: use one (a preset file names its own base_preset)");
+    const PresetFile file = read_preset_file(preset_file);  // one line naming the file and the key
+    if (model_given && o.model != file.model)
+      fail("--model " + std::string(model_name(o.model)) + " disagrees with the preset file's model '" +
+           std::string(model_name(file.model)) + "': leave --model out or give the file's model");
+    o.model = file.model;
+    o.material = file.material;
+    for (const auto& [name, value] : params) set_param(o.material, name, value);
+  }
   if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
   if (!ocio_view.empty())
     o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};

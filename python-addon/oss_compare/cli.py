@@ -81,6 +81,9 @@ def parse_args(argv):
     ap.add_argument("--preset", help="material preset (default: the scene's)")
     ap.add_argument("--texture", help="none (default) or grey: the paper's grey-level texture on the models")
     ap.add_argument("--view", help="OCIO view of the display PNGs, from Blender's config (default Standard)")
+    ap.add_argument("--preset-file", dest="preset_files", action="append", metavar="FILE",
+                    help="a fitted preset file (repeatable, one per model): its values on the model row of its "
+                         "model and mode (oss for a scene-mode OSS file, oss-exact for an exact one)")
     ap.add_argument("--blender", help="the Blender to run (default: blender on PATH; with --scheduler, resolved on "
                                       "each worker: this option, else the worker's $OSS_COMPARE_BLENDER, else "
                                       "blender on the worker's PATH)")

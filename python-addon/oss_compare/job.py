@@ -18,7 +18,7 @@ MODELS = CORE_MODELS + EXACT_MODELS + ("principled", "principled-sss", "groundtr
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
-        "camera", "preset", "texture", "view"}
+        "camera", "preset", "texture", "view", "preset_files"}
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 
@@ -44,6 +44,12 @@ class Job:
     preset: str = ""                  # default: the scene's (skin1, or white_coated)
     texture: str = "none"             # "grey": the paper's grey-level texture on the models
     view: str = "Standard"            # the OCIO view of the display PNGs (Blender's config)
+    # Fitted preset files (README "Preset files"), absolute paths, and what
+    # they hold per model row ("oss" for a scene-mode OSS file, "oss-exact"
+    # for an exact one): {row: {"file", "name", "values": Material.to_dict()}}.
+    # The values travel in the job, so that workers without the files render them.
+    preset_files: tuple = ()
+    preset_file_materials: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
 
     def images(self):
@@ -66,7 +72,8 @@ class Job:
                 "frames": list(self.frames), "resolution": list(self.resolution), "out": self.out,
                 "jobs": self.jobs, "samples": self.samples, "groundtruth_samples": self.groundtruth_samples,
                 "camera": self.camera, "preset": self.preset, "texture": self.texture,
-                "view": self.view}
+                "view": self.view, "preset_files": list(self.preset_files),
+                "preset_file_materials": self.preset_file_materials}
 
 
 MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned into a range
@@ -160,6 +167,33 @@ def from_values(values):
         raise JobError(f"job: a value of an unexpected type or size ({type(exc).__name__}: {exc})") from None
 
 
+def preset_file_row(model, mode):
+    """The model row a preset file of `model` in `mode` replaces: 'oss', or 'oss-exact'."""
+    return model if mode == "scene" else f"{model}-exact"
+
+
+def load_preset_files(paths, models):
+    """{row: {"file", "name", "values"}} of the preset files (the core reads and
+    checks each: a bad file is its one-line error); one file per row, and
+    only rows the job renders."""
+    native = _load_native()
+    rows = {}
+    for path in paths:
+        try:
+            f = native.load_preset_file(path)
+        except ValueError as exc:
+            raise JobError(str(exc)) from None
+        row = preset_file_row(f.model, f.mode)
+        if row not in models:
+            raise JobError(f"preset file '{path}' is for the model '{row}' ({f.model}, {f.mode} mode), which the "
+                           f"job does not render: expected one of the models {', '.join(models)}")
+        if row in rows:
+            raise JobError(f"preset files '{rows[row]['file']}' and '{path}' are both for the model '{row}': "
+                           f"expected one file per model")
+        rows[row] = {"file": path, "name": f.name, "values": f.material.to_dict()}
+    return rows
+
+
 def _from_values(values):
     unknown = set(values) - KEYS
     if unknown:
@@ -220,6 +254,14 @@ def _from_values(values):
         if values["texture"] not in TEXTURES:
             raise JobError(f"unknown texture '{values['texture']}': expected one of {', '.join(TEXTURES)}")
         job.texture = values["texture"]
+    if "preset_files" in values:
+        files = values["preset_files"]
+        files = [files] if isinstance(files, str) else files
+        if not isinstance(files, (list, tuple)) or not files or not all(isinstance(p, str) and p for p in files):
+            raise JobError(f"preset_files {json.dumps(values['preset_files'], default=str)}: expected a list of "
+                           f"preset file paths")
+        job.preset_files = tuple(os.path.abspath(p) for p in files)
+        job.preset_file_materials = load_preset_files(job.preset_files, job.models)
     untextured = [m for m in job.models if m in ("bssrdf", "oss")]
     if job.texture == "grey" and untextured:
         raise JobError(f"texture 'grey' multiplies the radiance of the exact models and the base colour of brdf "

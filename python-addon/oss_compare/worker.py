@@ -72,8 +72,9 @@ def _peak_rss_mb():
 class Materials:
     """The comparison set for one preset; each material is made once."""
 
-    def __init__(self, native, preset, light, mm_per_unit, light_radius, texture):
+    def __init__(self, native, preset, light, mm_per_unit, light_radius, texture, preset_files=None):
         self.native, self.preset, self.light, self.texture = native, preset, light, texture
+        self.preset_files = preset_files or {}  # {row: the values of its preset file} (job.preset_file_materials)
         self.mm_per_unit, self.light_radius = mm_per_unit, light_radius
         self.optics = native.Material(preset)
         self.cache = {}
@@ -100,6 +101,12 @@ class Materials:
         mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
                                      mode="exact" if exact else "scene")
         node = materials.find_node(mat)
+        if name in self.preset_files:  # --preset-file: the file's values on this model's sockets
+            from oss_material import params
+            fitted = self.native.Material(**self.preset_files[name]["values"])
+            values = params.socket_values(self.native, model, fitted, "exact" if exact else "scene")
+            values.pop("mm_per_unit", None)  # driven by the scene's unit scale
+            materials.set_values(node, values)
         if not exact:
             if self.texture == "grey":  # only brdf passes the job's check
                 mat.node_tree.links.new(self._grey(mat.node_tree), node.inputs["texture_color"])
@@ -366,7 +373,7 @@ def main():
     compat.set_exr(r.image_settings)
     r.image_settings.color_mode = "RGBA"
     mats = Materials(native, plan["preset"] or objs["preset"], objs["light"], character.MM_PER_UNIT,
-                     objs["light_radius"], plan["texture"])
+                     objs["light_radius"], plan["texture"], plan.get("preset_file_materials"))
     targets = objs["meshes"]
     for obj in targets:
         obj.data.materials.clear()

@@ -1,10 +1,10 @@
-"""Operators (bpy.ops.oss.*): assign, presets, light binding, GLSL export,
-validation. Problems are reported with self.report({'ERROR'}, ...), never as
+"""Operators (bpy.ops.oss.*): assign, presets, preset files, light binding,
+GLSL export, validation. Problems are reported with self.report({'ERROR'}, ...), never as
 tracebacks, and the scene is left as it was."""
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
-from bpy_extras.io_utils import ExportHelper
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import export, lights, material as materials, params
 from .native import load
@@ -230,5 +230,114 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
+# --- preset files (README "Preset files") -----------------------------------
+# A fitted preset file holds one model's values in one mode (the output of
+# oss-fit); the core reads and checks it (oss.load_preset_file: a bad file is
+# one ValueError naming the file and the key, reported like any other).
+
+
+def _load_preset_file(native, filepath):
+    if not filepath:
+        raise materials.OssError("no preset file given (filepath)")
+    path = bpy.path.abspath(filepath)
+    return path, native.load_preset_file(path)
+
+
+def _preset_file_values(native, preset, model, mode):
+    """The socket values of a preset file's material for a group of `model` in `mode`."""
+    values = params.socket_values(native, model, preset.material, mode)
+    values.pop("mm_per_unit", None)  # driven by the scene's unit scale
+    return values
+
+
+class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper):
+    """Assign an OSS material from a fitted preset file (its model, mode and values) to the selected meshes"""
+    bl_idname = "oss.assign_preset_file"
+    bl_label = "Assign OSS Preset File"
+    bl_options = {"REGISTER", "UNDO"}
+    filename_ext = ".json"
+
+    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
+    light: StringProperty(name="Light", default="",
+                          description="A preset file of the exact mode: the key light object (default: the "
+                                      "scene's key light)")
+    replace: BoolProperty(name="Replace Active Slot", default=False,
+                          description="Replace the active slot's material instead of adding a slot")
+
+    @reports_errors
+    def execute(self, context):
+        native = _native()
+        path, preset = _load_preset_file(native, self.filepath)
+        objects = list(context.selected_objects) or ([context.object] if context.object else [])
+        if not objects:
+            raise materials.OssError("no object selected")
+        others = [o.name for o in objects if o.type != "MESH"]
+        if others:
+            raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+        light = _resolve_light(context, self.light) if preset.mode == "exact" else None
+        values = _preset_file_values(native, preset, preset.model, preset.mode)
+        suffix = f"{preset.model}, exact" if preset.mode == "exact" else preset.model
+        mat = materials.new_material(native, preset.model, preset.base_preset or "", light,
+                                     name=f"OSS {preset.name or 'preset file'} ({suffix})", mode=preset.mode,
+                                     scene=context.scene)
+        try:
+            materials.set_values(materials.find_node(mat), values)
+            mat["oss_preset_file"] = path
+            for obj in objects:
+                materials.assign(obj, mat, self.replace)
+        except Exception:
+            bpy.data.materials.remove(mat)  # nothing is left half made
+            raise
+        lit = f"key light '{light.name}'" if light else "the scene's lights"
+        self.report({"INFO"}, f"assigned '{mat.name}' from {path} to {len(objects)} object(s), lit by {lit}")
+        return {"FINISHED"}
+
+
+class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper):
+    """Set the active OSS material's parameters from a fitted preset file of its model"""
+    bl_idname = "oss.apply_preset_file"
+    bl_label = "Apply OSS Preset File"
+    bl_options = {"REGISTER", "UNDO"}
+    filename_ext = ".json"
+
+    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
+
+    @reports_errors
+    def execute(self, context):
+        native = _native()
+        path, preset = _load_preset_file(native, self.filepath)
+        mat, node = _active_node(context)
+        model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
+        if preset.model != model:
+            raise materials.OssError(f"preset file '{path}' is for the model '{preset.model}', and '{mat.name}' "
+                                     f"is '{model}': use Assign OSS Preset File for a new material")
+        materials.set_values(node, _preset_file_values(native, preset, model, mode))
+        mat["oss_preset"] = preset.base_preset or ""
+        mat["oss_preset_file"] = path
+        note = "" if preset.mode == mode else f" (the file is for the {preset.mode} mode; the material stays {mode})"
+        self.report({"INFO"}, f"applied {path} to '{mat.name}'{note}")
+        return {"FINISHED"}
+
+
+class OSS_OT_save_preset_file(bpy.types.Operator, ExportHelper):
+    """Save the active OSS material's model, mode and values as a preset file"""
+    bl_idname = "oss.save_preset_file"
+    bl_label = "Save OSS Preset File"
+    filename_ext = ".json"
+
+    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
+
+    @reports_errors
+    def execute(self, context):
+        native = _native()
+        mat, node = _active_node(context)
+        model, optics = export.material_of(native, node)  # raises ValueError naming a value out of range
+        path = bpy.path.abspath(self.filepath)
+        native.save_preset_file(path, optics, model, mode=groups.group_mode(node.node_tree), name=mat.name,
+                                base_preset=mat.get("oss_preset") or None)
+        self.report({"INFO"}, f"wrote {path}")
+        return {"FINISHED"}
+
+
 CLASSES = (OSS_OT_assign_material, OSS_OT_apply_preset, OSS_OT_set_light, OSS_OT_set_mode, OSS_OT_check_material,
-           OSS_OT_export_glsl)
+           OSS_OT_export_glsl, OSS_OT_assign_preset_file, OSS_OT_apply_preset_file, OSS_OT_save_preset_file)

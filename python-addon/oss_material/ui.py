@@ -14,6 +14,8 @@ class OSS_MT_presets(bpy.types.Menu):
     def draw(self, context):
         for p in load().presets():
             self.layout.operator("oss.apply_preset", text=p["name"]).preset = p["name"]
+        self.layout.separator()
+        self.layout.operator("oss.apply_preset_file", text="From Preset File...", icon="FILE_FOLDER")
 
 
 class OSS_PT_material(bpy.types.Panel):
@@ -34,6 +36,8 @@ class OSS_PT_material(bpy.types.Panel):
             col.prop(scene, "oss_light", text="Key Light")
         op = col.operator("oss.assign_material", icon="MATERIAL")
         op.model, op.preset, op.mode = scene.oss_model, scene.oss_preset, scene.oss_mode
+        op.light = scene.oss_light.name if scene.oss_light else ""
+        op = col.operator("oss.assign_preset_file", text="Assign from Preset File...", icon="FILE_FOLDER")
         op.light = scene.oss_light.name if scene.oss_light else ""
         col.operator("oss.bake_thickness", icon="MOD_THICKNESS")
 
@@ -65,6 +69,7 @@ class OSS_PT_material(bpy.types.Panel):
         except ValueError as exc:
             box.label(text=str(exc), icon="ERROR")
         box.operator("oss.export_glsl", icon="EXPORT")
+        box.operator("oss.save_preset_file", icon="FILE_TICK")
         box.operator("oss.check_material", icon="CHECKMARK")
 
 

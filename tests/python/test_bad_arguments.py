@@ -246,6 +246,32 @@ if hasattr(oss, "reads_thickness"):  # a fact of the GLSL layer (bind_facts.cpp)
     CALLS["reads_thickness"] = Call(lambda **k: oss.reads_thickness(**k), dict(model="bssrdf", mode="scene"),
                                     dict(model=NAME, mode=NAME + ["lit"]))
 
+# Preset files (bind_preset_file.cpp): a good file to read, and a folder to write into.
+import atexit  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+_PRESET_DIR = tempfile.mkdtemp(prefix="oss-bad-arguments-")
+atexit.register(shutil.rmtree, _PRESET_DIR, True)
+_PRESET_PATH = f"{_PRESET_DIR}/good.json"
+oss.save_preset_file(_PRESET_PATH, oss.Material("skin1"), "oss")
+PATH = [None, 3, 1.5, b"good.json", ["good.json"], "", f"{_PRESET_DIR}/none.json", "go\x00od.json", "go\nod.json"]
+FIT = [3, "{}", [1], {"a": nan}, {"a": object()}, {1j: 1}]
+PRESET_ARGS = dict(material=oss.Material("skin1"), model="oss", mode="exact", name="fitted", base_preset="skin1",
+                   fit={"train_error": 0.5})
+PRESET_BAD = dict(material=MATERIAL, model=NAME + ["phong"], mode=NAME + ["lit"], name=[None, 3, b"n", ["n"]],
+                  base_preset=[3, b"skin1", "", "skin9", "skin1\n"], fit=FIT)
+PATH_NAMES = {"path": ("path", "preset file")}
+CALLS["load_preset_file"] = Call(lambda **k: oss.load_preset_file(**k), dict(path=_PRESET_PATH), dict(path=PATH),
+                                 PATH_NAMES)
+CALLS["Material.from_file"] = Call(lambda **k: oss.Material.from_file(**k), dict(path=_PRESET_PATH),
+                                   dict(path=PATH), PATH_NAMES)
+CALLS["save_preset_file"] = Call(lambda **k: oss.save_preset_file(**k),
+                                 dict(path=f"{_PRESET_DIR}/saved.json", **PRESET_ARGS),
+                                 dict(path=PATH[:6] + PATH[7:], **PRESET_BAD) | {"name": [3, b"n", ["n"]]},
+                                 PATH_NAMES)
+CALLS["PresetFile"] = Call(lambda **k: oss.PresetFile(**k), dict(PRESET_ARGS), dict(PRESET_BAD))
+CALLS["PresetFile.__repr__"] = Call(lambda **k: oss.load_preset_file(_PRESET_PATH).__repr__(**k), {}, {})
+
 CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")  # what a one-line message must escape
 
 # --- helpers -------------------------------------------------------------
