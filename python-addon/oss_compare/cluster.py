@@ -252,7 +252,7 @@ def render_task(job, blender, images, scratch, attempt, topic):
     stop, done = threading.Event(), threading.Event()
     threading.Thread(target=_watch_cancel, args=(worker, thread_state.key, stop, done), daemon=True,
                      name="oss-watch-cancel").start()
-    t0 = time.monotonic()
+    t0, started = time.monotonic(), time.time()
     folder = None
     try:
         path = resolve_blender(blender)
@@ -276,6 +276,7 @@ def render_task(job, blender, images, scratch, attempt, topic):
             except RuntimeError as exc:
                 raise RuntimeError(f"on {where['host']} ({worker.address}): {exc}") from None
         result = where | {"attempt": attempt, "run": events.run, "seconds": time.monotonic() - t0,
+                          "started": started, "ended": time.time(),
                           "ok": events.ok, "failed": events.failed, "crashed": events.crashes,
                           "skipped": skipped, "records": events.records}
         if scratch:
@@ -286,6 +287,13 @@ def render_task(job, blender, images, scratch, attempt, topic):
         if folder:
             shutil.rmtree(folder, ignore_errors=True)
         events.send("task-end", where)
+
+
+def dask_setup(worker):
+    """The preload of a LocalCluster's workers (local:N): they ignore SIGINT,
+    so that Ctrl-C in a terminal (sent to the whole process group) reaches
+    oss-compare alone, which cancels the tasks and closes the cluster."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 # ----------------------------------------------------------------------------
@@ -321,10 +329,12 @@ def _connect(args):
     if kind == "local":
         workspace = tempfile.mkdtemp(prefix="oss-compare-dask-")
         # The first lost worker fails its task (KilledWorker): this process counts the retries.
+        # The workers' logs: errors only (their environment: they are spawned, not forked).
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
         with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
             cluster = distributed.LocalCluster(n_workers=where, threads_per_worker=1, processes=True,
                                                dashboard_address=None, local_directory=workspace,
-                                               silence_logs=logging.ERROR)
+                                               silence_logs=logging.ERROR, preload=[__name__])
         client = distributed.Client(cluster)
     else:
         try:
@@ -363,9 +373,8 @@ class ClusterRun:
         self.errors = []       # exceptions of the event handler, raised on the main thread
         self._attempt = itertools.count(1)
         self.ac = distributed.as_completed()
-        self.start = time.monotonic()
         self.finished_tasks = 0
-        self.finished_images = 0
+        self.timeline = []     # (submitted, started, ended, result here, worker) of each finished task
 
     # -- events (the client's event loop thread) --
 
@@ -429,7 +438,7 @@ class ClusterRun:
         fut = self.client.submit(render_task, self.job, self.args.blender, images, self.scratch, attempt,
                                  self.topic, key=f"oss-compare-{images[0][0]}-{self.token}-{attempt}", pure=False,
                                  **where)
-        self.tasks[fut] = {"images": images, "attempt": attempt, "engine": images[0][0]}
+        self.tasks[fut] = {"images": images, "attempt": attempt, "engine": images[0][0], "submitted": time.time()}
         self.ac.add(fut)
 
     def run(self, todo):
@@ -440,7 +449,10 @@ class ClusterRun:
         for fut in self.ac:
             info = self.tasks.pop(fut)
             if fut.status == "finished":
-                self._finished(info, fut.result())
+                result = fut.result()
+                self.timeline.append((info["submitted"], result["started"], result["ended"], time.time(),
+                                      result["worker"]))
+                self._finished(info, result)
             else:
                 try:
                     exc = fut.exception()
@@ -455,16 +467,19 @@ class ClusterRun:
             self._task_line(info)
 
     def _task_line(self, info):
+        """The task states: finished, running (started on a worker, not ended)
+        and queued; the time left from the images finished so far."""
         self.finished_tasks += 1
-        processing = sum(len(keys) for keys in self.client.processing().values())
-        queued = max(0, len(self.tasks) - processing)
-        elapsed = time.monotonic() - self.start
-        left_images = sum(len(t["images"]) for t in self.tasks.values())
-        eta = elapsed / self.finished_images * left_images if self.finished_images else float("nan")
+        with self.lock:
+            running = min(len(self.running), len(self.tasks))
+        queued = len(self.tasks) - running
+        p = self.progress
+        elapsed = time.monotonic() - p.start
+        eta = f"~{elapsed / p.rendered * (p.total - p.done):.0f} s left" if p.rendered else "time left unknown"
         frames = sorted({i[2] for i in info["images"]})
         print(f"[task {self.finished_tasks}/{self.finished_tasks + len(self.tasks)}] {info['engine']} frames "
-              f"{','.join(map(str, frames))} ended; {processing} running, {queued} queued "
-              f"(elapsed {elapsed:.0f} s, ~{eta:.0f} s left)", flush=True)
+              f"{','.join(map(str, frames))} ended; {running} running, {queued} queued "
+              f"(elapsed {elapsed:.0f} s, {eta})", flush=True)
 
     def _finished(self, info, result):
         worker = result["worker"]
@@ -487,7 +502,6 @@ class ClusterRun:
                 self._count(key, f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
         done = {tuple(i) for i in result["ok"] + result["skipped"]}
         done |= {(r["engine"], r["model"], r["frame"]) for r in result["failed"]}
-        self.finished_images += len(done)
         crashed = {(r["engine"], r["model"], r["frame"]): r for r in result["crashed"]}
         for key, rec in crashed.items():
             self._retry([list(key)], worker, f"Blender exited with status {rec['code']} on {result['host']}")
@@ -505,7 +519,6 @@ class ClusterRun:
             why = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"
         lost = [i for i in info["images"]
                 if self.scratch or not cli.is_complete(self.job.image_path(*i))]
-        self.finished_images += len(info["images"]) - len(lost)
         if lost:
             print(f"oss-compare: task {info['attempt']} ({info['engine']}, {len(lost)} image(s) left) failed: {why}",
                   flush=True)
@@ -525,7 +538,6 @@ class ClusterRun:
                                           "attempts": self.attempts[key], "workers": self.tried[key]})
                     self._count(key, f"FAILED {key[1]} {key[0]} frame {key[2]}: {why} "
                                      f"(after {self.attempts[key]} attempt(s))")
-                    self.finished_images += 1
                 else:
                     again.append(img)
         if again:
@@ -533,6 +545,23 @@ class ClusterRun:
             print(f"oss-compare: retrying {len(again)} image(s) on another worker (attempt "
                   f"{max(self.attempts[tuple(i)] for i in again) + 1} of {self.retries + 1})", flush=True)
             self.submit(again, avoid)
+
+    def overhead(self):
+        """The scheduling overhead per finished task, from its times on this
+        machine's and the workers' clocks (the same clock for local:N):
+        dispatch, from its submission or its worker's previous task's end
+        (whichever is later) to its start in the worker's thread; return,
+        from its end there to its result here. None without tasks."""
+        if not self.timeline:
+            return None
+        dispatch, back = [], []
+        for submitted, started, ended, here, worker in self.timeline:
+            free = max([e for s, st, e, h, w in self.timeline if w == worker and e <= started] + [submitted])
+            dispatch.append(started - free)
+            back.append(here - ended)
+        n = len(self.timeline)
+        return {"tasks": n, "dispatch_s": sum(dispatch) / n, "return_s": sum(back) / n,
+                "task_s": sum(e - st for _, st, e, _, _ in self.timeline) / n}
 
     def _write_back(self, files):
         """The images of a --scratch task, written into --out atomically
@@ -610,15 +639,23 @@ def render(job, args, todo, progress, failures, timing_log):
     old_term = signal.signal(signal.SIGTERM, on_term)
     old_int = signal.getsignal(signal.SIGINT)
     try:
+        t0 = time.monotonic()
         with _connect(args) as client:
             run = ClusterRun(client, job, args, progress, failures, timing_log)
             try:
                 if args.cluster[0] == "tcp":
                     client.wait_for_workers(1, timeout=60)
                 _preflight(client, job, args, run.token)
+                print(f"oss-compare: Dask cluster {args.scheduler} ready in {time.monotonic() - t0:.2f} s "
+                      f"(workers checked)", flush=True)
                 client.subscribe_topic(run.topic, run.on_event)
                 if todo:
                     run.run(todo)
+                    o = run.overhead()
+                    if o:
+                        print(f"oss-compare: Dask scheduling overhead per task ({o['tasks']} tasks of "
+                              f"{o['task_s']:.2f} s on average): {1000 * o['dispatch_s']:.1f} ms dispatch + "
+                              f"{1000 * o['return_s']:.1f} ms return", flush=True)
             except (KeyboardInterrupt, Terminated) as exc:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)  # the cancellation is not interrupted
                 signal.signal(signal.SIGTERM, signal.SIG_IGN)
