@@ -23,7 +23,7 @@ PYTHON := /usr/bin/python3
 DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
                 python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
                 glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri \
-                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed nlohmann-json3-dev
+                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
@@ -79,6 +79,7 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/bench/oss_bench
+	$(BUILD_DIR)/bench/oss_fit_bench
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5

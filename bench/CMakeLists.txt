@@ -4,6 +4,12 @@ add_executable(oss_bench bench_models.cpp)
 target_link_libraries(oss_bench PRIVATE oss::core benchmark::benchmark_main)
 oss_warnings(oss_bench)
 
+# The fit's speed: 10^6 pixels, the OSS model's default free set (a plain
+# timed program; see fit_bench.cpp).
+add_executable(oss_fit_bench fit_bench.cpp)
+target_link_libraries(oss_fit_bench PRIVATE oss::fit)
+oss_warnings(oss_fit_bench)
+
 if(TARGET oss_egl)
   add_executable(oss_gles_frame_time gles_frame_time.cpp)
   target_link_libraries(oss_gles_frame_time PRIVATE oss::glsl oss_egl)

@@ -32,3 +32,27 @@ target_link_libraries(oss_thickness PUBLIC glm::glm PRIVATE embree Threads::Thre
 target_compile_definitions(oss_thickness PRIVATE OSS_EMBREE_MAJOR=${embree_VERSION_MAJOR})
 target_compile_options(oss_thickness PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_thickness)
+
+# The fitting engine (oss/fit.h: Levenberg-Marquardt over the models), a
+# library of its own so that oss::core does not depend on Ceres Solver
+# (Debian's libceres-dev; 2.1 on Debian 12). Without Ceres, or with
+# -DOSS_WITH_CERES=OFF, it is built without the solver: fit() then throws
+# saying so, fit_available() is false.
+option(OSS_WITH_CERES "Build oss::fit with Ceres Solver" ON)
+if(OSS_WITH_CERES)
+  find_package(Ceres CONFIG QUIET)
+endif()
+add_library(oss_fit STATIC src/fit.cpp)
+add_library(oss::fit ALIAS oss_fit)
+target_compile_features(oss_fit PUBLIC cxx_std_17)
+target_link_libraries(oss_fit PUBLIC oss::core PRIVATE Threads::Threads)
+if(OSS_WITH_CERES AND Ceres_FOUND)
+  target_link_libraries(oss_fit PRIVATE Ceres::ceres)
+  target_compile_definitions(oss_fit PRIVATE OSS_HAVE_CERES=1)
+  message(STATUS "oss::fit: Ceres Solver ${Ceres_VERSION}")
+else()
+  target_compile_definitions(oss_fit PRIVATE OSS_HAVE_CERES=0)
+  message(STATUS "oss::fit: built without Ceres Solver (Debian: libceres-dev): fit() is unavailable")
+endif()
+target_compile_options(oss_fit PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
+oss_warnings(oss_fit)

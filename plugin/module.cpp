@@ -5,6 +5,7 @@
 
 namespace oss::py_bind {
 void bind_preset_file(pybind11::module_& m);  // bind_preset_file.cpp: preset files (after bind_models: Material)
+void bind_fit(pybind11::module_& m);  // bind_fit.cpp: the fitting engine (after bind_models: Material)
 }  // namespace oss::py_bind
 
 PYBIND11_MODULE(oss, m) {
@@ -19,4 +20,5 @@ PYBIND11_MODULE(oss, m) {
   oss::py_bind::bind_glsl(m);
   oss::py_bind::bind_thickness(m);
   oss::py_bind::bind_facts(m);
+  oss::py_bind::bind_fit(m);
 }

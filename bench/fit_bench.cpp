@@ -1,0 +1,187 @@
+// The fit's speed (issue 13: "fitting 10^6 pixels for 10 parameters
+// converges in under 60 s on 2 cores"): a plain timed program, as a fit is
+// one long call that Google Benchmark would only repeat.
+//
+// Data: 10^6 shading points on three spheres seen by three cameras, lit by
+// three lights (point key, sun fill, spot behind) with random shadows and a
+// thickness; the target is the OSS model's own scene-lit radiance for known
+// coefficients, with 2% Gaussian noise per pixel channel (a reference is never
+// exact). The fit starts 20-30% off in every coefficient of the OSS model's
+// default free set (rho_d, rho_ts, rho_s, f_s, d, alpha_x, alpha_y: 8 scalar
+// unknowns, f_s's red channel held, oss/fit.h) and runs Levenberg-Marquardt
+// with the default options (Huber loss, blocks of 4096 pixels).
+//
+//   oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both]
+//
+// Prints the wall time (and the process's CPU time: on a shared machine the
+// wall time also counts the other processes' share of the cores), the
+// iterations, and the time of one evaluation of all residuals and of the
+// Jacobian (2 p + 1 residual evaluations), per pixel too.
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "oss/fit.h"
+
+namespace {
+
+using oss::Vec3;
+
+struct Data {
+  std::size_t n;
+  std::vector<double> P, N, T, V, thickness, visibility, target;
+  std::vector<oss::Light> lights;
+  oss::PointLight key{{0.8, -1.2, 1.2}, {1.0, 0.95, 0.9}, 2.0};
+  oss::FitMode mode;
+
+  Data(std::size_t count, oss::FitMode m) : n(count), mode(m) {
+    std::mt19937_64 gen(1);
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const Vec3 centres[3] = {{-1.1, 0.0, 0.0}, {0.0, 0.2, 0.1}, {1.0, -0.1, -0.2}};
+    const double radii[3] = {0.5, 0.6, 0.4};
+    const Vec3 cameras[3] = {{0.0, -4.0, 1.0}, {3.0, -3.0, 2.0}, {-3.0, -2.0, -1.0}};
+    for (auto* a : {&P, &N, &T, &V}) a->reserve(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t s = i % 3;
+      const Vec3 cam = cameras[(i / 3) % 3];
+      Vec3 nrm, p, v;
+      do {
+        nrm = glm::normalize(Vec3(normal(gen), normal(gen), normal(gen)));
+        p = centres[s] + radii[s] * nrm;
+        v = glm::normalize(cam - p);
+      } while (glm::dot(nrm, v) < 0.05);
+      Vec3 t = glm::cross(glm::normalize(Vec3(0.3 * double(s), 0.2, 1.0)), nrm);
+      t = glm::dot(t, t) < 1e-8 ? Vec3(1.0, 0.0, 0.0) : glm::normalize(t);
+      for (int c = 0; c < 3; ++c) {
+        P.push_back(p[c]);
+        N.push_back(nrm[c]);
+        T.push_back(t[c]);
+        V.push_back(v[c]);
+      }
+      thickness.push_back(0.0003 + 0.0037 * uniform(gen));
+    }
+    oss::Light key_light, fill, back;
+    key_light.position = {2.0, -3.0, 3.0};
+    key_light.power = 700.0;
+    key_light.color = {1.0, 0.95, 0.9};
+    fill.type = oss::LightType::sun;
+    fill.direction = glm::normalize(Vec3(1.0, 0.6, -0.4));
+    fill.power = 0.6;
+    fill.color = {0.8, 0.9, 1.0};
+    back.type = oss::LightType::spot;
+    back.position = {0.0, 3.5, 0.5};
+    back.direction = glm::normalize(-back.position);
+    back.spot_size = 1.6;
+    back.power = 1500.0;
+    lights = {key_light, fill, back};
+    visibility.reserve(n * lights.size());
+    for (std::size_t i = 0; i < n * lights.size(); ++i) {
+      const double u = uniform(gen);
+      visibility.push_back(u < 0.8 ? 1.0 : u < 0.9 ? 0.0 : uniform(gen));
+    }
+    target.assign(3 * n, 0.0);
+  }
+
+  oss::FitData data() const {
+    oss::FitData d;
+    d.points = {n, {P.data(), 3, 1}, {N.data(), 3, 1}, {T.data(), 3, 1}, {V.data(), 3, 1}, thickness.data()};
+    d.target = target.data();
+    d.mode = mode;
+    d.lights = {lights.data(), lights.size(), visibility.data()};
+    d.light = key;
+    return d;
+  }
+};
+
+double value(const oss::ParamValue& v, int c) {
+  if (auto* x = std::get_if<double>(&v)) return *x;
+  return std::get<Vec3>(v)[c];
+}
+
+int run(std::size_t pixels, int threads, oss::FitMode mode) {
+  const oss::Material truth = oss::make_material(
+      "skin1", {{"rho_d", 0.9}, {"rho_ts", 0.04}, {"rho_s", 0.3}, {"f_s", Vec3(1.0, 0.85, 0.7)}, {"d", 0.4},
+                {"alpha_x", 0.2}, {"alpha_y", 0.35}});
+  const oss::Material start = oss::make_material(
+      "skin1", {{"rho_d", 0.9 * 1.25}, {"rho_ts", 0.04 * 0.75}, {"rho_s", 0.3 * 1.3},
+                {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)}, {"d", 0.4 * 1.3}, {"alpha_x", 0.2 * 1.25},
+                {"alpha_y", 0.35 * 0.75}});
+  Data data(pixels, mode);
+  {
+    const oss::OssModel model(truth);
+    const oss::FitData d = data.data();
+    const oss::Vec3OutView out{data.target.data(), 3, 1};
+    if (mode == oss::FitMode::exact) model.radiance(d.points, d.light, out);
+    else model.radiance_lit(d.points, d.lights, out);
+    std::mt19937_64 gen(2);
+    std::normal_distribution<double> noise(0.0, 0.02);
+    for (double& x : data.target) x *= 1.0 + noise(gen);
+  }
+  oss::FitOptions options;
+  options.threads = threads;
+  const std::clock_t cpu0 = std::clock();
+  const oss::FitResult r = oss::fit(oss::Model::oss, start, data.data(), options);
+  const double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+
+  const double per_residual = r.residual_seconds / std::max(r.residual_evaluations, 1);
+  const double per_jacobian = r.jacobian_seconds / std::max(r.jacobian_evaluations, 1);
+  std::printf("oss fit, %s mode: %zu pixels, %s, %d unknowns, %d threads, %zu residual blocks\n",
+              std::string(oss::fit_mode_name(mode)).c_str(), pixels,
+              mode == oss::FitMode::scene ? "3 lights" : "one point light", r.unknowns, r.threads,
+              r.residual_blocks);
+  std::printf("  wall time %.2f s (CPU time %.2f s on all threads), %d iterations (%d accepted), %s: %s\n",
+              r.seconds, cpu, r.iterations, r.successful_steps, r.converged ? "converged" : "NOT converged",
+              r.termination.c_str());
+  std::printf("  residuals: %d evaluations, %.3f s each (%.1f ns per pixel)\n", r.residual_evaluations,
+              per_residual, 1e9 * per_residual / double(pixels));
+  std::printf("  Jacobian:  %d evaluations, %.3f s each (%d residual evaluations: %.1f ns per pixel each)\n",
+              r.jacobian_evaluations, per_jacobian, 2 * r.unknowns + 1,
+              1e9 * per_jacobian / double(pixels) / double(2 * r.unknowns + 1));
+  std::printf("  cost %.6g -> %.6g; train RMSE %.4g linear, %.4g display (the 2%% noise)\n", r.initial_cost,
+              r.final_cost, r.train.rmse_linear, r.train.rmse_display);
+  for (std::size_t k = 0; k < r.values.size(); ++k) {
+    const std::string& name = r.values[k].first;
+    const oss::ParamValue want = oss::get_param(truth, name);
+    const bool colour = std::holds_alternative<Vec3>(want);
+    for (int c = 0; c < (colour ? 3 : 1); ++c) {
+      const double w = value(want, c), got = value(r.values[k].second, c), s = value(r.start[k].second, c);
+      std::printf("  %-8s%s  true %-8.4g start %-8.4g fitted %-10.6g (%+.2e)\n", name.c_str(),
+                  colour ? (c == 0 ? ".r" : c == 1 ? ".g" : ".b") : "  ", w, s, got, (got - w) / w);
+    }
+  }
+  return r.converged ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t pixels = 1000000;
+  int threads = 0;
+  std::string mode = "scene";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--pixels" && i + 1 < argc) pixels = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--mode" && i + 1 < argc) mode = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both]\n");
+      return 2;
+    }
+  }
+  if (!oss::fit_available()) {
+    std::printf("oss_fit_bench: skipped: this build has no Ceres Solver (core/CMakeLists.txt)\n");
+    return 0;
+  }
+  int status = 0;
+  if (mode == "scene" || mode == "both") status |= run(pixels, threads, oss::FitMode::scene);
+  if (mode == "exact" || mode == "both") status |= run(pixels, threads, oss::FitMode::exact);
+  return status;
+}

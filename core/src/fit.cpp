@@ -1,0 +1,591 @@
+// The fitting engine (see oss/fit.h): Levenberg-Marquardt from Ceres Solver
+// over the models' batch evaluation. Without Ceres (OSS_HAVE_CERES 0) the
+// same file builds everything but the solver, and fit() says what is missing.
+#include "oss/fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+#include <variant>
+
+#if OSS_HAVE_CERES
+#include <ceres/ceres.h>
+#endif
+
+namespace oss {
+namespace {
+
+[[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
+
+// The shortest of %.6g .. %.17g that reads back as v (the core's messages).
+std::string fmt(double v) {
+  char buf[32];
+  for (int digits = 6;; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
+  }
+}
+
+std::string fmt(const Vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
+
+unsigned mode_mask(FitMode m) noexcept { return m == FitMode::exact ? kModeExact : kModeScene; }
+std::string mode_text(FitMode m) { return m == FitMode::exact ? "the exact mode" : "the scene-lit mode"; }
+
+// The curve of display_curve(), inline for the residual loop. sRGB's
+// transfer function, IEC 61966-2-1:1999, eq. for the encoding of R'G'B'.
+inline double srgb_encode(double x) noexcept {
+  if (!(x > 0.0)) return 0.0;  // negative, 0 or NaN: black
+  if (x >= 1.0) return 1.0;    // clamped: a display shows nothing above white
+  if (x <= 0.0031308) return 12.92 * x;
+  return 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+}
+
+int thread_count(int requested) noexcept {
+  if (requested > 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw > 0 ? static_cast<int>(hw) : 1;
+}
+
+// Runs f(chunk) for chunk = 0 .. chunks-1 on `threads` threads (chunk k on
+// thread k mod threads); f must not throw.
+template <class F>
+void parallel_chunks(std::size_t chunks, int threads, const F& f) {
+  const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), chunks);
+  if (t <= 1) {
+    for (std::size_t k = 0; k < chunks; ++k) f(k);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(t);
+  for (std::size_t w = 0; w < t; ++w)
+    pool.emplace_back([&, w] {
+      for (std::size_t k = w; k < chunks; k += t) f(k);
+    });
+  for (auto& th : pool) th.join();
+}
+
+// Points [begin, end) of a batch, as a batch of their own.
+ShadingBatch chunk_of(const ShadingBatch& b, std::size_t begin, std::size_t end) noexcept {
+  ShadingBatch c = b;
+  c.n = end - begin;
+  for (Vec3View* v : {&c.P, &c.N, &c.T, &c.V}) v->data += static_cast<std::ptrdiff_t>(begin) * v->point_stride;
+  if (c.thickness) c.thickness += begin;
+  return c;
+}
+
+// The radiance of points [begin, end) of the data, into out[3 (i - begin) + c].
+template <class ModelT>
+void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, std::size_t end,
+                    double* out) noexcept {
+  const ShadingBatch c = chunk_of(d.points, begin, end);
+  const Vec3OutView view{out, 3, 1};
+  if (d.mode == FitMode::exact) {
+    model.radiance(c, d.light, view);
+  } else {
+    SceneLights lights = d.lights;
+    if (lights.visibility) lights.visibility += begin * lights.count;
+    model.radiance_lit(c, lights, view);
+  }
+}
+
+// Calls f(model) with the model of a material (whose constructor throws
+// std::invalid_argument for an invalid one).
+template <class F>
+void with_model(Model model, const Material& m, const F& f) {
+  switch (model) {
+    case Model::brdf: f(BrdfModel(m)); return;
+    case Model::bssrdf: f(BssrdfModel(m)); return;
+    case Model::oss: f(OssModel(m)); return;
+  }
+}
+
+// --- the free parameters ---------------------------------------------------
+
+// One scalar unknown of the solver.
+struct Unknown {
+  enum class Kind { scalar, channel, alpha, texture_scale, gain };
+  Kind kind = Kind::scalar;
+  double Material::*scalar = nullptr;  // scalar
+  Vec3 Material::*color = nullptr;     // channel
+  int channel = 0;
+  double lo = 0.0, hi = 0.0, start = 0.0;
+};
+
+struct FreeSet {
+  std::vector<std::string> names;
+  std::vector<Unknown> unknowns;
+  Vec3 texture_start{1.0};
+
+  // The material and gain of the unknowns x, each projected onto its bounds
+  // first (the numeric differences step past them; see oss/fit.h).
+  void apply(const double* x, Material& m, double& gain) const noexcept {
+    for (std::size_t k = 0; k < unknowns.size(); ++k) {
+      const Unknown& u = unknowns[k];
+      double v = x[k];
+      v = v >= u.lo ? std::min(v, u.hi) : u.lo;  // NaN goes to lo
+      switch (u.kind) {
+        case Unknown::Kind::scalar: m.*u.scalar = v; break;
+        case Unknown::Kind::channel: (m.*u.color)[u.channel] = v; break;
+        case Unknown::Kind::alpha: m.alpha_x = m.alpha_y = v; break;
+        case Unknown::Kind::texture_scale:
+          // min(.., 1): s = 1/max may round the largest channel a hair above 1.
+          m.texture_color = glm::min(texture_start * v, Vec3(1.0));
+          break;
+        case Unknown::Kind::gain: gain = v; break;
+      }
+    }
+  }
+};
+
+const ParamInfo* find_row(std::string_view name) noexcept {
+  for (const auto& p : param_table())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+double lower_bound_of(const ParamInfo& p) noexcept {
+  return p.min_exclusive ? std::nextafter(p.min, std::numeric_limits<double>::infinity()) : p.min;
+}
+
+// Why `name` cannot be fitted for the model in the mode, or "".
+std::string name_problem(std::string_view name, Model model, FitMode mode) {
+  const std::string in = "not read by the " + std::string(model_name(model)) + " model in " + mode_text(mode);
+  if (name == "alpha") return param_read(param_info("alpha_x"), model, mode_mask(mode)) ? "" : in;
+  if (name == "texture_scale") return param_read(param_info("texture_color"), model, mode_mask(mode)) ? "" : in;
+  if (name == "gain")
+    return model == Model::bssrdf ? ""
+                                  : "fit-only for the bssrdf model (the " + std::string(model_name(model)) +
+                                        " model's radiance is linear in its own coefficients)";
+  const ParamInfo* p = find_row(name);
+  if (!p) return "unknown";
+  if (p->type == ParamType::Enum) return "a choice, not a number";
+  if (p->type == ParamType::Bool) return "a flag, not a number";
+  return param_read(*p, model, mode_mask(mode)) ? "" : in;
+}
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+FreeSet make_free_set(Model model, FitMode mode, const Material& start, double gain,
+                      const std::vector<std::string>& requested) {
+  FreeSet fs;
+  fs.names = requested.empty() ? default_free(model, mode) : requested;
+  // Every bad name, in one message.
+  std::vector<std::string> bad;
+  auto given = [&](std::string_view n) { return std::find(fs.names.begin(), fs.names.end(), n) != fs.names.end(); };
+  for (std::size_t i = 0; i < fs.names.size(); ++i) {
+    const std::string& n = fs.names[i];
+    std::string problem = name_problem(n, model, mode);
+    if (problem.empty() && std::find(fs.names.begin(), fs.names.begin() + static_cast<std::ptrdiff_t>(i), n) !=
+                               fs.names.begin() + static_cast<std::ptrdiff_t>(i))
+      problem = "given twice";
+    if (problem.empty() && n == "alpha" && (given("alpha_x") || given("alpha_y")))
+      problem = "ties alpha_x and alpha_y, which are free themselves";
+    if (problem.empty() && n == "texture_scale" && given("texture_color"))
+      problem = "scales texture_color, which is free itself";
+    if (!problem.empty()) bad.push_back("'" + n + "' (" + problem + ")");
+  }
+  if (!bad.empty())
+    fail(std::string(bad.size() == 1 ? "free parameter " : "free parameters ") + quoted_list(bad) + "; the " +
+         std::string(model_name(model)) + " model fits in " + mode_text(mode) + ": " +
+         quoted_list(fittable(model, mode)));
+
+  for (const std::string& n : fs.names) {
+    if (n == "alpha") {
+      const ParamInfo& p = param_info("alpha_x");
+      Unknown u;
+      u.kind = Unknown::Kind::alpha;
+      u.lo = lower_bound_of(p);
+      u.hi = p.max;
+      u.start = 0.5 * (start.alpha_x + start.alpha_y);
+      fs.unknowns.push_back(u);
+    } else if (n == "texture_scale") {
+      const double mx = std::max({start.texture_color.x, start.texture_color.y, start.texture_color.z});
+      if (!(mx > 0.0))
+        fail("free parameter 'texture_scale': the starting texture_color is " + fmt(start.texture_color) +
+             ", which no scale changes; start from a non-zero texture_color");
+      fs.texture_start = start.texture_color;
+      Unknown u;
+      u.kind = Unknown::Kind::texture_scale;
+      u.lo = 0.0;
+      u.hi = 1.0 / mx;  // the table's texture_color <= 1 in every channel
+      u.start = 1.0;
+      fs.unknowns.push_back(u);
+    } else if (n == "gain") {
+      Unknown u;
+      u.kind = Unknown::Kind::gain;
+      u.lo = 0.0;
+      u.hi = std::numeric_limits<double>::infinity();
+      u.start = gain;
+      fs.unknowns.push_back(u);
+    } else {
+      const ParamInfo& p = param_info(n);
+      if (p.type == ParamType::Float) {
+        Unknown u;
+        u.kind = Unknown::Kind::scalar;
+        u.scalar = std::get<double Material::*>(p.field);
+        u.lo = lower_bound_of(p);
+        u.hi = p.max;
+        u.start = start.*u.scalar;
+        fs.unknowns.push_back(u);
+        continue;
+      }
+      const auto field = std::get<Vec3 Material::*>(p.field);
+      const Vec3 v = start.*field;
+      // The rho_s * f_s gauge (oss/fit.h): f_s's largest starting channel is held.
+      int held = -1;
+      if (n == "f_s" && given("rho_s")) {
+        held = 0;
+        for (int c = 1; c < 3; ++c)
+          if (v[c] > v[held]) held = c;
+        if (!(v[held] > 0.0))
+          fail("free parameters 'rho_s' and 'f_s': the data see only their product, so f_s's largest channel is "
+               "held, but the starting f_s is " + fmt(v) + "; start from a non-zero f_s");
+      }
+      for (int c = 0; c < 3; ++c) {
+        if (c == held) continue;
+        Unknown u;
+        u.kind = Unknown::Kind::channel;
+        u.color = field;
+        u.channel = c;
+        u.lo = lower_bound_of(p);
+        u.hi = p.max;
+        u.start = v[c];
+        fs.unknowns.push_back(u);
+      }
+    }
+  }
+  return fs;
+}
+
+// A free name's value in a material (a number or a colour).
+ParamValue value_of(const std::string& name, const Material& m, double gain, double texture_scale) {
+  if (name == "alpha") return m.alpha_x;
+  if (name == "texture_scale") return texture_scale;
+  if (name == "gain") return gain;
+  return get_param(m, name);
+}
+
+// --- checks ------------------------------------------------------------------
+
+void check_option(const char* name, double v, bool positive) {
+  const bool ok = positive ? (v > 0.0 && std::isfinite(v)) : (v >= 0.0 && std::isfinite(v));
+  if (!ok)
+    fail(std::string("option '") + name + "' = " + fmt(v) + ": expected a finite " + name +
+         (positive ? " > 0" : " >= 0"));
+}
+
+void check_options(const FitOptions& o) {
+  check_option("loss_scale", o.loss_scale, true);
+  check_option("exposure", o.exposure, true);
+  check_option("gain", o.gain, true);
+  check_option("function_tolerance", o.function_tolerance, false);
+  check_option("parameter_tolerance", o.parameter_tolerance, false);
+  check_option("gradient_tolerance", o.gradient_tolerance, false);
+  if (o.max_iterations < 0)
+    fail("option 'max_iterations' = " + std::to_string(o.max_iterations) + ": expected max_iterations >= 0");
+  if (o.threads < 0) fail("option 'threads' = " + std::to_string(o.threads) + ": expected threads >= 0");
+  if (o.block_size < 1) fail("option 'block_size' = 0: expected block_size >= 1");
+}
+
+void check_data(const FitData& d) {
+  if (d.points.n == 0) fail("data: no points: expected at least one pixel to fit");
+  if (!d.target) fail("target: missing: expected n RGB values");
+  for (std::size_t i = 0; i < d.points.n; ++i) {
+    const double* t = d.target + 3 * i;
+    if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2])))
+      fail("target[" + std::to_string(i) + "] = " + fmt(Vec3(t[0], t[1], t[2])) + ": expected finite numbers");
+  }
+  if (d.mode == FitMode::exact) {
+    const std::string problem = point_light_problem(d.light);
+    if (!problem.empty()) fail(problem);
+    return;
+  }
+  if (d.lights.count == 0 || !d.lights.lights)
+    fail("lights: none given: the scene-lit mode needs at least one light");
+  for (std::size_t j = 0; j < d.lights.count; ++j) validate_light(d.lights.lights[j], "lights[" + std::to_string(j) + "]");
+}
+
+// The model's own check of a material (the dipole's extinction, ...).
+void check_material(Model model, const Material& m) {
+  validate(m);
+  with_model(model, m, [](const auto&) {});
+}
+
+}  // namespace
+
+// --- names -------------------------------------------------------------------
+
+std::string_view fit_mode_name(FitMode m) noexcept { return m == FitMode::exact ? "exact" : "scene"; }
+
+FitMode fit_mode_from_name(std::string_view name) {
+  if (name == "scene") return FitMode::scene;
+  if (name == "exact") return FitMode::exact;
+  fail("mode = '" + std::string(name) + "': expected 'scene' or 'exact'");
+}
+
+std::string_view fit_loss_name(FitLoss l) noexcept {
+  switch (l) {
+    case FitLoss::huber: return "huber";
+    case FitLoss::cauchy: return "cauchy";
+    case FitLoss::none: return "none";
+  }
+  return "huber";
+}
+
+FitLoss fit_loss_from_name(std::string_view name) {
+  for (FitLoss l : {FitLoss::huber, FitLoss::cauchy, FitLoss::none})
+    if (fit_loss_name(l) == name) return l;
+  fail("loss = '" + std::string(name) + "': expected one of: huber, cauchy, none");
+}
+
+double display_curve(double x) noexcept { return srgb_encode(x); }
+
+std::vector<std::string> default_free(Model model, FitMode mode) {
+  switch (model) {
+    case Model::oss: return {"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"};
+    case Model::brdf: return {"rho_s", "alpha", "texture_scale"};
+    case Model::bssrdf:
+      if (mode == FitMode::exact) return {"k", "gain"};
+      return {"mm_per_unit", "gain"};
+  }
+  return {};
+}
+
+std::vector<std::string> fittable(Model model, FitMode mode) {
+  std::vector<std::string> out;
+  for (const auto& p : param_table())
+    if ((p.type == ParamType::Float || p.type == ParamType::Color) && param_read(p, model, mode_mask(mode)))
+      out.emplace_back(p.name);
+  for (const char* n : {"alpha", "texture_scale", "gain"})
+    if (name_problem(n, model, mode).empty()) out.emplace_back(n);
+  return out;
+}
+
+FitErrors fit_errors(Model model, const Material& material, const FitData& data, double gain, double exposure,
+                     int threads) {
+  check_material(model, material);
+  check_data(data);
+  check_option("gain", gain, false);
+  check_option("exposure", exposure, true);
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t n = data.points.n;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<double> sum_linear(chunks), sum_display(chunks);
+  with_model(model, material, [&](const auto& m) {
+    parallel_chunks(chunks, thread_count(threads), [&](std::size_t k) {
+      const std::size_t begin = k * kChunk, end = std::min(n, begin + kChunk);
+      std::vector<double> rgb(3 * (end - begin));
+      radiance_chunk(m, data, begin, end, rgb.data());
+      double lin = 0.0, disp = 0.0;
+      for (std::size_t j = 0; j < rgb.size(); ++j) {
+        const double model_value = gain * rgb[j], target = data.target[3 * begin + j];
+        const double e = model_value - target;
+        const double f = srgb_encode(exposure * model_value) - srgb_encode(exposure * target);
+        lin += e * e;
+        disp += f * f;
+      }
+      sum_linear[k] = lin;
+      sum_display[k] = disp;
+    });
+  });
+  // Summed in chunk order: the same result for any thread count.
+  double lin = 0.0, disp = 0.0;
+  for (std::size_t k = 0; k < chunks; ++k) {
+    lin += sum_linear[k];
+    disp += sum_display[k];
+  }
+  const double count = 3.0 * static_cast<double>(n);
+  return {std::sqrt(lin / count), std::sqrt(disp / count), n};
+}
+
+bool fit_available() noexcept { return OSS_HAVE_CERES != 0; }
+
+#if !OSS_HAVE_CERES
+
+FitResult fit(Model model, const Material& start, const FitData& data, const FitOptions& options) {
+  // The same checks as with the solver, then what is missing.
+  check_material(model, start);
+  check_options(options);
+  check_data(data);
+  make_free_set(model, data.mode, start, options.gain, options.free);
+  (void)value_of;
+  throw std::runtime_error(
+      "fit: this build has no Ceres Solver (it was configured without it): install it (Debian: apt-get install "
+      "libceres-dev, or make deps) and configure again");
+}
+
+#else
+
+namespace {
+
+// What every residual block of one fit shares.
+struct Context {
+  Model model;
+  Material start;
+  const FitData* data;
+  FreeSet free;
+  double gain0;
+  double exposure;
+  std::vector<double> target_display;  // D(exposure * target), point-major
+  std::unique_ptr<ceres::LossFunction> loss;  // null: plain squares
+};
+
+// The residuals of pixels [begin, end): for each pixel channel
+// r = sign(e) sqrt(rho(e^2)), e = D(exposure gain model) - D(exposure target),
+// rho the robust loss (oss/fit.h). False where the model rejects the material
+// (the dipole's extinction with sigma free), which Ceres takes as a failed step.
+struct BlockCost {
+  const Context* ctx;
+  std::size_t begin, end;
+
+  bool operator()(double const* const* parameters, double* residuals) const {
+    Material m = ctx->start;
+    double gain = ctx->gain0;
+    ctx->free.apply(parameters[0], m, gain);
+    try {
+      // The radiance goes straight into the residuals and is turned into
+      // them in place.
+      with_model(ctx->model, m, [&](const auto& model) { radiance_chunk(model, *ctx->data, begin, end, residuals); });
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+    const double scale = ctx->exposure * gain;
+    const double* target = ctx->target_display.data() + 3 * begin;
+    const std::size_t count = 3 * (end - begin);
+    for (std::size_t k = 0; k < count; ++k) {
+      const double e = srgb_encode(scale * residuals[k]) - target[k];
+      if (ctx->loss) {
+        double rho[3];
+        ctx->loss->Evaluate(e * e, rho);
+        residuals[k] = std::copysign(std::sqrt(rho[0]), e);
+      } else {
+        residuals[k] = e;
+      }
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+FitResult fit(Model model, const Material& start, const FitData& data, const FitOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_material(model, start);
+  check_options(options);
+  if (model != Model::bssrdf && options.gain != 1.0)
+    fail("option 'gain' = " + fmt(options.gain) + ": only the bssrdf model has a gain (the " +
+         std::string(model_name(model)) + " model's radiance is linear in its own coefficients): expected 1");
+  check_data(data);
+
+  Context ctx{model, start, &data, make_free_set(model, data.mode, start, options.gain, options.free),
+              options.gain, options.exposure, {}, nullptr};
+  switch (options.loss) {
+    case FitLoss::huber: ctx.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale); break;
+    case FitLoss::cauchy: ctx.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale); break;
+    case FitLoss::none: break;
+  }
+  const int threads = thread_count(options.threads);
+  const std::size_t n = data.points.n;
+  ctx.target_display.resize(3 * n);
+  constexpr std::size_t kChunk = 1 << 16;
+  parallel_chunks((n + kChunk - 1) / kChunk, threads, [&](std::size_t k) {
+    const std::size_t end = std::min(3 * n, 3 * (k + 1) * kChunk);
+    for (std::size_t j = 3 * k * kChunk; j < end; ++j)
+      ctx.target_display[j] = srgb_encode(options.exposure * data.target[j]);
+  });
+
+  const FreeSet& fs = ctx.free;
+  const int p = static_cast<int>(fs.unknowns.size());
+  std::vector<double> x(fs.unknowns.size());
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = fs.unknowns[k].start;
+
+  ceres::Problem problem;  // owns the cost functions
+  const ceres::NumericDiffOptions numeric;  // relative step 1e-6
+  std::size_t blocks = 0;
+  for (std::size_t begin = 0; begin < n; begin += options.block_size, ++blocks) {
+    const std::size_t end = std::min(n, begin + options.block_size);
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<BlockCost, ceres::CENTRAL>(
+        new BlockCost{&ctx, begin, end}, ceres::TAKE_OWNERSHIP, numeric);
+    cost->AddParameterBlock(p);
+    cost->SetNumResiduals(static_cast<int>(3 * (end - begin)));
+    problem.AddResidualBlock(cost, nullptr, x.data());
+  }
+  for (int k = 0; k < p; ++k) {
+    const Unknown& u = fs.unknowns[static_cast<std::size_t>(k)];
+    problem.SetParameterLowerBound(x.data(), k, u.lo);
+    if (std::isfinite(u.hi)) problem.SetParameterUpperBound(x.data(), k, u.hi);
+  }
+
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  // A handful of unknowns and millions of residuals: the p x p normal
+  // equations are all the solver factors.
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  // With bounds, Ceres' trust region takes a projected Armijo line search
+  // along each step; its default cubic interpolation evaluates the gradient
+  // (a whole numeric Jacobian) at the trial point, quadratic interpolation
+  // only the cost: a third of the fit's time.
+  so.line_search_interpolation_type = ceres::QUADRATIC;
+  so.num_threads = threads;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = options.function_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  so.minimizer_progress_to_stdout = options.verbose;
+  std::string why;
+  if (!so.IsValid(&why)) throw std::logic_error("fit: Ceres refuses the solver options: " + why);
+
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  FitResult r;
+  r.material = start;
+  r.gain = options.gain;
+  fs.apply(x.data(), r.material, r.gain);
+  // The projected values are the fitted ones; keep x in step for texture_scale.
+  double texture_scale = 1.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Unknown& u = fs.unknowns[k];
+    x[k] = x[k] >= u.lo ? std::min(x[k], u.hi) : u.lo;
+    if (u.kind == Unknown::Kind::texture_scale) texture_scale = x[k];
+  }
+  r.free = fs.names;
+  for (const std::string& name : fs.names) {
+    r.start.emplace_back(name, value_of(name, start, options.gain, 1.0));
+    r.values.emplace_back(name, value_of(name, r.material, r.gain, texture_scale));
+  }
+  r.initial_cost = summary.initial_cost;
+  r.final_cost = summary.final_cost;
+  r.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  r.successful_steps = summary.num_successful_steps;
+  r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.termination = summary.message;
+  r.residual_evaluations = summary.num_residual_evaluations;
+  r.jacobian_evaluations = summary.num_jacobian_evaluations;
+  r.residual_seconds = summary.residual_evaluation_time_in_seconds;
+  r.jacobian_seconds = summary.jacobian_evaluation_time_in_seconds;
+  r.residual_blocks = blocks;
+  r.unknowns = p;
+  r.threads = threads;
+  if (summary.termination_type == ceres::FAILURE)
+    throw std::runtime_error("fit: the solver failed: " + summary.message);
+  r.train = fit_errors(model, r.material, data, r.gain, options.exposure, threads);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+#endif
+
+}  // namespace oss
