@@ -263,7 +263,9 @@ TEST(Fit, BssrdfSceneLitRecovery) {
   EXPECT_EQ(r.free, (std::vector<std::string>{"mm_per_unit", "gain"}));
 }
 
-// The same fit gives the same result on one thread and on several.
+// The same fit gives the same result on one thread and on several (to the
+// last bits: Ceres sums the cost and gradient per thread, in an order that
+// depends on the scheduling).
 TEST(Fit, ThreadCountDoesNotChangeTheResult) {
   SKIP_WITHOUT_CERES();
   Scene scene(3000, FitMode::scene, 6);
@@ -276,7 +278,7 @@ TEST(Fit, ThreadCountDoesNotChangeTheResult) {
   const oss::FitResult b = oss::fit(oss::Model::oss, oss_start(), scene.data(), two);
   ASSERT_EQ(a.values.size(), b.values.size());
   for (std::size_t k = 0; k < a.values.size(); ++k)
-    EXPECT_EQ(relative_error(a.values[k].second, b.values[k].second), 0.0) << a.values[k].first;
+    EXPECT_LT(relative_error(a.values[k].second, b.values[k].second), 1e-12) << a.values[k].first;
 }
 
 // --- bounds -----------------------------------------------------------------
