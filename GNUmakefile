@@ -84,6 +84,7 @@ bench: build
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
+	$(PYTHON) bench/compare_dask.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 
 # The README's picture: the character close up, scene-lit OSS, oss-exact,
 # Principled with subsurface and the ground truth side by side (a few minutes).
