@@ -21,6 +21,11 @@ failed image is reported and the rest go on.
 
 Blender workers die with oss-compare (see _die_with_parent and the worker's
 watchdog); a rerun removes the temporaries of dead runs (clean_stale).
+
+--scheduler tcp://HOST:PORT or local:N renders on a Dask cluster instead
+(cluster.py): each task is one chunk through run_chunk, the runner of
+--jobs, with the same plan, protocol and atomic files; --retries, --scratch
+and --task-frames tune it.
 """
 
 import argparse

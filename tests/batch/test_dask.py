@@ -345,3 +345,29 @@ def test_a_separate_scheduler_and_worker_with_scratch_and_kill_9_of_oss_compare(
     assert blenders, "no Blender of the run was found under the Dask worker"
     assert not survivors(list(blenders), wait=10)
     assert worker.poll() is None  # the worker itself lives on
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--retries", "2"], "--retries needs --scheduler"),
+    (["--scratch", "/tmp"], "--scratch needs --scheduler"),
+    (["--scheduler", "local"], "expected tcp://HOST:PORT (a running `dask scheduler`) or local:N"),
+    (["--scheduler", "local:0"], "local:N takes 1 to 64 workers"),
+    (["--scheduler", "local:2", "--jobs", "2"], "with --scheduler the cluster's workers do"),
+    (["--scheduler", "local:2", "--retries", "-1"], "retries '-1': expected an integer from 0 to 100"),
+    (["--scheduler", "local:2", "--blender", "/nonexistent/blender"], "Blender '/nonexistent/blender' not found"),
+])
+def test_bad_cluster_options_are_one_line_errors(tmp_path, args, message):
+    p = run(*args, "--out", str(tmp_path / "cmp"), check=False, timeout=120)
+    assert p.returncode == 2 and message in p.stderr and p.stderr.startswith("oss-compare: error:"), p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_chunks_split_each_engine_s_frames_over_the_workers():
+    from oss_compare import cluster
+    todo = [(e, m, f, "") for f in (1, 31, 61, 91) for e in ("eevee", "cycles") for m in ("oss", "principled")]
+    tasks = cluster.plan_tasks(todo, 2)
+    assert [sorted({i[2] for i in t}) for t in tasks] == [[1, 61], [31, 91], [1, 61], [31, 91]]
+    assert [t[0][0] for t in tasks] == ["eevee", "eevee", "cycles", "cycles"]
+    assert sorted(tuple(i) for t in tasks for i in t) == sorted(i[:3] for i in todo)
+    assert [len(t) for t in cluster.plan_tasks(todo, 2, task_frames=3)] == [6, 2, 6, 2]
+    assert len(cluster.plan_tasks(todo, 16)) == 8  # never more tasks than frames
