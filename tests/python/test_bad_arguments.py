@@ -272,6 +272,34 @@ CALLS["save_preset_file"] = Call(lambda **k: oss.save_preset_file(**k),
 CALLS["PresetFile"] = Call(lambda **k: oss.PresetFile(**k), dict(PRESET_ARGS), dict(PRESET_BAD))
 CALLS["PresetFile.__repr__"] = Call(lambda **k: oss.load_preset_file(_PRESET_PATH).__repr__(**k), {}, {})
 
+_FIT_POINTS = dict(POINT_ARGS, target=np.full((N_POINTS, 3), 0.1), lights=_light_list(),
+                   visibility=np.full((N_POINTS, 2), 0.5), thickness=[0.0, 1e-3, 2e-3, 0.0])
+CALLS["fit"] = Call(
+    lambda **k: oss.fit(**k),
+    dict(model="oss", material=oss.Material("skin1"), **_FIT_POINTS, free=["rho_d", "rho_ts"], mode="scene",
+         light_position=None, light_color=(1.0, 1.0, 1.0), L=1.0, loss="huber", loss_scale=0.05, exposure=1.0,
+         gain=1.0, max_iterations=2, threads=1, block_size=2, function_tolerance=1e-8, parameter_tolerance=1e-8,
+         gradient_tolerance=1e-10, verbose=False),
+    dict(model=NAME + ["phong"], material=MATERIAL, P=FINITE_POINTS, N=DIRECTION_POINTS, T=FINITE_POINTS,
+         V=DIRECTION_POINTS, target=FINITE_POINTS, lights=LIGHTS, visibility=VISIBILITY, thickness=THICKNESS,
+         free=[3, "rho_d", b"x", [3], ["nope"], [], ["rho_d", "rho_d"], ["a\x00b"]], mode=NAME + ["lit"],
+         light_position=FINITE_VECTOR[1:], light_color=VECTOR[1:] + [[1, 0, 0]], L=FINITE + [2.0],
+         loss=NAME + ["l2"], loss_scale=FINITE + [0.0, -1.0], exposure=FINITE + [0.0], gain=FINITE + [0.0],
+         max_iterations=INTEGER + [-1], threads=INTEGER + [-1], block_size=INTEGER + [0],
+         function_tolerance=FINITE + [-1.0], parameter_tolerance=FINITE + [-1.0], gradient_tolerance=FINITE,
+         verbose=FLAG),
+    {"free": ("free",)})
+CALLS["fit_errors"] = Call(
+    lambda **k: oss.fit_errors(**k),
+    dict(model="oss", material=oss.Material("skin1"), **_FIT_POINTS, mode="scene", light_position=None,
+         light_color=(1.0, 1.0, 1.0), L=1.0, gain=1.0, exposure=1.0, threads=1),
+    dict(model=NAME, material=MATERIAL, P=FINITE_POINTS, N=DIRECTION_POINTS, T=FINITE_POINTS, V=DIRECTION_POINTS,
+         target=FINITE_POINTS, lights=LIGHTS, visibility=VISIBILITY, thickness=THICKNESS, mode=NAME,
+         light_position=FINITE_VECTOR[1:], light_color=VECTOR[1:], L=FINITE, gain=FINITE + [-1.0],
+         exposure=FINITE + [0.0], threads=INTEGER + [-1]))
+CALLS["fit_parameters"] = Call(lambda **k: oss.fit_parameters(**k), dict(model="bssrdf", mode="exact"),
+                               dict(model=NAME, mode=NAME + ["lit"]))
+
 CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")  # what a one-line message must escape
 
 # --- helpers -------------------------------------------------------------
