@@ -162,13 +162,13 @@ $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES)): addon-module-%:
 	$(BLENDER_CHROOT) ensure $*
 	$(BLENDER_CHROOT) run $* -- cmake -S . -B build-$* -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
 	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF
-	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_python
+	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_addon_python
 
 # The modules are copied into the repository first, which the chroots see at
 # the same path (BUILD_DIR may lie outside it).
 addon-extension: $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES))
 	rm -rf $(ADDON_MODULES_DIR) && mkdir -p $(ADDON_MODULES_DIR) dist
-	cp $(BUILD_DIR)/plugin/oss.cpython-*.so $(foreach s,$(ADDON_EXTENSION_SUITES),build-$(s)/plugin/oss.cpython-*.so) \
+	cp $(BUILD_DIR)/plugin/addon/oss.cpython-*.so $(foreach s,$(ADDON_EXTENSION_SUITES),build-$(s)/plugin/addon/oss.cpython-*.so) \
 	  $(ADDON_MODULES_DIR)/
 	$(BLENDER_CHROOT) run trixie -- cmake -DKIND=extension -DVERSION=$(ADDON_VERSION) -DBLENDER=blender \
 	  -DOUTPUT=$(CURDIR)/$(ADDON_EXTENSION) -DSTAGE=$(CURDIR)/build-trixie/python-addon/dist_extension_stage \

@@ -56,3 +56,12 @@ else()
 endif()
 target_compile_options(oss_fit PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 oss_warnings(oss_fit)
+# The same without the solver whatever the build has, for the add-on's module
+# (plugin/CMakeLists.txt: Blender's package lacks Ceres' shared libraries).
+add_library(oss_fit_stub STATIC src/fit.cpp)
+add_library(oss::fit_stub ALIAS oss_fit_stub)
+target_compile_features(oss_fit_stub PUBLIC cxx_std_17)
+target_link_libraries(oss_fit_stub PUBLIC oss::core PRIVATE Threads::Threads)
+target_compile_definitions(oss_fit_stub PRIVATE OSS_HAVE_CERES=0 OSS_FIT_STUB=1)
+set_target_properties(oss_fit_stub PROPERTIES POSITION_INDEPENDENT_CODE ON)
+oss_warnings(oss_fit_stub)

@@ -40,8 +40,8 @@ set(OSS_ADDON_ZIP ${CMAKE_CURRENT_BINARY_DIR}/oss_material-${PROJECT_VERSION}.zi
 add_custom_command(
   OUTPUT ${OSS_ADDON_ZIP}
   COMMAND ${CMAKE_COMMAND} -DKIND=zip -DOUTPUT=${OSS_ADDON_ZIP} -DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/stage
-          -DMODULES=$<TARGET_FILE:oss_python> -P ${OSS_PACKAGE_SCRIPT}
-  DEPENDS ${OSS_ADDON_SOURCES} ${OSS_PACKAGE_SCRIPT} oss_python
+          -DMODULES=$<TARGET_FILE:oss_addon_python> -P ${OSS_PACKAGE_SCRIPT}
+  DEPENDS ${OSS_ADDON_SOURCES} ${OSS_PACKAGE_SCRIPT} oss_addon_python
   COMMENT "Packaging the Blender add-on (legacy zip) ${OSS_ADDON_ZIP}"
   VERBATIM)
 set(addon_outputs ${OSS_ADDON_ZIP})
@@ -52,10 +52,10 @@ if(OSS_BLENDER_VERSION AND OSS_BLENDER_VERSION VERSION_GREATER_EQUAL 4.2)
   add_custom_command(
     OUTPUT ${OSS_EXTENSION_ZIP}
     COMMAND ${CMAKE_COMMAND} -DKIND=extension -DOUTPUT=${OSS_EXTENSION_ZIP}
-            -DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/extension_stage -DMODULES=$<TARGET_FILE:oss_python>
+            -DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/extension_stage -DMODULES=$<TARGET_FILE:oss_addon_python>
             -DVERSION=${PROJECT_VERSION} -DBLENDER=${OSS_BLENDER} -P ${OSS_PACKAGE_SCRIPT}
     DEPENDS ${OSS_ADDON_SOURCES} ${OSS_PACKAGE_SCRIPT} ${CMAKE_CURRENT_SOURCE_DIR}/blender_manifest.toml.in
-            oss_python
+            oss_addon_python
     COMMENT "Packaging the Blender extension ${OSS_EXTENSION_ZIP} (Blender ${OSS_BLENDER_VERSION})"
     VERBATIM)
   list(APPEND addon_outputs ${OSS_EXTENSION_ZIP})

@@ -419,9 +419,15 @@ FitResult fit(Model model, const Material& start, const FitData& data, const Fit
   check_data(data);
   make_free_set(model, data.mode, start, options.gain, options.free);
   (void)value_of;
+#if OSS_FIT_STUB
+  throw std::runtime_error(
+      "fit: the Blender add-on's module has no solver (it would need Ceres Solver's shared libraries, which "
+      "Blender does not install): fit with the project's full module (PYTHONPATH=<build>/plugin)");
+#else
   throw std::runtime_error(
       "fit: this build has no Ceres Solver (it was configured without it): install it (Debian: apt-get install "
       "libceres-dev, or make deps) and configure again");
+#endif
 }
 
 #else
