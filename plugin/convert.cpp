@@ -1,6 +1,8 @@
 // Conversions between Python objects and the core's types (see convert.h).
 #include "convert.h"
 
+#include "oss/format.h"
+
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -97,17 +99,9 @@ std::string type_name(py::handle obj) {
   return module == "builtins" ? name : module + "." + name;
 }
 
-std::string fmt_real(double v) {
-  char buf[32];
-  for (int digits = 6;; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
-  }
-}
+std::string fmt_real(double v) { return oss::fmt(v); }
 
-std::string fmt_vec3(const Vec3& v) {
-  return "(" + fmt_real(v.x) + ", " + fmt_real(v.y) + ", " + fmt_real(v.z) + ")";
-}
+std::string fmt_vec3(const Vec3& v) { return oss::fmt(v); }
 
 std::string escaped(std::string_view s) {
   std::string out;

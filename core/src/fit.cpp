@@ -2,6 +2,7 @@
 // over the models' batch evaluation. Without Ceres (OSS_HAVE_CERES 0) the
 // same file builds everything but the solver, and fit() says what is missing.
 #include "oss/fit.h"
+#include "oss/format.h"
 
 #include <algorithm>
 #include <chrono>
@@ -23,16 +24,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
 
-// The shortest of %.6g .. %.17g that reads back as v (the core's messages).
-std::string fmt(double v) {
-  char buf[32];
-  for (int digits = 6;; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
-  }
-}
-
-std::string fmt(const Vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
 
 unsigned mode_mask(FitMode m) noexcept { return m == FitMode::exact ? kModeExact : kModeScene; }
 std::string mode_text(FitMode m) { return m == FitMode::exact ? "the exact mode" : "the scene-lit mode"; }

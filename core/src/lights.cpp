@@ -1,5 +1,6 @@
 // Light validation (see oss/lights.h).
 #include "oss/lights.h"
+#include "oss/format.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -8,17 +9,6 @@
 namespace oss {
 namespace {
 
-// The shortest of %.6g (as the parameter table's messages) .. %.17g that reads
-// back as v, so a message shows the value that was refused (1.0000001, not 1).
-std::string fmt(double v) {
-  char buf[32];
-  for (int digits = 6;; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
-  }
-}
-
-std::string fmt(const Vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
 
 bool usable(double v) { return usable_amount(v); }
 

@@ -1,5 +1,6 @@
 // The parameter table (see oss/params.h) and the checked setters built on it.
 #include "oss/params.h"
+#include "oss/format.h"
 
 #include <cmath>
 #include <cstdio>
@@ -71,18 +72,6 @@ const std::vector<ParamInfo> kTable = {
 };
 // clang-format on
 
-// The shortest of %.6g .. %.17g that reads back as v: the table's usual
-// values stay short, and a refused value shows enough digits to be seen out
-// of range (g = 1.0000001, not "1").
-std::string fmt(double v) {
-  char buf[32];
-  for (int digits = 6;; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (digits == 17 || !std::isfinite(v) || std::strtod(buf, nullptr) == v) return buf;
-  }
-}
-
-std::string fmt(const Vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
 
 std::string range_text(const ParamInfo& p) {
   std::string s = fmt(p.min) + (p.min_exclusive ? " < " : " <= ") + std::string(p.name) +
