@@ -27,13 +27,28 @@ def use_addon():
     return oss_material
 
 
-def assign(objects, **kwargs):
-    """bpy.ops.oss.assign_material on `objects` (the first one active), into
-    the active slot; returns the material."""
+def select(*objects):
+    """Selects exactly `objects`, the first one active."""
     bpy.ops.object.select_all(action="DESELECT")
     for o in objects:
         o.select_set(True)
     bpy.context.view_layer.objects.active = objects[0]
+
+
+def registered_addon(width=32, height=24):
+    """A pytest fixture body: the test scene (build) with the add-on
+    registered, unregistered afterwards."""
+    build(width, height)
+    mod = use_addon()
+    mod.register()
+    yield mod
+    mod.unregister()
+
+
+def assign(objects, **kwargs):
+    """bpy.ops.oss.assign_material on `objects` (the first one active), into
+    the active slot; returns the material."""
+    select(*objects)
     assert bpy.ops.oss.assign_material(replace=True, **kwargs) == {"FINISHED"}
     return objects[0].active_material
 

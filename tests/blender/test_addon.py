@@ -14,18 +14,10 @@ import scene_util as su
 
 @pytest.fixture
 def addon():
-    su.build(32, 24)
-    mod = su.use_addon()
-    mod.register()
-    yield mod
-    mod.unregister()
+    yield from su.registered_addon(32, 24)
 
 
-def _select(*objects):
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in objects:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = objects[0]
+_select = su.select
 
 
 def test_register_unregister_twenty_times():
