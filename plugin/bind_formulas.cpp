@@ -62,7 +62,7 @@ py::object R_d_of(const DipoleConstants& c, const py::handle& r) {
     const Vec3 v = R_d(c, rd[i]);
     o(i, 0) = v.x, o(i, 1) = v.y, o(i, 2) = v.z;
   }
-  return std::move(out);
+  return py::object(std::move(out));
 }
 
 }  // namespace
