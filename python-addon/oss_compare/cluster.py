@@ -679,6 +679,10 @@ def render(job, args, todo, progress, failures, timing_log):
     except jobs.JobError as exc:  # the scheduler cannot be reached
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, Terminated) as exc:  # before any task (starting the cluster, checking it)
+        print(f"oss-compare: {'SIGTERM' if isinstance(exc, Terminated) else 'interrupted'} before any task ran",
+              file=sys.stderr)
+        return 143 if isinstance(exc, Terminated) else 130
     finally:
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGINT, old_int)

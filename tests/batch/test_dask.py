@@ -162,7 +162,7 @@ def test_local_cluster_renders_the_same_images_and_metrics_as_one_process(tmp_pa
     assert "Dask workers: 2 on " in p.stdout and "2 task(s) on 2 Dask worker(s)" in p.stdout
     assert "[7/7]" in p.stdout and "[task 2/2]" in p.stdout and "left)" in p.stdout
     assert images(one) == images(dask) and len(images(one)) == 9  # 7 images and the truth's two halves
-    identical = 0
+    identical, worst = 0, 0.0
     for rel in images(one):
         a, b = pixels(os.path.join(one, "exr", rel)), pixels(os.path.join(dask, "exr", rel))
         assert a.shape == b.shape, rel
@@ -171,7 +171,8 @@ def test_local_cluster_renders_the_same_images_and_metrics_as_one_process(tmp_pa
         else:
             assert float(np.abs(a - b).max()) <= EEVEE_ATOL, rel
         identical += np.array_equal(a, b)
-    print(f"{identical} of {len(images(one))} images bit-identical")
+        worst = max(worst, float(np.abs(a - b).max()))
+    print(f"{identical} of {len(images(one))} images bit-identical, largest difference {worst:.3g}")
     m1, m2 = (json.load(open(os.path.join(d, "metrics.json"))) for d in (one, dask))
     assert m2["failed"] == [] and m2["missing_timings"] == [] and m2["blender"] == m1["blender"]
     rows1 = {(r["model"], r["engine"]): r for r in m1["metrics"]}
