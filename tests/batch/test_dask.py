@@ -8,9 +8,10 @@ oss-compare stops that worker's Blender.
 
 Tolerances: Cycles renders with the plan's seeds, so the same image is the
 same on any worker up to the order of Cycles' float sums across its threads
-(measured: at most 1.5e-8; allowed: 1e-6 absolute + 1e-5 relative, as in
-test_compare); EEVEE (llvmpipe) measured identical, allowed 3e-3 absolute,
-the EEVEE tolerance of the scene-lit Blender tests (PLAIN_TOL)."""
+(measured: at most 1.2e-7, as between two single-process runs; allowed: 1e-6
+absolute + 1e-5 relative, as in test_compare); EEVEE (llvmpipe) measured
+identical, allowed 3e-3 absolute, the EEVEE tolerance of the scene-lit
+Blender tests (PLAIN_TOL)."""
 
 import json
 import os
@@ -203,14 +204,14 @@ def test_a_killed_blender_and_a_killed_dask_worker_are_retried_elsewhere(tmp_pat
         log.append(line)
         if killed_blender is None and "oss-exact      cycles frame    1:" in line:
             # The worker of frames 1 and 61 now sleeps in principled frame 1: kill its Blender.
-            time.sleep(0.5)
+            time.sleep(0.2)
             for (pid, st), (ppid, cmd) in census.now_blenders().items():
                 if plan_frames(cmd)[0] == 1:
                     killed_blender = (pid, st)
                     os.kill(pid, signal.SIGKILL)
         elif killed_worker is None and "oss-exact      cycles frame   31:" in line:
             # The worker of frames 31 and 91 sleeps in principled 31: kill the Dask worker itself.
-            time.sleep(0.5)
+            time.sleep(0.2)
             for (pid, st), (ppid, cmd) in census.now_blenders().items():
                 if plan_frames(cmd)[0] == 31:
                     killed_worker = next(k for k in census.seen if k[0] == ppid)
