@@ -522,6 +522,9 @@ class ClusterRun:
         if lost:
             print(f"oss-compare: task {info['attempt']} ({info['engine']}, {len(lost)} image(s) left) failed: {why}",
                   flush=True)
+            detail = str(exc).strip().splitlines()[1:]  # Blender's last output, when it could not start
+            if detail:
+                print("\n".join("    " + line for line in detail[-15:]), flush=True)
             self._retry(lost, worker, why)
 
     def _retry(self, images, worker, why):
@@ -634,6 +637,9 @@ def render(job, args, todo, progress, failures, timing_log):
     """Renders `todo` on the cluster. Returns an exit status to stop with
     (2: the scene or cluster cannot render; 130/143: Ctrl-C/SIGTERM), or
     None when every task has ended (failures listed in `failures`)."""
+    if not todo:  # everything is complete already: no cluster needed
+        return None
+
     def on_term(signum, frame):
         raise Terminated()
     old_term = signal.signal(signal.SIGTERM, on_term)
@@ -649,13 +655,12 @@ def render(job, args, todo, progress, failures, timing_log):
                 print(f"oss-compare: Dask cluster {args.scheduler} ready in {time.monotonic() - t0:.2f} s "
                       f"(workers checked)", flush=True)
                 client.subscribe_topic(run.topic, run.on_event)
-                if todo:
-                    run.run(todo)
-                    o = run.overhead()
-                    if o:
-                        print(f"oss-compare: Dask scheduling overhead per task ({o['tasks']} tasks of "
-                              f"{o['task_s']:.2f} s on average): {1000 * o['dispatch_s']:.1f} ms dispatch + "
-                              f"{1000 * o['return_s']:.1f} ms return", flush=True)
+                run.run(todo)
+                o = run.overhead()
+                if o:
+                    print(f"oss-compare: Dask scheduling overhead per task ({o['tasks']} tasks of "
+                          f"{o['task_s']:.2f} s on average): {1000 * o['dispatch_s']:.1f} ms dispatch + "
+                          f"{1000 * o['return_s']:.1f} ms return", flush=True)
             except (KeyboardInterrupt, Terminated) as exc:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)  # the cancellation is not interrupted
                 signal.signal(signal.SIGTERM, signal.SIG_IGN)
