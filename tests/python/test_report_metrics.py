@@ -59,7 +59,8 @@ def test_psnr_is_display_referred_with_peak_one():
     m = _metrics(other, truth)
     mask = truth[:, :, 3] > 0.5
     d = report.to_display(other)[mask] - report.to_display(truth)[mask]
-    assert m["psnr"] == pytest.approx(20.0 * np.log10(1.0 / np.sqrt(np.mean(d ** 2))), rel=1e-9)
+    # The display images are float32: the mean's summation order moves the 7th digit.
+    assert m["psnr"] == pytest.approx(20.0 * np.log10(1.0 / np.sqrt(np.mean(d ** 2))), rel=1e-6)
     # Display values are in [0, 1]: a PSNR of peak 1 is never above that of the HDR peak when it exceeds 1.
     assert 10.0 < m["psnr"] < 60.0
 
