@@ -29,14 +29,14 @@ add_custom_command(
   VERBATIM)
 
 add_library(oss_glsl STATIC src/generator.cpp src/library.cpp src/shader_inputs.cpp src/scene_lights.cpp
-                            src/identifiers.cpp src/ocio_transform.cpp ${OSS_GLSL_EMBEDDED})
+                            src/identifiers.cpp src/ocio_transform.cpp src/material_library.cpp ${OSS_GLSL_EMBEDDED})
 add_library(oss::glsl ALIAS oss_glsl)
 target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss_glsl PUBLIC oss::core PRIVATE PkgConfig::OCIO)
 oss_warnings(oss_glsl)
 
-add_executable(oss-glsl tools/oss_glsl.cpp src/output_files.cpp)
+add_executable(oss-glsl tools/oss_glsl.cpp src/output_files.cpp src/library_file.cpp)
 target_include_directories(oss-glsl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss-glsl PRIVATE oss::glsl)
 oss_warnings(oss-glsl)

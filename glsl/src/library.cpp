@@ -65,6 +65,12 @@ std::vector<std::string_view> library_files(Model m, Lighting l) {
   return {"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl"};
 }
 
+const std::string& library_code(std::string_view file) { return code_of_file(file); }
+
+bool shared_file(std::string_view file) {
+  return file == "common.glsl" || file == "light.glsl" || file == "scene_light.glsl";
+}
+
 bool library_reads(Model m, Lighting l, std::string_view identifier) {
   for (std::string_view file : library_files(m, l)) {
     const std::string& code = code_of_file(file);

@@ -14,8 +14,10 @@
 
 #include "oss/glsl.h"
 #include "oss/preset_file.h"
+#include "oss/threejs.h"
 #include "oss/presets.h"
 #include "output_files.h"
+#include "library_file.h"
 
 namespace {
 
@@ -27,7 +29,9 @@ const char* kUsage = R"(usage: oss-glsl [options]
 Exports a reflectance model of OSS Material as GLSL.
 
   --model M          brdf | bssrdf | oss (default oss)
-  --target T         gles100 | gles300 | glsl330 | vk450 (default gles300)
+  --target T         gles100 | gles300 | glsl330 | vk450 (default gles300), or threejs:
+                     an ES module whose createMaterial() returns a THREE.ShaderMaterial lit
+                     by three.js's own lights (README "Use in three.js"); -o PATH.js
   --preset NAME      a measured material (see --list-presets); default: the table defaults
   --preset-file FILE a fitted preset file (JSON, README "Preset files"): its model and its
                      values; --model, if given, must be the file's model; --param sets
@@ -51,6 +55,11 @@ Exports a reflectance model of OSS Material as GLSL.
   --ocio-display D   the display (default: the config's default display)
   -o PATH            write the fragment shader (or snippet) to PATH and the vertex
                      shader beside it (PATH with .frag replaced by .vert); default stdout
+  --library FILE     a shader library of many materials: FILE lists one per line as
+                     material options (--name, --model, --preset, --preset-file, --param,
+                     --uniforms, --isotropic); the command line gives the rest
+  --refuse-clashes   with --library: names that give the same identifiers are an
+                     error (default: the later material's identifier gets _2, _3, ...)
   --list-uniforms    print the material inputs, their GLSL names and values, and exit
   --list-presets     print the presets and exit
   --list-params      print the parameter table and exit
@@ -134,11 +143,31 @@ void list_uniforms(const glsl::Options& o) {
   }
 }
 
+// oss-glsl --library FILE: one shader of every material of the list.
+int write_library(const glsl::Options& shared, const std::string& list, bool refuse, const std::string& output) {
+  const std::vector<glsl::Options> materials = glsl::read_library_file(list, shared);
+  const glsl::Library lib =
+      glsl::generate_library(materials, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
+  if (output.empty()) {
+    glsl::write_all(STDOUT_FILENO, (shared.snippet ? "" : lib.vertex + "// ---- fragment shader ----\n") + lib.fragment,
+                    "stdout");
+    return 0;
+  }
+  std::vector<std::pair<std::string, std::string>> files = {{output, lib.fragment}};
+  if (!shared.snippet) files.push_back({vertex_path(output), lib.vertex});
+  if (!lib.textures.empty()) fail("the OCIO view's lookup textures are not written with --library; use a view without them");
+  glsl::write_file_set(files);
+  return 0;
+}
+
 int run(int argc, char** argv) {
   glsl::Options o;
   std::string preset, preset_file, output, ocio_config, ocio_view, ocio_display;
   ParamList params;
   bool want_uniform_list = false, light_given = false, model_given = false;
+  bool threejs = false;  // --target threejs
+  std::string library;
+  bool refuse_clashes = false;
   auto value_of = [&](int& i) -> std::string {
     if (i + 1 >= argc) fail(std::string(argv[i]) + " needs a value");
     return argv[++i];
@@ -154,7 +183,11 @@ int run(int argc, char** argv) {
       o.model = model_from_name(value_of(i));
       model_given = true;
     }
-    else if (a == "--target") o.target = glsl::target_from_name(value_of(i));
+    else if (a == "--target") {
+      const std::string t = value_of(i);
+      threejs = t == "threejs";  // GLSL ES 3.00 inside a three.js module
+      o.target = threejs ? glsl::Target::gles300 : glsl::target_from_name(t);
+    }
     else if (a == "--preset") preset = value_of(i);
     else if (a == "--preset-file") preset_file = value_of(i);
     else if (a == "--param") {
@@ -180,6 +213,8 @@ int run(int argc, char** argv) {
     else if (a == "--ocio-display") ocio_display = value_of(i);
     else if (a == "-o" || a == "--output") output = value_of(i);
     else if (a == "--list-uniforms") want_uniform_list = true;
+    else if (a == "--library") library = value_of(i);
+    else if (a == "--refuse-clashes") refuse_clashes = true;
     else if (a == "--list-presets") {
       for (const auto& p : presets()) std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
       return 0;
@@ -192,6 +227,16 @@ int run(int argc, char** argv) {
   }
   if (light_given && o.lights > 0)
     fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
+  if (!library.empty()) {
+    if (!preset.empty() || !preset_file.empty() || !params.empty() || model_given || !o.name.empty())
+      fail("--library FILE gives the materials: put --model, --preset, --preset-file, --param and --name in its lines");
+    if (want_uniform_list) fail("--list-uniforms lists one material; not with --library");
+    if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
+    if (!ocio_view.empty())
+      o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
+    return write_library(o, library, refuse_clashes, output);
+  }
+  if (refuse_clashes) fail("--refuse-clashes applies to --library");
   if (preset_file.empty()) {
     o.material = make_material(preset, params);
   } else {
@@ -211,6 +256,12 @@ int run(int argc, char** argv) {
     o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
   if (want_uniform_list) {
     list_uniforms(o);
+    return 0;
+  }
+  if (threejs) {
+    const std::string module = glsl::threejs_module(o);
+    if (output.empty()) glsl::write_all(STDOUT_FILENO, module, "stdout");
+    else glsl::write_file_set({{output, module}});
     return 0;
   }
   const glsl::Shader shader = glsl::generate(o);

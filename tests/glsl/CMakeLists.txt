@@ -22,6 +22,20 @@ target_link_libraries(test_gles_ranges PRIVATE oss::glsl oss_egl GTest::gtest_ma
 oss_warnings(test_gles_ranges)
 gtest_discover_tests(test_gles_ranges TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The shader library of many materials (issue 11 item 3): twelve mixed
+# materials in one shader (library12.txt), run on EGL against the core.
+add_executable(test_gles_library test_gles_library.cpp parity_harness.cpp
+                                 ${PROJECT_SOURCE_DIR}/glsl/src/library_file.cpp)
+target_include_directories(test_gles_library PRIVATE ${PROJECT_SOURCE_DIR}/glsl/src)
+target_compile_definitions(test_gles_library PRIVATE OSS_LIBRARY12="${CMAKE_CURRENT_SOURCE_DIR}/library12.txt")
+target_link_libraries(test_gles_library PRIVATE oss::glsl oss_egl GTest::gtest_main)
+oss_warnings(test_gles_library)
+gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
+
+add_test(NAME glsl.library
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_library.py)
+set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+
 add_test(NAME glsl.generated
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
 set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")

@@ -118,6 +118,42 @@ struct Shader {
 // std::runtime_error on OCIO failures (naming the config, display or view).
 Shader generate(const Options& options);
 
+// A shader library: any number of materials in one translation unit
+// (README "A shader library of many materials"). Each material gets its own
+// inputs (oss_<id>_*), node functions (node_oss_<model>_<id>, ..._lit_<id>)
+// and copies of the model functions (oss_<id>_f_ward, ...) with its switches
+// (Ward variant, L_all, Fresnel, isotropy) resolved at generation time: no
+// global variant macro. <id> comes from the material's name
+// (sanitize_identifier; "material" when empty).
+enum class OnClash {
+  rename,  // a material whose identifiers clash with an earlier one's gets <id>_2, _3, ...
+  refuse,  // std::invalid_argument naming both materials and the identifier
+};
+
+struct LibraryMaterial {
+  std::string name;           // as given
+  std::string identifier;     // <id> in the GLSL names
+  Model model;
+  std::string node_function;  // the one main() calls: node_oss_<model>[_lit|_thickness]_<id>
+  int index;                  // main()'s oss_material value for this material
+};
+
+struct Library {
+  std::string vertex;    // empty for a snippet
+  std::string fragment;  // every material's functions and, unless a snippet, a main()
+                         // that shades with material oss_material (an int uniform)
+  std::vector<OcioTexture> textures;
+  std::vector<LibraryMaterial> materials;  // in the order given
+  bool reads_thickness = false;            // the vertex shader reads a_thickness
+};
+
+// Generates one shader of several materials. Per material: model, material,
+// name, uniforms, isotropic. For the whole shader, from materials[0], which
+// the others must equal (an error names the two materials and the option):
+// target, precision, light, lights, thickness, snippet, ocio. Throws
+// std::invalid_argument on invalid options or refused clashes.
+Library generate_library(const std::vector<Options>& materials, OnClash on_clash = OnClash::rename);
+
 // A material name made into a GLSL identifier fragment: [A-Za-z0-9_] only, no
 // "__" (reserved), not starting with a digit, at most 48 characters;
 // "material" when nothing usable is left.
