@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+
 #include "bindings.h"
 #include "convert.h"
 #include "oss/dipole.h"
@@ -148,6 +150,35 @@ void bind_formulas(py::module_& m) {
         },
         "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
         "eta"_a = default_of("eta"), "The per-material dipole constants (paper eq. (4)).");
+
+  def(m, "mean_free_path",
+        [](const Colour& sigma_a, const Colour& sigma_s) {
+          return to_tuple(mean_free_path(dipole_from(sigma_a, sigma_s, default_of("eta"))));
+        },
+        "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"),
+        "The diffuse mean free path l_d = 1/sigma_tr per channel, mm (Jensen et al. 2001; inf where "
+        "sigma_a = 0): Principled's Subsurface Radius.");
+  def(m, "mean_free_path_coefficients",
+        [](const py::handle& mean_free_path, const py::handle& albedo) {
+          const Vec3 l = to_vec3("mean_free_path", mean_free_path), a = to_vec3("albedo", albedo);
+          static const char* kChannel[] = {"R", "G", "B"};
+          for (int i = 0; i < 3; ++i) {
+            if (!(l[i] > 0.0) || !std::isfinite(l[i]))
+              throw py::value_error(std::string("mean_free_path = ") + fmt_real(l[i]) + " in channel " + kChannel[i] +
+                                    ": expected a finite mean free path > 0 (mm)");
+            if (!(a[i] >= 0.0 && a[i] < 1.0))
+              throw py::value_error(std::string("albedo = ") + fmt_real(a[i]) + " in channel " + kChannel[i] +
+                                    ": expected a reduced albedo 0 <= alpha' < 1 (1 has no mean free path)");
+          }
+          const DipoleParams p = coefficients_from_mean_free_path(l, a, 0.0);
+          py::dict d;
+          d["sigma_a"] = to_tuple(p.sigma_a);
+          d["sigma_s"] = to_tuple(p.sigma_s);
+          return d;
+        },
+        "mean_free_path"_a, "albedo"_a,
+        "sigma_a and sigma_s' (mm^-1) of a mean free path l_d (mm, > 0) and a reduced albedo alpha' "
+        "(dipole_constants' alpha, 0 <= alpha' < 1), per channel: the inverse of mean_free_path.");
 
   def(m, "f_d",
         [](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d,

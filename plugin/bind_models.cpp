@@ -23,6 +23,9 @@ py::dict info_dict(const ParamInfo& p) {
   d["name"] = std::string(p.name);
   d["type"] = kType[static_cast<int>(p.type)];
   d["unit"] = std::string(p.unit);
+  d["label"] = std::string(p.label);            // UTF-8, what the UI shows
+  d["unit_label"] = unit_label(p.unit);         // "mm⁻¹" for "mm^-1"
+  d["group"] = std::string(p.group);            // its panel (param_groups())
   if (p.type == ParamType::Color) d["default"] = to_tuple(p.default_value);
   else if (p.type == ParamType::Enum)
     d["default"] = std::string(param_choices(p)[static_cast<std::size_t>(p.default_value.x)]);
@@ -277,6 +280,9 @@ py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc)
 void bind_models(py::module_& m) {
   using namespace pybind11::literals;
 
+  py::list groups;
+  for (auto g : param_groups()) groups.append(std::string(g));
+  m.attr("PARAM_GROUPS") = py::tuple(groups);  // the table's "group"s, in the order the UI shows them
   def(m, "param_table", [] {
     py::list out;
     for (const auto& p : param_table()) out.append(info_dict(p));

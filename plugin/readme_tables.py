@@ -67,21 +67,23 @@ def _cell(text):
 
 
 def parameter_table():
-    lines = ["| name | type | unit | default | range | models | modes | meaning |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| name | type | label | unit | panel | default | range | models | modes | meaning |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for row in oss.param_table():
-        cells = [f"`{row['name']}`", row["type"], row["unit"], _value(row, row["default"]), _range(row),
-                 _models(row), _modes(row), row["doc"]]
+        cells = [f"`{row['name']}`", row["type"], row["label"], row["unit_label"], row["group"],
+                 _value(row, row["default"]), _range(row), _models(row), _modes(row), row["doc"]]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return "\n".join(lines)
 
 
 def input_table():
-    lines = ["| input | mode | default | meaning |", "|---|---|---|---|"]
-    for spec, mode in [(s, "both") for s in params.shading_sockets()] + [(s, "exact") for s in params.light_sockets()]:
+    lines = ["| input | label | panel | mode | default | meaning |", "|---|---|---|---|---|---|"]
+    for spec, mode in [(params.tangent_socket(), "both")] + [(s, "both") for s in params.shading_sockets()] + \
+            [(s, "exact") for s in params.light_sockets()]:
         default = _num(spec.default) if isinstance(spec.default, float) else \
             "(" + ", ".join(_num(c) for c in spec.default) + ")"
-        lines.append("| " + " | ".join(_cell(c) for c in (f"`{spec.name}`", mode, default, spec.doc)) + " |")
+        cells = (f"`{spec.name}`", spec.socket_name, spec.group, mode, default, spec.doc)
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     return "\n".join(lines)
 
 

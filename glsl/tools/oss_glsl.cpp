@@ -220,8 +220,9 @@ int run(int argc, char** argv) {
       return 0;
     } else if (a == "--list-params") {
       for (const auto& p : param_table())
-        std::printf("%-14s [%g, %g] %s %s\n", std::string(p.name).c_str(), p.min, p.max,
-                    std::string(p.unit).c_str(), std::string(p.doc).c_str());
+        std::printf("%-14s [%g, %g] %s %s (\"%s\", %s)\n", std::string(p.name).c_str(), p.min, p.max,
+                    std::string(p.unit).c_str(), std::string(p.doc).c_str(), std::string(p.label).c_str(),
+                    std::string(p.group).c_str());
       return 0;
     } else fail("unknown option '" + a + "' (see --help)");
   }

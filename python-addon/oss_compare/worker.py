@@ -109,18 +109,18 @@ class Materials:
             materials.set_values(node, values)
         if not exact:
             if self.texture == "grey":  # only brdf passes the job's check
-                mat.node_tree.links.new(self._grey(mat.node_tree), node.inputs["texture_color"])
+                mat.node_tree.links.new(self._grey(mat.node_tree), materials.socket(node, "texture_color"))
             return mat
         # The -exact models are the paper's equations to the letter: thickness
         # 0 (no attenuation of OSS's translucency), whatever the mesh holds, so
         # that they render the same with or without the bake of this process.
-        if "thickness" in node.inputs:
-            for link in list(node.inputs["thickness"].links):
-                mat.node_tree.links.remove(link)
-            node.inputs["thickness"].default_value = 0.0
+        thickness = materials.socket(node, "thickness")  # by identifier: the socket is named by its label
+        for link in list(thickness.links):
+            mat.node_tree.links.remove(link)
+        thickness.default_value = 0.0
         # L = light power / (4 pi R^2): the irradiance at the light's orbit, as
         # the physically based materials receive it there.
-        node.inputs["L_per_W"].default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)
+        materials.socket(node, "L_per_W").default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)
         if self.texture == "grey":
             t = mat.node_tree
             mix = t.nodes.new("ShaderNodeMixRGB")

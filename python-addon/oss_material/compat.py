@@ -165,6 +165,14 @@ def sharp_glass(glass):
         glass.inputs["Roughness"].default_value = 0.0
 
 
+def set_lights_visible_to_transmission(scene, visible):
+    """Cycles' ray visibility of every light of the scene for rays after a
+    transmission (Object.visible_transmission, 3.0 and later)."""
+    for obj in scene.objects:
+        if obj.type == "LIGHT":
+            obj.visible_transmission = visible
+
+
 def reference_settings():
     """How this Blender makes the comparison's reference materials (the
     report records it beside the Blender that rendered)."""
@@ -260,3 +268,71 @@ def gpu_shader(vertex_source, fragment_source, attributes, varyings, constants, 
     info.vertex_source(vertex_source)
     info.fragment_source(fragment_source)
     return gpu.shader.create_from_info(info)
+
+
+# Panels of a node group's inputs (4.0+: NodeTreeInterface.new_panel, as
+# Principled BSDF groups its own); 3.x groups have a flat list of sockets,
+# which the add-on orders by panel instead.
+HAS_PANELS = HAS_INTERFACE
+
+
+def new_panel(tree, name, description="", closed=False):
+    """A panel of group inputs, or None where groups have none (3.x)."""
+    if not HAS_PANELS:
+        return None
+    return tree.interface.new_panel(name=name, description=description, default_closed=closed)
+
+
+def new_socket_in(tree, name, in_out, socket_type, panel=None):
+    """new_socket, inside `panel` (new_panel's; None: at the top level)."""
+    if panel is None:
+        return new_socket(tree, name, in_out, socket_type)
+    return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type, parent=panel)
+
+
+def group_panels(tree):
+    """{panel name: [socket names, in order]} of a group's input panels
+    ({} where groups have none)."""
+    if not HAS_PANELS:
+        return {}
+    out = {}
+    for item in tree.interface.items_tree:
+        if item.item_type == "PANEL":
+            out[item.name] = [c.name for c in item.interface_items if c.item_type == "SOCKET"]
+    return out
+
+
+def input_socket(node, identifier):
+    """A node's input socket of this identifier, or None: 4.0+ looks up
+    node.inputs[key] by identifier, 3.x by name only."""
+    for socket in node.inputs:
+        if socket.identifier == identifier:
+            return socket
+    return None
+
+
+def input_data_path(node, socket):
+    """The data path of a node's input socket that does not change when the
+    socket is renamed (drivers): 4.0+ resolves inputs["identifier"], 3.x
+    resolves inputs[...] by name or by index only, so by index there."""
+    base = f'nodes["{bpy.utils.escape_identifier(node.name)}"].inputs'
+    if HAS_INTERFACE:
+        return f'{base}["{socket.identifier}"]'
+    index = next(i for i, s in enumerate(node.inputs) if s.identifier == socket.identifier)
+    return f"{base}[{index}]"
+
+
+# 3.x keeps a group socket's tooltip in a char[64] (63 bytes, UTF-8); 4.0's
+# interface sockets keep any length.
+SOCKET_DESCRIPTION_BYTES = None if HAS_INTERFACE else 63
+
+
+def socket_description(text):
+    """`text` as a group socket's tooltip holds it: whole on 4.0+, on 3.x cut
+    at a word to fit 63 bytes, with "..." (the panel's help shows it whole)."""
+    limit = SOCKET_DESCRIPTION_BYTES
+    if limit is None or len(text.encode()) <= limit:
+        return text
+    cut = text.encode()[:limit - 3].decode(errors="ignore")
+    cut = cut.rsplit(" ", 1)[0] if " " in cut else cut
+    return cut.rstrip(" ,;:(") + "..."

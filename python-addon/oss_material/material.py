@@ -52,9 +52,37 @@ def find_node(material):
     return None
 
 
+def socket(node, name):
+    """The input socket of an OSS group node for a parameter `name` (the
+    table's identifier: "sigma_a", "thickness", "T"), found by the socket's
+    identifier that the group stores (nodes/group.py): a socket's name is its
+    label ("Absorption \u03c3a (mm\u207b\u00b9)"), which a user or a later
+    version may change. Groups made before labels (version < 7) name their
+    sockets by the parameter. Raises KeyError naming the parameter."""
+    identifier = groups.group_sockets(node.node_tree).get(name)
+    sock = compat.input_socket(node, identifier) if identifier else node.inputs.get(name)
+    if sock is None:
+        known = ", ".join(groups.group_sockets(node.node_tree)) or ", ".join(s.name for s in node.inputs)
+        raise KeyError(f"the OSS node '{node.name}' has no input '{name}' (its inputs: {known})")
+    return sock
+
+
+def socket_path(node, name):
+    """The data path (from the material's node tree) of the input `name`,
+    unchanged when its label is renamed (compat.input_data_path)."""
+    return compat.input_data_path(node, socket(node, name))
+
+
+def hide_driven(node):
+    """Hides the inputs the add-on drives (params.DRIVEN) on the node."""
+    for name in params.DRIVEN:
+        if name in groups.group_sockets(node.node_tree):
+            socket(node, name).hide = True
+
+
 def set_values(node, values):
     for name, v in values.items():
-        sock = node.inputs[name]
+        sock = socket(node, name)
         if sock.type == "RGBA":
             sock.default_value = (*tuple(v)[:3], 1.0)
         else:
@@ -65,7 +93,7 @@ def read_values(native, node):
     model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
     out = {}
     for spec in params.material_sockets(native, model, mode):
-        v = node.inputs[spec.name].default_value
+        v = socket(node, spec.name).default_value
         out[spec.name] = tuple(v)[:3] if spec.kind in ("VECTOR", "COLOR") else float(v)
     return out
 
@@ -74,10 +102,9 @@ def bind_light(material, node, light):
     """Drivers from the light object onto the node's light inputs."""
     check_light(light)
     unbind_light(material, node)
-    base = f'nodes["{node.name}"].inputs'
 
     def driver(socket_name, index, setup):
-        path = f'{base}["{socket_name}"].default_value'
+        path = socket_path(node, socket_name) + ".default_value"
         fcurve = material.node_tree.driver_add(path, index) if index is not None else \
             material.node_tree.driver_add(path)
         fcurve.driver.type = "AVERAGE"
@@ -113,9 +140,9 @@ def bind_light(material, node, light):
 def bind_units(material, node, scene):
     """mm_per_unit = 1000 x the scene's unit scale (metres per Blender unit),
     through a driver: a simple expression, evaluated without Python."""
-    if "mm_per_unit" not in node.inputs:
+    if "mm_per_unit" not in groups.group_sockets(node.node_tree) and "mm_per_unit" not in node.inputs:
         return
-    path = f'nodes["{node.name}"].inputs["mm_per_unit"].default_value'
+    path = socket_path(node, "mm_per_unit") + ".default_value"
     material.node_tree.driver_remove(path)
     fcurve = material.node_tree.driver_add(path)
     fcurve.driver.type = "SCRIPTED"
@@ -132,10 +159,29 @@ def unbind_light(material, node):
     tree = material.node_tree
     if tree.animation_data is None:
         return
-    prefixes = tuple(f'nodes["{node.name}"].inputs["{name}"]' for name, *_ in params.LIGHT_SOCKETS)
+    names = [name for name, *_ in params.LIGHT_SOCKETS if _has_input(node, name)]
+    paths = {socket_path(node, name) + ".default_value" for name in names}
     for fc in list(tree.animation_data.drivers):
-        if fc.data_path.startswith(prefixes):
+        if fc.data_path in paths:
             tree.animation_data.drivers.remove(fc)
+
+
+def unbind_units(material, node):
+    tree = material.node_tree
+    if tree.animation_data is None or not _has_input(node, "mm_per_unit"):
+        return
+    path = socket_path(node, "mm_per_unit") + ".default_value"
+    for fc in list(tree.animation_data.drivers):
+        if fc.data_path == path:
+            tree.animation_data.drivers.remove(fc)
+
+
+def _has_input(node, name):
+    try:
+        socket(node, name)
+        return True
+    except KeyError:
+        return False
 
 
 def bound_light(material, node):
@@ -143,8 +189,11 @@ def bound_light(material, node):
     tree = material.node_tree
     if tree.animation_data is None:
         return None
+    if not _has_input(node, "light_position"):
+        return None
+    path = socket_path(node, "light_position") + ".default_value"
     for fc in tree.animation_data.drivers:
-        if fc.data_path.startswith(f'nodes["{node.name}"].inputs["light_position"]'):
+        if fc.data_path == path:
             for var in fc.driver.variables:
                 if var.targets[0].id is not None:
                     return var.targets[0].id
@@ -181,9 +230,10 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     thickness.attribute_name = THICKNESS_ATTRIBUTE
     thickness.location = (-260, -400)
     links = mat.node_tree.links
-    links.new(tangent.outputs["Tangent"], node.inputs["T"])
+    links.new(tangent.outputs["Tangent"], socket(node, "T"))
     # The bake stores (t, t, t, 1): the Fac output, the mean of r, g, b, is t.
-    links.new(thickness.outputs["Fac"], node.inputs["thickness"])
+    links.new(thickness.outputs["Fac"], socket(node, "thickness"))
+    hide_driven(node)
     links.new(node.outputs[0], out.inputs["Surface"])
     compat.eevee_one_interface(mat.node_tree, out)
     set_values(node, params.socket_values(native, model, oss_material, mode))
@@ -217,15 +267,17 @@ def switch_mode(native, mat, node, mode, light=None, scene=None):
     values = params.socket_values(native, model, native.Material(preset) if preset else native.Material(), mode)
     values.update({k: v for k, v in read_values(native, node).items() if k in values})
     unbind_light(mat, node)
+    unbind_units(mat, node)  # its path may name another input of the other group (3.x: by index)
     targets = [link.to_socket for link in node.outputs[0].links]
     node.node_tree = groups.ensure_group(native, model, mode)
     links = mat.node_tree.links
-    for source, socket in ((TANGENT_NAME, "T"), (THICKNESS_NAME, "thickness")):
+    for source, name in ((TANGENT_NAME, "T"), (THICKNESS_NAME, "thickness")):
         feeder = mat.node_tree.nodes.get(source)
         if feeder is not None:
-            links.new(feeder.outputs[0 if source == TANGENT_NAME else "Fac"], node.inputs[socket])
-    for socket in targets:
-        links.new(node.outputs[0], socket)
+            links.new(feeder.outputs[0 if source == TANGENT_NAME else "Fac"], socket(node, name))
+    for target in targets:
+        links.new(node.outputs[0], target)
+    hide_driven(node)
     set_values(node, values)
     _bind(native, mat, node, model, mode, light, scene)
 

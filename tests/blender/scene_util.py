@@ -27,6 +27,13 @@ def use_addon():
     return oss_material
 
 
+def oss_input(node, name):
+    """The OSS node's input for a parameter name ("sigma_a"): sockets are
+    named by their labels, and found by identifier (material.socket)."""
+    from oss_material import material
+    return material.socket(node, name)
+
+
 def select(*objects):
     """Selects exactly `objects`, the first one active."""
     bpy.ops.object.select_all(action="DESELECT")

@@ -58,8 +58,10 @@ def test_assign_skin1_and_its_sockets(addon):
     node = materials.find_node(mat)
     # Names, defaults, ranges and tooltips come from the core's table.
     table = {r["name"]: r for r in oss.param_table()}
-    group_inputs = su.compat.group_inputs(node.node_tree)
-    assert tuple(node.inputs["sigma_a"].default_value) == pytest.approx((0.032, 0.17, 0.48))
+    by_identifier = {i.identifier: i for i in su.compat.group_inputs(node.node_tree).values()}
+    from oss_material.nodes import group
+    group_inputs = {name: by_identifier[i] for name, i in group.group_sockets(node.node_tree).items()}
+    assert tuple(su.oss_input(node, "sigma_a").default_value) == pytest.approx((0.032, 0.17, 0.48))
     assert group_inputs["rho_ts"].min_value == table["rho_ts"]["min"]
     assert group_inputs["rho_ts"].max_value == table["rho_ts"]["max"]
     assert table["rho_ts"]["doc"] in group_inputs["rho_ts"].description
@@ -119,12 +121,12 @@ def test_out_of_range_socket_is_reported(addon):
     bpy.ops.oss.assign_material(mode="exact", light="Key")
     from oss_material import material as materials
     node = materials.find_node(bpy.data.objects["Sphere"].active_material)
-    node.inputs["ward_variant"].default_value = 1.5  # inside the socket's [0, 2], not a choice
+    su.oss_input(node, "ward_variant").default_value = 1.5  # inside the socket's [0, 2], not a choice
     with pytest.raises(RuntimeError, match="'ward_variant' = 1.5"):
         bpy.ops.oss.check_material()
-    node.inputs["ward_variant"].default_value = 0.0
-    node.inputs["alpha_x"].default_value = 5.0  # typed past the socket's maximum
-    value = node.inputs["alpha_x"].default_value
+    su.oss_input(node, "ward_variant").default_value = 0.0
+    su.oss_input(node, "alpha_x").default_value = 5.0  # typed past the socket's maximum
+    value = su.oss_input(node, "alpha_x").default_value
     if value > 1.0:  # not clamped by Blender: the check names it
         with pytest.raises(RuntimeError, match="'alpha_x'"):
             bpy.ops.oss.check_material()
@@ -139,7 +141,7 @@ def test_apply_preset_and_set_light(addon):
     bpy.ops.oss.apply_preset(preset="marble")
     from oss_material import material as materials
     node = materials.find_node(bpy.data.objects["Sphere"].active_material)
-    assert tuple(node.inputs["sigma_s"].default_value) == pytest.approx((2.19, 2.62, 3.00))
+    assert tuple(su.oss_input(node, "sigma_s").default_value) == pytest.approx((2.19, 2.62, 3.00))
     with pytest.raises(RuntimeError, match="unknown preset"):
         bpy.ops.oss.apply_preset(preset="nope")
     key2 = bpy.data.objects.new("Key2", bpy.data.lights.new("Key2", "POINT"))

@@ -117,7 +117,7 @@ def test_unit_scale_reaches_the_export(addon, tmp_path, mode):
     addon["scene"].unit_settings.scale_length = 0.01  # centimetres: mm_per_unit = 10, through the driver
     bpy.context.view_layer.update()
     node = materials.find_node(mat)
-    assert node.inputs["mm_per_unit"].default_value == pytest.approx(10.0)
+    assert su.oss_input(node, "mm_per_unit").default_value == pytest.approx(10.0)
     path = str(tmp_path / "cm.frag")
     assert bpy.ops.oss.export_glsl(filepath=path, target="gles300") == {"FINISHED"}
     model, values = export.material_of(oss, node)

@@ -49,7 +49,8 @@ def test_every_input_hostile_renders_finite_and_nonnegative(world, engine, model
     # overrides the drivers of the exact mode's light inputs). Three renders:
     # input i gets HOSTILE[(i + k) % 3] in render k, so each input meets each
     # hostile value once, beside the others'.
-    sockets = [s for s in node.inputs if s.type in ("VALUE", "RGBA", "VECTOR") and s.name != "T"]
+    tangent = su.oss_input(node, "T").identifier
+    sockets = [s for s in node.inputs if s.type in ("VALUE", "RGBA", "VECTOR") and s.identifier != tangent]
     values = []
     for socket in sockets:
         value = mat.node_tree.nodes.new("ShaderNodeValue")
@@ -78,28 +79,29 @@ def test_every_input_at_the_ends_of_its_range_renders_finite_and_nonnegative(wor
     mat, node = _assign(world, model, mode)
     specs = {s.name: s for s in params.material_sockets(oss, model, mode) + params.shading_sockets() +
              (params.light_sockets() if mode == "exact" else [])}
-    sockets = [s for s in node.inputs if s.name in specs]
+    names = list(specs)
+    sockets = [su.oss_input(node, name) for name in names]
     assert len(sockets) == len(specs)
-    ends = [[specs[s.name].min for s in sockets], [specs[s.name].max for s in sockets],
-            [specs[s.name].min if i % 2 else specs[s.name].max for i, s in enumerate(sockets)]]
+    ends = [[specs[n].min for n in names], [specs[n].max for n in names],
+            [specs[n].min if i % 2 else specs[n].max for i, n in enumerate(names)]]
     bad = []
     for k, values in enumerate(ends):
-        for socket, value in zip(sockets, values):
-            _set(socket, 1e-40 if k == 2 and socket.name in ("sigma_a", "sigma_s") else value)
+        for name, socket, value in zip(names, sockets, values):
+            _set(socket, 1e-40 if k == 2 and name in ("sigma_a", "sigma_s") else value)
         px = su.read_combined(su.render(world["scene"], engine, str(tmp_path / f"e{k}.exr")))
         if not (np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)):
-            bad.append(", ".join(f"{s.name} = {v}" for s, v in zip(sockets, values)))
+            bad.append(", ".join(f"{n} = {v}" for n, v in zip(names, values)))
     assert not bad, f"{model} {mode} {engine}: NaN or negative pixels with " + " / ".join(bad)
 
 
 def test_check_names_what_it_cannot_accept(world):
     mat, node = _assign(world, "oss", "scene")
-    node.inputs["ward_variant"].default_value = math.nan
+    su.oss_input(node, "ward_variant").default_value = math.nan
     with pytest.raises(RuntimeError, match="'ward_variant' = nan"):
         bpy.ops.oss.check_material()
-    node.inputs["ward_variant"].default_value = 0.0
+    su.oss_input(node, "ward_variant").default_value = 0.0
     mat, node = _assign(world, "bssrdf", "scene")
-    node.inputs["sigma_a"].default_value = (0.0, 0.0, 0.0)
-    node.inputs["sigma_s"].default_value = (0.0, 0.0, 0.0)
+    su.oss_input(node, "sigma_a").default_value = (0.0, 0.0, 0.0)
+    su.oss_input(node, "sigma_s").default_value = (0.0, 0.0, 0.0)
     with pytest.raises(RuntimeError, match="sigma_a' \\+ 'sigma_s' = 0 in channel R: expected sigma_a \\+ sigma_s >= 0.001"):
         bpy.ops.oss.check_material()

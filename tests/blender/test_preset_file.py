@@ -108,8 +108,8 @@ def test_the_preset_menu_applies_a_file_of_the_materials_model(addon, tmp_path):
     path = tmp_path / "oss.json"
     oss.save_preset_file(str(path), oss.Material("marble", rho_d=0.5), "oss", mode="exact", base_preset="marble")
     assert bpy.ops.oss.apply_preset_file(filepath=str(path)) == {"FINISHED"}
-    assert tuple(node.inputs["sigma_s"].default_value) == pytest.approx((2.19, 2.62, 3.00))
-    assert node.inputs["rho_d"].default_value == 0.5
+    assert tuple(su.oss_input(node, "sigma_s").default_value) == pytest.approx((2.19, 2.62, 3.00))
+    assert su.oss_input(node, "rho_d").default_value == 0.5
     assert sphere.active_material["oss_preset"] == "marble"
     # A file of another model is refused, and nothing changes.
     brdf = tmp_path / "brdf.json"
@@ -190,10 +190,10 @@ def test_saving_a_bad_material_writes_nothing(addon, tmp_path):
     _select(bpy.data.objects["Sphere"])
     bpy.ops.oss.assign_material(model="oss", preset="skin1", mode="scene")
     node = materials.find_node(bpy.data.objects["Sphere"].active_material)
-    node.inputs["ward_variant"].default_value = 1.5  # inside the socket's [0, 2], not a choice
+    su.oss_input(node, "ward_variant").default_value = 1.5  # inside the socket's [0, 2], not a choice
     with pytest.raises(RuntimeError, match="Save OSS Preset File: parameter 'ward_variant' = 1.5"):
         bpy.ops.oss.save_preset_file(filepath=str(tmp_path / "x.json"))
-    node.inputs["ward_variant"].default_value = 0.0
+    su.oss_input(node, "ward_variant").default_value = 0.0
     with pytest.raises(RuntimeError, match=r"Save OSS Preset File: preset file .* cannot be written"):
         bpy.ops.oss.save_preset_file(filepath=str(tmp_path / "no" / "such" / "x.json"))
     assert os.listdir(tmp_path) == []
@@ -215,12 +215,12 @@ def test_oss_compare_worker_puts_the_files_values_on_its_model_rows(addon, tmp_p
     mats = worker.Materials(oss, "skin1", bpy.data.objects["Key"], 1000.0, 5.0, "none",
                             plan["preset_file_materials"])
     scene_node = materials.find_node(mats.get("oss"))
-    assert scene_node.inputs["rho_d"].default_value == _f32(FITTED["oss"]["rho_d"])
-    assert tuple(scene_node.inputs["f_s"].default_value)[:3] == _f32(FITTED["oss"]["f_s"])
-    assert scene_node.inputs["ward_variant"].default_value == 1.0  # duer
+    assert su.oss_input(scene_node, "rho_d").default_value == _f32(FITTED["oss"]["rho_d"])
+    assert tuple(su.oss_input(scene_node, "f_s").default_value)[:3] == _f32(FITTED["oss"]["f_s"])
+    assert su.oss_input(scene_node, "ward_variant").default_value == 1.0  # duer
     exact_node = materials.find_node(mats.get("oss-exact"))
-    assert exact_node.inputs["rho_ts"].default_value == _f32(0.05)
-    assert exact_node.inputs["d"].default_value == _f32(0.9)
-    assert exact_node.inputs["L_all"].default_value == 0.0
+    assert su.oss_input(exact_node, "rho_ts").default_value == _f32(0.05)
+    assert su.oss_input(exact_node, "d").default_value == _f32(0.9)
+    assert su.oss_input(exact_node, "L_all").default_value == 0.0
     brdf_node = materials.find_node(mats.get("brdf"))
-    assert brdf_node.inputs["rho_s"].default_value == _f32(oss.Material("skin1").rho_s)
+    assert su.oss_input(brdf_node, "rho_s").default_value == _f32(oss.Material("skin1").rho_s)

@@ -117,7 +117,7 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
         # highlight with a minimum light size in Blender units (measured: the
         # highlight of the centimetre scene is up to 2x dimmer); and the
         # exact mode's lobe is unit-free as well, only dL is not.
-        node.inputs["rho_s"].default_value = 0.0
+        su.oss_input(node, "rho_s").default_value = 0.0
     if engine == su.EEVEE:
         # EEVEE's shadow-map texels and biases are in Blender units: shadow
         # edges differ (1.5% of the pixels on 3.4) and, on 5.2, scattered
@@ -125,14 +125,14 @@ def test_metres_and_centimetres_render_the_same(addon, engine, mode, tmp_path):
         # material. The material's units are what this test is about.
         addon["key"].data.use_shadow = False
     metres = _render(addon, engine, str(tmp_path / "m.exr"))
-    assert node.inputs["mm_per_unit"].default_value == pytest.approx(1000.0)
+    assert su.oss_input(node, "mm_per_unit").default_value == pytest.approx(1000.0)
     _scale_scene(addon, 100.0)
     # The thickness a bake measures is in scene units: 100 times larger.
     attr.data.foreach_set("color", [100 * t, 100 * t, 100 * t, 1.0] * len(sphere.data.vertices))
     if mode == "exact":
         addon["key"].data.energy /= 1e4  # the exact mode's L is power * L_per_W, with no falloff
     centimetres = _render(addon, engine, str(tmp_path / "cm.exr"))
-    assert node.inputs["mm_per_unit"].default_value == pytest.approx(10.0)
+    assert su.oss_input(node, "mm_per_unit").default_value == pytest.approx(10.0)
     assert metres.max() > 0.05
     # Same pixels to float precision of the scaled geometry (positions are
     # 100x).
@@ -186,7 +186,7 @@ def test_the_world_lights_the_material(addon, engine, tmp_path):
     _assign(addon, model="brdf", preset="marble")
     from oss_material import material as materials
     node = materials.find_node(addon["objects"][0].active_material)
-    node.inputs["rho_s"].default_value = 0.0
+    su.oss_input(node, "rho_s").default_value = 0.0
     px = su.read_combined(su.render(scene, engine, str(tmp_path / "world.exr")))
     import oss
     albedo = np.array(oss.BrdfModel(oss.Material("marble")).albedo)
@@ -205,7 +205,7 @@ def test_values_out_of_range_never_make_negative_light(addon, engine, tmp_path):
     for name, value in (("rho_d", -2.0), ("rho_ts", -1.0), ("rho_s", -0.5)):
         linked = mat.node_tree.nodes.new("ShaderNodeValue")  # a linked value: no socket range stops it
         linked.outputs[0].default_value = value
-        mat.node_tree.links.new(linked.outputs[0], node.inputs[name])
+        mat.node_tree.links.new(linked.outputs[0], su.oss_input(node, name))
     px = su.read_combined(su.render(addon["scene"], engine, str(tmp_path / "neg.exr")))
     assert np.all(np.isfinite(px)) and np.all(px[:, :3] >= 0.0)
 
@@ -230,11 +230,11 @@ def test_switching_the_mode_keeps_the_values(addon, tmp_path):
     scene = addon["scene"]
     mat = _assign(addon, model="oss", preset="marble")
     node = materials.find_node(mat)
-    node.inputs["rho_d"].default_value = 0.7  # the artist's edit, shared by both modes
+    su.oss_input(node, "rho_d").default_value = 0.7  # the artist's edit, shared by both modes
     fresh = {}
     for mode in ("exact", "scene"):
         other = materials.new_material(__import__("oss"), "oss", "marble", addon["key"], mode=mode, scene=scene)
-        materials.find_node(other).inputs["rho_d"].default_value = 0.7
+        su.oss_input(materials.find_node(other), "rho_d").default_value = 0.7
         for o in addon["objects"]:
             o.active_material = other
         fresh[mode] = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / f"fresh_{mode}.exr")))
@@ -245,7 +245,7 @@ def test_switching_the_mode_keeps_the_values(addon, tmp_path):
         node = materials.find_node(mat)
         from oss_material.nodes import group as groups
         assert groups.group_mode(node.node_tree) == mode
-        assert node.inputs["rho_d"].default_value == pytest.approx(0.7)
+        assert su.oss_input(node, "rho_d").default_value == pytest.approx(0.7)
         switched = su.read_combined(su.render(scene, "CYCLES", str(tmp_path / f"switched_{mode}.exr")))
         np.testing.assert_allclose(switched, fresh[mode], rtol=1e-6, atol=1e-9)
     addon["key"].data.type = "SUN"

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "oss/common.h"
 #include "oss/fresnel.h"
@@ -51,6 +53,33 @@ struct DipoleConstants {
     return c;
   }
 };
+
+// The diffuse mean free path l_d = 1/sigma_tr of Jensen et al. 2001 (Sec. 2.4:
+// "the average distance at which light scatters"), in mm, per channel: the
+// distance an artist sets, as Principled BSDF's Subsurface Radius. Infinite
+// where sigma_a = 0 (no absorption: light travels without bound).
+inline Vec3 mean_free_path(const DipoleConstants& c) noexcept {
+  Vec3 out;
+  for (int i = 0; i < 3; ++i)
+    out[i] = c.sigma_tr[i] > 0.0 ? 1.0 / c.sigma_tr[i] : std::numeric_limits<double>::infinity();
+  return out;
+}
+
+// The inverse of (sigma_tr, alpha') above: the coefficients of a mean free
+// path l_d > 0 (mm) and a reduced albedo 0 <= alpha' < 1, per channel, from
+// sigma_tr = sqrt(3 sigma_a sigma_t') with sigma_a = (1 - alpha') sigma_t':
+//   sigma_t' = 1 / (l_d sqrt(3 (1 - alpha'))), sigma_a = (1 - alpha') sigma_t',
+//   sigma_s' = alpha' sigma_t'.
+// Callers check the ranges (the module's mean_free_path_coefficients).
+inline DipoleParams coefficients_from_mean_free_path(const Vec3& l_d, const Vec3& alpha, double eta) noexcept {
+  DipoleParams p{Vec3(0.0), Vec3(0.0), eta};
+  for (int i = 0; i < 3; ++i) {
+    const double sigma_t = 1.0 / (l_d[i] * std::sqrt(3.0 * (1.0 - alpha[i])));
+    p.sigma_a[i] = (1.0 - alpha[i]) * sigma_t;
+    p.sigma_s[i] = alpha[i] * sigma_t;
+  }
+  return p;
+}
 
 // One channel of R_d(r), paper eq. (3) / Jensen 2001 eq. 4, in mm^-2:
 //   R_d(r) = alpha'/(4 pi) [ z_r (s_tr d_r + 1) e^(-s_tr d_r) / d_r^3

@@ -77,7 +77,14 @@ using ParamField = std::variant<double Material::*, Vec3 Material::*, bool Mater
                                 WardVariant Material::*, FresnelMode Material::*>;
 
 struct ParamInfo {
-  std::string_view name;
+  std::string_view name;   // the identifier: C++, GLSL, Python, socket keys, files
+  // What an artist reads (UTF-8): the node's socket, the panel's field, the
+  // README; the symbol of the paper after the words ("Absorption σa").
+  std::string_view label;
+  // The panel of inputs it sits in, as Principled groups its own: "Base"
+  // (no panel, first), "Subsurface", "Specular", "Translucency", "Light",
+  // "Advanced" (param_groups(), in that order).
+  std::string_view group;
   ParamType type;
   std::string_view unit;   // "" for dimensionless
   Vec3 default_value;      // a Float, Bool or Enum index uses .x
@@ -108,6 +115,10 @@ const std::vector<ParamInfo>& param_table();
 const ParamInfo& param_info(std::string_view name);
 // The choices of an Enum row, split.
 std::vector<std::string_view> param_choices(const ParamInfo& info);
+// The groups of inputs, in the order the node and the panel show them.
+const std::vector<std::string_view>& param_groups();
+// A unit as it is read ("mm^-1" -> "mm⁻¹", UTF-8); "" for dimensionless.
+std::string unit_label(std::string_view unit);
 
 // A value given for a parameter: a number (Float, Bool, or a grey Color), a
 // colour, or a choice name (Enum; a Bool also takes "true"/"false").

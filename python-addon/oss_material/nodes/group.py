@@ -14,7 +14,7 @@ from . import models, sanitize, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 6
+GRAPH_VERSION = 7  # 7: labelled, grouped sockets found by identifier
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 # Each of the core's models (oss.MODELS) as the add-on shows it, in menu order.
@@ -43,16 +43,39 @@ def group_mode(tree):
     return tree[TAG].get("mode", "exact") if is_oss_group(tree) else None
 
 
-def _add_inputs(tree, specs):
-    for spec in specs:
-        item = compat.new_socket(tree, spec.name, "INPUT", SOCKET_TYPES[spec.kind])
+# Panels closed by default (Principled keeps its rarely used ones closed).
+CLOSED_PANELS = ("Light", "Advanced")
+
+
+def _add_inputs(tree, specs, groups):
+    """The group's inputs, grouped (params.grouped): panels on 4.0+, a
+    readable order on 3.x. Each socket is named by its label and unit, its
+    tooltip is the table's doc; returns {parameter name: socket identifier}
+    (stored in the group: material.socket finds inputs by it)."""
+    identifiers, panels = {}, {}
+    for spec in params.grouped(specs, groups):
+        panel = None
+        if spec.group != "Base":
+            if spec.group not in panels:
+                panels[spec.group] = compat.new_panel(tree, spec.group, f"OSS {spec.group.lower()} inputs",
+                                                      closed=spec.group in CLOSED_PANELS)
+            panel = panels[spec.group]
+        item = compat.new_socket_in(tree, spec.socket_name, "INPUT", SOCKET_TYPES[spec.kind], panel)
         if spec.kind == "COLOR":
             item.default_value = (*spec.default[:3], 1.0)
         else:
             item.default_value = spec.default
             item.min_value = spec.min
             item.max_value = spec.max
-        item.description = spec.doc
+        item.description = compat.socket_description(spec.doc)
+        identifiers[spec.name] = item.identifier
+    return identifiers
+
+
+def group_sockets(tree):
+    """{parameter name: socket identifier} of an OSS group ({} for groups
+    made before version 7, whose sockets are named by the parameter)."""
+    return dict(tree[TAG].get("sockets", {})) if is_oss_group(tree) else {}
 
 
 def _build(tree, native, model, mode):
@@ -60,10 +83,7 @@ def _build(tree, native, model, mode):
     tree.nodes.clear()
     specs = params.material_sockets(native, model, mode) + params.shading_sockets() + \
         (params.light_sockets() if mode == "exact" else [])
-    tangent = compat.new_socket(tree, "T", "INPUT", "NodeSocketVector")
-    tangent.description = "Tangent hint for Ward anisotropy (wire a Tangent node; made orthogonal to N)"
-    tangent.default_value = (1.0, 0.0, 0.0)
-    _add_inputs(tree, specs)
+    identifiers = _add_inputs(tree, [params.tangent_socket()] + specs, list(native.PARAM_GROUPS))
     output = "Emission" if mode == "exact" else "BSDF"
     compat.new_socket(tree, output, "OUTPUT", "NodeSocketShader")
     if mode == "exact":
@@ -76,10 +96,12 @@ def _build(tree, native, model, mode):
     # A driven key light of a terawatt is already far past any scene's; the
     # other light inputs keep their sockets' ranges (positions within 1e6). A
     # NaN power or colour is no light (0), as the core skips such a light.
-    p = sanitize.inputs(g, group_in, specs, ranges={"light_power": (0.0, 1e12)},
+    by_id = {o.identifier: o for o in group_in.outputs}
+    sockets = {name: by_id[ident] for name, ident in identifiers.items()}
+    p = sanitize.inputs(g, sockets, specs, ranges={"light_power": (0.0, 1e12)},
                         defaults={"light_power": 0.0, "light_color": (0.0, 0.0, 0.0)})
     shading = {"P": geometry.outputs["Position"], "N": geometry.outputs["Normal"],
-               "V": geometry.outputs["Incoming"], "T": group_in.outputs["T"],
+               "V": geometry.outputs["Incoming"], "T": sockets["T"],
                "thickness": p["thickness"]}
     shown = [group_in, group_out, geometry]
     if mode == "exact":
@@ -96,7 +118,7 @@ def _build(tree, native, model, mode):
     for n in shown:
         n.hide = False
     group_in.location, group_out.location = (-400, 0), (g.count // 25 * 220 + 400, 0)
-    tree[TAG] = {"model": model, "mode": mode, "version": GRAPH_VERSION}
+    tree[TAG] = {"model": model, "mode": mode, "version": GRAPH_VERSION, "sockets": identifiers}
 
 
 def ensure_group(native, model, mode="scene"):

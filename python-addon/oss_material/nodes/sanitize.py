@@ -25,13 +25,14 @@ def _value(g, socket, spec, lo, hi, default):
     return g.per_channel(lambda x, d: _scalar(g, x, lo, hi, d), socket, tuple(default)[:3])
 
 
-def inputs(g, group_in, specs, ranges=None, defaults=None):
-    """{name: sanitised socket} for the group input's sockets of `specs`,
+def inputs(g, sockets, specs, ranges=None, defaults=None):
+    """{name: sanitised socket} for the group input's sockets of `specs`
+    (`sockets`: {spec name: the Group Input's output socket}),
     each within its spec's range or the (lo, hi) that `ranges` gives it, NaN
     replaced by its spec's default or the one `defaults` gives it."""
     out = {}
     for spec in specs:
         lo, hi = (ranges or {}).get(spec.name, (spec.min, spec.max))
         default = (defaults or {}).get(spec.name, spec.default)
-        out[spec.name] = _value(g, group_in.outputs[spec.name], spec, lo, hi, default)
+        out[spec.name] = _value(g, sockets[spec.name], spec, lo, hi, default)
     return out
