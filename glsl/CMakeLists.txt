@@ -35,6 +35,8 @@ target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss_glsl PUBLIC oss::core PRIVATE PkgConfig::OCIO)
 oss_warnings(oss_glsl)
+# The three.js target (oss/threejs.h): an ES module around the node functions.
+target_sources(oss_glsl PRIVATE src/threejs.cpp)
 
 add_executable(oss-glsl tools/oss_glsl.cpp src/output_files.cpp src/library_file.cpp)
 target_include_directories(oss-glsl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -2,6 +2,7 @@ add_subdirectory(core)
 add_subdirectory(glsl)
 add_subdirectory(blender)
 add_subdirectory(batch)
+add_subdirectory(web)
 
 if(OSS_BUILD_PYTHON)
   # The module's tests run under the same Python the module is built for.
