@@ -22,6 +22,12 @@ FRAMES = 120
 LIGHT_RADIUS = 1.5        # m, the orbit of the key light
 LIGHT_POWER_W = 4.0 * math.pi * LIGHT_RADIUS ** 2  # irradiance 1 W/m^2 at the orbit's radius
 VARIANTS = {"skin": "skin1", "white": "white_coated"}  # the paper's Figures 2-3 and Figure 1
+# The regions of the per-region metrics (oss-compare's face and hands crops):
+# spheres (name, centre, radius in m) in the character's pose at frame 1,
+# measured on the evaluated mesh: the head spans z = 1.55 to 1.79 m, and the
+# hands hang at x = +-0.39 m, z = 0.92 m.
+REGIONS = (("face", (0.0, -0.01, 1.67), 0.15),
+           ("hands", (0.39, -0.025, 0.92), 0.11), ("hands", (-0.39, -0.025, 0.92), 0.11))
 
 
 def _link_human(scene):
@@ -103,7 +109,9 @@ def build(scene=None, variant="skin", frames=FRAMES, resolution=(960, 540)):
         return cam
 
     full = camera("Camera", (0.0, -5.6, 0.9), (0.0, 0.0, 0.88), 50.0)
-    closeup = camera("CloseUp", (0.0, -1.8, 1.55), (0.0, 0.0, 1.5), 50.0)  # head and shoulders fill the frame
+    # The close-up: head, shoulders and both hands (the arms hang to z = 0.9 m
+    # at x = +-0.39 m), 0.85 to 1.85 m in height, for the face and hands crops.
+    closeup = camera("CloseUp", (0.0, -2.6, 1.36), (0.0, 0.0, 1.34), 50.0)
     scene.camera = full
 
     from oss_material import compat  # the worker puts the add-on on sys.path first

@@ -104,6 +104,13 @@ def parse_args(argv):
     ap.add_argument("--task-frames", dest="task_frames",
                     help="with --scheduler: frames per task (default: each engine's frames split evenly over "
                          "the cluster's workers)")
+    ap.add_argument("--fit", action="store_const", const=True, default=None,
+                    help="fit each scene-lit paper model (brdf, bssrdf, oss among --models) to the ground truth of "
+                         "the training frames with Levenberg-Marquardt and render it again as '<model>-fitted' "
+                         "(preset files in OUT/fit/); needs groundtruth")
+    ap.add_argument("--fit-frames", dest="fit_frames",
+                    help="with --fit: the training frames (default every other frame from the first); the "
+                         "others are held out")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap.parse_args(argv)
 
@@ -128,9 +135,12 @@ def build_job(args):
 
 
 def is_complete(path):
-    """A finished image: renamed into place only once complete, and readable."""
+    """A finished image (or capture): renamed into place only once complete, and readable."""
     if not os.path.isfile(path):
         return False
+    if path.endswith(".npz"):
+        import zipfile
+        return zipfile.is_zipfile(path)
     import OpenImageIO as oiio
     inp = oiio.ImageInput.open(path)
     if inp is None:
@@ -496,6 +506,47 @@ def note_failures(job, failures):
         report._write_text(index, text[:cut] + section + text[cut:] if cut >= 0 else text + section)
 
 
+def _render(job, args, todo, progress, failures, timing_log):
+    if not todo:
+        return None
+    if args.scheduler is None:
+        return _render_local(job, args, todo, progress, failures, timing_log)
+    from . import cluster
+    return cluster.render(job, args, todo, progress, failures, timing_log)
+
+
+def _fit(job, images, fitted, failures):
+    """--fit between the two render passes: the fit files of an earlier run
+    when every fitted image is there already, else a new fit (its rows'
+    images from an earlier fit are removed, to be rendered again). Returns
+    an exit status to stop with, or None."""
+    from . import fitting
+    models = job.fitted_models()
+    rows = fitting.load_rows(job, models) if not fitted else None
+    if rows is None:
+        missing = [f"{m} frame {f}" for e, m, f, p in images if m in ("groundtruth", jobs.CAPTURE)
+                   and not is_complete(p)]
+        if missing:
+            print(f"oss-compare: error: --fit: the fit's data are incomplete ({', '.join(missing)} failed)",
+                  file=sys.stderr)
+            return 1
+        train, held = fitting.split_frames(job.frames, job.train_frames())
+        print(f"oss-compare: fitting {', '.join(models)} on frame(s) {', '.join(map(str, train))}"
+              + (f"; held out {', '.join(map(str, held))}" if held else ""), flush=True)
+        try:
+            rows = fitting.fit_rows(job, models, train, held,
+                                    lambda f: job.image_path("cycles", "groundtruth", f),
+                                    log=lambda line: print(line, flush=True))
+        except (fitting.FitError, ValueError, RuntimeError) as exc:
+            print(f"oss-compare: error: --fit: {exc}", file=sys.stderr)
+            return 1
+        for e, m, f, p in images:
+            if m.endswith(jobs.FITTED) and os.path.exists(p):
+                os.remove(p)
+    job.preset_file_materials.update(rows)
+    return None
+
+
 def _run(job, args):
     removed = clean_stale(job.out)
     if removed:
@@ -506,11 +557,13 @@ def _run(job, args):
     progress = Progress(len(images), len(images) - len(todo))
     failures = []
     timing_log = os.path.join(job.out, "timings.jsonl")
-    if args.scheduler is None:
-        code = _render_local(job, args, todo, progress, failures, timing_log)
-    else:
-        from . import cluster
-        code = cluster.render(job, args, todo, progress, failures, timing_log)
+    fitted = [i for i in todo if i[1].endswith(jobs.FITTED)]
+    code = _render(job, args, [i for i in todo if i not in fitted], progress, failures, timing_log)
+    if code is None and job.fit:
+        code = _fit(job, images, fitted, failures)
+        if code is None:
+            fitted = [i for i in images if i[1].endswith(jobs.FITTED) and not is_complete(i[3])]
+            code = _render(job, args, fitted, progress, failures, timing_log)
     if code is not None:
         return code
     if failures:

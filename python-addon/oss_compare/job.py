@@ -18,9 +18,11 @@ MODELS = CORE_MODELS + EXACT_MODELS + ("principled", "principled-sss", "groundtr
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
-        "camera", "preset", "texture", "view", "preset_files"}
+        "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames"}
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
+FITTED = "-fitted"     # the rows of --fit: oss-fitted, ...
+CAPTURE = "capture"    # the fit's data of a frame (worker.CAPTURE)
 
 
 class JobError(ValueError):
@@ -50,21 +52,44 @@ class Job:
     # The values travel in the job, so that workers without the files render them.
     preset_files: tuple = ()
     preset_file_materials: dict = field(default_factory=dict)
+    # --fit: each scene-lit core model of `models` is fitted to the ground
+    # truth of the training frames (fit_frames; default every other frame
+    # from the first) and rendered again as the row '<model>-fitted' on every
+    # frame (oss_compare.fitting); the other frames are held out.
+    fit: bool = False
+    fit_frames: tuple = ()
     extra: dict = field(default_factory=dict)
 
+    def fitted_models(self):
+        """The core models that --fit fits: the scene-lit ones the job renders."""
+        return [m for m in CORE_MODELS if m in self.models] if self.fit else []
+
+    def rows(self):
+        """The model rows of the report: the job's models, then the fitted ones."""
+        return list(self.models) + [f"{m}{FITTED}" for m in self.fitted_models()]
+
+    def train_frames(self):
+        return list(self.fit_frames) if self.fit_frames else list(self.frames[::2])
+
     def images(self):
-        """Every (engine, model, frame) to render; the ground truth once, in Cycles."""
+        """Every (engine, model, frame) to render; the ground truth once, in
+        Cycles; with --fit, each frame's capture (the fit's data, an .npz,
+        in Cycles) and the fitted rows."""
         out = []
         for frame in self.frames:
             for engine in self.engines:
-                for model in self.models:
+                for model in self.rows():
                     if model != "groundtruth":
                         out.append((engine, model, frame))
             if "groundtruth" in self.models:
                 out.append(("cycles", "groundtruth", frame))
+            if self.fit:
+                out.append(("cycles", CAPTURE, frame))
         return out
 
     def image_path(self, engine, model, frame):
+        if model == CAPTURE:
+            return os.path.join(self.out, "fit", f"capture_{frame:04d}.npz")
         return os.path.join(self.out, "exr", f"{model}_{engine}_{frame:04d}.exr")
 
     def to_dict(self):
@@ -73,7 +98,8 @@ class Job:
                 "jobs": self.jobs, "samples": self.samples, "groundtruth_samples": self.groundtruth_samples,
                 "camera": self.camera, "preset": self.preset, "texture": self.texture,
                 "view": self.view, "preset_files": list(self.preset_files),
-                "preset_file_materials": self.preset_file_materials}
+                "preset_file_materials": self.preset_file_materials, "fit": self.fit,
+                "fit_frames": list(self.fit_frames)}
 
 
 MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned into a range
@@ -262,6 +288,33 @@ def _from_values(values):
                            f"preset file paths")
         job.preset_files = tuple(os.path.abspath(p) for p in files)
         job.preset_file_materials = load_preset_files(job.preset_files, job.models)
+    if "fit" in values:
+        if not isinstance(values["fit"], bool):
+            raise JobError(f"fit {json.dumps(values['fit'], default=str)}: expected true or false")
+        job.fit = values["fit"]
+    if "fit_frames" in values:
+        f = values["fit_frames"]
+        f = ",".join(map(str, f)) if isinstance(f, list) and all(isinstance(v, int) and not isinstance(v, bool)
+                                                                 for v in f) else f
+        if not isinstance(f, (str, int)) or isinstance(f, bool):
+            raise JobError(f"fit_frames {json.dumps(values['fit_frames'], default=str)}: expected a list of the "
+                           f"job's frames, like 1,61")
+        try:
+            job.fit_frames = parse_frames(str(f), scene)
+        except JobError as exc:  # "frames '...': ..." -> "fit_frames '...': ..."
+            raise JobError(f"fit_{exc}") from None
+        outside = [x for x in job.fit_frames if x not in job.frames]
+        if outside:
+            raise JobError(f"fit_frames: frame {outside[0]} is not one of the job's frames "
+                           f"({', '.join(map(str, job.frames))})")
+    if job.fit:
+        if "groundtruth" not in job.models:
+            raise JobError("fit: the fit needs the ground truth: add groundtruth to the models")
+        if not job.fitted_models():
+            raise JobError(f"fit: no model to fit: expected one of {', '.join(CORE_MODELS)} (the scene-lit models) "
+                           f"in the models")
+    elif job.fit_frames:
+        raise JobError("fit_frames: only with fit (--fit)")
     untextured = [m for m in job.models if m in ("bssrdf", "oss")]
     if job.texture == "grey" and untextured:
         raise JobError(f"texture 'grey' multiplies the radiance of the exact models and the base colour of brdf "

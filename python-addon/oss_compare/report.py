@@ -88,7 +88,37 @@ def _ssim(a, b, mask):
     return float(np.mean(ssim_map[mask]))
 
 
-def metrics(image, truth, truth_display):
+def region_masks(job, frame, shape):
+    """{region: (h, w) bool} of the frame's capture (the fit's data), if any:
+    the pixels whose surface lies in each region (the character's face and
+    hands, oss_compare.capture)."""
+    from . import capture, fitting
+    path = fitting.capture_path(job.out, frame)
+    if not os.path.isfile(path):
+        return {}
+    try:
+        cap = capture.load(path)
+    except ValueError:
+        return {}
+    h, w = shape
+    if (cap["meta"]["width"], cap["meta"]["height"]) != (w, h):
+        return {}
+    out = {}
+    for k, name in enumerate(cap["meta"]["regions"]):
+        m = np.zeros(h * w, dtype=bool)
+        m[cap["index"][cap["region"] == k + 1]] = True
+        if m.any():
+            out[name] = m.reshape(h, w)
+    return out
+
+
+def region_metrics(image, truth, truth_display, masks):
+    """metrics() over each region's pixels (also covered by the truth)."""
+    cover = truth[:, :, 3] > 0.5
+    return {name: metrics(image, truth, truth_display, m & cover) for name, m in masks.items() if (m & cover).any()}
+
+
+def metrics(image, truth, truth_display, mask=None):
     """Over the truth's character pixels:
     - rmse: linear RGB;
     - rmse_exposure, exposure_scale: linear RGB after the single scale
@@ -99,7 +129,7 @@ def metrics(image, truth, truth_display):
     - ssim: display-referred RGB (scikit-image).
     The display metrics use the view Standard whatever the PNGs' view, so that
     runs compare; `truth_display` is the truth through it (to_display)."""
-    mask = truth[:, :, 3] > 0.5
+    mask = truth[:, :, 3] > 0.5 if mask is None else mask
     if not mask.any():
         raise RuntimeError("the ground truth has no character pixels")
     got, want = image[:, :, :3][mask].astype(np.float64), truth[:, :, :3][mask].astype(np.float64)
@@ -167,7 +197,7 @@ def timing_rows(job):
         if "kind" not in rec:
             records[(rec["model"], rec["engine"], rec["frame"])] = rec  # the latest run wins
     rows = []
-    for model in job.models:
+    for model in job.rows():
         for engine in job.engines if model != "groundtruth" else ["cycles"]:
             recs = [r for (m, e, f), r in sorted(records.items()) if m == model and e == engine and f in job.frames]
             if not recs:
@@ -249,8 +279,9 @@ def build(job):
         truth = load(truth_path) if "groundtruth" in job.models and os.path.exists(truth_path) else None
         truth_display = to_display(truth) if truth is not None else None
         tiles = []
+        masks = region_masks(job, frame, truth.shape[:2]) if truth is not None else {}
         for engine in job.engines:
-            for model in job.models:
+            for model in job.rows():
                 if model == "groundtruth":
                     continue
                 path = job.image_path(engine, model, frame)
@@ -262,7 +293,9 @@ def build(job):
                 write_png(os.path.join(out, "png", name), rgb)
                 tiles.append((f"{model} ({engine})", rgb))
                 if truth is not None:
-                    table.setdefault((model, engine), []).append(metrics(img, truth, truth_display))
+                    table.setdefault((model, engine), []).append(
+                        dict(metrics(img, truth, truth_display), frame=frame,
+                             regions=region_metrics(img, truth, truth_display, masks)))
                     diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
                     write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
         if truth is not None:
@@ -275,7 +308,9 @@ def build(job):
                 # one: its noise is RMSE(a - b) / 2.
                 noise.append(float(np.sqrt(np.mean((a[:, :, :3][mask] - b[:, :, :3][mask]) ** 2))) / 2.0)
                 # The noise floor of every metric: one half against the other.
-                floor.append(dict(metrics(a, b, to_display(b)), frame=frame))
+                b_display = to_display(b)
+                floor.append(dict(metrics(a, b, b_display), frame=frame,
+                                  regions=region_metrics(a, b, b_display, masks)))
             rgb = to_display(truth, job.view)
             write_png(os.path.join(out, "png", f"groundtruth_cycles_{frame:04d}.png"), rgb)
             tiles.append(("ground truth (Cycles path tracing)", rgb))
@@ -288,15 +323,25 @@ def build(job):
     if rows:
         _plot(job, rows, os.path.join(out, "frame_time.png"))
     summary = []
+    train = set(job.train_frames()) if job.fit else set()
     for (model, engine), ms in sorted(table.items()):
-        summary.append({"model": model, "engine": engine, "frames": len(ms),
-                        **{k: statistics.mean(m[k] for m in ms) for k in METRIC_KEYS}})
+        row = {"model": model, "engine": engine, "frames": len(ms), **_mean(ms)}
+        if job.fit:
+            for split, part in (("train", [m for m in ms if m["frame"] in train]),
+                                ("held_out", [m for m in ms if m["frame"] not in train])):
+                row[split] = dict(_mean(part), frames=[m["frame"] for m in part]) if part else None
+        row["regions"] = _region_means([m for m in ms if not job.fit or m["frame"] not in train])
+        summary.append(row)
+    per_frame = [{"model": model, "engine": engine, "split": _split(job, m["frame"]),
+                  **{k: m[k] for k in ("frame", *METRIC_KEYS, "regions")}}
+                 for (model, engine), ms in sorted(table.items()) for m in ms]
+    fits = {row: v.get("fit") for row, v in job.preset_file_materials.items() if row.endswith("-fitted")}
     missing = missing_timings(job)
     setup = setup_record(job)
     _write_text(os.path.join(out, "metrics.json"), json.dumps({
         "blender": setup["blender"] if setup else None,
         "reference_settings": setup["settings"] if setup else None,
-        "metrics": summary, "groundtruth_noise_rmse": noise,
+        "metrics": summary, "per_frame": per_frame, "fits": fits, "groundtruth_noise_rmse": noise,
         "noise_floor": floor,
         "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
         "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
@@ -304,6 +349,74 @@ def build(job):
     index = os.path.join(out, "index.html")
     _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing, setup, floor))
     return index
+
+
+def _mean(ms):
+    return {k: statistics.mean(m[k] for m in ms) for k in METRIC_KEYS} if ms else {}
+
+
+def _region_means(ms):
+    """{region: mean metrics over the frames that have it}."""
+    names = list(dict.fromkeys(name for m in ms for name in m["regions"]))
+    return {name: dict(_mean([m["regions"][name] for m in ms if name in m["regions"]]),
+                       frames=sum(name in m["regions"] for m in ms)) for name in names}
+
+
+def _split(job, frame):
+    if not job.fit:
+        return None
+    return "train" if frame in job.train_frames() else "held_out"
+
+
+def _metric_cells(m):
+    return (f"<td>{m['rmse']:.4f}</td><td>{m['rmse_exposure']:.4f}</td><td>{m['exposure_scale']:.3f}</td>"
+            f"<td>{m['psnr']:.2f}</td><td>{m['ssim']:.4f}</td>")
+
+
+def _fit_html(job, summary, floor):
+    """The held-out table and the fitted values (--fit), and the per-region
+    table (face, hands) where the run has the fit's captures."""
+    e = html.escape
+    head = "<th>RMSE</th><th>RMSE, exp. matched</th><th>scale</th><th>PSNR dB</th><th>SSIM</th>"
+    parts = []
+    held = [s for s in summary if s.get("held_out")]
+    if held:
+        parts.append(f"<h2>Held-out frames</h2><p>Fitted on frame(s) {', '.join(map(str, job.train_frames()))}; "
+                     f"these rows are the other frames only.</p><table><tr><th>model</th><th>engine</th>"
+                     f"<th>frames</th>{head}</tr>")
+        for s in held:
+            parts.append(f"<tr><td>{e(s['model'])}</td><td>{e(s['engine'])}</td>"
+                         f"<td>{', '.join(map(str, s['held_out']['frames']))}</td>{_metric_cells(s['held_out'])}</tr>")
+        parts.append("</table>")
+    regional = [(s, name, m) for s in summary for name, m in s["regions"].items()]
+    if regional:
+        parts.append(f"<h2>Regions</h2><p>The pixels of the character's face and hands (spheres around them, "
+                     f"scenes/character.py), {'held-out frames' if job.fit else 'all frames'}; SSIM's windows "
+                     f"see the region's surroundings.</p><table><tr><th>model</th><th>engine</th><th>region</th>"
+                     f"<th>frames</th>{head}</tr>")
+        for s, name, m in regional:
+            parts.append(f"<tr><td>{e(s['model'])}</td><td>{e(s['engine'])}</td><td>{e(name)}</td>"
+                         f"<td>{m['frames']}</td>{_metric_cells(m)}</tr>")
+        for name in dict.fromkeys(n for f in floor for n in f.get("regions", {})):
+            ms = [f["regions"][name] for f in floor if name in f.get("regions", {})]
+            parts.append(f"<tr><td>ground truth halves (noise floor)</td><td>cycles</td><td>{e(name)}</td>"
+                         f"<td>{len(ms)}</td>{_metric_cells(_mean(ms))}</tr>")
+        parts.append("</table>")
+    fits = [(row, v["fit"]) for row, v in job.preset_file_materials.items() if row.endswith("-fitted") and v.get("fit")]
+    if fits:
+        parts.append("<h2>Fitted values</h2><p>Levenberg-Marquardt (Ceres) on the training frames' pixels "
+                     "(display-referred, robust residual); errors are the core's evaluation on the captured "
+                     "inputs (display RMSE).</p><table><tr><th>model</th><th>values (start &rarr; fitted)</th>"
+                     "<th>unfitted</th><th>train</th><th>held out</th><th>iterations</th><th>seconds</th></tr>")
+        fmt = lambda v: "(" + ", ".join(f"{x:.4g}" for x in v) + ")" if isinstance(v, (list, tuple)) else f"{v:.4g}"
+        err = lambda d: f"{d['display']:.4f}" if d else "-"
+        for row, f in fits:
+            values = "; ".join(f"{e(k)} {fmt(f['start'][k])} &rarr; {fmt(v)}" for k, v in f["values"].items())
+            parts.append(f"<tr><td>{e(row)}</td><td style='text-align:left'>{values}</td><td>{err(f['unfitted'])}</td>"
+                         f"<td>{err(f['train'])}</td><td>{err(f['held_out'])}</td><td>{f['iterations']}</td>"
+                         f"<td>{f['seconds']:.1f}</td></tr>")
+        parts.append("</table>")
+    return parts
 
 
 def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, floor=()):
@@ -339,6 +452,7 @@ def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, f
                          f"<td>{m['rmse']:.4f}</td><td>{m['rmse_exposure']:.4f}</td><td>{m['exposure_scale']:.3f}</td>"
                          f"<td>{m['psnr']:.2f}</td><td>{m['ssim']:.4f}</td></tr>")
         parts.append("</table>")
+        parts.extend(_fit_html(job, summary, floor))
     if rows:
         parts.append("<h2>Timing (seconds per frame)</h2><table><tr><th>model</th><th>engine</th><th>frames</th>"
                      "<th>mean</th><th>median</th><th>min</th><th>max</th><th>every 30 frames</th>"

@@ -97,7 +97,7 @@ class Materials:
 
     def _oss(self, name):
         from oss_material import material as materials
-        model, exact = name.replace("-exact", ""), name.endswith("-exact")
+        model, exact = name.removesuffix("-fitted").removesuffix("-exact"), name.endswith("-exact")
         mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
                                      mode="exact" if exact else "scene")
         node = materials.find_node(mat)
@@ -161,6 +161,44 @@ class Materials:
     def _principled_sss(self):
         return self._principled(sss=True)
 
+    def _fresnel_shadows(self, t, glass):
+        """The boundary as shadow rays see it: a Transparent BSDF of colour
+        (1 - F) / eta^2, F the dielectric Fresnel reflectance (index eta) of light that
+        arrives from outside at the crossing's angle, so that a volume
+        scattering point inside receives the light by next-event estimation
+        (with the volume's attenuation along the shadow ray) instead of only
+        by paths that leave through the sharp boundary and hit the light by
+        chance, the source of the reference's fireflies. It ignores the bending
+        of the light at its entry; the light is made invisible to rays after a
+        transmission (light_setup), so that no path counts it twice."""
+        geo = t.nodes.new("ShaderNodeNewGeometry")
+        ior = t.nodes.new("ShaderNodeMath")  # Cycles' Fresnel node uses 1/IOR on back faces: give it 1/eta there
+        ior.operation = "MULTIPLY_ADD"      # eta + backfacing * (1/eta - eta)
+        ior.inputs[1].default_value = 1.0 / self.optics.eta - self.optics.eta
+        ior.inputs[2].default_value = self.optics.eta
+        t.links.new(geo.outputs["Backfacing"], ior.inputs[0])
+        fresnel = t.nodes.new("ShaderNodeFresnel")
+        t.links.new(ior.outputs[0], fresnel.inputs["IOR"])
+        transmit = t.nodes.new("ShaderNodeInvert")  # 1 - F
+        transmit.inputs["Fac"].default_value = 1.0
+        t.links.new(fresnel.outputs[0], transmit.inputs["Color"])
+        # (1 - F) / eta^2: Cycles' camera paths leave out the radiance scaling
+        # (n_out / n_in)^2 of a refraction (Veach 1997, sec. 5.2), which cancels
+        # between a path's refraction into the medium and its refraction out;
+        # this path enters without one, so its exit's 1 / eta^2 is put here.
+        scale = t.nodes.new("ShaderNodeVectorMath")
+        scale.operation = "SCALE"
+        scale.inputs["Scale"].default_value = 1.0 / self.optics.eta ** 2
+        t.links.new(transmit.outputs[0], scale.inputs[0])
+        transparent = t.nodes.new("ShaderNodeBsdfTransparent")
+        t.links.new(scale.outputs[0], transparent.inputs["Color"])
+        path = t.nodes.new("ShaderNodeLightPath")
+        mix = t.nodes.new("ShaderNodeMixShader")
+        t.links.new(path.outputs["Is Shadow Ray"], mix.inputs["Fac"])
+        t.links.new(glass, mix.inputs[1])
+        t.links.new(transparent.outputs[0], mix.inputs[2])
+        return mix.outputs[0]
+
     def _groundtruth(self):
         """The exact medium: a smooth dielectric boundary of index eta around a
         volume with sigma_a and sigma_s (reduced, isotropic), per scene unit."""
@@ -173,7 +211,7 @@ class Materials:
         compat.sharp_glass(glass)
         glass.inputs["IOR"].default_value = self.optics.eta
         glass.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-        t.links.new(glass.outputs[0], out.inputs["Surface"])
+        t.links.new(self._fresnel_shadows(t, glass.outputs[0]), out.inputs["Surface"])
         sa = [x * self.mm_per_unit for x in self.optics.sigma_a]
         ss = [x * self.mm_per_unit for x in self.optics.sigma_s]
         add = t.nodes.new("ShaderNodeAddShader")
@@ -196,6 +234,9 @@ class Materials:
 
 def _configure(scene, engine, model, plan):
     scene.render.engine = engine
+    # The reference's lights take no part after a transmission: their light
+    # enters the medium by the shadow rays of Materials._fresnel_shadows only.
+    compat.set_lights_visible_to_transmission(scene, model != "groundtruth")
     if engine == compat.CYCLES:
         c = scene.cycles
         c.use_denoising = False
@@ -350,6 +391,49 @@ def bake_thickness(meshes, engine, mm_per_unit):
         _emit("OSS_BAKE", **rec)
 
 
+CAPTURE = "capture"  # the fit's data of a frame (oss_compare.capture), not an image
+
+
+def _reads_thickness(native, model):
+    """Whether rendering `model` (or capturing the fit's data) reads the bake."""
+    base = model.removesuffix("-fitted")
+    return model == CAPTURE or (base in native.MODELS and native.reads_thickness(base, "scene"))
+
+
+def _regions(scene, objs, character):
+    """(spheres, object, its matrix at the first frame) of the per-region
+    metrics: the character's face and hands; none for a user's .blend."""
+    if "character" not in objs:
+        return ((), None, None)
+    frame = scene.frame_current
+    scene.frame_set(scene.frame_start)
+    rest = objs["character"].matrix_world.copy()
+    scene.frame_set(frame)
+    return (character.REGIONS, objs["character"], rest)
+
+
+def _capture(scene, targets, path, frame, regions, engine_name):
+    from oss_material import lights
+    from oss_compare import capture
+    _emit("OSS_START", engine=engine_name, model=CAPTURE, frame=frame)
+    t0 = time.perf_counter()
+    try:
+        folder = os.path.join(os.path.dirname(path), f".inputs-{frame:04d}-{os.getpid()}")
+        os.makedirs(folder, exist_ok=True)
+        try:
+            spheres, obj, rest = regions
+            info = capture.capture(scene, targets, lights.scene_lights(scene), path, folder, frame, spheres, obj,
+                                   rest)
+        finally:
+            import shutil
+            shutil.rmtree(folder, ignore_errors=True)
+        _emit("OSS_IMAGE", engine=engine_name, model=CAPTURE, frame=frame, status="ok",
+              seconds=time.perf_counter() - t0, compile_seconds=None, peak_mb=_peak_rss_mb(), path=path, **info)
+    except Exception as exc:  # reported like a failed image; the rest go on
+        _emit("OSS_IMAGE", engine=engine_name, model=CAPTURE, frame=frame, status="failed",
+              error=f"{type(exc).__name__}: {str(exc).strip()}", trace=traceback.format_exc(limit=3))
+
+
 def main():
     _watchdog()
     plan = json.load(open(sys.argv[sys.argv.index("--") + 1]))
@@ -380,8 +464,9 @@ def main():
         obj.data.materials.append(None)
     # The bake, where a scene-lit model of the plan reads it (the core says
     # which: OSS and the scaled BSSRDF); the -exact models render thickness 0.
-    if any(model in native.MODELS and native.reads_thickness(model, "scene") for _, model, _, _ in plan["images"]):
+    if any(_reads_thickness(native, model) for _, model, _, _ in plan["images"]):
         bake_thickness(targets, plan["images"][0][0], 1000.0 * scene.unit_settings.scale_length)
+    regions = _regions(scene, objs, character)
     warmed = set()
     for engine_name, model, frame, path in plan["images"]:
         engine = compat.ENGINES[engine_name]
@@ -394,6 +479,9 @@ def main():
         slow = os.environ.get("OSS_COMPARE_SLOW_IN", "").split(":")
         if len(slow) == 4 and slow[:2] == [model, engine_name] and slow[2] in ("*", str(frame)):
             time.sleep(float(slow[3]))
+        if model == CAPTURE:
+            _capture(scene, targets, path, frame, regions, engine_name)
+            continue
         try:
             for obj in targets:
                 obj.material_slots[0].material = mats.get(model)

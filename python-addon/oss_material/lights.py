@@ -29,13 +29,19 @@ def _direction(obj):
 def core_light(native, obj):
     """The oss.Light of a Blender light object (world space), with this
     Blender's Cycles spot cone."""
+    return native.Light(**light_kwargs(obj))
+
+
+def light_kwargs(obj):
+    """core_light's keyword arguments of oss.Light: plain numbers and tuples,
+    so that they can be stored (oss_compare.capture) and the light rebuilt."""
     data = obj.data
     kwargs = dict(type=CORE_TYPES[data.type], position=tuple(obj.matrix_world.translation),
                   direction=_direction(obj), color=tuple(data.color), power=float(data.energy))
     if data.type == "SPOT":
         kwargs.update(spot_size=float(data.spot_size), spot_blend=float(data.spot_blend),
                       spot_cosine=compat.CYCLES_SPOT_COSINE)
-    return native.Light(**kwargs)
+    return kwargs
 
 
 def scene_lights(scene):

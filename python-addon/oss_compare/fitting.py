@@ -1,0 +1,187 @@
+"""The fit of oss-compare --fit and of oss-fit: each paper model's free
+coefficients fitted to a run's own path-traced ground truth with the core's
+Levenberg-Marquardt (oss.fit, core/include/oss/fit.h), on the shading inputs
+that Blender rendered for the training frames (oss_compare.capture), then
+checked on held-out frames (oss.fit_errors), and written as preset files
+(README "Preset files") that the add-on, oss-glsl and oss-compare load.
+bpy-free.
+
+The data of a frame: the character's pixels of its capture whose ground-truth
+alpha is 1 (no edge pixels, whose colour mixes the background), at most
+`max_points` of them (a random subset, fixed seed). Several frames fit
+together: each frame's lights are lights of their own, visible (visibility
+as traced) only to that frame's pixels.
+"""
+
+import json
+import os
+
+import numpy as np
+
+from oss_material.native import load as _load_native
+
+from . import capture as captures
+
+FITTED = "-fitted"
+# The free sets of the comparison's fit: oss.fit_parameters' defaults, but
+# the scaled BSSRDF's: its scene-lit default (mm_per_unit and an output gain)
+# has no place on the add-on's node (mm_per_unit is driven by the scene's unit
+# scale and the node has no output gain), so it fits the medium it models,
+# sigma_a and sigma_s, whose albedo sets R_d and whose sigma_tr sets the light
+# through the body.
+COMPARE_FREE = {"bssrdf": ("sigma_a", "sigma_s")}
+MAX_POINTS = 40000
+
+
+class FitError(RuntimeError):
+    """A fit that cannot run: missing data, a capture of another size."""
+
+
+def fitted_row(model):
+    return model + FITTED
+
+
+def base_model(row):
+    return row[:-len(FITTED)] if row.endswith(FITTED) else row
+
+
+def capture_path(out, frame):
+    return os.path.join(out, "fit", f"capture_{frame:04d}.npz")
+
+
+def preset_path(out, row):
+    return os.path.join(out, "fit", f"{row}.json")
+
+
+def split_frames(frames, train=None):
+    """(train, held-out): `train` if given (each must be a frame of the run),
+    else every other frame from the first."""
+    frames = list(frames)
+    if train is None:
+        train = frames[::2]
+    bad = [f for f in train if f not in frames]
+    if bad:
+        raise FitError(f"fit_frames: frame {bad[0]} is not a frame of the run (frames {', '.join(map(str, frames))})")
+    if not train:
+        raise FitError("fit_frames: expected at least one training frame")
+    return list(train), [f for f in frames if f not in train]
+
+
+def frame_data(cap, truth, max_points=MAX_POINTS, seed=1):
+    """One frame's points: the capture's pixels where the ground truth
+    (h, w, 4) covers the pixel fully. Returns a dict of arrays and lights."""
+    meta = cap["meta"]
+    h, w = truth.shape[:2]
+    if (meta["width"], meta["height"]) != (w, h):
+        raise FitError(f"capture of frame {meta['frame']} is {meta['width']}x{meta['height']}, its ground truth "
+                       f"{w}x{h}: expected the same resolution (delete the capture to render it again)")
+    flat = truth.reshape(-1, truth.shape[2])
+    keep = flat[cap["index"], 3] >= 0.999
+    picks = np.flatnonzero(keep)
+    if len(picks) > max_points:
+        picks = np.sort(np.random.default_rng(seed + meta["frame"]).choice(picks, max_points, replace=False))
+    out = {k: cap[k][picks] for k in ("P", "N", "T", "V", "thickness", "visibility", "region")}
+    out["target"] = flat[cap["index"][picks], :3].astype(np.float64)
+    out["lights"] = meta["lights"]
+    return out
+
+
+def stack(frames):
+    """The points of several frames as one data set: each frame's lights
+    separate, visible to its own points only."""
+    n_lights = sum(len(f["lights"]) for f in frames)
+    vis = np.zeros((sum(len(f["P"]) for f in frames), n_lights))
+    row = col = 0
+    for f in frames:
+        n, k = len(f["P"]), len(f["lights"])
+        vis[row:row + n, col:col + k] = f["visibility"]
+        row, col = row + n, col + k
+    data = {k: np.concatenate([f[k] for f in frames]) for k in ("P", "N", "T", "V", "thickness", "target")}
+    data["visibility"] = vis
+    data["lights"] = [light for f in frames for light in f["lights"]]
+    return data
+
+
+def _arguments(native, data):
+    return dict(P=data["P"], N=data["N"], T=data["T"], V=data["V"], target=data["target"],
+                lights=[native.Light(**kw) for kw in data["lights"]], visibility=data["visibility"],
+                thickness=data["thickness"])
+
+
+def load_frames(out, frames, truth_path, max_points=MAX_POINTS):
+    """{frame: frame_data} of the captures and ground truths in `out`."""
+    from . import report
+    result = {}
+    for frame in frames:
+        path, truth = capture_path(out, frame), truth_path(frame)
+        for p, what in ((path, "capture"), (truth, "ground truth")):
+            if not os.path.isfile(p):
+                raise FitError(f"the {what} of frame {frame} is missing: expected '{p}' (oss-compare --fit renders it)")
+        try:
+            cap = captures.load(path)
+        except ValueError as exc:
+            raise FitError(str(exc)) from None
+        result[frame] = frame_data(cap, report.load(truth), max_points)
+    return result
+
+
+def fit_model(native, model, start, train, free=None, log=print, **options):
+    """oss.fit of `model` from the oss.Material `start` on stacked data."""
+    args = _arguments(native, train)
+    log(f"oss-fit: {model}: {len(train['P'])} points, free {', '.join(free or native.fit_parameters(model)['default'])}")
+    return native.fit(model, start, **args, free=list(free) if free else None, **options)
+
+
+def errors(native, model, material, data, gain=1.0):
+    return native.fit_errors(model, material, **_arguments(native, data), gain=gain)
+
+
+def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=print, max_points=MAX_POINTS):
+    """Fits each model of `models` (scene-lit) to the run in job.out, writes
+    out/fit/<model>-fitted.json, and returns {row: {"file", "name", "values",
+    "fit"}} as job.preset_file_materials holds them."""
+    native = _load_native()
+    if not native.FIT_AVAILABLE:
+        raise FitError("this build of the oss module has no solver (Ceres): oss.fit cannot run")
+    data = load_frames(job.out, sorted(set(train_frames) | set(held_out)), truth_path, max_points)
+    train = stack([data[f] for f in train_frames])
+    test = stack([data[f] for f in held_out]) if held_out else None
+    base = job.preset or "skin1"
+    rows = {}
+    for model in models:
+        start = native.Material(base)
+        chosen = (free or {}).get(model) or COMPARE_FREE.get(model)
+        r = fit_model(native, model, start, train, chosen, log)
+        fitted = r["material"]
+        held = errors(native, model, fitted, test, r["gain"]) if test is not None else None
+        before = errors(native, model, start, test if test is not None else train)
+        summary = {"reference": {"scene": job.scene, "camera": job.camera, "resolution": list(job.resolution),
+                                 "groundtruth_samples": job.groundtruth_samples, "out": os.path.abspath(job.out)},
+                   "free": r["free"], "start": r["start"], "values": r["values"],
+                   "train_frames": list(train_frames), "held_out_frames": list(held_out),
+                   "train": r["rmse"], "held_out": held, "unfitted": before,
+                   "iterations": r["iterations"], "converged": r["converged"], "seconds": r["seconds"],
+                   "termination": r["termination"]}
+        row = fitted_row(model)
+        path = preset_path(job.out, row)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        name = f"{base} {model} fitted"
+        native.save_preset_file(path, fitted, model, "scene", name=name, base_preset=base, fit=summary)
+        log(f"oss-fit: {model}: {r['iterations']} iterations in {r['seconds']:.1f} s, display RMSE train "
+            f"{r['rmse']['display']:.4f}" + (f", held-out {held['display']:.4f} (unfitted {before['display']:.4f})"
+                                             if held else "") + f" -> {path}")
+        rows[row] = {"file": path, "name": name, "values": fitted.to_dict(), "fit": summary}
+    return rows
+
+
+def load_rows(job, models):
+    """The fit files of an earlier run, or None when any is missing."""
+    native = _load_native()
+    rows = {}
+    for model in models:
+        path = preset_path(job.out, fitted_row(model))
+        if not os.path.isfile(path):
+            return None
+        f = native.load_preset_file(path)
+        rows[fitted_row(model)] = {"file": path, "name": f.name, "values": f.material.to_dict(), "fit": f.fit}
+    return rows
