@@ -6,7 +6,7 @@
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
-#   make docs-images  deps + build + docs/scene_lit_character.png, the README's picture
+#   make docs-images  deps + build + docs/scene_lit_character.png and docs/threejs.png, the README's pictures
 #   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
 #   make test-blenders  the smoke render, a tiny oss-compare and the Blender tests on Blender
 #                       4.3 and 5.2 (root; cached Debian chroots, tools/blender-chroot; run by
@@ -23,7 +23,8 @@ PYTHON := /usr/bin/python3
 DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
                 python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
                 glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri \
-                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev
+                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev \
+                chromium
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
@@ -43,6 +44,14 @@ deps:
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
 	else \
 	  echo "make deps: all Debian packages present"; \
+	fi
+# The npm packages of web/ (three, puppeteer-core) from its lockfile, with the machine's
+# Node.js and npm; puppeteer-core downloads no browser (the tests use Debian's chromium).
+	@if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then \
+	  echo "make deps: npm ci in web/ (three, puppeteer-core)"; \
+	  cd web && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund; \
+	else \
+	  echo "make deps: web/node_modules up to date"; \
 	fi
 
 $(BUILD_DIR)/CMakeCache.txt:
@@ -83,6 +92,7 @@ bench: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
+	$(PYTHON) bench/threejs_frame_time.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 	$(PYTHON) bench/compare_dask.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 
@@ -91,6 +101,8 @@ bench: build
 docs-images: build
 	PYTHONPATH=python-addon $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) tests/web/test_threejs.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl \
+	  --work $(BUILD_DIR)/docs-threejs --screenshot docs/threejs.png
 
 # Blender 4.3 (Debian 13 trixie) and 5.2 (Debian sid) in cached chroots made by
 # tools/blender-chroot (under /var/cache/oss-material/chroots, outside the clone):

@@ -14,13 +14,14 @@
 // How the lights reach the model: three.js calls RE_Direct(directLight, ...)
 // once per direct light, with directLight.color the irradiance that light
 // gives a surface facing it (colour x intensity x falloff x spot mask x
-// shadow) and directLight.direction the unit vector toward it. The scene-lit
-// node function, generated for one light (OSS_MAX_LIGHTS = 1), gets that
-// light as a sun of strength 1 with that colour shining along
-// -directLight.direction: its E = color x power (scene_light.glsl) is then
-// three.js's irradiance, and f(L, V) the model's radiance_lit form. The
-// light arrays are plain globals set before each call (OSS_LIGHT_UNIFORMS
-// defined first keeps the library from declaring them as uniforms).
+// shadow) and directLight.direction the unit vector toward it. Each call
+// appends that light to the scene-lit library's light arrays (OSS_MAX_LIGHTS
+// = the export's --lights N) as a sun of strength 1 with that colour shining
+// along -directLight.direction, whose E = color x power (scene_light.glsl) is
+// then three.js's irradiance; after three.js's loop, one call of the node
+// function sums f(L_j, V) E_j over them, the model's radiance_lit form. The
+// arrays are plain globals (OSS_LIGHT_UNIFORMS, defined first, keeps the
+// library from declaring them as uniforms).
 #include "oss/threejs.h"
 
 #include <cstdio>
@@ -205,7 +206,7 @@ std::string threejs_module(const Options& options) {
 
   Options snip = options;
   snip.snippet = true;
-  snip.lights = scene ? 1 : 0;  // one light per RE_Direct call
+  // Scene-lit: light arrays of N, gathered from three.js's RE_Direct calls.
   const Shader shader = generate(snip);
   const std::string id = options.name.empty() ? "" : sanitize_identifier(options.name);
   // The exact OSS with a thickness: node_oss_oss_thickness[_<id>] (README
@@ -227,46 +228,37 @@ std::string threejs_module(const Options& options) {
     << ".\n";
   if (thickness) f << "#define OSS_THICKNESS\n";
   if (scene) {
-    f << "#define OSS_LIGHT_UNIFORMS  // the light arrays below are set per light, not uniforms\n"
+    const std::string n = "[" + std::to_string(options.lights) + "]";
+    f << "#define OSS_LIGHT_UNIFORMS  // the light arrays below are gathered from three.js's lights, not uniforms\n"
          "int oss_light_count;\n"
-         "int oss_light_type[1];\n"
-         "highp vec3 oss_light_position[1];\n"
-         "highp vec3 oss_light_direction[1];\n"
-         "vec3 oss_light_color[1];\n"
-         "float oss_light_power[1];\n"
-         "highp vec2 oss_light_spot[1];\n"
-         "float oss_light_shadow[1];\n";
+         "int oss_light_type" << n << ";\n"
+         "highp vec3 oss_light_position" << n << ";\n"
+         "highp vec3 oss_light_direction" << n << ";\n"
+         "vec3 oss_light_color" << n << ";\n"
+         "float oss_light_power" << n << ";\n"
+         "highp vec2 oss_light_spot" << n << ";\n"
+         "float oss_light_shadow" << n << ";\n";
   }
   f << strip_preamble(shader.fragment);
   f << "#line 1 100  // three.js\n" << kFragmentPars;
   if (scene) {
-    f << "// RE_Direct's material argument: what the model needs besides the light.\n"
-         "struct OssThreeMaterial {\n  vec3 T;\n  float thickness;\n};\n"
-         "int oss_three_lights;  // lights evaluated so far (at most OSS_THREE_MAX_LIGHTS)\n"
-         "#define OSS_THREE_MAX_LIGHTS "
-      << options.lights
-      << "\n"
-         "// One of three.js's direct lights: its irradiance directLight.color along\n"
-         "// -directLight.direction, as a sun of strength 1.\n"
+    f << "// One of three.js's direct lights (lights_fragment_begin calls it once per light):\n"
+         "// its irradiance directLight.color along -directLight.direction, as a sun of\n"
+         "// strength 1, appended to the light arrays (at most OSS_MAX_LIGHTS; the rest are dropped).\n"
          "void oss_three_direct( const in IncidentLight directLight, const in vec3 geometryPosition,\n"
          "                       const in vec3 geometryNormal, const in vec3 geometryViewDir,\n"
-         "                       const in vec3 geometryClearcoatNormal, const in OssThreeMaterial material,\n"
+         "                       const in vec3 geometryClearcoatNormal, const in int material,\n"
          "                       inout ReflectedLight reflectedLight ) {\n"
-         "  if ( oss_three_lights >= OSS_THREE_MAX_LIGHTS ) return;\n"
-         "  oss_three_lights += 1;\n"
-         "  oss_light_count = 1;\n"
-         "  oss_light_type[0] = OSS_LIGHT_SUN;\n"
-         "  oss_light_position[0] = vec3( 0.0 );\n"
-         "  oss_light_direction[0] = - directLight.direction;\n"
-         "  oss_light_color[0] = directLight.color;\n"
-         "  oss_light_power[0] = 1.0;\n"
-         "  oss_light_spot[0] = vec2( 0.0 );\n"
-         "  oss_light_shadow[0] = 1.0;  // three.js's shadow is in directLight.color\n"
-         "  vec3 radiance;\n"
-         "  "
-      << node
-      << "( geometryPosition, geometryNormal, material.T, geometryViewDir, material.thickness, radiance );\n"
-         "  reflectedLight.directDiffuse += radiance;\n"
+         "  if ( oss_light_count >= OSS_MAX_LIGHTS ) return;\n"
+         "  int j = oss_light_count;\n"
+         "  oss_light_type[j] = OSS_LIGHT_SUN;\n"
+         "  oss_light_position[j] = vec3( 0.0 );\n"
+         "  oss_light_direction[j] = - directLight.direction;\n"
+         "  oss_light_color[j] = directLight.color;\n"
+         "  oss_light_power[j] = 1.0;\n"
+         "  oss_light_spot[j] = vec2( 0.0 );\n"
+         "  oss_light_shadow[j] = 1.0;  // three.js's shadow is in directLight.color\n"
+         "  oss_light_count = j + 1;\n"
          "}\n"
          "#define RE_Direct oss_three_direct\n";
   } else {
@@ -275,9 +267,13 @@ std::string threejs_module(const Options& options) {
   }
   f << kFragmentBegin;
   if (scene) {
-    f << "  oss_three_lights = 0;\n"
-         "  OssThreeMaterial material = OssThreeMaterial( oss_tangent, oss_thickness );\n"
-         "  #include <lights_fragment_begin>\n";
+    f << "  oss_light_count = 0;\n"
+         "  int material = 0;  // RE_Direct's material argument, unused\n"
+         "  #include <lights_fragment_begin>\n"
+         "  vec3 radiance;\n"
+         "  "
+      << node << "( geometryPosition, geometryNormal, oss_tangent, geometryViewDir, oss_thickness, radiance );\n"
+         "  reflectedLight.directDiffuse = radiance;\n";
   } else {
     // The key light, in view space as three.js's light uniforms are.
     const char* count = directional ? "NUM_DIR_LIGHTS" : "NUM_POINT_LIGHTS";

@@ -73,15 +73,18 @@ SCENE_LIGHTS = [
 EXACT_LIGHTS = [SCENE_LIGHTS[0], SCENE_LIGHTS[3]]
 LIGHT_L = 1.3  # createMaterial({light_L}): the paper's L
 
-CASES = [  # id, model, oss-glsl options, mode, createMaterial options
-    ("brdf_scene", "brdf", ["--lights", "8"], "scene", {}),
-    ("bssrdf_scene", "bssrdf", ["--lights", "8"], "scene", {}),
-    ("oss_scene", "oss", ["--lights", "8"], "scene", {}),
-    ("brdf_exact", "brdf", [], "exact", {"light_L": LIGHT_L}),
-    ("bssrdf_exact", "bssrdf", [], "exact", {"light_L": LIGHT_L}),
-    ("oss_exact", "oss", [], "exact", {"light_L": LIGHT_L}),
-    ("oss_scene_aniso", "oss", ["--lights", "4", "--uniforms", "--param", "alpha_y=0.45", "--param", "rho_s=0.3"],
-     "scene", {}),
+CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material.oss.set() calls
+    ("brdf_scene", "brdf", ["--lights", "8"], "scene", {}, {}),
+    ("bssrdf_scene", "bssrdf", ["--lights", "8"], "scene", {}, {}),
+    ("oss_scene", "oss", ["--lights", "8"], "scene", {}, {}),
+    ("brdf_exact", "brdf", [], "exact", {"light_L": LIGHT_L}, {}),
+    ("bssrdf_exact", "bssrdf", [], "exact", {"light_L": LIGHT_L}, {}),
+    ("oss_exact", "oss", [], "exact", {"light_L": LIGHT_L}, {}),
+    # Anisotropic Ward (the tangent read), uniforms, and a parameter set at run time.
+    ("oss_scene_aniso", "oss", ["--lights", "4", "--uniforms", "--param", "alpha_y=0.45"], "scene", {},
+     {"rho_s": 0.35}),
+    # --lights 2: three.js's first two direct lights (its PointLights come first), the rest dropped.
+    ("bssrdf_scene_2", "bssrdf", ["--lights", "2"], "scene", {}, {}),
 ]
 MESHES = [
     {"id": "sphere", "kind": "sphere", "radius": 0.5, "segments": [128, 64], "center": [0.0, 0.0, -1.3]},
@@ -149,12 +152,12 @@ def light_dirs(lights, P):
     return dirs
 
 
-def reference(model, mode, P, N, T, t):
+def reference(model, mode, P, N, T, t, max_lights=None):
     V = -P
     if mode == "scene":
-        lights, vis, edge = core_lights(SCENE_LIGHTS, P)
+        used = SCENE_LIGHTS[:max_lights]
+        lights, vis, edge = core_lights(used, P)
         ref = model.radiance_lit(P, N, T, V, lights, visibility=vis, thickness=t)
-        used = SCENE_LIGHTS
     else:
         l = EXACT_LIGHTS[0]
         color = tuple(np.array(l["color"]) * l["intensity"])
@@ -216,9 +219,15 @@ def main():
                    check=True, stdout=subprocess.DEVNULL)
     t_head = time.time() - t0
 
-    for cid, model, opts, _mode, _o in CASES:
+    for cid, model, opts, _mode, _o, _st in CASES:
         subprocess.run([args.oss_glsl, "--target", "threejs", "--model", model, "--preset", PRESET, *opts,
                         "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
+
+    # What the three.js target refuses: one line on stderr, status 2.
+    for bad in (["--snippet"], ["--ocio-view", "Standard"]):
+        r = subprocess.run([args.oss_glsl, "--target", "threejs", *bad], capture_output=True, text=True)
+        if r.returncode != 2 or not r.stderr.startswith("oss-glsl: error: "):
+            raise SystemExit(f"FAIL: oss-glsl --target threejs {' '.join(bad)}: status {r.returncode}, {r.stderr!r}")
 
     rng = np.random.default_rng(11)
     P, N, T, t = make_points(rng)
@@ -236,8 +245,8 @@ def main():
         "raster": {"width": RASTER, "height": RASTER},
         "lights": {"scene": SCENE_LIGHTS, "exact": EXACT_LIGHTS},
         "meshes": MESHES,
-        "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o}
-                  for cid, _m, _opts, mode, o in CASES],
+        "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o, "set": st}
+                  for cid, _m, _opts, mode, o, st in CASES],
         "display": {"cases": ["brdf_scene", "bssrdf_scene", "oss_scene"], "cell": 320, "fov": 40,
                     "labels": ["Ward BRDF", "scaled dipole BSSRDF", "OSS"]},
     }
@@ -276,14 +285,15 @@ def main():
         failures.append(f"sphere normals: {nerr:.2e} > {RASTER_NORMAL:g}")
 
     print(f"{'case':<16} {'points (max rel)':>17} {'sphere p99.9/max':>20} {'head p99.9/max':>20}")
-    for cid, model_name, _opts, mode, _o in CASES:
+    for cid, model_name, opts, mode, _o, st in CASES:
         rc = report["cases"][cid]
         assert rc["model"] == model_name and rc["mode"] == mode, rc
-        mat = oss.Material(PRESET, **{k: v for k, v in rc["parameters"].items()
-                                      if k in ("alpha_x", "alpha_y", "rho_s")})
+        params = {k: v for k, v in rc["parameters"].items() if k in ("alpha_x", "alpha_y", "rho_s")}
+        mat = oss.Material(PRESET, **{**params, **st})
         model = oss.make_model(model_name, mat)
+        max_lights = int(opts[opts.index("--lights") + 1]) if "--lights" in opts else None
         got = read(work, f"{cid}_points", POINTS_W, POINTS_H)[:, :3]
-        ref, check_only = reference(model, mode, P32, N32, T32, t32)
+        ref, check_only = reference(model, mode, P32, N32, T32, t32, max_lights)
         rel_err, bad, checked = compare(cid, got, ref, check_only)
         if bad.any() or checked < 0.8 * n:
             failures.append(f"{cid} points: {bad.sum()} of {checked} beyond {TOL_REL:g} relative "
@@ -298,7 +308,7 @@ def main():
                 continue
             Pm, Nm = gp[cov, :3], unit(gn[cov, :3])
             zero = np.zeros_like(Pm)
-            refm, co = reference(model, mode, Pm, Nm, zero, np.zeros(len(Pm)))
+            refm, co = reference(model, mode, Pm, Nm, zero, np.zeros(len(Pm)), max_lights)
             rel_m, bad_m, checked_m = compare(f"{cid} {m['id']}", img[cov, :3], refm, co, rel=RASTER_REL)
             q = np.quantile(rel_m, 0.999)
             row.append(f"{q:.1e}/{rel_m.max():.1e}")

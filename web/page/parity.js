@@ -128,6 +128,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
     const t0 = performance.now();
     // Exact inputs: a plane over the whole target; the fragment reads the point at gl_FragCoord.
     const material = mod.createMaterial(c.options || {});
+    for (const [k, v] of Object.entries(c.set || {})) material.oss.set(k, v);
     material.defines.OSS_THREE_INPUTS = 1;
     material.uniforms.oss_input_position = { value: tex.position };
     material.uniforms.oss_input_normal = { value: tex.normal };
@@ -141,6 +142,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
     const t1 = performance.now();
     // Rasterised: the material on each mesh.
     const meshMaterial = mod.createMaterial(c.options || {});
+    for (const [k, v] of Object.entries(c.set || {})) meshMaterial.oss.set(k, v);
     for (const [id, m] of Object.entries(meshes)) {
       const s = new THREE.Scene();
       addLights(s, config.lights[c.mode]);
