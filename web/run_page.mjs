@@ -3,7 +3,7 @@
 // on 127.0.0.1, opens the page, calls its window.ossRun() and writes what it
 // returns into the work folder.
 //
-//   node web/run_page.mjs --work DIR [--page parity.html] [--screenshot OUT.png]
+//   node web/run_page.mjs --work DIR [--page page/parity.html (under web/)] [--screenshot OUT.png]
 //        [--width W --height H] [--chromium /usr/bin/chromium] [--timeout S]
 //
 // The page reads DIR/config.json (as /work/config.json). ossRun() returns
@@ -21,7 +21,7 @@ import puppeteer from 'puppeteer-core';
 const WEB = dirname(fileURLToPath(import.meta.url));
 
 function parseArgs(argv) {
-  const a = { page: 'parity.html', chromium: '/usr/bin/chromium', width: 960, height: 640, timeout: 300 };
+  const a = { page: 'page/parity.html', chromium: '/usr/bin/chromium', width: 960, height: 640, timeout: 300 };
   for (let i = 0; i < argv.length; ++i) {
     const k = argv[i];
     const v = () => { if (i + 1 >= argv.length) throw new Error(`${k} needs a value`); return argv[++i]; };
@@ -64,7 +64,7 @@ async function main() {
     process.exit(77);
   }
   const server = await serve(args.work);
-  const url = `http://127.0.0.1:${server.address().port}/page/${args.page}`;
+  const url = `http://127.0.0.1:${server.address().port}/${args.page}`;
   const profile = mkdtempSync(join(tmpdir(), 'oss-chromium-'));
   let browser;
   const t0 = performance.now();
@@ -91,7 +91,11 @@ async function main() {
   let status = 0;
   try {
     const page = await browser.newPage();
-    page.on('console', (m) => console.log(`page: ${m.text()}`));
+    const consoleErrors = [];
+    page.on('console', (m) => {
+      console.log(`page: ${m.text()}`);
+      if (m.type() === 'error') consoleErrors.push(m.text());
+    });
     page.on('pageerror', (e) => console.log(`page error: ${e.message}`));
     page.setDefaultTimeout(args.timeout * 1000);
     await page.goto(url, { waitUntil: 'load' });
@@ -103,15 +107,17 @@ async function main() {
     mkdirSync(out, { recursive: true });
     for (const [name, b64] of Object.entries(result.outputs || {}))
       writeFileSync(join(out, `${name}.f32`), Buffer.from(b64, 'base64'));
-    const report = { ...result.report, browser: await browser.version(), chromium_start_s: startS };
+    const report = { ...result.report, browser: await browser.version(), chromium_start_s: startS,
+      console_errors: consoleErrors };
     writeFileSync(join(out, 'report.json'), JSON.stringify(report, null, 1));
     if (args.screenshot) {
       mkdirSync(dirname(args.screenshot), { recursive: true });
       const el = await page.$('#view');
       await (el || page).screenshot({ path: args.screenshot });
     }
-    if (result.report && result.report.errors && result.report.errors.length) {
-      console.log(`run_page: the page reported errors:\n${result.report.errors.join('\n')}`);
+    const errors = [...((result.report && result.report.errors) || []), ...consoleErrors];
+    if (errors.length) {
+      console.log(`run_page: the page reported errors:\n${errors.join('\n')}`);
       status = 1;
     }
   } catch (e) {

@@ -318,6 +318,22 @@ def main():
             if np.abs(img[~cov, :3]).max() != 0.0:
                 failures.append(f"{cid} {m['id']}: light outside the mesh")
         print(f"{cid:<16} {row[0]:>17} {row[1]:>20} {row[2]:>20}")
+
+    # The README's example (web/example/main.js), as written, with its ./skin.js.
+    ex = os.path.join(work, "example")
+    os.makedirs(ex)
+    subprocess.run([args.oss_glsl, "--target", "threejs", "--model", "oss", "--preset", PRESET, "--lights", "8",
+                    "-o", os.path.join(ex, "skin.js")], check=True)
+    r = subprocess.run([node, os.path.join(web, "run_page.mjs"), "--work", ex, "--chromium", args.chromium,
+                        "--page", "example/index.html", "--width", "640", "--height", "480"])
+    if r.returncode != 0:
+        failures.append(f"the README's example: web/run_page.mjs exited with {r.returncode}")
+    else:
+        with open(os.path.join(ex, "out", "report.json")) as f:
+            lit = json.load(f)["lit"]
+        print(f"README example: {100 * lit:.1f}% of its canvas lit (the sphere; at least 10% expected)")
+        if not lit >= 0.10:
+            failures.append(f"the README's example lit {100 * lit:.1f}% of its canvas")
     print(f"total {time.time() - t0:.1f} s (page and Chromium {t_page:.1f} s)")
     if failures:
         print("FAIL:\n  " + "\n  ".join(failures))

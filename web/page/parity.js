@@ -211,7 +211,7 @@ function bench(renderer, config, modules) {
   const B = config.bench;
   renderer.setPixelRatio(1);
   renderer.setSize(B.width, B.height);
-  renderer.setClearColor(0x000000, 1);
+  renderer.setClearColor(0x000000, 0);  // alpha 0 where the sphere is not
   const gl = renderer.getContext();
   const cam = new THREE.PerspectiveCamera(B.fov, B.width / B.height, 0.1, 100);
   cam.updateMatrixWorld();
@@ -236,7 +236,7 @@ function bench(renderer, config, modules) {
   const all = new Uint8Array(B.width * B.height * 4);
   gl.readPixels(0, 0, B.width, B.height, gl.RGBA, gl.UNSIGNED_BYTE, all);
   let covered = 0;
-  for (let i = 0; i < all.length; i += 4) if (all[i] || all[i + 1] || all[i + 2]) ++covered;
+  for (let i = 3; i < all.length; i += 4) if (all[i]) ++covered;
   for (let w = 0; w < B.warmup; ++w) scenes.forEach(frame);
   const times = scenes.map(() => []);
   for (let f = 0; f < B.frames; ++f) scenes.forEach((s, i) => times[i].push(frame(s)));
