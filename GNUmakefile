@@ -91,6 +91,7 @@ bench: build
 	$(BUILD_DIR)/bench/oss_fit_bench
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/compare_numpy.py
 	$(PYTHON) bench/shader_cost.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
+	$(PYTHON) bench/shader_cost_lights.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 	$(PYTHON) bench/threejs_frame_time.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
