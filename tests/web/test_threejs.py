@@ -86,10 +86,20 @@ CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material
     # --lights 2: three.js's first two direct lights (its PointLights come first), the rest dropped.
     ("bssrdf_scene_2", "bssrdf", ["--lights", "2"], "scene", {}, {}),
 ]
+# Shadows: the DirectionalLight (SCENE_LIGHTS[3]) casts, and a plane 1 m toward it
+# from the sphere, 1.4 m wide (the sphere is 1 m across), hides all of the sphere
+# from it: there the sphere must be the core's without that light.
+_toward = np.array(SCENE_LIGHTS[3]["position"]) - np.array(SCENE_LIGHTS[3]["target"])
+_toward /= np.linalg.norm(_toward)
+SHADOW_CASES = ("oss_scene", "bssrdf_scene")
 MESHES = [
     {"id": "sphere", "kind": "sphere", "radius": 0.5, "segments": [128, 64], "center": [0.0, 0.0, -1.3]},
     {"id": "head", "kind": "gltf", "url": "/work/head.glb", "height": 0.6, "center": [0.0, 0.0, -1.0]},
 ]
+
+
+SHADOW = {"mesh": "sphere", "light": 3, "occluder": {
+    "center": list(np.array(MESHES[0]["center"]) + 1.0 * _toward), "normal": list(_toward), "size": 1.4}}
 
 
 def skip(reason):
@@ -245,7 +255,8 @@ def main():
         "raster": {"width": RASTER, "height": RASTER},
         "lights": {"scene": SCENE_LIGHTS, "exact": EXACT_LIGHTS},
         "meshes": MESHES,
-        "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o, "set": st}
+        "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o, "set": st,
+                   **({"shadow": SHADOW} if cid in SHADOW_CASES else {})}
                   for cid, _m, _opts, mode, o, st in CASES],
         "display": {"cases": ["brdf_scene", "bssrdf_scene", "oss_scene"], "cell": 320, "fov": 40,
                     "labels": ["Ward BRDF", "scaled dipole BSSRDF", "OSS"]},
@@ -317,6 +328,18 @@ def main():
                                 f"largest {rel_m.max():.2e} (limit {RASTER_MAX_REL:g}) over {checked_m} pixels")
             if np.abs(img[~cov, :3]).max() != 0.0:
                 failures.append(f"{cid} {m['id']}: light outside the mesh")
+            if cid in SHADOW_CASES and m["id"] == SHADOW["mesh"]:
+                shadowed = read(work, f"{cid}_{m['id']}_shadowed", RASTER, RASTER)
+                lights, vis, edge = core_lights(SCENE_LIGHTS, Pm)
+                vis[:, SHADOW["light"]] = 0.0
+                refs = np.asarray(model.radiance_lit(Pm, Nm, zero, -Pm, lights, visibility=vis,
+                                                     thickness=np.zeros(len(Pm))))
+                rel_s, bad_s, checked_s = compare(f"{cid} shadowed", shadowed[cov, :3], refs, co, rel=RASTER_REL)
+                qs = np.quantile(rel_s, 0.999)
+                dimmer = np.mean(shadowed[cov, :3]) / np.mean(img[cov, :3])
+                row[-1] += f"; shadowed {qs:.1e}/{rel_s.max():.1e} ({dimmer:.2f}x)"
+                if not (qs <= RASTER_REL and rel_s.max() <= RASTER_MAX_REL):
+                    failures.append(f"{cid} shadowed sphere: 99.9% quantile {qs:.2e}, largest {rel_s.max():.2e}")
         print(f"{cid:<16} {row[0]:>17} {row[1]:>20} {row[2]:>20}")
 
     # The README's example (web/example/main.js), as written, with its ./skin.js.

@@ -150,6 +150,26 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
       mesh.position.set(...m.center);
       s.add(mesh);
       outputs[`${c.id}_${id}`] = toBase64(render(renderer, s, cam, rasterTarget));
+      if (c.shadow && id === c.shadow.mesh) {
+        // The same with three.js's shadow map: light c.shadow.light casts, an occluder
+        // (seen by the shadow camera only, layer 1) hides the mesh from it.
+        renderer.shadowMap.enabled = true;
+        const light = s.children.filter((o) => o.isLight)[c.shadow.light];
+        light.castShadow = true;
+        light.shadow.mapSize.set(1024, 1024);
+        light.shadow.camera.layers.enable(1);
+        mesh.receiveShadow = true;
+        const o = c.shadow.occluder;
+        const occluder = new THREE.Mesh(new THREE.PlaneGeometry(o.size, o.size),
+          new THREE.MeshBasicMaterial({ side: THREE.DoubleSide }));
+        occluder.position.set(...o.center);
+        occluder.lookAt(new THREE.Vector3(...o.center).add(new THREE.Vector3(...o.normal)));
+        occluder.castShadow = true;
+        occluder.layers.set(1);
+        s.add(occluder);
+        outputs[`${c.id}_${id}_shadowed`] = toBase64(render(renderer, s, cam, rasterTarget));
+        renderer.shadowMap.enabled = false;
+      }
     }
     report.cases[c.id] = { module: c.module, points_ms: t1 - t0, meshes_ms: performance.now() - t1,
       parameters: mod.parameters, inputs: mod.inputs, model: mod.model, mode: mod.mode,
