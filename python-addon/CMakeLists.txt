@@ -71,18 +71,27 @@ set(OSS_BLENDER_VERSION ${OSS_BLENDER_VERSION} PARENT_SCOPE)
 # The script sets PYTHONPATH and runs Debian's Python (the one with
 # OpenImageIO); the workers run `blender` (or --blender).
 #   in the build: the source tree and this build's module;
+# oss-fit (oss_compare.fit_cli) is the same script with another entry point.
 set(OSS_COMPARE_PYTHONPATH "${CMAKE_CURRENT_SOURCE_DIR}:${PROJECT_BINARY_DIR}/plugin")
-configure_file(oss-compare.in ${PROJECT_BINARY_DIR}/bin/oss-compare @ONLY
-               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+foreach(entry "oss-compare;oss_compare.cli" "oss-fit;oss_compare.fit_cli")
+  list(GET entry 0 OSS_SCRIPT)
+  list(GET entry 1 OSS_ENTRY)
+  configure_file(oss-compare.in ${PROJECT_BINARY_DIR}/bin/${OSS_SCRIPT} @ONLY
+                 FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endforeach()
 #   installed: <prefix>/share/oss-material/python/{oss_compare,oss_material}
 #   (the native module inside oss_material) and <prefix>/share/oss-material/scenes,
 #   found from the script's own location, so the prefix can move.
 set(OSS_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/oss-material)
 file(RELATIVE_PATH share_from_bin /${CMAKE_INSTALL_BINDIR} /${OSS_SHARE_DIR}/python)
 set(OSS_COMPARE_PYTHONPATH "$here/${share_from_bin}")
-configure_file(oss-compare.in ${CMAKE_CURRENT_BINARY_DIR}/oss-compare.install @ONLY)
-install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/oss-compare.install DESTINATION ${CMAKE_INSTALL_BINDIR}
-        RENAME oss-compare COMPONENT oss-compare)
+foreach(entry "oss-compare;oss_compare.cli" "oss-fit;oss_compare.fit_cli")
+  list(GET entry 0 OSS_SCRIPT)
+  list(GET entry 1 OSS_ENTRY)
+  configure_file(oss-compare.in ${CMAKE_CURRENT_BINARY_DIR}/${OSS_SCRIPT}.install @ONLY)
+  install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/${OSS_SCRIPT}.install DESTINATION ${CMAKE_INSTALL_BINDIR}
+          RENAME ${OSS_SCRIPT} COMPONENT oss-compare)
+endforeach()
 install(DIRECTORY oss_compare oss_material DESTINATION ${OSS_SHARE_DIR}/python COMPONENT oss-compare
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(FILES $<TARGET_FILE:oss_python> DESTINATION ${OSS_SHARE_DIR}/python/oss_material COMPONENT oss-compare)

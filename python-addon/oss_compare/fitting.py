@@ -136,7 +136,8 @@ def errors(native, model, material, data, gain=1.0):
     return native.fit_errors(model, material, **_arguments(native, data), gain=gain)
 
 
-def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=print, max_points=MAX_POINTS):
+def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=print, max_points=MAX_POINTS,
+             out_dir=None):
     """Fits each model of `models` (scene-lit) to the run in job.out, writes
     out/fit/<model>-fitted.json, and returns {row: {"file", "name", "values",
     "fit"}} as job.preset_file_materials holds them."""
@@ -160,10 +161,11 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
                    "free": r["free"], "start": r["start"], "values": r["values"],
                    "train_frames": list(train_frames), "held_out_frames": list(held_out),
                    "train": r["rmse"], "held_out": held, "unfitted": before,
+                   "initial_cost": r["initial_cost"], "cost": r["cost"],
                    "iterations": r["iterations"], "converged": r["converged"], "seconds": r["seconds"],
                    "termination": r["termination"]}
         row = fitted_row(model)
-        path = preset_path(job.out, row)
+        path = os.path.join(out_dir, f"{row}.json") if out_dir else preset_path(job.out, row)
         os.makedirs(os.path.dirname(path), exist_ok=True)
         name = f"{base} {model} fitted"
         native.save_preset_file(path, fitted, model, "scene", name=name, base_preset=base, fit=summary)

@@ -16,6 +16,12 @@ if(OSS_BLENDER AND TARGET oss_python)
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
   set_tests_properties(batch.compare PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
                        TIMEOUT 1200 RUN_SERIAL TRUE)
+  # --fit and oss-fit: captures, preset files, fitted rows, held-out frames, regions.
+  add_test(NAME batch.fit
+           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_compare.py)
+  set_tests_properties(batch.fit PROPERTIES
+                       ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
+                       TIMEOUT 900 RUN_SERIAL TRUE)
   # kill -9, bad inputs, a .blend of random bytes, a full disk (simulated with /dev/full).
   add_test(NAME batch.hardening
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py)
