@@ -52,9 +52,9 @@ def main():
                 subprocess.run([args.oss_glsl, "--target", "threejs", "--model", model, "--preset", "skin1", *opts,
                                 "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
                 cases.append({"id": cid, "module": f"/work/modules/{cid}.js", "mode": lights})
-        # Vertical field of view 45 degrees; a unit sphere 2.175 away covers 69% of a 16:9 frame.
+        # Vertical field of view 45 degrees; a unit sphere 2.086 away covers 69% of a 16:9 frame.
         config = {"cases": cases, "meshes": [], "lights": {"key": [KEY], "four": FOUR},
-                  "bench": {"width": 1920, "height": 1080, "fov": 45, "distance": 2.175, "segments": [320, 161],
+                  "bench": {"width": 1920, "height": 1080, "fov": 45, "distance": 2.086, "segments": [320, 161],
                             "frames": args.frames, "warmup": 2}}
         with open(os.path.join(work, "config.json"), "w") as f:
             json.dump(config, f)

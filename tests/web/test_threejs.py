@@ -71,7 +71,10 @@ SCENE_LIGHTS = [
 ]
 # The exact mode: the first PointLight is the key light; the DirectionalLight is not read.
 EXACT_LIGHTS = [SCENE_LIGHTS[0], SCENE_LIGHTS[3]]
+# --light directional: the first DirectionalLight is the key light, at light_distance.
+EXACT_DIR_LIGHTS = [SCENE_LIGHTS[3], SCENE_LIGHTS[0]]
 LIGHT_L = 1.3  # createMaterial({light_L}): the paper's L
+LIGHT_DISTANCE = 1.7  # createMaterial({light_distance}), scene units
 
 CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material.oss.set() calls
     ("brdf_scene", "brdf", ["--lights", "8"], "scene", {}, {}),
@@ -80,6 +83,10 @@ CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material
     ("brdf_exact", "brdf", [], "exact", {"light_L": LIGHT_L}, {}),
     ("bssrdf_exact", "bssrdf", [], "exact", {"light_L": LIGHT_L}, {}),
     ("oss_exact", "oss", [], "exact", {"light_L": LIGHT_L}, {}),
+    ("oss_exact_dir", "oss", ["--light", "directional"], "exact_dir",
+     {"light_L": LIGHT_L, "light_distance": LIGHT_DISTANCE}, {}),
+    ("brdf_exact_dir", "brdf", ["--light", "directional"], "exact_dir",
+     {"light_L": LIGHT_L, "light_distance": LIGHT_DISTANCE}, {}),
     # Anisotropic Ward (the tangent read), uniforms, and a parameter set at run time.
     ("oss_scene_aniso", "oss", ["--lights", "4", "--uniforms", "--param", "alpha_y=0.45"], "scene", {},
      {"rho_s": 0.35}),
@@ -94,7 +101,7 @@ _toward /= np.linalg.norm(_toward)
 SHADOW_CASES = ("oss_scene", "bssrdf_scene")
 MESHES = [
     {"id": "sphere", "kind": "sphere", "radius": 0.5, "segments": [128, 64], "center": [0.0, 0.0, -1.3]},
-    {"id": "head", "kind": "gltf", "url": "/work/head.glb", "height": 0.6, "center": [0.0, 0.0, -1.0]},
+    {"id": "head", "kind": "gltf", "url": "/work/head.glb", "height": 0.6, "center": [0.0, 0.0, -0.6]},
 ]
 
 
@@ -168,10 +175,19 @@ def reference(model, mode, P, N, T, t, max_lights=None):
         used = SCENE_LIGHTS[:max_lights]
         lights, vis, edge = core_lights(used, P)
         ref = model.radiance_lit(P, N, T, V, lights, visibility=vis, thickness=t)
-    else:
+    elif mode == "exact":
         l = EXACT_LIGHTS[0]
         color = tuple(np.array(l["color"]) * l["intensity"])
         ref = model.radiance(P, N, T, V, tuple(l["position"]), light_color=color, L=LIGHT_L, thickness=t)
+        edge = np.zeros(len(P), bool)
+        used = [l]
+    else:  # exact_dir: the core's point light at P + distance x (toward the light), per point
+        l = EXACT_DIR_LIGHTS[0]
+        color = tuple(np.array(l["color"]) * l["intensity"])
+        toward = unit(np.array(l["position"]) - np.array(l["target"]))
+        ref = np.array([model.radiance(P[i], N[i], T[i], V[i], tuple(P[i] + LIGHT_DISTANCE * toward),
+                                       light_color=color, L=LIGHT_L, thickness=t[i:i + 1])
+                        for i in range(len(P))])
         edge = np.zeros(len(P), bool)
         used = [l]
     grazing = np.abs(np.sum(N * unit(V), axis=1)) < MIN_COS
@@ -253,12 +269,13 @@ def main():
         "points": {"width": POINTS_W, "height": POINTS_H, "position": "points_position.f32",
                    "normal": "points_normal.f32", "tangent": "points_tangent.f32"},
         "raster": {"width": RASTER, "height": RASTER},
-        "lights": {"scene": SCENE_LIGHTS, "exact": EXACT_LIGHTS},
+        "lights": {"scene": SCENE_LIGHTS, "exact": EXACT_LIGHTS, "exact_dir": EXACT_DIR_LIGHTS},
         "meshes": MESHES,
         "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o, "set": st,
                    **({"shadow": SHADOW} if cid in SHADOW_CASES else {})}
                   for cid, _m, _opts, mode, o, st in CASES],
         "display": {"cases": ["brdf_scene", "bssrdf_scene", "oss_scene"], "cell": 320, "fov": 40,
+                    "centers": {"head": [0.0, 0.0, -1.0], "sphere": [0.0, 0.0, -1.6]},
                     "labels": ["Ward BRDF", "scaled dipole BSSRDF", "OSS"]},
     }
     with open(os.path.join(work, "config.json"), "w") as f:
@@ -298,7 +315,7 @@ def main():
     print(f"{'case':<16} {'points (max rel)':>17} {'sphere p99.9/max':>20} {'head p99.9/max':>20}")
     for cid, model_name, opts, mode, _o, st in CASES:
         rc = report["cases"][cid]
-        assert rc["model"] == model_name and rc["mode"] == mode, rc
+        assert rc["model"] == model_name and rc["mode"] == mode.split("_")[0], rc
         params = {k: v for k, v in rc["parameters"].items() if k in ("alpha_x", "alpha_y", "rho_s")}
         mat = oss.Material(PRESET, **{**params, **st})
         model = oss.make_model(model_name, mat)

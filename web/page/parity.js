@@ -206,7 +206,7 @@ function display(renderer, config, modules, meshes) {
       const s = new THREE.Scene();
       addLights(s, config.lights[c.mode]);
       const mesh = new THREE.Mesh(meshes[meshId].geometry, modules[caseId].createMaterial(c.options || {}));
-      mesh.position.set(...meshes[meshId].center);
+      mesh.position.set(...((D.centers && D.centers[meshId]) || meshes[meshId].center));
       s.add(mesh);
       const x = col * D.cell, y = (1 - row) * D.cell;  // WebGL's origin: bottom left
       renderer.setViewport(x, y, D.cell, D.cell);
