@@ -232,23 +232,23 @@ def regions(P, frame_matrix, rest_matrix, spheres):
 def capture(scene, objects, lights, path, folder, frame, region_spheres=(), region_object=None, rest_matrix=None):
     """Renders and traces frame `frame`'s data into `path` (.npz, written
     under a temporary name and renamed when complete). lights: light objects.
-    Cycles at one sample per pixel through the pixel's centre (filter width
-    0.01), no bounces: each pixel's inputs are those of its centre."""
+    Cycles at one sample per pixel through the pixel's centre (a box filter
+    0.01 wide), no bounces: each pixel's inputs are those of its centre."""
     import numpy as np
     from oss_material import compat, lights as oss_lights
     scene.frame_set(frame)
     r, c = scene.render, scene.cycles
-    saved = (r.engine, r.filepath, c.samples, c.max_bounces, c.use_denoising, r.filter_size,
-             r.film_transparent)
+    saved = (r.engine, r.filepath, c.samples, c.max_bounces, c.use_denoising, c.pixel_filter_type,
+             c.filter_width, r.film_transparent)
     c.samples, c.max_bounces, c.use_denoising = 1, 0, False
-    r.filter_size, r.film_transparent = 0.01, True
+    c.pixel_filter_type, c.filter_width, r.film_transparent = "BOX", 0.01, True
     ranges = scene_ranges(objects)
     names = ("P", "N", "T", "V", "thickness")
     try:
         inputs, alpha = render_inputs(scene, compat.CYCLES, objects, folder, names, ranges)
     finally:
-        (r.engine, r.filepath, c.samples, c.max_bounces, c.use_denoising, r.filter_size,
-         r.film_transparent) = saved
+        (r.engine, r.filepath, c.samples, c.max_bounces, c.use_denoising, c.pixel_filter_type,
+         c.filter_width, r.film_transparent) = saved
     w, h = r.resolution_x * r.resolution_percentage // 100, r.resolution_y * r.resolution_percentage // 100
     index = np.flatnonzero(alpha >= 0.999)
     P, N, T, V = (inputs[k][index] for k in "PNTV")
