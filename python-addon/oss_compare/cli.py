@@ -111,6 +111,9 @@ def parse_args(argv):
     ap.add_argument("--fit-frames", dest="fit_frames",
                     help="with --fit: the training frames (default every other frame from the first); the "
                          "others are held out")
+    ap.add_argument("--reference-cache", dest="reference_cache", metavar="DIR",
+                    help="keep each rendered ground truth in DIR under a hash of its scene, frame, camera, "
+                         "resolution, samples, material and Blender, and reuse it in later runs")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap.parse_args(argv)
 
@@ -408,6 +411,12 @@ def check_cluster_args(args, job):
             if value is not None:
                 raise jobs.JobError(f"{opt} needs --scheduler (it tunes the Dask backend)")
         return
+    if job.fit:
+        raise jobs.JobError("--fit renders on this machine (its captures and fit run between two render passes): "
+                            "run it without --scheduler")
+    if args.reference_cache:
+        raise jobs.JobError("--reference-cache needs the local Blender (its version is in the key): run it "
+                            "without --scheduler")
     try:
         from . import cluster
     except ImportError as exc:
@@ -506,6 +515,35 @@ def note_failures(job, failures):
         report._write_text(index, text[:cut] + section + text[cut:] if cut >= 0 else text + section)
 
 
+def _cached_references(job, args, images):
+    """--reference-cache: {frame: key} of the run's ground truths, each
+    restored from the cache when it is there and missing here."""
+    if not args.reference_cache or args.scheduler is not None or "groundtruth" not in job.models:
+        return {}
+    from . import refcache
+    from oss_material.native import load
+    preset = job.preset or ("white_coated" if job.scene == "character-white" else "skin1")
+    optics = load().Material(preset).to_dict()
+    keys = {}
+    for e, m, f, path in images:
+        if m != "groundtruth":
+            continue
+        keys[f] = refcache.key(job, f, args.blender, SCENES_DIR, optics)
+        if not is_complete(path) and refcache.restore(args.reference_cache, keys[f], path,
+                                                      jobs.halves_paths(path), os.path.join(job.out, "timings.jsonl")):
+            print(f"oss-compare: ground truth of frame {f} from the reference cache ({keys[f]})", flush=True)
+    return keys
+
+
+def _store_references(cache, job, keys, rendered):
+    """--reference-cache: keeps each ground truth this run rendered."""
+    from . import refcache, report
+    timings = {(r["model"], r["frame"]): r for r in report._log(job) if "kind" not in r}
+    for e, m, f, path in rendered:
+        if m == "groundtruth" and f in keys and is_complete(path) and (m, f) in timings:
+            refcache.store(cache, keys[f], path, jobs.halves_paths(path), timings[(m, f)])
+
+
 def _render(job, args, todo, progress, failures, timing_log):
     if not todo:
         return None
@@ -552,6 +590,7 @@ def _run(job, args):
     if removed:
         print(f"oss-compare: removed {len(removed)} temporary file(s) of an earlier, killed run", flush=True)
     images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]
+    references = _cached_references(job, args, images)
     todo = [i for i in images if not is_complete(i[3])]
     print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
     progress = Progress(len(images), len(images) - len(todo))
@@ -559,6 +598,7 @@ def _run(job, args):
     timing_log = os.path.join(job.out, "timings.jsonl")
     fitted = [i for i in todo if i[1].endswith(jobs.FITTED)]
     code = _render(job, args, [i for i in todo if i not in fitted], progress, failures, timing_log)
+    _store_references(args.reference_cache, job, references, todo)
     if code is None and job.fit:
         code = _fit(job, images, fitted, failures)
         if code is None:

@@ -102,6 +102,12 @@ class Job:
                 "fit_frames": list(self.fit_frames)}
 
 
+def halves_paths(path):
+    """The two independent half-sample renders behind a ground-truth image."""
+    folder, name = os.path.split(path)
+    return [os.path.join(folder, "halves", name.replace(".exr", f"_{h}.exr")) for h in "ab"]
+
+
 MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned into a range
 
 

@@ -12,6 +12,8 @@ import statistics
 
 import numpy as np
 
+from .job import halves_paths
+
 from oss_material.native import load as _load_native  # the add-on's guarded import, bpy-free
 
 # The OCIO config of Debian's Blender, as the core's GLSL export knows it.
@@ -299,8 +301,7 @@ def build(job):
                     diff = np.clip(np.abs(img[:, :, :3] - truth[:, :, :3]) * DIFF_GAIN, 0, 1)
                     write_png(os.path.join(out, "diff", name), to_display(np.dstack([diff, np.ones(diff.shape[:2])])))
         if truth is not None:
-            folder, name = os.path.split(truth_path)
-            halves = [os.path.join(folder, "halves", name.replace(".exr", f"_{h}.exr")) for h in "ab"]
+            halves = halves_paths(truth_path)
             if all(os.path.exists(h) for h in halves):
                 a, b = load(halves[0]), load(halves[1])
                 mask = truth[:, :, 3] > 0.5

@@ -266,17 +266,12 @@ def _render(scene, path):
     return seconds
 
 
-def halves_paths(path):
-    """The two independent half-sample renders behind a ground-truth image."""
-    folder, name = os.path.split(path)
-    return [os.path.join(folder, "halves", name.replace(".exr", f"_{h}.exr")) for h in "ab"]
-
-
 def _render_groundtruth(scene, path, samples):
     """Two renders of samples/2 with different seeds, averaged; the halves stay
     beside it so that the report can measure the residual noise."""
     import numpy as np
     import OpenImageIO as oiio
+    from oss_compare.job import halves_paths
     halves = halves_paths(path)
     os.makedirs(os.path.dirname(halves[0]), exist_ok=True)
     scene.cycles.samples = max(1, samples // 2)

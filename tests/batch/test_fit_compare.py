@@ -118,3 +118,21 @@ def test_bad_fit_options(tmp_path, args, message):
     p = run(OSS_COMPARE, *TINY, *args, "--out", str(tmp_path / "bad"), check=False)
     assert p.returncode == 2 and message in p.stderr, p.stderr
     assert not os.path.exists(tmp_path / "bad" / "exr")
+
+
+def test_reference_cache(tmp_path):
+    """A ground truth rendered once is restored, bit for bit, into another
+    run's folder; another sample count is another key."""
+    cache = str(tmp_path / "cache")
+    base = ["--scene", "character", "--models", "groundtruth", "--frames", "1", "--resolution", "32x18",
+            "--groundtruth-samples", "4", "--reference-cache", cache]
+    first = run(OSS_COMPARE, *base, "--out", str(tmp_path / "a"))
+    assert "reference cache" not in first.stdout and len(os.listdir(cache)) == 1
+    second = run(OSS_COMPARE, *base, "--out", str(tmp_path / "b"))
+    assert "ground truth of frame 1 from the reference cache" in second.stdout and "[1/1]" not in second.stdout
+    for rel in ("exr/groundtruth_cycles_0001.exr", "exr/halves/groundtruth_cycles_0001_a.exr"):
+        assert open(tmp_path / "a" / rel, "rb").read() == open(tmp_path / "b" / rel, "rb").read()
+    timing = [json.loads(ln) for ln in open(tmp_path / "b" / "timings.jsonl") if '"model"' in ln]
+    assert timing[0]["cached"] is True and timing[0]["seconds"] > 0
+    third = run(OSS_COMPARE, *base[:-3], "8", "--reference-cache", cache, "--out", str(tmp_path / "c"))
+    assert "reference cache" not in third.stdout and len(os.listdir(cache)) == 2
