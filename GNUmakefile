@@ -8,6 +8,10 @@
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
 #   make docs-images  deps + build + docs/scene_lit_character.png and docs/threejs.png, the README's pictures
 #   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
+#   make assets  deps + the module + BUILD_DIR/assets, the asset library of the presets with
+#                EEVEE previews (tools/make_assets.py; `make addon` then carries it)
+#   make screenshots  the README's pictures of the panel, the node and the Asset Browser
+#                (docs/ui_*.png; tools/screenshots.py in Blender under Xvfb)
 #   make test-blenders  the smoke render, a tiny oss-compare and the Blender tests on Blender
 #                       4.3 and 5.2 (root; cached Debian chroots, tools/blender-chroot; run by
 #                       make test as root)
@@ -29,7 +33,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
 
-.PHONY: all deps build test demo bench addon docs-images readme test-blenders clean
+.PHONY: all deps build test demo bench addon docs-images readme test-blenders clean assets screenshots
 
 all: build
 
@@ -140,6 +144,26 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 readme: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/readme_tables.py README.md
 
+# The asset library (README "The asset library"): every preset in every model,
+# and every fitted preset file presets/fitted/*.json, as a material asset with a
+# preview rendered in EEVEE on a shader ball. The add-on's packages carry it
+# (python-addon/package.cmake), so the zip is made again after it.
+ASSETS_DIR := $(abspath $(BUILD_DIR))/assets
+ADDON_PYTHONPATH = $(CURDIR)/python-addon:$(abspath $(BUILD_DIR))/plugin
+assets: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target oss_python
+	rm -f $(BUILD_DIR)/python-addon/oss_material-*.zip
+	PYTHONPATH=$(ADDON_PYTHONPATH) blender -b --factory-startup --python-use-system-env --python-exit-code 1 \
+	  --python tools/make_assets.py -- --out $(ASSETS_DIR)
+
+# The README's screenshots (docs/ui_panel.png, docs/ui_node.png,
+# docs/ui_asset_browser.png): Blender with a window under Xvfb.
+screenshots: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target oss_python
+	test -f $(ASSETS_DIR)/oss_material_assets.blend || $(MAKE) --no-print-directory assets
+	PYTHONPATH=$(ADDON_PYTHONPATH) xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup \
+	  --python-use-system-env --python tools/screenshots.py -- --assets $(ASSETS_DIR) --out $(CURDIR)/docs
+
 # The add-on's two packages, in dist/:
 # - oss_material-VERSION.zip, the legacy add-on for Blender 3.4 (Preferences >
 #   Add-ons > Install...), with this build's native module (Python 3.11);
@@ -185,7 +209,8 @@ addon-extension: $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES))
 	  $(ADDON_MODULES_DIR)/
 	$(BLENDER_CHROOT) run trixie -- cmake -DKIND=extension -DVERSION=$(ADDON_VERSION) -DBLENDER=blender \
 	  -DOUTPUT=$(CURDIR)/$(ADDON_EXTENSION) -DSTAGE=$(CURDIR)/build-trixie/python-addon/dist_extension_stage \
-	  -DMODULES=$$(ls -d $(CURDIR)/$(ADDON_MODULES_DIR)/oss.cpython-*.so | paste -sd:) -P python-addon/package.cmake
+	  -DMODULES=$$(ls -d $(CURDIR)/$(ADDON_MODULES_DIR)/oss.cpython-*.so | paste -sd:) -DASSETS=$(ASSETS_DIR) \
+	  -P python-addon/package.cmake
 	$(BLENDER_CHROOT) run sid -- blender --factory-startup --command extension validate $(CURDIR)/$(ADDON_EXTENSION)
 	@echo "make addon: $(ADDON_EXTENSION) (Blender 4.2 and later: Preferences > Get Extensions > Install from Disk;" \
 	  "native modules: $$(cd $(ADDON_MODULES_DIR) && ls oss.cpython-*.so | paste -sd' ' | sed 's/ /, /g'))"

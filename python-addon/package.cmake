@@ -76,6 +76,13 @@ foreach(rel IN LISTS sources)
   file(COPY ${ADDON_DIR}/oss_material/${rel} DESTINATION ${root}/${dir})
 endforeach()
 file(COPY ${MODULES} DESTINATION ${root})
+# ASSETS (optional): the asset library `make assets` built (tools/make_assets.py:
+# oss_material_assets.blend, blender_assets.cats.txt), carried as assets/ (the
+# add-on's Register OSS Asset Library finds it there); skipped when not built.
+if(DEFINED ASSETS AND EXISTS "${ASSETS}/oss_material_assets.blend")
+  file(COPY ${ASSETS}/oss_material_assets.blend ${ASSETS}/blender_assets.cats.txt DESTINATION ${root}/assets)
+  message(STATUS "package.cmake: with the asset library ${ASSETS}")
+endif()
 
 get_filename_component(output_dir ${OUTPUT} DIRECTORY)
 get_filename_component(output_name ${OUTPUT} NAME)

@@ -45,10 +45,12 @@ def register():
     import bpy
     from .native import load
     load()  # one clear ImportError when the native module is missing
-    from . import lights, operators, thickness, ui
-    for cls in operators.CLASSES + thickness.CLASSES + ui.CLASSES:
+    from . import assets, inputs, lights, operators, thickness, ui
+    for cls in operators.CLASSES + thickness.CLASSES + assets.CLASSES + ui.CLASSES:
         bpy.utils.register_class(cls)
     lights.register()
+    assets.register()  # binds materials dragged in from the asset library
+    inputs.register()  # Material.oss_mean_free_path
     props = _scene_properties()
     assert tuple(props) == SCENE_PROPERTIES
     for name, prop in props.items():
@@ -61,11 +63,13 @@ def unregister():
     if not _registered:
         return
     import bpy
-    from . import lights, operators, thickness, ui
+    from . import assets, inputs, lights, operators, thickness, ui
     for name in reversed(SCENE_PROPERTIES):
         delattr(bpy.types.Scene, name)
+    inputs.unregister()
+    assets.unregister()
     lights.unregister()
-    for cls in reversed(operators.CLASSES + thickness.CLASSES + ui.CLASSES):
+    for cls in reversed(operators.CLASSES + thickness.CLASSES + assets.CLASSES + ui.CLASSES):
         bpy.utils.unregister_class(cls)
     _registered = False
 SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_mode", "oss_preset")

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import export, lights, material as materials
+from . import export, inputs, lights, material as materials
 from .native import load
 from .nodes import group as groups
 
@@ -40,6 +40,7 @@ class OSS_PT_material(bpy.types.Panel):
         op = col.operator("oss.assign_preset_file", text="Assign from Preset File...", icon="FILE_FOLDER")
         op.light = scene.oss_light.name if scene.oss_light else ""
         col.operator("oss.bake_thickness", icon="MOD_THICKNESS")
+        col.operator("oss.register_asset_library", icon="ASSET_MANAGER")
 
         obj = context.object
         mat = obj.active_material if obj else None
@@ -71,6 +72,7 @@ class OSS_PT_material(bpy.types.Panel):
         box.operator("oss.export_glsl", icon="EXPORT")
         box.operator("oss.save_preset_file", icon="FILE_TICK")
         box.operator("oss.check_material", icon="CHECKMARK")
+        inputs.draw(layout.box(), mat, node)
 
 
-CLASSES = (OSS_MT_presets, OSS_PT_material)
+CLASSES = inputs.CLASSES + (OSS_MT_presets, OSS_PT_material)

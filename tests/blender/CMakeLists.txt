@@ -53,6 +53,24 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_inputs.py)
   set_tests_properties(blender.hostile_inputs PROPERTIES ENVIRONMENT "${module_env}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
+  # Readable inputs and the asset library (issue 12). blender.assets_library
+  # builds the library small (32 px previews, 1 sample; `make assets` makes the
+  # real one) for blender.assets, which checks it and renders every asset in a
+  # Blender without the add-on.
+  add_test(NAME blender.labels
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_labels.py)
+  add_test(NAME blender.assets_library
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${PROJECT_SOURCE_DIR}/tools/make_assets.py --
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/assets --size 32 --samples 1)
+  add_test(NAME blender.assets
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_assets.py)
+  set_tests_properties(blender.assets_library PROPERTIES FIXTURES_SETUP oss_assets)
+  set_tests_properties(blender.assets PROPERTIES FIXTURES_REQUIRED oss_assets)
+  set_tests_properties(blender.labels blender.assets_library blender.assets PROPERTIES
+                       ENVIRONMENT "${module_env};OSS_ASSETS_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
   add_test(NAME blender.addon_zip_install
            COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts
