@@ -9,11 +9,35 @@
 #define OSS_PI 3.14159265358979
 #define OSS_INV_PI 0.318309886183791
 
+// Products of non-negative factors: plain in highp; in mediump capped at
+// OSS_MEDIUMP_MAX without any intermediate above it: min(a, MAX / max(b, 1)) b
+// is at most MAX whether b is below 1 or not, and MAX / max(b, 1) <= MAX.
+// (Radiance past 16384 is white in every display view, and an engine's
+// exposure that needs more should export highp.)
+#ifdef OSS_MEDIUMP
+float oss_mul_capped(float a, float b) { return min(a, OSS_MEDIUMP_MAX / max(b, 1.0)) * b; }
+vec3 oss_mul_capped(vec3 a, float b) { return min(a, vec3(OSS_MEDIUMP_MAX / max(b, 1.0))) * b; }
+vec3 oss_mul_capped(vec3 a, vec3 b) { return min(a, OSS_MEDIUMP_MAX / max(b, vec3(1.0))) * b; }
+#define OSS_MUL(a, b) oss_mul_capped(a, b)
+#else
+#define OSS_MUL(a, b) ((a) * (b))
+#endif
+
 // Normalises v; a zero vector, which has no direction, yields `fallback`
 // instead of 0/0 = NaN.
 vec3 oss_safe_normalize(vec3 v, vec3 fallback) {
+#ifdef OSS_MEDIUMP
+  // Range reduction: v is first divided by its largest component, so that
+  // dot(v, v) lies in [1, 3] (a view vector 300 units long has |v|^2 = 9e4,
+  // past fp16's 65504, and one of 5 mm has 2.5e-5, below its normal range).
+  float m = max(max(abs(v.x), abs(v.y)), abs(v.z));
+  if (!(m > OSS_MIN_LEN)) return fallback;
+  v = v * (1.0 / m);
+  return v * inversesqrt(dot(v, v));
+#else
   float len2 = dot(v, v);
   return len2 > OSS_MIN_LEN2 ? v * inversesqrt(len2) : fallback;
+#endif
 }
 
 // Unpolarised Fresnel reflectance of a smooth dielectric boundary, light

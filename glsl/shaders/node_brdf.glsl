@@ -11,6 +11,7 @@ void node_oss_brdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS, v
   radiance = vec3(0.0);
   if (NoL > 0.0) {  // both terms carry the cosine NoL
     float fw = oss_ward_term(N, T, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
-    radiance = light_color * (light_L * NoL) * (oss_albedo * OSS_INV_PI + fw);
+    // Capped products (OSS_MUL): plain in highp, within fp16's range in mediump.
+    radiance = OSS_MUL(OSS_MUL(oss_albedo * OSS_INV_PI + fw, light_L * NoL), light_color);
   }
 }

@@ -12,7 +12,10 @@ void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickne
   vec3 front = ((1.0 - oss_Fdr_eta) * oss_fresnel_transmittance(dot(N, V), oss_eta) * OSS_INV_PI) *
                oss_R_d_total;
   // A negative or NaN thickness (a broken bake) counts as 0, as in the core.
-  float t_mm = thickness > 0.0 ? thickness * oss_mm_per_unit : 0.0;
+  // In highp, and capped at OSS_R_D_MAX_R (as oss_R_d caps r) before it becomes
+  // oss_R_d's mediump argument: thickness * mm_per_unit may pass 65504.
+  OSS_HIGHP float t_mm = thickness > 0.0 ? thickness : 0.0;
+  t_mm = min(t_mm * oss_mm_per_unit, OSS_R_D_MAX_R);
   // The falloff R_d(t_mm)/R_d(0), alpha' cancelled (core R_d_falloff): oss_R_d_0
   // is the profile at 0 for alpha' = 1, > 0 since sigma_t' >= 1e-3 (the core).
   vec3 back = front * oss_R_d(vec3(1.0), oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;

@@ -23,7 +23,10 @@ void node_oss_oss_thickness(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thic
                             OSS_LIGHT_PARAMS, vec3 light_color, float light_L, out vec3 radiance) {
   float NoL, dL, fw;
   node_oss_oss_terms(P, N, T, V, OSS_LIGHT_ARGS, NoL, dL, fw);
-  vec3 transmit = oss_thickness_transmittance(oss_sigma_tr, thickness * oss_mm_per_unit);
+  // t_mm in highp: thickness * mm_per_unit passes fp16's 65504 at 66 units of 1 m.
+  OSS_HIGHP float t_mm = thickness;
+  t_mm *= oss_mm_per_unit;
+  vec3 transmit = oss_thickness_transmittance(oss_sigma_tr, t_mm);
   radiance = oss_radiance(oss_f_d, oss_rho_d, oss_rho_ts, oss_f_s, oss_dL_min, NoL, dL, fw,
                           light_color, light_L, transmit);
 }

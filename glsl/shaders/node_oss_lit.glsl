@@ -13,8 +13,9 @@ void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
   vec3 Tw, Bw;
   oss_ward_frame(N, T, Tw, Bw);  // once per point, for every light
   vec3 diffuse = oss_f_d * (oss_rho_d * OSS_INV_PI);
-  vec3 translucent = oss_f_d * (20.0 * oss_rho_ts * OSS_INV_PI) *
-                     oss_thickness_transmittance(oss_sigma_tr, thickness * oss_mm_per_unit);
+  OSS_HIGHP float t_mm = thickness;  // highp: thickness * mm_per_unit may pass 65504
+  t_mm *= oss_mm_per_unit;
+  vec3 translucent = oss_f_d * (20.0 * oss_rho_ts * OSS_INV_PI) * oss_thickness_transmittance(oss_sigma_tr, t_mm);
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;

@@ -96,12 +96,22 @@ std::string prelude_common(const Options& o) {
       << "#define OSS_WARD_MIN_COS " << float_literal(kWardMinCos) << "  // the core's kWardMinCos\n"
       << "#define OSS_R_D_MAX_R 1e18  // mm: the dipole's r^2 stays below float's 3.4e38\n";
   } else {
-    s << "// mediump (fp16: largest 65504, smallest normal 6.1e-5) clamps:\n"
+    // README "Half precision": each bound keeps every fp16 intermediate of
+    // the library's mediump paths (#ifdef OSS_MEDIUMP) at most 65504, and
+    // the emulation in tests/glsl/mediump_emulation.h checks it.
+    s << "// mediump (fp16: largest 65504, smallest normal 6.1e-5) bounds:\n"
+      << "#define OSS_MEDIUMP 1\n"
+      << "#define OSS_MEDIUMP_MAX 16384.0  // products are capped here (oss_mul_capped), 4x below 65504\n"
       << "#define OSS_MIN_LEN2 1e-4  // 1/sqrt(1e-4) = 100 is representable\n"
-      << "#define OSS_WARD_MIN_COS 1e-3  // keeps NoL NoV above fp16 underflow\n"
+      << "#define OSS_MIN_LEN 1e-2  // the same, on the largest component (oss_safe_normalize's range reduction)\n"
+      << "#define OSS_WARD_MIN_COS 1e-2  // (h.n)^2 >= 4e-4, a normal fp16, and 1/(NoL NoV) <= 1e4\n"
+      << "#define OSS_WARD_MIN_ALPHA 1e-2  // alpha_x alpha_y >= 1e-4: rho_s/(pi ax ay) <= 3183\n"
       << "#define OSS_WARD_MAX 16384.0  // the Ward peak, below 65504\n"
-      << "#define OSS_INV_D_MAX 40.0  // 1/d^3 <= 64000 < 65504 (dipole depths below 0.025 mm)\n"
-      << "#define OSS_R_D_MAX_R 200.0  // mm: the dipole's r^2 <= 40000 < 65504\n"
+      << "#define OSS_EXP_ARG_MAX 17.0  // exp(-17) = 4e-8: below fp16's smallest subnormal, 0 anyway\n"
+      << "#define OSS_INV_D_MAX 200.0  // 1/d^2 <= 40000 < 65504 (dipole depths below 0.005 mm)\n"
+      << "#define OSS_R_D_MAX_R 200.0  // mm: r^2 <= 40000; R_d(200 mm) of the presets is below fp16's smallest subnormal\n"
+      << "#define OSS_DL_LOW 0.025  // m: dL^2.5 >= 9.9e-5 stays a normal fp16 (20 rho_ts / dL^2.5 > 2000 there)\n"
+      << "#define OSS_DL_HIGH 50.0  // m: dL^2.5 <= 17678 < 65504 (the term is below 1.2e-4 there)\n"
       << "#define OSS_TRANSLUCENCY_MAX 16384.0  // 20 rho_ts / dL^2.5, below 65504\n";
   }
   if (o.lights > 0)
@@ -139,6 +149,25 @@ std::string one_roughness_alias(const Options& o, const std::string& id) {
          "  // --isotropic: one roughness\n";
 }
 
+// A mediump shader's baked constants are fp16 (its default precision): one
+// past 65504 would be inf, so it is refused (an f_d of 277,618 comes from
+// sigma_s = 1e4 mm^-1 over d = 100 mm). Uniforms are the engine's to keep in
+// range. The shader's own bounds keep every other intermediate in range
+// (README "Half precision").
+void check_fp16(const std::vector<ShaderInput>& inputs, const std::string& id) {
+  constexpr double kHalfMax = 65504.0;
+  for (const auto& in : inputs)
+    for (int c = 0; c < in.components; ++c)
+      if (!(std::abs(in.value[c]) <= kHalfMax)) {
+        char value[40];
+        std::snprintf(value, sizeof value, "%.6g", in.value[c]);
+        throw std::invalid_argument("--precision mediump: the baked constant " + input_identifier(id, in.name) +
+                                    (in.components == 3 ? std::string(".") + "rgb"[c] : std::string()) + " = " +
+                                    value + " (" + in.doc + ") is past fp16's largest value 65504: export it "
+                                    "--precision highp, with --uniforms (in range), or with values in range");
+      }
+}
+
 // The material inputs: baked constants, plain uniforms, or (vk450) a block.
 std::string material_block(const Options& o, const std::vector<ShaderInput>& inputs,
                            const std::string& id, const std::string& binding = "set = 0, binding = 1") {
@@ -152,6 +181,7 @@ std::string material_block(const Options& o, const std::vector<ShaderInput>& inp
     s << "};\n" << one_roughness_alias(o, id);
     return s.str();
   }
+  if (!o.uniforms && o.precision == Precision::mediump) check_fp16(inputs, id);
   for (const auto& in : inputs) {
     if (o.uniforms)
       s << "uniform " << glsl_type(in) << " " << input_identifier(id, in.name) << ";";

@@ -32,6 +32,15 @@ target_link_libraries(test_gles_library PRIVATE oss::glsl oss_egl GTest::gtest_m
 oss_warnings(test_gles_library)
 gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
 
+# Half precision (issue 11 item 4): the fp16 emulation of the mediump shaders
+# (mediump_emulation.h, GCC's _Float16), its parity with the generated
+# shaders, the one-display-step sweep over every model and preset, and the
+# export's fp16 range check.
+add_executable(test_mediump test_mediump.cpp parity_harness.cpp)
+target_link_libraries(test_mediump PRIVATE oss::glsl oss_egl GTest::gtest_main)
+oss_warnings(test_mediump)
+gtest_discover_tests(test_mediump TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 add_test(NAME glsl.library
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_library.py)
 set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")

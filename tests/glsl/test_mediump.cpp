@@ -1,0 +1,272 @@
+// Half precision that holds on a phone (issue 11 item 4). SwiftShader and
+// desktop GPUs compute mediump in fp32, so fp16 errors do not show there
+// (Mesa 22.3's llvmpipe does lower mediump to fp16, but not op for op as a
+// phone GPU may). So mediump is measured by emulation (mediump_emulation.h):
+//
+// 1. Parity, which keeps the emulation and the shaders in step: the generated
+//    mediump gles300/gles100 fragment shaders, compiled at highp (their
+//    default precision statement replaced, nothing else), run on EGL on 4096
+//    known shading points x 4 lights and match the emulation evaluated in
+//    fp32 (M = float) within 2e-5 relative + 1e-7: every clamp, cap, range
+//    reduction and rescaling of the mediump paths is in both, or this fails.
+// 2. The sweep: the emulation in fp16 (M = Half) against the core (double,
+//    which the highp shaders match to 1e-4) after Blender's Standard view
+//    (the sRGB OETF of [0, 1]-clamped linear radiance), in 8-bit display
+//    steps, for every model x preset, over 144 view directions x 200 light
+//    directions (the whole sphere: translucency lights the far side) x 9
+//    light distances from 0.1 to 10 m: at least 99.9% of the samples (per
+//    channel) within one step, and no fp16 intermediate above 65504. It prints
+//    the table (README "Half precision").
+// 3. Export: a baked constant past fp16's range is a one-line error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "egl_context.h"
+#include "mediump_emulation.h"
+#include "oss/glsl.h"
+#include "oss/models.h"
+#include "oss/presets.h"
+#include "parity_harness.h"
+
+namespace oss {
+namespace {
+
+using mediump::Half;
+using mediump::V3;
+using parity::kHeight;
+using parity::kWidth;
+
+V3<float> f3(const Vec3& v) { return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)}; }
+
+// The mediump shader with its default precision raised to highp: the same
+// structure (every #ifdef OSS_MEDIUMP branch), computed in fp32.
+std::string at_highp(std::string fragment) {
+  const std::string from = "precision mediump float;", to = "precision highp float;";
+  const std::size_t at = fragment.find(from);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) fragment.replace(at, from.size(), to);
+  return fragment;
+}
+
+class Mediump : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
+  static void TearDownTestSuite() { context_.reset(); }
+  void SetUp() override {
+    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
+  }
+  static std::unique_ptr<gles::EglContext> context_;
+};
+std::unique_ptr<gles::EglContext> Mediump::context_;
+
+struct ParityCase {
+  Model model;
+  const char* preset;
+  ParamList params;
+  glsl::Target target = glsl::Target::gles300;
+  // fp32 against fp32: 2e-5 relative. A lobe of alpha 0.01 (OSS_WARD_MIN_ALPHA)
+  // has exponents up to 17 whose fp32 rounding (about 1e-6 of h.T / 0.01) is
+  // amplified 17-fold and more: 1e-3 there; without the clamp in one of the two
+  // the lobes differ by a factor of 2 or more.
+  double rel_tol = 2e-5;
+};
+
+TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
+  constexpr double kAbsTol = 1e-7, kMinCos = 0.02;
+  const std::vector<ParityCase> cases = {
+      {Model::brdf, "skin1", {}},
+      {Model::brdf, "marble", {{"ward_variant", std::string("duer")}, {"alpha_x", 0.1}, {"alpha_y", 0.4}}},
+      {Model::brdf, "white_coated", {{"ward_variant", std::string("balanced")}}, glsl::Target::gles100},
+      {Model::bssrdf, "skin1", {}},
+      {Model::bssrdf, "spectralon", {{"k", 0.3}}},
+      {Model::bssrdf, "ketchup", {{"fresnel", std::string("schlick")}, {"k", 3.0}}, glsl::Target::gles100},
+      {Model::oss, "skin1", {}},
+      {Model::oss, "paper_skin", {{"L_all", 1.0}, {"dL_min", 0.01}, {"ward_variant", std::string("balanced")}}},
+      {Model::oss, "marble", {{"alpha_x", 0.005}, {"alpha_y", 0.2}, {"mm_per_unit", 10.0}}, glsl::Target::gles100, 1e-3},
+      {Model::oss, "spectralon", {{"d", 2.0}, {"ward_variant", std::string("duer")}}},
+      // dL = distance / 100 m below OSS_DL_LOW; dL past OSS_DL_HIGH and
+      // thickness * mm_per_unit past 65504 (the highp t_mm).
+      {Model::oss, "skin1", {{"mm_per_unit", 10.0}, {"dL_min", 0.001}}},
+      {Model::oss, "skin2", {{"mm_per_unit", 60000.0}, {"ward_variant", std::string("balanced")}}},
+      // z_r = 1/501 mm: 1/d capped at OSS_INV_D_MAX near r = 0; r capped at OSS_R_D_MAX_R.
+      {Model::bssrdf, "skin1", {{"sigma_s", Vec3(500.0)}, {"sigma_a", Vec3(1.0)}, {"k", 0.001}}},
+      {Model::bssrdf, "marble", {{"k", 1000.0}}},
+  };
+  const parity::Points pts = parity::random_points(31, 3.0f);
+  const parity::PointBuffers buffers(pts);
+  gles::FloatTarget target(kWidth, kHeight);
+  const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
+  const V3<float> camera{0.3f, 0.5f, 4.0f}, color{1.0f, 0.9f, 0.8f};
+  const float L = 2.0f;
+  for (const ParityCase& c : cases) {
+    glsl::Options o;
+    o.model = c.model;
+    o.target = c.target;
+    o.precision = glsl::Precision::mediump;
+    o.material = make_material(c.preset, c.params);
+    const glsl::Shader shader = glsl::generate(o);
+    const GLuint program = gles::link_program(parity::point_vertex_shader(c.target), at_highp(shader.fragment),
+                                              parity::point_attributes());
+    glUseProgram(program);
+    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
+    glUniform3f(glGetUniformLocation(program, "oss_light_color"), color.x, color.y, color.z);
+    glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+    const mediump::Inputs<float> in(c.model, o.material);
+    double max_rel = 0.0;
+    long compared = 0, failures = 0;
+    std::string first;
+    for (const auto& lp : lights) {
+      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
+      glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+      const std::vector<float> px = target.read();
+      const V3<float> light{lp[0], lp[1], lp[2]};
+      for (int i = 0; i < kWidth * kHeight; ++i) {
+        const V3<float> P = f3(pts.at(pts.P, i)), Nr = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
+        const V3<float> V = camera - P;
+        const Vec3 want = mediump::to_double(
+            mediump::node_radiance(in, P, Nr, T, V, light, color, L, pts.thickness[i]));
+        const Vec3 N = glm::normalize(pts.at(pts.N, i)), Vd = glm::normalize(mediump::to_double(V));
+        const Vec3 Ld = glm::normalize(mediump::to_double(light - P));
+        // Near-grazing points (a cosine in [0.004, 0.02)) to 1e-3: there the
+        // fp32 rounding of a cosine (1e-7) is 2.5e-5 of it, and Ward's 1/NoV
+        // amplifies it; a different cut (OSS_WARD_MIN_COS) would differ by 100%.
+        // Points within 2e-4 of the cut itself, where rounding picks the
+        // side, and below 0.004 are not compared.
+        const double cos_min = std::min(std::abs(glm::dot(N, Vd)), std::abs(glm::dot(N, Ld)));
+        const double near_cut = std::min(std::abs(glm::dot(N, Vd) - mediump::kWardMinCos),
+                                         std::abs(glm::dot(N, Ld) - mediump::kWardMinCos));
+        if (cos_min < 0.004 || near_cut < 2e-4) continue;
+        const double rel_tol = cos_min < kMinCos ? std::max(c.rel_tol, 1e-3) : c.rel_tol;
+        ++compared;
+        for (int ch = 0; ch < 3; ++ch) {
+          const double got = px[4 * i + ch], err = std::abs(got - want[ch]);
+          if (cos_min >= kMinCos) max_rel = std::max(max_rel, err / std::max(std::abs(want[ch]), 1e-3));
+          if (!(err <= rel_tol * std::abs(want[ch]) + kAbsTol) && ++failures == 1) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "point %d channel %d light %d: shader %.9g, emulation %.9g", i, ch,
+                          static_cast<int>(&lp - lights), got, want[ch]);
+            first = buf;
+          }
+
+        }
+      }
+    }
+    glDeleteProgram(program);
+    std::printf("%-7s %-12s %s: max rel difference %.2e over %ld points\n", std::string(model_name(c.model)).c_str(),
+                c.preset, std::string(glsl::target_name(c.target)).c_str(), max_rel, compared);
+    EXPECT_EQ(failures, 0) << model_name(c.model) << " " << c.preset << ": " << first;
+    EXPECT_GT(compared, 10000);
+  }
+}
+
+// Blender's Standard view: the sRGB OETF of linear radiance clamped to [0, 1].
+double standard_view(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+
+struct SweepResult {
+  long samples = 0, within = 0;
+  double worst = 0.0;  // display steps
+  std::string worst_case;
+  float max_intermediate = 0.0f;
+  long overflows = 0;
+};
+
+V3<float> direction(double theta_deg, double phi_deg) {
+  const double t = theta_deg * kPi / 180.0, p = phi_deg * kPi / 180.0;
+  return f3(Vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)));
+}
+
+SweepResult sweep(Model model, const Material& material) {
+  const mediump::Inputs<Half> in(model, material);
+  SweepResult r;
+  mediump::stats = {};
+  // The shading point at the origin, N = +z, T = +x; the camera 2 units away.
+  const V3<float> P{0.0f, 0.0f, 0.0f}, N{0.0f, 0.0f, 1.0f}, T{1.0f, 0.0f, 0.0f}, white{1.0f, 1.0f, 1.0f};
+  const float L = 1.0f;
+  const double distances[] = {0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0};
+  std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
+  switch (model) {
+    case Model::brdf: core = [m = BrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    case Model::bssrdf: core = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    case Model::oss: core = [m = OssModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+  }
+  for (int iv = 0; iv < 18; ++iv)      // view: theta 0..85 deg
+    for (int jv = 0; jv < 8; ++jv)     // phi 0..315
+      for (int il = 0; il < 25; ++il)  // light: theta 0..180 deg, both hemispheres
+        for (int jl = 0; jl < 8; ++jl) {
+          const double tv = 5.0 * iv, pv = 45.0 * jv, tl = 7.5 * il, pl = 45.0 * jl + 22.5;
+          const V3<float> V = direction(tv, pv) * 2.0f, Ldir = direction(tl, pl);
+          for (double d : distances) {
+            const V3<float> light = Ldir * static_cast<float>(d);
+            const Vec3 got = mediump::to_double(mediump::node_radiance(in, P, N, T, V, light, white, L));
+            const ShadingPoint s{Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.0, 0.0), mediump::to_double(V), 0.0};
+            const PointLight pl_{mediump::to_double(light), Vec3(1.0), L};
+            const Vec3 want = core(s, pl_);
+            for (int ch = 0; ch < 3; ++ch) {
+              const double steps = std::abs(standard_view(got[ch]) - standard_view(want[ch])) * 255.0;
+              ++r.samples;
+              if (steps <= 1.0) ++r.within;
+              if (!(steps <= r.worst)) {
+                r.worst = std::isfinite(steps) ? steps : 1e9;
+                char buf[240];
+                std::snprintf(buf, sizeof buf,
+                              "view (%.0f, %.0f) light (%.1f, %.1f) %.3g m ch %d: fp16 %.5g, highp %.5g", tv, pv, tl,
+                              pl, d, ch, got[ch], want[ch]);
+                r.worst_case = buf;
+              }
+            }
+          }
+        }
+  r.max_intermediate = mediump::stats.max_abs;
+  r.overflows = mediump::stats.overflows;
+  return r;
+}
+
+TEST(MediumpSweep, EveryModelAndPresetWithinOneDisplayStep) {
+  std::printf("| model | preset | within 1 step | worst (steps) | worst case (view, light: theta, phi deg) | "
+              "largest fp16 intermediate |\n|---|---|---|---|---|---|\n");
+  for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
+    for (const Preset& p : presets()) {
+      const Material material = make_material(p.name);
+      const SweepResult r = sweep(model, material);
+      const double fraction = static_cast<double>(r.within) / static_cast<double>(r.samples);
+      std::printf("| %s | %s | %.4f%% | %.2f | %s | %.0f |\n", std::string(model_name(model)).c_str(),
+                  std::string(p.name).c_str(), 100.0 * fraction, r.worst, r.worst_case.c_str(),
+                  static_cast<double>(r.max_intermediate));
+      EXPECT_GE(fraction, 0.999) << model_name(model) << " " << p.name << ": worst " << r.worst_case;
+      EXPECT_EQ(r.overflows, 0) << model_name(model) << " " << p.name;
+      EXPECT_LE(r.max_intermediate, mediump::kHalfMax) << model_name(model) << " " << p.name;
+    }
+}
+
+TEST(MediumpExport, BakedConstantsPastFp16AreRefused) {
+  glsl::Options o;
+  o.model = Model::oss;
+  o.precision = glsl::Precision::mediump;
+  o.material = make_material("", {{"sigma_s", Vec3(1e4)}, {"sigma_a", Vec3(0.0)}, {"d", 100.0}});
+  try {
+    glsl::generate(o);
+    FAIL() << "a baked f_d past 65504 was exported in mediump";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("oss_f_d"), std::string::npos) << what;
+    EXPECT_NE(what.find("65504"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  o.precision = glsl::Precision::highp;
+  EXPECT_NO_THROW(glsl::generate(o));  // fp32 holds it
+  o.precision = glsl::Precision::mediump;
+  o.uniforms = true;  // uniforms are the engine's to keep in range
+  EXPECT_NO_THROW(glsl::generate(o));
+}
+
+}  // namespace
+}  // namespace oss
