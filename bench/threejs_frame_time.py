@@ -37,6 +37,7 @@ def main():
     ap.add_argument("--chromium", default="/usr/bin/chromium")
     args = ap.parse_args()
     web = os.path.join(ROOT, "web")
+    load = os.getloadavg()[0]
     missing = [p for p in ("three", "puppeteer-core") if not os.path.isdir(os.path.join(web, "node_modules", p))]
     if not os.path.exists(args.chromium) or missing or not shutil.which("node"):
         print(f"threejs_frame_time: skipped: needs {args.chromium}, node and web/node_modules ({', '.join(missing)}"
@@ -52,6 +53,10 @@ def main():
                 subprocess.run([args.oss_glsl, "--target", "threejs", "--model", model, "--preset", "skin1", *opts,
                                 "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
                 cases.append({"id": cid, "module": f"/work/modules/{cid}.js", "mode": lights})
+        # three.js's own MeshStandardMaterial (GGX) and MeshLambertMaterial, for comparison.
+        for builtin in ("standard", "lambert"):
+            for mode, lights in (("scene", "key"), ("scene", "four")):
+                cases.append({"id": f"{builtin}_{mode}_{lights}", "builtin": builtin, "mode": lights})
         # Vertical field of view 45 degrees; a unit sphere 2.086 away covers 69% of a 16:9 frame.
         config = {"cases": cases, "meshes": [], "lights": {"key": [KEY], "four": FOUR},
                   "bench": {"width": 1920, "height": 1080, "fov": 45, "distance": 2.086, "segments": [320, 161],
@@ -70,18 +75,21 @@ def main():
             report = json.load(f)
     b = report["bench"]
     print(f"three.js r{report['three']} in {report['browser']}, {report['unmasked_renderer']}")
-    print(f"{b['width']}x{b['height']}, sphere of {b['triangles']:.0f} triangles covering {100 * b['coverage']:.0f}% "
+    print(f"load average before the run {load:.1f}; {b['width']}x{b['height']}, sphere of {b['triangles']:.0f} triangles covering {100 * b['coverage']:.0f}% "
           f"of the frame, {args.frames} frames per case interleaved")
     base = {}
-    print(f"{'model':8s} {'mode':28s} {'median ms':>10s} {'fastest ms':>10s} {'/ BRDF':>7s}")
+    print(f"{'model':8s} {'mode':36s} {'median ms':>10s} {'fastest ms':>10s} {'/ BRDF':>7s}")
     for c in cases:
         t = b["frames"][c["id"]]
         model, mode, lights = c["id"].split("_")
         med = statistics.median(t)
-        base.setdefault((mode, lights), med) if model == "brdf" else None
+        if model == "brdf":
+            base[(mode, lights)] = med
         label = {"exact": "exact (1 PointLight)", "scene": "scene-lit"}[mode] + \
                 ("" if mode == "exact" else " (1 PointLight)" if lights == "key" else " (4 lights)")
-        print(f"{model:8s} {label:28s} {med:10.1f} {min(t):10.1f} {med / base[(mode, lights)]:6.2f}x")
+        if "builtin" in c:
+            model, label = f"three.js {model}", label.replace("scene-lit", "Mesh" + model.capitalize() + "Material")
+        print(f"{model:8s} {label:36s} {med:10.1f} {min(t):10.1f} {med / base[(mode, lights)]:6.2f}x")
     return 0
 
 

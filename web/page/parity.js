@@ -239,7 +239,11 @@ function bench(renderer, config, modules) {
   const scenes = config.cases.map((c) => {
     const s = new THREE.Scene();
     addLights(s, config.lights[c.mode]);
-    const mesh = new THREE.Mesh(geometry, modules[c.id].createMaterial(c.options || {}));
+    // c.builtin: one of three.js's own materials, for comparison.
+    const material = c.builtin === 'standard' ? new THREE.MeshStandardMaterial({ color: 0xc08060, roughness: 0.5 })
+      : c.builtin === 'lambert' ? new THREE.MeshLambertMaterial({ color: 0xc08060 })
+        : modules[c.id].createMaterial(c.options || {});
+    const mesh = new THREE.Mesh(geometry, material);
     mesh.position.set(0, 0, -B.distance);
     s.add(mesh);
     return s;
@@ -283,7 +287,7 @@ window.ossRun = async function ossRun() {
   try {
     const t0 = performance.now();
     const modules = {};
-    for (const c of config.cases) modules[c.id] = await import(c.module);
+    for (const c of config.cases) if (c.module) modules[c.id] = await import(c.module);
     const meshes = await loadMeshes(config);
     report.meshes = Object.fromEntries(Object.entries(meshes).map(([k, m]) => [k, { triangles: m.triangles }]));
     if (config.bench) {
