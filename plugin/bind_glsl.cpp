@@ -14,6 +14,44 @@ std::string lights_range() {
   return "0 (the exact mode's one key light) or 1.." + std::to_string(glsl::kMaxLights) + " (OSS_MAX_LIGHTS)";
 }
 
+// generate_glsl_library's materials: a list or tuple of dicts with 'model' and
+// 'material', and optionally 'name', 'uniforms', 'isotropic' (no other key).
+std::vector<glsl::Options> to_library(const py::handle& materials, const glsl::Options& shared) {
+  if (!py::isinstance<py::list>(materials) && !py::isinstance<py::tuple>(materials))
+    throw py::type_error("materials: expected a list of dicts (model, material, name, uniforms, isotropic), got " +
+                         type_name(materials));
+  std::vector<glsl::Options> out;
+  std::size_t i = 0;
+  for (const py::handle item : materials) {
+    const std::string what = "materials[" + std::to_string(i++) + "]";
+    if (!py::isinstance<py::dict>(item))
+      throw py::type_error(what + ": expected a dict with 'model' and 'material', got " + type_name(item));
+    const py::dict d = py::reinterpret_borrow<py::dict>(item);
+    for (const auto& [key, value] : d) {
+      const std::string k = py::isinstance<py::str>(key) ? key.cast<std::string>() : std::string();
+      if (k != "model" && k != "material" && k != "name" && k != "uniforms" && k != "isotropic")
+        throw py::value_error(what + ": unknown key " + escaped(py::str(py::repr(key)).cast<std::string>()) +
+                              ": expected model, material, name, uniforms, isotropic");
+    }
+    if (!d.contains("model") || !d.contains("material"))
+      throw py::value_error(what + ": needs the keys 'model' and 'material'");
+    glsl::Options o = shared;
+    const std::string model = to_name(what + "['model']", d["model"]);
+    try {
+      o.model = model_from_name(model);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(what + "['model']: " + e.what());
+    }
+    o.material = to_material(what + "['material']", d["material"]);
+    if (d.contains("name")) o.name = to_text(what + "['name']", d["name"]);
+    if (d.contains("uniforms")) o.uniforms = to_bool(what + "['uniforms']", d["uniforms"]);
+    if (d.contains("isotropic")) o.isotropic = to_bool(what + "['isotropic']", d["isotropic"]);
+    out.push_back(std::move(o));
+  }
+  if (out.empty()) throw py::value_error("materials: a shader library needs at least one material");
+  return out;
+}
+
 }  // namespace
 
 void bind_glsl(py::module_& m) {
@@ -76,6 +114,48 @@ void bind_glsl(py::module_& m) {
       "lights=0: the exact mode's one key light (`light`); lights=N (1..16): the scene-lit mode, "
       "a loop over up to N engine lights. thickness=False: no a_thickness attribute (thickness 0, "
       "the paper's form).");
+  def(
+      m, "generate_glsl_library",
+      [](const py::object& materials, const Text& target, const Text& light, const Integer& lights,
+         const Flag& thickness, const Text& precision, const Flag& snippet, const Flag& refuse_clashes) {
+        glsl::Options shared;
+        shared.target = glsl::target_from_name(to_name("target", target));
+        shared.light = glsl::light_from_name(to_name("light", light));
+        shared.lights = to_int("lights", lights, lights_range());  // generate_library() checks the range
+        shared.thickness = to_bool("thickness", thickness);
+        shared.precision = glsl::precision_from_name(to_name("precision", precision));
+        shared.snippet = to_bool("snippet", snippet);
+        const bool refuse = to_bool("refuse_clashes", refuse_clashes);
+        const std::vector<glsl::Options> list = to_library(materials, shared);
+        glsl::Library lib;
+        {
+          py::gil_scoped_release release;
+          lib = glsl::generate_library(list, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
+        }
+        py::dict d;
+        d["vertex"] = lib.vertex;
+        d["fragment"] = lib.fragment;
+        d["reads_thickness"] = lib.reads_thickness;
+        py::list mats;
+        for (const auto& e : lib.materials) {
+          py::dict md;
+          md["name"] = e.name;
+          md["identifier"] = e.identifier;
+          md["model"] = std::string(model_name(e.model));
+          md["node_function"] = e.node_function;
+          md["index"] = e.index;
+          mats.append(md);
+        }
+        d["materials"] = mats;
+        return d;
+      },
+      "materials"_a, "target"_a = "gles300", "light"_a = "point", "lights"_a = 0, "thickness"_a = true,
+      "precision"_a = "highp", "snippet"_a = false, "refuse_clashes"_a = false,
+      "One GLSL shader of many materials (oss-glsl --library): materials is a list of dicts with "
+      "'model', 'material' and optionally 'name', 'uniforms', 'isotropic'; the rest is shared. A dict "
+      "with 'vertex', 'fragment', 'reads_thickness' and 'materials' (per material: 'name', 'identifier', "
+      "'model', 'node_function', 'index', the value of the oss_material uniform that shades it). Names "
+      "that give the same GLSL names are numbered (_2, _3, ...), or refused with refuse_clashes=True.");
   def(
       m, "shader_inputs",
       [](const Text& model, const MaterialArg& material, const Integer& lights_obj) {
