@@ -92,6 +92,9 @@ CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material
      {"rho_s": 0.35}),
     # --lights 2: three.js's first two direct lights (its PointLights come first), the rest dropped.
     ("bssrdf_scene_2", "bssrdf", ["--lights", "2"], "scene", {}, {}),
+    # --precision mediump (material.precision 'mediump'; SwiftShader computes it in fp32).
+    ("oss_scene_mediump", "oss", ["--lights", "8", "--precision", "mediump"], "scene", {}, {}),
+    ("oss_exact_mediump", "oss", ["--precision", "mediump"], "exact", {"light_L": LIGHT_L}, {}),
 ]
 # Shadows: the DirectionalLight (SCENE_LIGHTS[3]) casts, and a plane 1 m toward it
 # from the sphere, 1.4 m wide (the sphere is 1 m across), hides all of the sphere
