@@ -228,6 +228,10 @@ int run(int argc, char** argv) {
   }
   if (light_given && o.lights > 0)
     fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
+  if (threejs && !library.empty())
+    fail("--target threejs writes one material's module; --library is for the GLSL targets");
+  if (threejs && want_uniform_list)
+    fail("--list-uniforms lists the GLSL targets' inputs; a three.js module lists its own (material.oss.inputs)");
   if (!library.empty()) {
     if (!preset.empty() || !preset_file.empty() || !params.empty() || model_given || !o.name.empty())
       fail("--library FILE gives the materials: put --model, --preset, --preset-file, --param and --name in its lines");

@@ -253,7 +253,10 @@ def main():
                         "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
 
     # What the three.js target refuses: one line on stderr, status 2.
-    for bad in (["--snippet"], ["--ocio-view", "Standard"]):
+    lib = os.path.join(work, "library.txt")
+    with open(lib, "w") as f:
+        f.write("--name a --model oss\n")
+    for bad in (["--snippet"], ["--ocio-view", "Standard"], ["--library", lib], ["--list-uniforms"]):
         r = subprocess.run([args.oss_glsl, "--target", "threejs", *bad], capture_output=True, text=True)
         if r.returncode != 2 or not r.stderr.startswith("oss-glsl: error: "):
             raise SystemExit(f"FAIL: oss-glsl --target threejs {' '.join(bad)}: status {r.returncode}, {r.stderr!r}")
