@@ -349,7 +349,9 @@ std::string threejs_module(const Options& options) {
   m << "  };\n";
   m << "  const material = new ShaderMaterial({\n"
        "    name: "
-    << js_string("OSS " + model + (options.name.empty() ? "" : " " + options.name))
+    // three.js writes the name into the shader (#define SHADER_NAME): the identifier, not the
+    // user's text (a quote is outside GLSL's character set, a final backslash continues the line).
+    << js_string("OSS " + model + (id.empty() ? "" : " " + id))
     << ",\n"
        "    uniforms: UniformsUtils.merge([UniformsLib.lights, own]),\n"
        "    vertexShader,\n"

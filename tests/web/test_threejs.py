@@ -95,6 +95,9 @@ CASES = [  # id, model, oss-glsl options, mode, createMaterial options, material
     # --precision mediump (material.precision 'mediump'; SwiftShader computes it in fp32).
     ("oss_scene_mediump", "oss", ["--lights", "8", "--precision", "mediump"], "scene", {}, {}),
     ("oss_exact_mediump", "oss", ["--precision", "mediump"], "exact", {"light_L": LIGHT_L}, {}),
+    # A material name (identifiers node_oss_oss_thickness_<id>, oss_<id>_f_d) with quotes and a backtick.
+    ("oss_exact_named", "oss", ["--name", 'Skin "1" `${x}`', "--uniforms"], "exact", {"light_L": LIGHT_L}, {}),
+    ("bssrdf_scene_named", "bssrdf", ["--name", "skin-1\\", "--lights", "4", "--uniforms"], "scene", {}, {}),
 ]
 # Shadows: the DirectionalLight (SCENE_LIGHTS[3]) casts, and a plane 1 m toward it
 # from the sphere, 1.4 m wide (the sphere is 1 m across), hides all of the sphere
