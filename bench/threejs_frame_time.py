@@ -1,6 +1,6 @@
 """Frame time of each model in three.js, in Debian's Chromium headless (WebGL 2
 on ANGLE over SwiftShader, the CPU), at 1920x1080 with a 102,400-triangle
-sphere covering about 69% of the frame (as bench/gles_frame_time.cpp on EGL):
+sphere covering two thirds of the frame (as bench/gles_frame_time.cpp on EGL):
 each model's `oss-glsl --target threejs` material in the exact mode (one
 PointLight, the key light) and scene-lit with one PointLight and with four
 lights (two PointLights, a SpotLight, a DirectionalLight), all in one run,
@@ -57,7 +57,8 @@ def main():
         for builtin in ("standard", "lambert"):
             for mode, lights in (("scene", "key"), ("scene", "four")):
                 cases.append({"id": f"{builtin}_{mode}_{lights}", "builtin": builtin, "mode": lights})
-        # Vertical field of view 45 degrees; a unit sphere 2.086 away covers 69% of a 16:9 frame.
+        # Vertical field of view 45 degrees; a unit sphere 2.086 away, cut by the frame's top and
+        # bottom, covers 66% of a 16:9 frame (the page counts it).
         config = {"cases": cases, "meshes": [], "lights": {"key": [KEY], "four": FOUR},
                   "bench": {"width": 1920, "height": 1080, "fov": 45, "distance": 2.086, "segments": [320, 161],
                             "frames": args.frames, "warmup": 2}}
