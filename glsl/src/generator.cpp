@@ -104,7 +104,7 @@ std::string prelude_common(const Options& o) {
       << "#define OSS_MEDIUMP_MAX 16384.0  // products are capped here (oss_mul_capped), 4x below 65504\n"
       << "#define OSS_MIN_LEN2 1e-4  // 1/sqrt(1e-4) = 100 is representable\n"
       << "#define OSS_MIN_LEN 1e-2  // the same, on the largest component (oss_safe_normalize's range reduction)\n"
-      << "#define OSS_WARD_MIN_COS 1e-2  // (h.n)^2 >= 4e-4, a normal fp16, and 1/(NoL NoV) <= 1e4\n"
+      << "#define OSS_WARD_MIN_COS 1e-3  // 1/NoL, 1/NoV <= 1000 and 1/(h.n) <= 500 (ward.glsl takes them one at a time)\n"
       << "#define OSS_WARD_MIN_ALPHA 1e-2  // alpha_x alpha_y >= 1e-4: rho_s/(pi ax ay) <= 3183\n"
       << "#define OSS_WARD_MAX 16384.0  // the Ward peak, below 65504\n"
       << "#define OSS_EXP_ARG_MAX 17.0  // exp(-17) = 4e-8: below fp16's smallest subnormal, 0 anyway\n"

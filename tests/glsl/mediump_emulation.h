@@ -115,7 +115,7 @@ inline Vec3 to_double(V3<float> v) { return {v.x, v.y, v.z}; }
 inline Vec3 to_double(V3<Half> v) { return {v.x.f(), v.y.f(), v.z.f()}; }
 
 // The prelude's mediump bounds (generator.cpp prelude_common).
-inline constexpr float kMediumpMax = 16384.0f, kMinLen = 1e-2f, kWardMinCos = 1e-2f, kWardMinAlpha = 1e-2f,
+inline constexpr float kMediumpMax = 16384.0f, kMinLen = 1e-2f, kWardMinCos = 1e-3f, kWardMinAlpha = 1e-2f,
                        kWardMax = 16384.0f, kExpArgMax = 17.0f, kInvDMax = 200.0f, kRdMaxR = 200.0f,
                        kDlLow = 0.025f, kDlHigh = 50.0f, kTranslucencyMax = 16384.0f;
 inline constexpr float kPi = 3.14159265358979f, kInvPi = 0.318309886183791f;
@@ -191,8 +191,10 @@ template <class M> M oss_ward_normalization(WardVariant variant, M NoL, M NoV, M
   if (variant == WardVariant::duer) {
     f = oss_mul_capped(oss_mul_capped(rho_s / (m<M>(4.0f) * m<M>(kPi) * ax_ay), one / NoL), one / NoV);
   } else if (variant == WardVariant::balanced) {
-    M inv_hoN2 = one / (hoN * hoN);
-    f = oss_mul_capped(oss_mul_capped(rho_s / (m<M>(kPi) * ax_ay), hoh * inv_hoN2), inv_hoN2);
+    M inv_hoN = one / hoN;
+    f = oss_mul_capped(
+        oss_mul_capped(oss_mul_capped(oss_mul_capped(rho_s / (m<M>(kPi) * ax_ay), hoh * inv_hoN), inv_hoN), inv_hoN),
+        inv_hoN);
   } else {
     f = oss_mul_capped(oss_mul_capped(rho_s / (m<M>(4.0f) * m<M>(kPi) * ax_ay), inversesqrt_(NoL)),
                        inversesqrt_(NoV));
@@ -200,7 +202,10 @@ template <class M> M oss_ward_normalization(WardVariant variant, M NoL, M NoV, M
   return min_(f, m<M>(kWardMax));
 }
 
-template <class M> M oss_ward_exponent(M s, M hoN2) { return s / max_(hoN2, s * (m<M>(1.0f) / m<M>(kExpArgMax))); }
+template <class M> M oss_ward_exponent(M s, M hoN) {
+  M inv_hoN = m<M>(1.0f) / hoN;
+  return oss_mul_capped(oss_mul_capped(s, inv_hoN), inv_hoN);
+}
 
 template <class M> M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, V3<M> L, V3<M> V, M alpha_x,
                                 M alpha_y, M rho_s) {
@@ -212,7 +217,7 @@ template <class M> M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, 
   M hoN = dot(h, N);
   M hoT = dot(h, T) / alpha_x;
   M hoB = dot(h, B) / alpha_y;
-  M lobe = exp_(-oss_ward_exponent(hoT * hoT + hoB * hoB, hoN * hoN));
+  M lobe = exp_(-oss_ward_exponent(hoT * hoT + hoB * hoB, hoN));
   return oss_ward_normalization(variant, NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe;
 }
 
@@ -224,7 +229,7 @@ template <class M> M oss_f_ward_isotropic(WardVariant variant, V3<M> N, V3<M> L,
   M hoh = dot(h, h);
   alpha = max_(alpha, m<M>(kWardMinAlpha));
   V3<M> h_t = h - N * hoN;
-  M lobe = exp_(-oss_ward_exponent(dot(h_t, h_t) / (alpha * alpha), hoN * hoN));
+  M lobe = exp_(-oss_ward_exponent(dot(h_t, h_t) / (alpha * alpha), hoN));
   return oss_ward_normalization(variant, NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe;
 }
 

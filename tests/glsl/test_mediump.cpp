@@ -12,7 +12,7 @@
 // 2. The sweep: the emulation in fp16 (M = Half) against the core (double,
 //    which the highp shaders match to 1e-4) after Blender's Standard view
 //    (the sRGB OETF of [0, 1]-clamped linear radiance), in 8-bit display
-//    steps, for every model x preset, over 144 view directions x 200 light
+//    steps, for every model x preset, over 168 view directions x 200 light
 //    directions (the whole sphere: translucency lights the far side) x 9
 //    light distances from 0.1 to 10 m: at least 99.9% of the samples (per
 //    channel) within one step, and no fp16 intermediate above 65504. It prints
@@ -22,6 +22,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 #include "egl_context.h"
@@ -38,6 +39,12 @@ using mediump::Half;
 using mediump::V3;
 using parity::kHeight;
 using parity::kWidth;
+
+// Blender's Standard view: the sRGB OETF of linear radiance clamped to [0, 1].
+double standard_view(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
 
 V3<float> f3(const Vec3& v) { return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)}; }
 
@@ -165,10 +172,74 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
   }
 }
 
-// Blender's Standard view: the sRGB OETF of linear radiance clamped to [0, 1].
-double standard_view(double v) {
-  v = std::clamp(v, 0.0, 1.0);
-  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+
+TEST_F(Mediump, Llvmpipe16BitMediumpAgainstTheEmulationIsReported) {
+  // Mesa 22.3's llvmpipe lowers mediump to 16-bit floats (its outputs are
+  // fp16 values), though not necessarily op for op as the emulation does;
+  // reported: the mediump shader on llvmpipe against the emulation in fp16
+  // and against the core, in Standard-view display steps, on the harness
+  // points (skin1, 4 lights). Asserted: finite, and within 1 step of the
+  // emulation on 99% of the samples (a loose check that both are fp16 runs
+  // of the same structure).
+  const parity::Points pts = parity::random_points(31, 0.0f);
+  const parity::PointBuffers buffers(pts);
+  gles::FloatTarget target(kWidth, kHeight);
+  const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
+  const V3<float> camera{0.3f, 0.5f, 4.0f}, color{1.0f, 0.9f, 0.8f};
+  const float L = 1.0f;
+  for (Model model : {Model::brdf, Model::bssrdf, Model::oss}) {
+    glsl::Options o;
+    o.model = model;
+    o.precision = glsl::Precision::mediump;
+    o.material = make_material("skin1");
+    const GLuint program = gles::link_program(parity::point_vertex_shader(o.target), glsl::generate(o).fragment,
+                                              parity::point_attributes());
+    glUseProgram(program);
+    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
+    glUniform3f(glGetUniformLocation(program, "oss_light_color"), color.x, color.y, color.z);
+    glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+    const mediump::Inputs<Half> in(model, o.material);
+    std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
+    switch (model) {
+      case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+      case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+      case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    }
+    long samples = 0, near_emulation = 0, near_core = 0, bad = 0;
+    double worst_emulation = 0.0, worst_core = 0.0;
+    for (const auto& lp : lights) {
+      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
+      glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+      const std::vector<float> px = target.read();
+      const V3<float> light{lp[0], lp[1], lp[2]};
+      for (int i = 0; i < kWidth * kHeight; ++i) {
+        const V3<float> P = f3(pts.at(pts.P, i)), N = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
+        const Vec3 emu = mediump::to_double(mediump::node_radiance(in, P, N, T, camera - P, light, color, L));
+        const ShadingPoint s = pts.point(i, mediump::to_double(camera));
+        const Vec3 want = core(s, PointLight{mediump::to_double(light), mediump::to_double(color), L});
+        for (int ch = 0; ch < 3; ++ch) {
+          const double got = px[4 * i + ch];
+          if (!std::isfinite(got) || got < 0.0) ++bad;
+          const double e = std::abs(standard_view(got) - standard_view(emu[ch])) * 255.0;
+          const double c = std::abs(standard_view(got) - standard_view(want[ch])) * 255.0;
+          ++samples;
+          near_emulation += e <= 1.0;
+          near_core += c <= 1.0;
+          worst_emulation = std::max(worst_emulation, e);
+          worst_core = std::max(worst_core, c);
+        }
+      }
+    }
+    glDeleteProgram(program);
+    std::printf("llvmpipe mediump %-7s: within 1 step of the fp16 emulation %.3f%% (worst %.2f), of the core "
+                "%.3f%% (worst %.2f)\n", std::string(model_name(model)).c_str(),
+                100.0 * near_emulation / samples, worst_emulation, 100.0 * near_core / samples, worst_core);
+    EXPECT_EQ(bad, 0) << model_name(model);
+    EXPECT_GE(static_cast<double>(near_emulation) / samples, 0.99) << model_name(model);
+  }
 }
 
 struct SweepResult {
@@ -198,11 +269,14 @@ SweepResult sweep(Model model, const Material& material) {
     case Model::bssrdf: core = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
     case Model::oss: core = [m = OssModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
   }
-  for (int iv = 0; iv < 18; ++iv)      // view: theta 0..85 deg
-    for (int jv = 0; jv < 8; ++jv)     // phi 0..315
+  // View: theta 0..85 deg in steps of 5 and the silhouette's 87, 88.5 and
+  // 89.5 (where Ward's 1/sqrt(NoV) and the grazing cut matter), phi 0..315.
+  const double view_thetas[] = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 75, 80, 85, 87, 88.5, 89.5};
+  for (double tv : view_thetas)
+    for (int jv = 0; jv < 8; ++jv)
       for (int il = 0; il < 25; ++il)  // light: theta 0..180 deg, both hemispheres
         for (int jl = 0; jl < 8; ++jl) {
-          const double tv = 5.0 * iv, pv = 45.0 * jv, tl = 7.5 * il, pl = 45.0 * jl + 22.5;
+          const double pv = 45.0 * jv, tl = 7.5 * il, pl = 45.0 * jl + 22.5;
           const V3<float> V = direction(tv, pv) * 2.0f, Ldir = direction(tl, pl);
           for (double d : distances) {
             const V3<float> light = Ldir * static_cast<float>(d);
@@ -218,7 +292,7 @@ SweepResult sweep(Model model, const Material& material) {
                 r.worst = std::isfinite(steps) ? steps : 1e9;
                 char buf[240];
                 std::snprintf(buf, sizeof buf,
-                              "view (%.0f, %.0f) light (%.1f, %.1f) %.3g m ch %d: fp16 %.5g, highp %.5g", tv, pv, tl,
+                              "view (%.1f, %.0f) light (%.1f, %.1f) %.3g m ch %d: fp16 %.5g, highp %.5g", tv, pv, tl,
                               pl, d, ch, got[ch], want[ch]);
                 r.worst_case = buf;
               }
