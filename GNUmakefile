@@ -2,7 +2,7 @@
 #   make deps   install the Debian packages the project needs (apt-get only)
 #   make        configure and build into build/
 #   make test   deps + build + every test (CTest: GoogleTest and pytest), then (root) test-blenders
-#   make demo   deps + build + the main job
+#   make demo   deps + build + the main job: the close-up with the fit, and the full body
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
@@ -77,18 +77,28 @@ else
 	  "(debootstrap, chroot, mount); run 'sudo make test-blenders'"
 endif
 
-# The main job: the scene-lit models, the paper's OSS (oss-exact) and
-# Principled with and without subsurface, in EEVEE and Cycles, against the
-# path-traced ground truth (about 7 minutes on 2 cores); prints the report's
-# path, the timing table and the thickness bake. DEMO_ARGS adds or overrides
-# oss-compare options.
+# The main job, two comparisons against the path-traced ground truth (the
+# reference at 3072 samples, kept in out/reference-cache: the first run
+# renders it, about 45 minutes on 2 cores; later runs about 12 minutes):
+# 1. the close-up (head and hands), EEVEE: the scene-lit models, the paper's
+#    OSS (oss-exact) and Principled with subsurface, with --fit on frames 1
+#    and 61 and frames 31 and 91 (back-lit) held out; docs/fit_closeup.png
+#    is its picture;
+# 2. the full body, EEVEE and Cycles, every model.
+# Prints the reports' paths, the timing tables and the fits. DEMO_ARGS adds
+# or overrides oss-compare options of both.
 DEMO_ARGS ?=
+DEMO_REFERENCE := --resolution 480x270 --samples 16 --groundtruth-samples 3072 --reference-cache out/reference-cache
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
+	$(BUILD_DIR)/bin/oss-compare --scene character --camera closeup --fit --fit-frames 1,61 \
+	  --models brdf,bssrdf,oss,oss-exact,principled-sss,groundtruth --engines eevee \
+	  --frames 1-120:30 $(DEMO_REFERENCE) --out out/demo-closeup $(DEMO_ARGS)
+	PYTHONPATH=python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-closeup \
+	  --frames 31,91 --png docs/fit_closeup.png
 	$(BUILD_DIR)/bin/oss-compare --scene character \
 	  --models brdf,bssrdf,oss,oss-exact,principled,principled-sss,groundtruth --engines eevee,cycles \
-	  --frames 1-120:30 --resolution 960x540 --samples 16 --groundtruth-samples 256 \
-	  --out out/demo $(DEMO_ARGS)
+	  --frames 1-120:30 $(DEMO_REFERENCE) --out out/demo $(DEMO_ARGS)
 
 bench: build
 	$(BUILD_DIR)/bench/oss_bench
@@ -162,7 +172,8 @@ screenshots: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS) --target oss_python
 	test -f $(ASSETS_DIR)/oss_material_assets.blend || $(MAKE) --no-print-directory assets
 	PYTHONPATH=$(ADDON_PYTHONPATH) xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup \
-	  --python-use-system-env --python tools/screenshots.py -- --assets $(ASSETS_DIR) --out $(CURDIR)/docs
+	  --python-use-system-env -p 0 0 1600 1000 --python tools/screenshots.py -- --assets $(ASSETS_DIR) \
+	  --out $(CURDIR)/docs
 
 # The add-on's two packages, in dist/:
 # - oss_material-VERSION.zip, the legacy add-on for Blender 3.4 (Preferences >

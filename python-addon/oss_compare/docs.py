@@ -33,20 +33,29 @@ def tile_paths(out, engine, frame):
 
 def write_sheet(tiles, caption, path):
     """One row of labelled tiles at their pixel size, and a caption under it."""
+    write_grid([tiles], caption, path)
+
+
+def write_grid(rows, caption, path):
+    """Rows of labelled tiles (each a list of (label, PNG path)) at their
+    pixel size, top row first, and a caption under them."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    images = [(label, plt.imread(p)) for label, p in tiles]
-    h, w = images[0][1].shape[:2]
+    grid = [[(label, plt.imread(p)) for label, p in tiles] for tiles in rows]
+    h, w = grid[0][0][1].shape[:2]
     dpi, title_px, caption_px, gap = 100, 22, 20, 4
-    width, height = len(images) * w + (len(images) - 1) * gap, h + title_px + caption_px
+    cols = max(len(r) for r in grid)
+    width, height = cols * w + (cols - 1) * gap, len(grid) * (h + title_px) + caption_px
     fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi, facecolor="white")
-    for i, (label, img) in enumerate(images):
-        ax = fig.add_axes([i * (w + gap) / width, caption_px / height, w / width, h / height])
-        ax.imshow(img, interpolation="none")
-        ax.set_axis_off()
-        fig.text((i * (w + gap) + w / 2) / width, (caption_px + h + 5) / height, label, ha="center",
-                 va="bottom", fontsize=9)
+    for r, images in enumerate(grid):
+        bottom = caption_px + (len(grid) - 1 - r) * (h + title_px)
+        for i, (label, img) in enumerate(images):
+            ax = fig.add_axes([i * (w + gap) / width, bottom / height, w / width, h / height])
+            ax.imshow(img, interpolation="none")
+            ax.set_axis_off()
+            fig.text((i * (w + gap) + w / 2) / width, (bottom + h + 5) / height, label, ha="center",
+                     va="bottom", fontsize=9)
     fig.text(0.5, 4 / height, caption, ha="center", va="bottom", fontsize=8, color="#333333")
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}.png"
@@ -55,8 +64,43 @@ def write_sheet(tiles, caption, path):
     os.replace(tmp, path)
 
 
+FIT_LABELS = {"oss": "OSS, unfitted", "oss-fitted": "OSS, fitted", "principled-sss": "Principled + subsurface",
+              "groundtruth": "ground truth"}
+
+
+def fit_sheet(out, frames, models, engine, png):
+    """The fit's picture from an `oss-compare --fit` report in `out`: a row
+    per frame, a column per model (its display PNGs), with each tile's
+    held-out or training role in its label."""
+    import json
+    data = json.load(open(os.path.join(out, "metrics.json")))
+    split = {(m["model"], m["frame"]): m for m in data["per_frame"] if m["engine"] == engine}
+    rows = []
+    for frame in frames:
+        tiles = []
+        for model in models:
+            e = "cycles" if model == "groundtruth" else engine
+            path = os.path.join(out, "png", f"{model}_{e}_{frame:04d}.png")
+            if not os.path.isfile(path):
+                raise FileNotFoundError(f"'{path}' is missing: expected a report of oss-compare --fit with "
+                                        f"{model} at frame {frame}")
+            m = split.get((model, frame))
+            note = f", SSIM {m['ssim']:.3f}" if m else ""
+            tiles.append((f"{FIT_LABELS.get(model, model)}{note}", path))
+        rows.append(tiles)
+    roles = {m["frame"]: m["split"] for m in data["per_frame"]}
+    caption = ("Frames " + ", ".join(f"{f} ({'held out' if roles.get(f) == 'held_out' else 'training'})"
+                                     for f in frames) +
+               f"; {ENGINE_NAMES[engine]}; SSIM against the ground truth (display, scikit-image). Made by make demo.")
+    write_grid(rows, caption, png)
+    return png
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fit-sheet", dest="fit_sheet", metavar="OUT",
+                    help="only write the fit's picture (--png) from the `oss-compare --fit` report in OUT")
+    ap.add_argument("--frames", default="91,120", help="with --fit-sheet: the frames, a row each")
     ap.add_argument("--oss-compare", default=os.path.join("build", "bin", "oss-compare"))
     ap.add_argument("--out", default=os.path.join("out", "docs"), help="oss-compare's output folder")
     ap.add_argument("--png", default=os.path.join("docs", "scene_lit_character.png"))
@@ -66,6 +110,12 @@ def main(argv=None):
     ap.add_argument("--samples", default="16")
     ap.add_argument("--groundtruth-samples", default="256")
     args = ap.parse_args(argv)
+    if args.fit_sheet:
+        frames = [int(f) for f in args.frames.split(",")]
+        fit_sheet(args.fit_sheet, frames, ("oss", "oss-fitted", "principled-sss", "groundtruth"), args.engine,
+                  args.png)
+        print(f"docs-images: {args.png} ({os.path.getsize(args.png) / 1024:.0f} KB)")
+        return 0
     subprocess.run([args.oss_compare, "--scene", "character", "--camera", "closeup", "--models", ",".join(MODELS),
                     "--engines", args.engine, "--frames", str(args.frame), "--resolution", args.resolution,
                     "--samples", args.samples, "--groundtruth-samples", args.groundtruth_samples,

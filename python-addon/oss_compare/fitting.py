@@ -26,10 +26,13 @@ FITTED = "-fitted"
 # The free sets of the comparison's fit: oss.fit_parameters' defaults, but
 # the scaled BSSRDF's: its scene-lit default (mm_per_unit and an output gain)
 # has no place on the add-on's node (mm_per_unit is driven by the scene's unit
-# scale and the node has no output gain), so it fits the medium it models,
-# sigma_a and sigma_s, whose albedo sets R_d and whose sigma_tr sets the light
-# through the body.
-COMPARE_FREE = {"bssrdf": ("sigma_a", "sigma_s")}
+# scale and the node has no output gain), so it fits the medium's scattering
+# sigma_s (per channel), which sets the albedo and so R_d. sigma_a stays the
+# preset's: with it free, the fit on the character drove the red absorption
+# to 3e-4 mm^-1 (sigma_tr 0.006 mm^-1), and EEVEE then passed a quarter of the
+# light through a 200 mm torso, which the held-out frames' truth does not show
+# (measured: its held-out SSIM fell from 0.91 to 0.73).
+COMPARE_FREE = {"bssrdf": ("sigma_s",)}
 MAX_POINTS = 40000
 
 

@@ -68,7 +68,7 @@ def test_preset_files_and_report(fitted):
         fit = f.fit
         assert fit["train_frames"] == [1] and fit["held_out_frames"] == [61]
         assert fit["cost"] <= fit["initial_cost"]
-        assert fit["free"] == (["sigma_a", "sigma_s"] if model == "bssrdf" else oss.fit_parameters(model)["default"])
+        assert fit["free"] == (["sigma_s"] if model == "bssrdf" else oss.fit_parameters(model)["default"])
         for split in ("train", "held_out", "unfitted"):
             assert 0.0 < fit[split]["display"] < 1.0 and fit[split]["pixels"] > 100
     report = json.load(open(os.path.join(out, "metrics.json")))
