@@ -109,6 +109,10 @@ bench: build
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 	$(PYTHON) bench/threejs_frame_time.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
+	@if [ -f out/demo-closeup/fit/oss-fitted.json ]; then \
+	  $(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare --out out/timing-fitted \
+	    --preset-file out/demo-closeup/fit/oss-fitted.json; \
+	else echo "make bench: skipped the fitted OSS's timing: run make demo first (out/demo-closeup/fit/oss-fitted.json)"; fi
 	$(PYTHON) bench/compare_dask.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 
 # The README's picture: the character close up, scene-lit OSS, oss-exact,

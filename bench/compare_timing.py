@@ -8,9 +8,14 @@ brdf, bssrdf and oss (Blender's light loop, hashed shadows, the thickness
 bake), oss-exact (the paper's equations, one key light, emitted), and
 Principled without and with subsurface (EEVEE's screen-space SSS). Targets:
 the scene-lit OSS at most 1.00x Principled without subsurface (and so below
-Principled with it), and no slower than the scene-lit BSSRDF or BRDF.
+Principled with it), and no slower than the scene-lit BSSRDF or BRDF. With
+--preset-file (a scene-lit OSS preset file, such as make demo's fit,
+out/demo-closeup/fit/oss-fitted.json) the oss row renders its values, and the
+fit's target applies: the fitted OSS at most 0.70x Principled with
+subsurface.
 
     /usr/bin/python3 bench/compare_timing.py [--oss-compare build/bin/oss-compare] [--out out/timing]
+        [--preset-file FILE]
 """
 
 import argparse
@@ -32,7 +37,11 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join("out", "timing"))
     ap.add_argument("--frames", default="1-120:10")
     ap.add_argument("--resolution", default="960x540")
+    ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file for the oss row")
     args = ap.parse_args(argv)
+    ratios = RATIOS
+    if args.preset_file:
+        ratios = [(n, d, 0.70 if (n, d) == ("oss", "principled-sss") else t) for n, d, t in RATIOS]
     log = os.path.join(args.out, "timings.jsonl")
     if os.path.exists(log):
         os.remove(log)  # one run: every ratio from the same session
@@ -42,7 +51,8 @@ def main(argv=None):
     # in one Blender process.
     subprocess.run([args.oss_compare, "--camera", "closeup", "--engines", "eevee", "--models", ",".join(MODELS),
                     "--frames", args.frames, "--resolution", args.resolution, "--samples", "16", "--out", args.out,
-                    "--jobs", "1", "--no-report"], check=True)
+                    "--jobs", "1", "--no-report"] + (["--preset-file", args.preset_file] if args.preset_file else []),
+                   check=True)
     times, compile_s, bakes, blender = {}, {}, [], "Blender (unknown)"
     for line in open(log):
         rec = json.loads(line)
@@ -65,7 +75,9 @@ def main(argv=None):
         print(f"  thickness bake  {b['seconds']:.3f} s once ('{b['object']}', {b['vertices']} vertices x "
               f"{b['rays']} rays, {b['triangles']} triangles)" if b["status"] == "baked"
               else f"  thickness bake  {b['status']} ('{b['object']}')")
-    for num, den, target in RATIOS:
+    if args.preset_file:
+        print(f"  oss: the values of {args.preset_file}")
+    for num, den, target in ratios:
         ratio = med[num] / med[den]
         verdict = "" if target is None else \
             f" (target <= {target:.2f}x: {'met' if ratio <= target else 'NOT met'})"
