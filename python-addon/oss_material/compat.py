@@ -336,3 +336,14 @@ def socket_description(text):
     cut = text.encode()[:limit - 3].decode(errors="ignore")
     cut = cut.rsplit(" ", 1)[0] if " " in cut else cut
     return cut.rstrip(" ,;:(") + "..."
+
+
+def show_asset_library(space, name):
+    """Points a File Browser area in Asset Browser mode at the asset library
+    `name`: FileAssetSelectParams.asset_library_ref in 3.x,
+    asset_library_reference in 4.0+."""
+    space.params.filter_search = ""
+    if hasattr(space.params, "asset_library_reference"):
+        space.params.asset_library_reference = name
+    else:
+        space.params.asset_library_ref = name

@@ -213,7 +213,7 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     nodes = mat.node_tree.nodes
     nodes.clear()
     out = nodes.new("ShaderNodeOutputMaterial")
-    out.location = (300, 0)
+    out.location = (500, 0)  # right of the group node (260 wide) and of EEVEE's thickness value
     node = nodes.new("ShaderNodeGroup")
     node.node_tree = tree
     node.name = node.label = NODE_NAME

@@ -2,7 +2,10 @@
 add-on (nothing of oss_material is imported: a render farm's Blender), in
 EEVEE, tiny, and checks that each render is finite and lights the ball.
 
-    blender -b --factory-startup --python-exit-code 1 --python check_assets_render.py -- LIBRARY.blend OUT_DIR
+    blender -b --factory-startup --python-exit-code 1 --python check_assets_render.py -- LIBRARY.blend OUT_DIR ENGINE
+
+ENGINE: this Blender's EEVEE id (compat.EEVEE, given by test_assets.py: this
+script imports nothing of the add-on).
 
 Prints one line per asset and "rendered N assets"; exits 1 naming the assets
 that failed."""
@@ -16,13 +19,13 @@ import numpy as np
 import OpenImageIO as oiio
 
 args = sys.argv[sys.argv.index("--") + 1:]
-library, out = args[0], args[1]
+library, out, engine = args[0], args[1], args[2]
 os.makedirs(out, exist_ok=True)
 assert "oss_material" not in sys.modules
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
-scene.render.engine = "BLENDER_EEVEE_NEXT" if (4, 2, 0) <= bpy.app.version < (5, 0, 0) else "BLENDER_EEVEE"
+scene.render.engine = engine
 bpy.ops.mesh.primitive_uv_sphere_add(radius=0.05, location=(0.0, 0.0, 0.0))
 ball = bpy.context.object
 light = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "POINT"))
