@@ -7,9 +7,14 @@ void node_oss_bssrdf(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, OSS_LIGHT_PARAMS,
   vec3 L;
   OSS_HIGHP float dist;
   oss_shading_frame(P, N, V, OSS_LIGHT_ARGS, L, dist);
-  // The scaled distance in mm, capped (oss_R_d) before it is stored: dist is
-  // highp, so the product and the min are, and a mediump r never holds 1e5.
+#ifdef OSS_MEDIUMP
+  // The scaled distance in mm, capped (as oss_R_d caps it) before it is
+  // stored: dist is highp, so the product and the min are, and a mediump r
+  // never holds k dist = 1e5.
   float r = min(oss_k * dist, OSS_R_D_MAX_R);
+#else
+  float r = oss_k * dist;  // the scaled distance, mm
+#endif
   vec3 S_d = oss_S_d(oss_alpha, oss_sigma_tr, oss_z_r, oss_z_v, oss_eta, r, abs(dot(N, L)), dot(N, V));
   radiance = OSS_MUL(OSS_MUL(S_d, light_L), light_color);
 }
