@@ -19,8 +19,11 @@ float oss_mul_capped(float a, float b) { return min(a, OSS_MEDIUMP_MAX / max(b, 
 vec3 oss_mul_capped(vec3 a, float b) { return min(a, vec3(OSS_MEDIUMP_MAX / max(b, 1.0))) * b; }
 vec3 oss_mul_capped(vec3 a, vec3 b) { return min(a, OSS_MEDIUMP_MAX / max(b, vec3(1.0))) * b; }
 #define OSS_MUL(a, b) oss_mul_capped(a, b)
+// A light loop's sum: each term is capped, so the sum stays below 2 x 16384.
+#define OSS_ACCUMULATE(sum, x) sum = min(sum + (x), vec3(OSS_MEDIUMP_MAX))
 #else
 #define OSS_MUL(a, b) ((a) * (b))
+#define OSS_ACCUMULATE(sum, x) sum += (x)
 #endif
 
 // Normalises v; a zero vector, which has no direction, yields `fallback`

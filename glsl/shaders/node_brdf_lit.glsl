@@ -17,7 +17,7 @@ void node_oss_brdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness
     float NoL = dot(N, L);
     if (NoL > 0.0) {  // both terms carry the cosine NoL
       float fw = oss_ward_term_in_frame(N, Tw, Bw, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
-      radiance += E * (NoL * (diffuse + fw));
+      OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL * (diffuse + fw)));  // capped in mediump
     }
   }
 }

@@ -25,6 +25,6 @@ void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickne
     vec3 L;
     vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
     float NoL = dot(N, L);
-    radiance += E * (NoL > 0.0 ? NoL * front : -NoL * back);
+    OSS_ACCUMULATE(radiance, E * (NoL > 0.0 ? NoL * front : -NoL * back));  // front, back <= 1
   }
 }

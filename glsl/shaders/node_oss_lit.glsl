@@ -12,10 +12,13 @@ void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
   V = oss_safe_normalize(V, N);
   vec3 Tw, Bw;
   oss_ward_frame(N, T, Tw, Bw);  // once per point, for every light
-  vec3 diffuse = oss_f_d * (oss_rho_d * OSS_INV_PI);
+  // Capped products (OSS_MUL, OSS_ACCUMULATE): plain in highp, within fp16's
+  // range in mediump (f_d up to 65504 times rho_d up to 10 would not be).
+  vec3 diffuse = OSS_MUL(oss_f_d, oss_rho_d * OSS_INV_PI);
   OSS_HIGHP float t_mm = thickness;  // highp: thickness * mm_per_unit may pass 65504
   t_mm *= oss_mm_per_unit;
-  vec3 translucent = oss_f_d * (20.0 * oss_rho_ts * OSS_INV_PI) * oss_thickness_transmittance(oss_sigma_tr, t_mm);
+  vec3 translucent = OSS_MUL(OSS_MUL(oss_f_d, 20.0 * oss_rho_ts * OSS_INV_PI),
+                             oss_thickness_transmittance(oss_sigma_tr, t_mm));
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;
@@ -24,9 +27,9 @@ void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
     float NoL = dot(N, L);
     if (NoL > 0.0) {
       float fw = oss_ward_term_in_frame(N, Tw, Bw, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
-      radiance += E * (NoL * (diffuse + oss_f_s * fw));
+      OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL * (diffuse + OSS_MUL(oss_f_s, fw))));
     } else {
-      radiance += E * (-NoL * translucent);  // the far side, no Ward lobe
+      OSS_ACCUMULATE(radiance, OSS_MUL(E, -NoL * translucent));  // the far side, no Ward lobe
     }
   }
 }
