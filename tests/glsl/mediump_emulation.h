@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <vector>
 
 #include "oss/glsl.h"
 #include "oss/models.h"
@@ -242,12 +243,16 @@ template <class M> struct Inputs {
   M alpha_x{}, alpha_y{}, rho_s{}, rho_d{}, rho_ts{}, dL_min{}, mm_per_unit{}, k{}, eta{};
   V3<M> f_d{}, sigma_tr{}, f_s{}, albedo{}, alpha{}, z_r{}, z_v{};
 
-  Inputs(Model mdl, const Material& mat) : model(mdl) {
+  M Fdr_eta{};
+  V3<M> R_d_total{}, R_d_0{};
+  bool lit = false;  // the scene-lit mode's inputs
+
+  Inputs(Model mdl, const Material& mat, bool scene_lit = false) : model(mdl), lit(scene_lit) {
     variant = mat.ward_variant;
     isotropic = mat.alpha_x == mat.alpha_y;  // baked: ward_isotropic()
     L_all = mat.L_all;
     schlick = mat.fresnel == FresnelMode::schlick;
-    for (const auto& in : glsl::shader_inputs(mdl, mat)) {
+    for (const auto& in : glsl::shader_inputs(mdl, mat, false, lit ? glsl::Lighting::scene : glsl::Lighting::exact)) {
       const std::string& n = in.name;
       const M s = M(static_cast<float>(in.value.x));
       const V3<M> v = to<M>(in.value);
@@ -267,6 +272,9 @@ template <class M> struct Inputs {
       else if (n == "alpha") alpha = v;
       else if (n == "z_r") z_r = v;
       else if (n == "z_v") z_v = v;
+      else if (n == "Fdr_eta") Fdr_eta = s;
+      else if (n == "R_d_total") R_d_total = v;
+      else if (n == "R_d_0") R_d_0 = v;
     }
   }
 };
@@ -352,6 +360,99 @@ V3<M> node_radiance(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> 
   V3<M> diffuse = oss_mul_capped(in.f_d, splat(in.rho_d * cos_l) + transmit * oss_translucency(in.rho_ts, dL, in.dL_min));
   if (in.L_all) diffuse = oss_mul_capped(diffuse, light_L);
   return oss_mul_capped(diffuse + oss_mul_capped(in.f_s, oss_mul_capped(cos_l * fw, light_L)), light_color);
+}
+
+// ---- The scene-lit mode (scene_light.glsl, node_*_lit.glsl), point lights ----
+
+struct ScenePoint {
+  V3<float> position, color;
+  float power, shadow;
+};
+
+// oss_scene_light for a point light (OSS_LIGHT_POINT): its irradiance E and L.
+template <class M> V3<M> oss_scene_light(const ScenePoint& l, V3<float> P, V3<M> N, V3<M>& L) {
+  L = N;
+  const M shadow = M(l.shadow), power = M(l.power), zero = m<M>(0.0f);  // mediump uniforms
+  const V3<M> color = to<M>(l.color);
+  M vis = shadow > zero ? min_(shadow, m<M>(1.0f)) : zero;
+  M lowest = min_(min_(color.x, color.y), min_(color.z, power));
+  M total = color.x + color.y + color.z + power;
+  const bool usable = val(lowest) >= 0.0f && val(total) < 1e30f;
+  V3<M> E = splat(zero);
+  if (usable && vis > zero) {
+    float scale = val(vis) * val(power);  // OSS_HIGHP
+    V3<float> to_light = l.position - P;
+    float len2 = dot(to_light, to_light);
+    V3<float> N_high{val(N.x), val(N.y), val(N.z)};
+    V3<float> L_high = len2 > 1e-30f ? to_light * inversesqrt_(len2) : N_high;
+    L = to<M>(L_high);
+    float d = std::max(std::sqrt(len2), 1e-4f);  // OSS_HIGHP_MIN_DIST
+    scale /= 4.0f * kPi * d * d;
+    // color (mediump) * scale (highp): a highp product, capped, then stored (OSS_LIGHT_E_MAX).
+    E = to<M>(V3<float>{std::min(val(color.x) * scale, 16384.0f), std::min(val(color.y) * scale, 16384.0f),
+                        std::min(val(color.z) * scale, 16384.0f)});
+  }
+  return E;
+}
+
+template <class M> void oss_accumulate(V3<M>& sum, V3<M> x) { sum = min_(sum + x, splat(m<M>(kMediumpMax))); }
+
+// node_<model>_lit: radiance for the point lights, thickness in scene units.
+template <class M>
+V3<M> node_radiance_lit(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> T_in, V3<float> V_in,
+                        const std::vector<ScenePoint>& lights, float thickness) {
+  V3<M> N = to<M>(N_in), T = to<M>(T_in), V = to<M>(V_in);
+  const M zero = m<M>(0.0f), one = m<M>(1.0f);
+  N = oss_safe_normalize(N, V3<M>{zero, zero, one});
+  V = oss_safe_normalize(V, N);
+  V3<M> radiance = splat(zero);
+  auto ward = [&](V3<M> L) {  // oss_ward_term_in_frame with the frame built once (the same operations)
+    if (in.isotropic) return oss_f_ward_isotropic(in.variant, N, L, V, in.alpha_x, in.rho_s);
+    V3<M> Tw, Bw;
+    oss_tangent_frame(N, T, Tw, Bw);
+    return oss_f_ward(in.variant, N, Tw, Bw, L, V, in.alpha_x, in.alpha_y, in.rho_s);
+  };
+  const M th = M(thickness);  // the mediump thickness argument
+  switch (in.model) {
+    case Model::brdf: {
+      V3<M> diffuse = in.albedo * m<M>(kInvPi);
+      for (const ScenePoint& l : lights) {
+        V3<M> L;
+        V3<M> E = oss_scene_light(l, P, N, L);
+        M NoL = dot(N, L);
+        if (NoL > zero) oss_accumulate(radiance, oss_mul_capped(E, NoL * (diffuse + ward(L))));
+      }
+      return radiance;
+    }
+    case Model::bssrdf: {
+      V3<M> front = ((one - in.Fdr_eta) * oss_fresnel_transmittance(in.schlick, dot(N, V), in.eta) * m<M>(kInvPi)) *
+                    in.R_d_total;
+      float t_mm = val(th) > 0.0f ? val(th) : 0.0f;
+      t_mm = std::min(t_mm * val(in.mm_per_unit), kRdMaxR);
+      V3<M> back = front * oss_R_d(splat(one), in.sigma_tr, in.z_r, in.z_v, M(t_mm)) / in.R_d_0;
+      for (const ScenePoint& l : lights) {
+        V3<M> L;
+        V3<M> E = oss_scene_light(l, P, N, L);
+        M NoL = dot(N, L);
+        oss_accumulate(radiance, E * (NoL > zero ? front * NoL : back * (-NoL)));
+      }
+      return radiance;
+    }
+    case Model::oss: break;
+  }
+  V3<M> diffuse = oss_mul_capped(in.f_d, in.rho_d * m<M>(kInvPi));
+  float t_mm = val(th);
+  t_mm *= val(in.mm_per_unit);
+  V3<M> translucent = oss_mul_capped(oss_mul_capped(in.f_d, m<M>(20.0f) * in.rho_ts * m<M>(kInvPi)),
+                                     oss_thickness_transmittance(in.sigma_tr, t_mm));
+  for (const ScenePoint& l : lights) {
+    V3<M> L;
+    V3<M> E = oss_scene_light(l, P, N, L);
+    M NoL = dot(N, L);
+    if (NoL > zero) oss_accumulate(radiance, oss_mul_capped(E, NoL * (diffuse + oss_mul_capped(in.f_s, ward(L)))));
+    else oss_accumulate(radiance, oss_mul_capped(E, (-NoL) * translucent));
+  }
+  return radiance;
 }
 
 }  // namespace oss::mediump

@@ -173,6 +173,86 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
 }
 
 
+TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
+  // The scene-lit mode (--lights 4) with three point lights (one fully in
+  // front, one behind for the translucency, one close: E = 1e2 to 1e4) and a
+  // random thickness of 0-2 units; as above, 2e-5 relative + 1e-7.
+  constexpr double kRelTol = 2e-5, kAbsTol = 1e-7, kMinCos = 0.02;
+  const std::vector<ParityCase> cases = {
+      {Model::brdf, "skin1", {}},
+      {Model::brdf, "marble", {{"ward_variant", std::string("balanced")}, {"alpha_x", 0.1}, {"alpha_y", 0.4}}},
+      {Model::bssrdf, "skin1", {}},
+      {Model::bssrdf, "ketchup", {{"fresnel", std::string("schlick")}, {"mm_per_unit", 60000.0}}},
+      {Model::oss, "skin1", {}},
+      {Model::oss, "spectralon", {{"d", 2.0}, {"rho_d", 10.0}, {"ward_variant", std::string("duer")}}},
+  };
+  parity::Scene scene;
+  const std::vector<mediump::ScenePoint> points = {{{0.5f, 1.5f, 2.0f}, {1.0f, 0.9f, 0.8f}, 300.0f, 1.0f},
+                                                   {{0.0f, -1.0f, -2.0f}, {0.6f, 0.8f, 1.0f}, 800.0f, 0.7f},
+                                                   {{0.2f, 0.1f, 0.3f}, {1.0f, 0.5f, 0.3f}, 40.0f, 1.0f}};
+  for (const auto& p : points) {
+    Light l;
+    l.type = LightType::point;
+    l.position = mediump::to_double(p.position);
+    l.color = mediump::to_double(p.color);
+    l.power = p.power;
+    scene.lights.push_back(l);
+    scene.shadow.push_back(p.shadow);
+  }
+  scene.lights.push_back(scene.lights[0]);  // arrays of 4, 3 used
+  scene.shadow.push_back(1.0);
+  scene.count = 3;
+  const parity::Points pts = parity::random_points(37, 2.0f);
+  const parity::PointBuffers buffers(pts);
+  gles::FloatTarget target(kWidth, kHeight);
+  const V3<float> camera{0.3f, 0.5f, 4.0f};
+  for (const ParityCase& c : cases) {
+    glsl::Options o;
+    o.model = c.model;
+    o.lights = 4;
+    o.precision = glsl::Precision::mediump;
+    o.material = make_material(c.preset, c.params);
+    const GLuint program = gles::link_program(parity::point_vertex_shader(o.target), at_highp(glsl::generate(o).fragment),
+                                              parity::point_attributes());
+    glUseProgram(program);
+    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
+    parity::set_light_uniforms(program, scene);
+    glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+    const std::vector<float> px = target.read();
+    glDeleteProgram(program);
+    const mediump::Inputs<float> in(c.model, o.material, true);
+    double max_rel = 0.0;
+    long compared = 0, failures = 0;
+    std::string first;
+    for (int i = 0; i < kWidth * kHeight; ++i) {
+      const V3<float> P = f3(pts.at(pts.P, i)), Nr = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
+      const Vec3 want = mediump::to_double(
+          mediump::node_radiance_lit(in, P, Nr, T, camera - P, points, pts.thickness[i]));
+      const Vec3 N = glm::normalize(pts.at(pts.N, i)), Vd = glm::normalize(mediump::to_double(camera - P));
+      bool good = std::abs(glm::dot(N, Vd)) > kMinCos;
+      for (const auto& l : points) good = good && std::abs(glm::dot(N, glm::normalize(mediump::to_double(l.position - P)))) > kMinCos;
+      if (!good) continue;
+      ++compared;
+      for (int ch = 0; ch < 3; ++ch) {
+        const double got = px[4 * i + ch], err = std::abs(got - want[ch]);
+        max_rel = std::max(max_rel, err / std::max(std::abs(want[ch]), 1e-3));
+        if (!(err <= kRelTol * std::abs(want[ch]) + kAbsTol) && ++failures == 1) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, emulation %.9g", i, ch, got, want[ch]);
+          first = buf;
+        }
+      }
+    }
+    std::printf("%-7s %-12s scene-lit: max rel difference %.2e over %ld points\n",
+                std::string(model_name(c.model)).c_str(), c.preset, max_rel, compared);
+    EXPECT_EQ(failures, 0) << model_name(c.model) << " " << c.preset << ": " << first;
+    EXPECT_GT(compared, 2000);
+  }
+}
+
 TEST_F(Mediump, Llvmpipe16BitMediumpAgainstTheEmulationIsReported) {
   // Mesa 22.3's llvmpipe lowers mediump to 16-bit floats (its outputs are
   // fp16 values), though not necessarily op for op as the emulation does;
@@ -255,8 +335,12 @@ V3<float> direction(double theta_deg, double phi_deg) {
   return f3(Vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)));
 }
 
-SweepResult sweep(Model model, const Material& material) {
-  const mediump::Inputs<Half> in(model, material);
+// The sweep of one model and material. Exact mode: a white key light of
+// L = 1 at each distance. Scene-lit (`lit`): a white point light of 4 pi W
+// (E = 1/d^2 W m^-2: 100 at 0.1 m, 1 at 1 m, 0.01 at 10 m) and a thickness
+// of 5 mm (0.005 units), at 5 of the 9 distances.
+SweepResult sweep(Model model, const Material& material, bool lit = false) {
+  const mediump::Inputs<Half> in(model, material, lit);
   SweepResult r;
   mediump::stats = {};
   // The shading point at the origin, N = +z, T = +x; the camera 2 units away.
@@ -269,6 +353,13 @@ SweepResult sweep(Model model, const Material& material) {
     case Model::bssrdf: core = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
     case Model::oss: core = [m = OssModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
   }
+  std::function<Vec3(const ShadingPoint&, const SceneLights&)> core_lit;
+  switch (model) {
+    case Model::brdf: core_lit = [m = BrdfModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
+    case Model::bssrdf: core_lit = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
+    case Model::oss: core_lit = [m = OssModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
+  }
+  const float power = static_cast<float>(4.0 * kPi), thickness = 0.005f;
   // View: theta 0..85 deg in steps of 5 and the silhouette's 87, 88.5 and
   // 89.5 (where Ward's 1/sqrt(NoV) and the grazing cut matter), phi 0..315.
   const double view_thetas[] = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 75, 80, 85, 87, 88.5, 89.5};
@@ -279,11 +370,26 @@ SweepResult sweep(Model model, const Material& material) {
           const double pv = 45.0 * jv, tl = 7.5 * il, pl = 45.0 * jl + 22.5;
           const V3<float> V = direction(tv, pv) * 2.0f, Ldir = direction(tl, pl);
           for (double d : distances) {
+            if (lit && !(d == 0.1 || d == 0.316 || d == 1.0 || d == 3.16 || d == 10.0)) continue;
             const V3<float> light = Ldir * static_cast<float>(d);
-            const Vec3 got = mediump::to_double(mediump::node_radiance(in, P, N, T, V, light, white, L));
-            const ShadingPoint s{Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.0, 0.0), mediump::to_double(V), 0.0};
-            const PointLight pl_{mediump::to_double(light), Vec3(1.0), L};
-            const Vec3 want = core(s, pl_);
+            Vec3 got, want;
+            if (lit) {
+              got = mediump::to_double(mediump::node_radiance_lit(
+                  in, P, N, T, V, {mediump::ScenePoint{light, white, power, 1.0f}}, thickness));
+              Light l;
+              l.type = LightType::point;
+              l.position = mediump::to_double(light);
+              l.color = Vec3(1.0);
+              l.power = power;
+              const double shadow = 1.0;
+              const ShadingPoint s{Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.0, 0.0), mediump::to_double(V),
+                                   thickness};
+              want = core_lit(s, SceneLights{&l, 1, &shadow});
+            } else {
+              got = mediump::to_double(mediump::node_radiance(in, P, N, T, V, light, white, L));
+              const ShadingPoint s{Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.0, 0.0), mediump::to_double(V), 0.0};
+              want = core(s, PointLight{mediump::to_double(light), Vec3(1.0), L});
+            }
             for (int ch = 0; ch < 3; ++ch) {
               const double steps = std::abs(standard_view(got[ch]) - standard_view(want[ch])) * 255.0;
               ++r.samples;
@@ -304,13 +410,13 @@ SweepResult sweep(Model model, const Material& material) {
   return r;
 }
 
-TEST(MediumpSweep, EveryModelAndPresetWithinOneDisplayStep) {
-  std::printf("| model | preset | within 1 step | worst (steps) | worst case (view, light: theta, phi deg) | "
-              "largest fp16 intermediate |\n|---|---|---|---|---|---|\n");
+void sweep_table(bool lit) {
+  std::printf("%s mode:\n| model | preset | within 1 step | worst (steps) | worst case (view, light: theta, phi deg) | "
+              "largest fp16 intermediate |\n|---|---|---|---|---|---|\n", lit ? "Scene-lit" : "Exact");
   for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
     for (const Preset& p : presets()) {
       const Material material = make_material(p.name);
-      const SweepResult r = sweep(model, material);
+      const SweepResult r = sweep(model, material, lit);
       const double fraction = static_cast<double>(r.within) / static_cast<double>(r.samples);
       std::printf("| %s | %s | %.4f%% | %.2f | %s | %.0f |\n", std::string(model_name(model)).c_str(),
                   std::string(p.name).c_str(), 100.0 * fraction, r.worst, r.worst_case.c_str(),
@@ -320,6 +426,10 @@ TEST(MediumpSweep, EveryModelAndPresetWithinOneDisplayStep) {
       EXPECT_LE(r.max_intermediate, mediump::kHalfMax) << model_name(model) << " " << p.name;
     }
 }
+
+TEST(MediumpSweep, EveryModelAndPresetWithinOneDisplayStep) { sweep_table(false); }
+
+TEST(MediumpSweep, SceneLitEveryModelAndPresetWithinOneDisplayStep) { sweep_table(true); }
 
 TEST(MediumpExport, BakedConstantsPastFp16AreRefused) {
   glsl::Options o;
