@@ -89,7 +89,10 @@ def fit_sheet(out, frames, models, engine, png):
             tiles.append((f"{FIT_LABELS.get(model, model)}{note}", path))
         rows.append(tiles)
     roles = {m["frame"]: m["split"] for m in data["per_frame"]}
-    caption = ("Frames " + ", ".join(f"{f} ({'held out' if roles.get(f) == 'held_out' else 'training'})"
+    floor = {f["frame"]: f["ssim"] for f in data.get("noise_floor", [])}
+    caption = ("Frames " + ", ".join(f"{f} ({'held out' if roles.get(f) == 'held_out' else 'training'}; "
+                                     f"noise floor SSIM {floor[f]:.3f})" if f in floor else
+                                     f"{f} ({'held out' if roles.get(f) == 'held_out' else 'training'})"
                                      for f in frames) +
                f"; {ENGINE_NAMES[engine]}; SSIM against the ground truth (display, scikit-image). Made by make demo.")
     write_grid(rows, caption, png)

@@ -388,6 +388,11 @@ def _fit_html(job, summary, floor):
         for s in held:
             parts.append(f"<tr><td>{e(s['model'])}</td><td>{e(s['engine'])}</td>"
                          f"<td>{', '.join(map(str, s['held_out']['frames']))}</td>{_metric_cells(s['held_out'])}</tr>")
+        train = set(job.train_frames())
+        held_floor = [f for f in floor if f["frame"] not in train]
+        if held_floor:
+            parts.append(f"<tr><td>ground truth halves (noise floor)</td><td>cycles</td>"
+                         f"<td>{', '.join(str(f['frame']) for f in held_floor)}</td>{_metric_cells(_mean(held_floor))}</tr>")
         parts.append("</table>")
     regional = [(s, name, m) for s in summary for name, m in s["regions"].items()]
     if regional:
