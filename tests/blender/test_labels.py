@@ -163,3 +163,30 @@ def test_mean_free_path_round_trip():
         oss.mean_free_path_coefficients(mean_free_path=(1.0, 0.0, 1.0), albedo=(0.5, 0.5, 0.5))
     with pytest.raises(ValueError, match="albedo = 1 in channel R"):
         oss.mean_free_path_coefficients(mean_free_path=(1.0, 1.0, 1.0), albedo=(1.0, 0.5, 0.5))
+
+
+@pytest.mark.parametrize("model", ["oss", "brdf"])
+def test_the_panels_mean_free_path_edits_the_coefficients_in_scene_units(addon, model):
+    # Material.oss_mean_free_path (the panel's field, unit LENGTH): scene
+    # units, both ways through the core, the albedo kept.
+    import oss
+    mat = su.assign([bpy.data.objects["Sphere"]], model=model, preset="skin1")
+    from oss_material import material as materials
+    node = materials.find_node(mat)
+    scene = bpy.context.scene
+    skin = oss.Material("skin1")
+    expect = oss.mean_free_path(sigma_a=skin.sigma_a, sigma_s=skin.sigma_s)  # mm
+    assert tuple(mat.oss_mean_free_path) == pytest.approx([v / 1000.0 for v in expect], rel=1e-6)
+    scene.unit_settings.scale_length = 0.01  # 1 unit = 1 cm: 10 mm per unit
+    bpy.context.view_layer.update()
+    assert tuple(mat.oss_mean_free_path) == pytest.approx([v / 10.0 for v in expect], rel=1e-6)
+    alpha = oss.dipole_constants(sigma_a=skin.sigma_a, sigma_s=skin.sigma_s)["alpha"]
+    mat.oss_mean_free_path = (0.2, 0.1, 0.05)  # 2, 1 and 0.5 mm
+    sa = tuple(su.oss_input(node, "sigma_a").default_value)
+    ss = tuple(su.oss_input(node, "sigma_s").default_value)
+    assert oss.mean_free_path(sigma_a=sa, sigma_s=ss) == pytest.approx((2.0, 1.0, 0.5), rel=1e-5)
+    assert oss.dipole_constants(sigma_a=sa, sigma_s=ss)["alpha"] == pytest.approx(alpha, rel=1e-5)
+    assert tuple(mat.oss_mean_free_path) == pytest.approx((0.2, 0.1, 0.05), rel=1e-5)
+    mat.oss_mean_free_path = (0.0, 0.1, 0.1)  # no mean free path of 0: nothing changes (the message names it)
+    assert tuple(su.oss_input(node, "sigma_a").default_value) == pytest.approx(sa)
+    scene.unit_settings.scale_length = 1.0
