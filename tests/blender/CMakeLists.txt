@@ -71,6 +71,8 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
   set_tests_properties(blender.labels blender.assets_library blender.assets PROPERTIES
                        ENVIRONMENT "${module_env};OSS_ASSETS_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
+  # 42 EEVEE renders each: 2.5-3.5 min on 3.4 here, longer with EEVEE Next's cold shader compiles.
+  set_tests_properties(blender.assets_library blender.assets PROPERTIES TIMEOUT 1800)
   add_test(NAME blender.addon_zip_install
            COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
                    BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/user_scripts
