@@ -257,9 +257,9 @@ std::string stage_out(Target t, int location) {
   }
 }
 
-std::string vertex_shader(const Options& o) {
+std::string vertex_shader(const Options& o, const std::string& head = "") {
   std::ostringstream s;
-  s << version_line(o.target) << header(o, "vertex shader");
+  s << version_line(o.target) << (head.empty() ? header(o, "vertex shader") : head);
   if (is_es(o.target)) s << "precision highp float;\n";
   s << frame_uniforms(o, true);
   const Target t = o.target;
@@ -631,7 +631,7 @@ Library generate_library(const std::vector<Options>& opts, OnClash on_clash) {
     f << frame_uniforms(first, false);
     if (first.ocio) f << ocio.text;
     f << library_main(first, opts, out.materials, thickness, ocio.function);
-    out.vertex = vertex_shader(vertex);
+    out.vertex = vertex_shader(vertex, library_header(first, out.materials, "vertex shader"));
   }
   out.fragment = f.str();
   return out;

@@ -143,19 +143,39 @@ void list_uniforms(const glsl::Options& o) {
   }
 }
 
+// The OCIO lookup textures beside -o PATH: raw little-endian float32 files and a JSON manifest.
+void add_texture_files(std::vector<std::pair<std::string, std::string>>& files, const std::string& output,
+                       const std::vector<glsl::OcioTexture>& textures) {
+  if (textures.empty()) return;
+  std::ostringstream manifest;
+  manifest << "{\n  \"textures\": [\n";
+  for (std::size_t t = 0; t < textures.size(); ++t) {
+    const auto& tex = textures[t];
+    const std::string file = output + "." + tex.sampler + ".f32";
+    files.push_back({file, std::string(reinterpret_cast<const char*>(tex.values.data()), tex.values.size() * sizeof(float))});
+    manifest << "    {\"sampler\": \"" << json_escape(tex.sampler) << "\", \"width\": " << tex.width
+             << ", \"height\": " << tex.height << ", \"depth\": " << tex.depth << ", \"channels\": " << tex.channels
+             << ", \"interpolation\": \"" << (tex.linear ? "linear" : "nearest") << "\", \"file\": \""
+             << json_escape(file.substr(file.find_last_of('/') + 1)) << "\"}" << (t + 1 < textures.size() ? "," : "") << "\n";
+  }
+  manifest << "  ]\n}\n";
+  files.push_back({output + ".textures.json", manifest.str()});
+}
+
 // oss-glsl --library FILE: one shader of every material of the list.
 int write_library(const glsl::Options& shared, const std::string& list, bool refuse, const std::string& output) {
   const std::vector<glsl::Options> materials = glsl::read_library_file(list, shared);
   const glsl::Library lib =
       glsl::generate_library(materials, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
   if (output.empty()) {
+    if (!lib.textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
     glsl::write_all(STDOUT_FILENO, (shared.snippet ? "" : lib.vertex + "// ---- fragment shader ----\n") + lib.fragment,
                     "stdout");
     return 0;
   }
   std::vector<std::pair<std::string, std::string>> files = {{output, lib.fragment}};
   if (!shared.snippet) files.push_back({vertex_path(output), lib.vertex});
-  if (!lib.textures.empty()) fail("the OCIO view's lookup textures are not written with --library; use a view without them");
+  add_texture_files(files, output, lib.textures);
   glsl::write_file_set(files);
   return 0;
 }
@@ -278,22 +298,7 @@ int run(int argc, char** argv) {
   }
   std::vector<std::pair<std::string, std::string>> files = {{output, shader.fragment}};
   if (!o.snippet) files.push_back({vertex_path(output), shader.vertex});
-  if (!shader.textures.empty()) {
-    // The lookup textures: raw little-endian float32 files and a JSON manifest.
-    std::ostringstream manifest;
-    manifest << "{\n  \"textures\": [\n";
-    for (std::size_t t = 0; t < shader.textures.size(); ++t) {
-      const auto& tex = shader.textures[t];
-      const std::string file = output + "." + tex.sampler + ".f32";
-      files.push_back({file, std::string(reinterpret_cast<const char*>(tex.values.data()), tex.values.size() * sizeof(float))});
-      manifest << "    {\"sampler\": \"" << json_escape(tex.sampler) << "\", \"width\": " << tex.width
-               << ", \"height\": " << tex.height << ", \"depth\": " << tex.depth << ", \"channels\": " << tex.channels
-               << ", \"interpolation\": \"" << (tex.linear ? "linear" : "nearest") << "\", \"file\": \""
-               << json_escape(file.substr(file.find_last_of('/') + 1)) << "\"}" << (t + 1 < shader.textures.size() ? "," : "") << "\n";
-    }
-    manifest << "  ]\n}\n";
-    files.push_back({output + ".textures.json", manifest.str()});
-  }
+  add_texture_files(files, output, shader.textures);
   glsl::write_file_set(files);
   return 0;
 }

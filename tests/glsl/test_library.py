@@ -102,3 +102,15 @@ def test_shared_options_on_the_command_line_only(tmp_path):
     assert p.returncode == 2 and "--library FILE gives the materials" in p.stderr
     p = run("--preset", "skin1", "--refuse-clashes", check=False)
     assert p.returncode == 2 and "--refuse-clashes applies to --library" in p.stderr
+
+
+def test_library_with_an_ocio_view_writes_its_textures(tmp_path):
+    frag = tmp_path / "library.frag"
+    run("--library", str(TWELVE), "--ocio-view", "Standard", "-o", str(frag))
+    manifest = (tmp_path / "library.frag.textures.json").read_text()
+    assert '"sampler": "oss_ocio_lut1d_0Sampler"' in manifest
+    assert (tmp_path / "library.frag.oss_ocio_lut1d_0Sampler.f32").stat().st_size > 0
+    assert "vertex shader, a library of 12 materials" in (tmp_path / "library.vert").read_text()
+    validate(frag, "gles300")
+    p = run("--library", str(TWELVE), "--ocio-view", "Standard", check=False)
+    assert p.returncode == 2 and "written beside -o PATH" in p.stderr
