@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "egl_context.h"
+#include "library.h"
 #include "library_file.h"
 #include "oss/glsl.h"
 #include "oss/models.h"
@@ -249,6 +250,26 @@ TEST(GlslLibrary, LookAlikeNamesAreNumberedOrRefused) {
     EXPECT_NE(std::string(e.what()).find("target differs between material 1 ('x') and material 2"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(GlslLibrary, SwitchesAreResolvedPerMaterial) {
+  glsl::SwitchValues v;
+  v.values = {{"OSS_WARD_VARIANT", 1}};
+  v.choices = {{"OSS_WARD_VARIANT_ORIGINAL", 0}, {"OSS_WARD_VARIANT_DUER", 1}, {"OSS_WARD_VARIANT_BALANCED", 2}};
+  v.names = {"OSS_WARD_VARIANT", "OSS_L_ALL"};
+  const std::string src =
+      "#ifndef OSS_X_GLSL\n#define OSS_X_GLSL\n"
+      "#ifdef OSS_MEDIUMP\n"
+      "#if OSS_WARD_VARIANT == OSS_WARD_VARIANT_DUER\nduer_m\n#elif OSS_WARD_VARIANT == OSS_WARD_VARIANT_BALANCED\n"
+      "balanced_m\n#else\noriginal_m\n#endif\n"
+      "#else\n#if OSS_WARD_VARIANT != 1\nnot_duer\n#else\nduer\n#endif\n#endif\n"
+      "#ifdef OSS_L_ALL\nl_all\n#endif\n#if OSS_L_ALL == 1\nl_all_1\n#endif\n#endif\n";
+  // The guard and every switch decided; OSS_MEDIUMP (not a switch) kept; an
+  // undefined switch reads 0, as the GLSL preprocessor reads it.
+  EXPECT_EQ(glsl::resolve_switches(src, v, "x.glsl"), "#ifdef OSS_MEDIUMP\nduer_m\n#else\nduer\n#endif\n");
+  EXPECT_THROW(glsl::resolve_switches("#if OSS_WARD_VARIANT > 1\n#endif\n", v, "x.glsl"), std::logic_error);
+  EXPECT_THROW(glsl::resolve_switches("#define OSS_L_ALL 1\n", v, "x.glsl"), std::logic_error);
+  EXPECT_THROW(glsl::resolve_switches("#ifdef OSS_L_ALL\n", v, "x.glsl"), std::logic_error);
 }
 
 }  // namespace
