@@ -53,7 +53,11 @@ deps:
 # Node.js and npm; puppeteer-core downloads no browser (the tests use Debian's chromium).
 	@if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then \
 	  echo "make deps: npm ci in web/ (three, puppeteer-core)"; \
-	  cd web && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund; \
+	  if ! command -v npm > /dev/null; then \
+	    echo "make deps: npm not found (Node.js's npm): the three.js test will be skipped"; \
+	  elif ! (cd web && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --prefer-offline --no-audit --no-fund); then \
+	    echo "make deps: npm ci in web/ failed (no npm registry and no cached packages?): the three.js test will be skipped"; \
+	  fi; \
 	else \
 	  echo "make deps: web/node_modules up to date"; \
 	fi
