@@ -149,6 +149,7 @@ def bind_arrived(scene):
         del mat[UNBOUND]
         if node is None:
             continue
+        materials.regroup(native, mat, node)  # on 4.x: the group with panels (the library's is 3.4's)
         model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
         light = _key_light(scene) if mode == "exact" else None
         if mode == "exact" and light is None:

@@ -268,6 +268,14 @@ def switch_mode(native, mat, node, mode, light=None, scene=None):
     values.update({k: v for k, v in read_values(native, node).items() if k in values})
     unbind_light(mat, node)
     unbind_units(mat, node)  # its path may name another input of the other group (3.x: by index)
+    _repoint(native, mat, node, model, mode, values)
+    _bind(native, mat, node, model, mode, light, scene)
+
+
+def _repoint(native, mat, node, model, mode, values):
+    """Gives the node this Blender's group of `model` in `mode`
+    (groups.ensure_group), with the links to the Tangent and thickness nodes
+    and from its output restored, and `values` set."""
     targets = [link.to_socket for link in node.outputs[0].links]
     node.node_tree = groups.ensure_group(native, model, mode)
     links = mat.node_tree.links
@@ -279,7 +287,29 @@ def switch_mode(native, mat, node, mode, light=None, scene=None):
         links.new(node.outputs[0], target)
     hide_driven(node)
     set_values(node, values)
-    _bind(native, mat, node, model, mode, light, scene)
+
+
+def regroup(native, mat, node):
+    """A material that arrived with a group made elsewhere (the asset
+    library, made by Blender 3.4, or an older version of the add-on) gets
+    this file's group of its model and mode, built by this Blender (panels on
+    4.0+), its values kept. Returns True when it changed the group. Call
+    before binding (the drivers' paths name the group's sockets)."""
+    tree = node.node_tree
+    model, mode = groups.group_model(tree), groups.group_mode(tree)
+    current = tree[groups.TAG].get("version") == groups.GRAPH_VERSION and \
+        bool(compat.group_panels(tree)) == compat.HAS_PANELS
+    if current:
+        return False
+    values = read_values(native, node)
+    unbind_light(mat, node)
+    unbind_units(mat, node)
+    if tree.name == groups.group_name(model, mode):
+        # Not rebuilt in place: the other materials that use it would lose
+        # their values before they are regrouped themselves.
+        tree.name = f"{tree.name} (made elsewhere)"
+    _repoint(native, mat, node, model, mode, values)
+    return True
 
 
 def assign(obj, mat, replace):

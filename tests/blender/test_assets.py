@@ -116,6 +116,11 @@ def test_a_material_from_the_library_binds_to_the_scene_where_it_lands(addon):
     assert not mat.get(assets.UNBOUND)
     assert len(bpy.data.scenes) == scenes  # the library's scene did not come along
     node = materials.find_node(mat)
+    # The node has this Blender's group (panels on 4.0+, whichever Blender
+    # made the library), the preset's values kept.
+    assert bool(su.compat.group_panels(node.node_tree)) == su.compat.HAS_PANELS
+    import oss
+    assert tuple(su.oss_input(node, "sigma_a").default_value) == pytest.approx(oss.Material("skin1").sigma_a)
     assert su.oss_input(node, "mm_per_unit").default_value == pytest.approx(10.0)
     scene.unit_settings.scale_length = 1.0
     bpy.context.view_layer.update()
@@ -123,6 +128,23 @@ def test_a_material_from_the_library_binds_to_the_scene_where_it_lands(addon):
     assert su.oss_input(node, "mm_per_unit").hide
     su.select(sphere)
     assert bpy.ops.oss.check_material() == {"FINISHED"}
+
+
+def test_the_whole_library_arriving_at_once_keeps_every_value(addon):
+    # Every asset appended together: each is bound (and on 4.x regrouped onto
+    # a group with panels) with its own preset's values.
+    import oss
+    from oss_material import assets, material as materials
+    with bpy.data.libraries.load(_blend(), link=False) as (data_from, data_to):
+        data_to.materials = list(data_from.materials)
+    bpy.context.view_layer.update()
+    for mat in data_to.materials:
+        assert not mat.get(assets.UNBOUND), mat.name
+        node = materials.find_node(mat)
+        assert bool(su.compat.group_panels(node.node_tree)) == su.compat.HAS_PANELS, mat.name
+        if mat.get("oss_preset"):
+            want = oss.Material(mat["oss_preset"]).sigma_s
+            assert tuple(su.oss_input(node, "sigma_s").default_value) == pytest.approx(want, rel=1e-6), mat.name
 
 
 def test_a_file_holding_an_unbound_material_is_bound_when_opened(addon, tmp_path):
