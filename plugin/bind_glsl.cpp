@@ -14,6 +14,23 @@ std::string lights_range() {
   return "0 (the exact mode's one key light) or 1.." + std::to_string(glsl::kMaxLights) + " (OSS_MAX_LIGHTS)";
 }
 
+// Runs a generator call with the GIL released: it is pure C++, and the
+// caller's other Python threads may run meanwhile.
+template <class Generate>
+auto without_gil(const Generate& generate) {
+  py::gil_scoped_release release;
+  return generate();
+}
+
+// The dict that generate_glsl and generate_glsl_library return, begun with
+// the shaders ('vertex', 'fragment'); each adds its own keys after them.
+py::dict shaders_dict(const std::string& vertex, const std::string& fragment) {
+  py::dict d;
+  d["vertex"] = vertex;
+  d["fragment"] = fragment;
+  return d;
+}
+
 // generate_glsl_library's materials: a list or tuple of dicts with 'model' and
 // 'material', and optionally 'name', 'uniforms', 'isotropic' (no other key).
 std::vector<glsl::Options> to_library(const py::handle& materials, const glsl::Options& shared) {
@@ -80,14 +97,8 @@ void bind_glsl(py::module_& m) {
                                      to_plain_text("ocio_view", ocio_view), ""};
         else if (!ocio_config.is_none())
           to_plain_text("ocio_config", ocio_config);  // checked, though unused without a view
-        glsl::Shader s;
-        {
-          py::gil_scoped_release release;
-          s = glsl::generate(o);
-        }
-        py::dict d;
-        d["vertex"] = s.vertex;
-        d["fragment"] = s.fragment;
+        const glsl::Shader s = without_gil([&] { return glsl::generate(o); });
+        py::dict d = shaders_dict(s.vertex, s.fragment);
         d["node_function"] = s.node_function;
         d["reads_thickness"] = s.reads_thickness;
         py::list textures;
@@ -127,14 +138,9 @@ void bind_glsl(py::module_& m) {
         shared.snippet = to_bool("snippet", snippet);
         const bool refuse = to_bool("refuse_clashes", refuse_clashes);
         const std::vector<glsl::Options> list = to_library(materials, shared);
-        glsl::Library lib;
-        {
-          py::gil_scoped_release release;
-          lib = glsl::generate_library(list, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
-        }
-        py::dict d;
-        d["vertex"] = lib.vertex;
-        d["fragment"] = lib.fragment;
+        const glsl::Library lib = without_gil(
+            [&] { return glsl::generate_library(list, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename); });
+        py::dict d = shaders_dict(lib.vertex, lib.fragment);
         d["reads_thickness"] = lib.reads_thickness;
         py::list mats;
         for (const auto& e : lib.materials) {

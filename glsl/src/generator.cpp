@@ -320,37 +320,53 @@ std::string library(const Options& o, const std::string& id, std::string* node_f
   return s.str();
 }
 
-std::string fragment_main(const Options& o, const std::string& id, const std::string& ocio_function) {
-  const Target t = o.target;
-  std::ostringstream s;
+// The fragment shader's inputs (the vertex shader's outputs; v_thickness
+// where `thickness`) and its colour output; returns the output's name
+// (gles100 has no out variables: gl_FragColor).
+std::string fragment_interface(std::ostream& s, Target t, bool thickness) {
   s << stage_in(t, false, 0) << " OSS_HIGHP vec3 v_position;\n"
     << stage_in(t, false, 1) << " vec3 v_normal;\n"
     << stage_in(t, false, 2) << " vec3 v_tangent;\n"
     << stage_in(t, false, 3) << " vec2 v_uv;\n";
-  const bool thickness = uses_thickness(o);
   if (thickness) s << stage_in(t, false, 4) << " float v_thickness;  // scene units\n";
-  std::string color = "gl_FragColor";
-  if (t != Target::gles100) {
-    s << stage_out(t, 0) << " vec4 oss_frag_color;\n";
-    color = "oss_frag_color";
-  }
-  s << "void main() {\n"
-    << "  vec3 radiance;\n";
-  const std::string geometry = "(v_position, v_normal, v_tangent, oss_camera_position - v_position, ";
-  if (o.lights > 0) {
-    s << "  " << node_name(o, id, "_lit") << geometry << (thickness ? "v_thickness" : "0.0") << ", radiance);\n";
-  } else {
-    const std::string light = o.light == LightType::directional ? "oss_light_direction, oss_light_distance"
-                                                                : "oss_light_position";
-    // The exact OSS reads the thickness through node_oss_oss_thickness.
-    s << "  " << node_name(o, id, thickness ? "_thickness" : "") << geometry << (thickness ? "v_thickness, " : "")
-      << light << ", oss_light_color, oss_light_L, radiance);\n";
-  }
+  if (t == Target::gles100) return "gl_FragColor";
+  s << stage_out(t, 0) << " vec4 oss_frag_color;\n";
+  return "oss_frag_color";
+}
+
+// A node function call's first arguments, up to the thickness: the
+// interpolated geometry and the view vector.
+constexpr const char* kNodeGeometry = "(v_position, v_normal, v_tangent, oss_camera_position - v_position, ";
+
+// The exact mode's key light as node function arguments.
+const char* key_light_arguments(LightType light) {
+  return light == LightType::directional ? "oss_light_direction, oss_light_distance" : "oss_light_position";
+}
+
+// The end of main(): the radiance to the colour output `color`, through the
+// OCIO display/view function where there is one, and main()'s closing brace.
+void write_color(std::ostream& s, const std::string& color, const std::string& ocio_function) {
   if (ocio_function.empty())
     s << "  " << color << " = vec4(radiance, 1.0);  // linear, scene-referred\n";
   else
     s << "  " << color << " = " << ocio_function << "(vec4(radiance, 1.0));  // OCIO display/view\n";
   s << "}\n";
+}
+
+std::string fragment_main(const Options& o, const std::string& id, const std::string& ocio_function) {
+  std::ostringstream s;
+  const bool thickness = uses_thickness(o);
+  const std::string color = fragment_interface(s, o.target, thickness);
+  s << "void main() {\n"
+    << "  vec3 radiance;\n";
+  if (o.lights > 0) {
+    s << "  " << node_name(o, id, "_lit") << kNodeGeometry << (thickness ? "v_thickness" : "0.0") << ", radiance);\n";
+  } else {
+    // The exact OSS reads the thickness through node_oss_oss_thickness.
+    s << "  " << node_name(o, id, thickness ? "_thickness" : "") << kNodeGeometry << (thickness ? "v_thickness, " : "")
+      << key_light_arguments(o.light) << ", oss_light_color, oss_light_L, radiance);\n";
+  }
+  write_color(s, color, ocio_function);
   return s.str();
 }
 
@@ -509,33 +525,41 @@ std::string library_main(const Options& shared, const std::vector<Options>& opts
     s << "layout(std140, set = 0, binding = 3) uniform OssLibrary {\n  int oss_material;  // the material to shade\n};\n";
   else
     s << "uniform int oss_material;  // the material to shade (the header's list)\n";
-  s << stage_in(t, false, 0) << " OSS_HIGHP vec3 v_position;\n"
-    << stage_in(t, false, 1) << " vec3 v_normal;\n"
-    << stage_in(t, false, 2) << " vec3 v_tangent;\n"
-    << stage_in(t, false, 3) << " vec2 v_uv;\n";
-  if (thickness) s << stage_in(t, false, 4) << " float v_thickness;  // scene units\n";
-  std::string color = "gl_FragColor";
-  if (t != Target::gles100) {
-    s << stage_out(t, 0) << " vec4 oss_frag_color;\n";
-    color = "oss_frag_color";
-  }
+  const std::string color = fragment_interface(s, t, thickness);
   s << "void main() {\n  vec3 radiance = vec3(0.0);  // an oss_material out of range: black\n";
-  const std::string geometry = "(v_position, v_normal, v_tangent, oss_camera_position - v_position, ";
-  const std::string light = shared.light == LightType::directional ? "oss_light_direction, oss_light_distance"
-                                                                   : "oss_light_position";
   for (std::size_t i = 0; i < materials.size(); ++i) {
     const bool own = uses_thickness(opts[i]);
     s << "  " << (i == 0 ? "if" : "else if") << " (oss_material == " << materials[i].index << ") "
-      << materials[i].node_function << geometry;
+      << materials[i].node_function << kNodeGeometry;
     if (shared.lights > 0) s << (own ? "v_thickness" : "0.0") << ", radiance);\n";
-    else s << (own ? "v_thickness, " : "") << light << ", oss_light_color, oss_light_L, radiance);\n";
+    else
+      s << (own ? "v_thickness, " : "") << key_light_arguments(shared.light)
+        << ", oss_light_color, oss_light_L, radiance);\n";
   }
-  if (ocio_function.empty())
-    s << "  " << color << " = vec4(radiance, 1.0);  // linear, scene-referred\n";
-  else
-    s << "  " << color << " = " << ocio_function << "(vec4(radiance, 1.0));  // OCIO display/view\n";
-  s << "}\n";
+  write_color(s, color, ocio_function);
   return s.str();
+}
+
+// The OCIO display/view transform of Options::ocio (none without it); only a
+// full shader has a place for it.
+OcioShader ocio_transform(const Options& o) {
+  if (!o.ocio) return {};
+  if (o.snippet) throw std::invalid_argument("--ocio-config applies to a full shader, not to --snippet");
+  return ocio_shader(*o.ocio, o.target);
+}
+
+// GLSL ES 3.00 gives sampler3D no default precision (ES 3.00 section 4.5.4),
+// and sampler2D defaults to lowp in both ES versions, too coarse for OCIO's
+// lookup tables: their samplers get the shader's precision. (ES 1.00 refuses
+// 3D LUTs in ocio_shader.)
+std::string sampler_precisions(const Options& o, const OcioShader& ocio) {
+  std::string s;
+  if (!is_es(o.target) || o.snippet || !o.ocio) return s;
+  if (ocio.text.find("sampler2D") != std::string::npos)
+    s += "precision " + std::string(precision_name(o.precision)) + " sampler2D;\n";
+  if (o.target == Target::gles300 && ocio.text.find("sampler3D") != std::string::npos)
+    s += "precision " + std::string(precision_name(o.precision)) + " sampler3D;\n";
+  return s;
 }
 
 }  // namespace
@@ -591,12 +615,8 @@ Library generate_library(const std::vector<Options>& opts, OnClash on_clash) {
     out.materials.push_back({o.name, id, o.model, parts.back().node_function, static_cast<int>(i)});
     thickness = thickness || uses_thickness(o);
   }
-  OcioShader ocio;
-  if (first.ocio) {
-    if (first.snippet) throw std::invalid_argument("--ocio-config applies to a full shader, not to --snippet");
-    ocio = ocio_shader(*first.ocio, first.target);
-    out.textures = ocio.textures;
-  }
+  const OcioShader ocio = ocio_transform(first);
+  out.textures = ocio.textures;
   std::ostringstream f;
   if (!first.snippet) f << version_line(first.target);
   f << library_header(first, out.materials, first.snippet ? "snippet" : "fragment shader");
@@ -609,12 +629,7 @@ Library generate_library(const std::vector<Options>& opts, OnClash on_clash) {
     // the device has highp.
     f << "#ifdef GL_FRAGMENT_PRECISION_HIGH\nprecision highp int;\n#endif\n";
   }
-  if (is_es(first.target) && !first.snippet && first.ocio) {
-    if (ocio.text.find("sampler2D") != std::string::npos)
-      f << "precision " << precision_name(first.precision) << " sampler2D;\n";
-    if (first.target == Target::gles300 && ocio.text.find("sampler3D") != std::string::npos)
-      f << "precision " << precision_name(first.precision) << " sampler3D;\n";
-  }
+  f << sampler_precisions(first, ocio);
   f << prelude_common(first);
   if (first.lights > 0) f << scene_light_uniforms(first);
   f << "#line 1 1  // common.glsl\n" << library_file("common.glsl");
@@ -650,26 +665,13 @@ Shader generate(const Options& o) {
       shader_inputs(o.model, o.material, one_roughness, lighting(o));  // validates
   const std::string id = o.name.empty() ? std::string() : sanitize_identifier(o.name);
   Shader out;
-  OcioShader ocio;
-  if (o.ocio) {
-    if (o.snippet) throw std::invalid_argument("--ocio-config applies to a full shader, not to --snippet");
-    ocio = ocio_shader(*o.ocio, o.target);
-    out.textures = ocio.textures;
-  }
+  const OcioShader ocio = ocio_transform(o);
+  out.textures = ocio.textures;
   std::ostringstream f;
   if (!o.snippet) f << version_line(o.target);
   f << header(o, o.snippet ? "snippet" : "fragment shader");
   if (is_es(o.target) && !o.snippet) f << "precision " << precision_name(o.precision) << " float;\n";
-  // GLSL ES 3.00 gives sampler3D no default precision (ES 3.00 section 4.5.4),
-  // and sampler2D defaults to lowp in both ES versions, too coarse for OCIO's
-  // lookup tables: their samplers get the shader's precision. (ES 1.00 refuses
-  // 3D LUTs in ocio_shader.)
-  if (is_es(o.target) && !o.snippet && o.ocio) {
-    if (ocio.text.find("sampler2D") != std::string::npos)
-      f << "precision " << precision_name(o.precision) << " sampler2D;\n";
-    if (o.target == Target::gles300 && ocio.text.find("sampler3D") != std::string::npos)
-      f << "precision " << precision_name(o.precision) << " sampler3D;\n";
-  }
+  f << sampler_precisions(o, ocio);
   f << prelude(o) << material_block(o, inputs, id);
   if (o.lights > 0) f << scene_light_uniforms(o);  // the lit node functions read them
   f << library(o, id, &out.node_function);

@@ -33,8 +33,9 @@ std::vector<std::string> split(const std::string& line, const std::string& where
   return out;
 }
 
-// A --param value: "r,g,b" a colour, a number, else a choice name (as oss-glsl's --param).
-ParamValue parse_value(const std::string& text, const std::string& where) {
+}  // namespace
+
+ParamValue parse_param_value(const std::string& text, const std::string& where) {
   auto number = [](const std::string& s, double* out) {
     char* end = nullptr;
     *out = std::strtod(s.c_str(), &end);
@@ -56,8 +57,6 @@ ParamValue parse_value(const std::string& text, const std::string& where) {
   if (number(text, &x)) return x;
   return text;
 }
-
-}  // namespace
 
 std::vector<Options> read_library_file(const std::string& path, const Options& shared) {
   std::ifstream in(path);
@@ -89,7 +88,7 @@ std::vector<Options> read_library_file(const std::string& path, const Options& s
           const std::string kv = value();
           const auto eq = kv.find('=');
           if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param " + kv + ": expected NAME=VALUE");
-          params.emplace_back(kv.substr(0, eq), parse_value(kv.substr(eq + 1), "--param " + kv));
+          params.emplace_back(kv.substr(0, eq), parse_param_value(kv.substr(eq + 1), "--param " + kv));
         } else if (a == "--uniforms") o.uniforms = true;
         else if (a == "--isotropic") o.isotropic = true;
         else

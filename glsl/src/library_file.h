@@ -17,4 +17,9 @@ namespace oss::glsl {
 // Throws std::invalid_argument naming the file and line.
 std::vector<Options> read_library_file(const std::string& path, const Options& shared);
 
+// A --param value, for the list's lines and oss-glsl's command line alike:
+// "r,g,b" a colour, a number, else a choice name. A malformed colour throws
+// std::invalid_argument "<where>: expected r,g,b (three numbers)".
+ParamValue parse_param_value(const std::string& text, const std::string& where);
+
 }  // namespace oss::glsl

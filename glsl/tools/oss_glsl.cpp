@@ -90,30 +90,6 @@ int parse_lights(const std::string& text) {
   return static_cast<int>(n);
 }
 
-// A --param value: "r,g,b" a colour, a number, else a choice name.
-ParamValue parse_value(const std::string& name, const std::string& text) {
-  auto number = [&](const std::string& s, double* out) {
-    char* end = nullptr;
-    *out = std::strtod(s.c_str(), &end);
-    return !s.empty() && end == s.c_str() + s.size();
-  };
-  if (text.find(',') != std::string::npos) {
-    Vec3 v;
-    std::stringstream ss(text);
-    std::string part;
-    int i = 0;
-    while (std::getline(ss, part, ',')) {
-      if (i >= 3 || !number(part, &v[i])) fail("--param " + name + "=" + text + ": expected r,g,b (three numbers)");
-      ++i;
-    }
-    if (i != 3) fail("--param " + name + "=" + text + ": expected r,g,b (three numbers)");
-    return v;
-  }
-  double x;
-  if (number(text, &x)) return x;
-  return text;
-}
-
 std::string vertex_path(const std::string& frag) {
   const std::string ext = ".frag";
   if (frag.size() > ext.size() && frag.compare(frag.size() - ext.size(), ext.size(), ext) == 0)
@@ -162,22 +138,30 @@ void add_texture_files(std::vector<std::pair<std::string, std::string>>& files, 
   files.push_back({output + ".textures.json", manifest.str()});
 }
 
+// Writes the generated shaders, of one material or a library alike: without
+// -o PATH to stdout (the vertex shader first, unless a snippet); with it, the
+// fragment shader (or snippet) to PATH, the vertex shader and the OCIO lookup
+// textures beside it, all or none (glsl::write_file_set).
+int write_shaders(const std::string& output, bool snippet, const std::string& vertex, const std::string& fragment,
+                  const std::vector<glsl::OcioTexture>& textures) {
+  if (output.empty()) {
+    if (!textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
+    glsl::write_all(STDOUT_FILENO, (snippet ? "" : vertex + "// ---- fragment shader ----\n") + fragment, "stdout");
+    return 0;
+  }
+  std::vector<std::pair<std::string, std::string>> files = {{output, fragment}};
+  if (!snippet) files.push_back({vertex_path(output), vertex});
+  add_texture_files(files, output, textures);
+  glsl::write_file_set(files);
+  return 0;
+}
+
 // oss-glsl --library FILE: one shader of every material of the list.
 int write_library(const glsl::Options& shared, const std::string& list, bool refuse, const std::string& output) {
   const std::vector<glsl::Options> materials = glsl::read_library_file(list, shared);
   const glsl::Library lib =
       glsl::generate_library(materials, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
-  if (output.empty()) {
-    if (!lib.textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
-    glsl::write_all(STDOUT_FILENO, (shared.snippet ? "" : lib.vertex + "// ---- fragment shader ----\n") + lib.fragment,
-                    "stdout");
-    return 0;
-  }
-  std::vector<std::pair<std::string, std::string>> files = {{output, lib.fragment}};
-  if (!shared.snippet) files.push_back({vertex_path(output), lib.vertex});
-  add_texture_files(files, output, lib.textures);
-  glsl::write_file_set(files);
-  return 0;
+  return write_shaders(output, shared.snippet, lib.vertex, lib.fragment, lib.textures);
 }
 
 int run(int argc, char** argv) {
@@ -215,7 +199,7 @@ int run(int argc, char** argv) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) fail("--param " + kv + ": expected NAME=VALUE");
       const std::string name = kv.substr(0, eq);
-      params.emplace_back(name, parse_value(name, kv.substr(eq + 1)));
+      params.emplace_back(name, glsl::parse_param_value(kv.substr(eq + 1), "--param " + kv));  // main() reports a throw
     }
     else if (a == "--uniforms") o.uniforms = true;
     else if (a == "--isotropic") o.isotropic = true;
@@ -290,17 +274,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   const glsl::Shader shader = glsl::generate(o);
-  if (output.empty()) {
-    if (!shader.textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
-    glsl::write_all(STDOUT_FILENO, (o.snippet ? "" : shader.vertex + "// ---- fragment shader ----\n") + shader.fragment,
-                    "stdout");
-    return 0;
-  }
-  std::vector<std::pair<std::string, std::string>> files = {{output, shader.fragment}};
-  if (!o.snippet) files.push_back({vertex_path(output), shader.vertex});
-  add_texture_files(files, output, shader.textures);
-  glsl::write_file_set(files);
-  return 0;
+  return write_shaders(output, o.snippet, shader.vertex, shader.fragment, shader.textures);
 }
 
 }  // namespace

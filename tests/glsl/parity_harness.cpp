@@ -2,8 +2,19 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 namespace oss::parity {
+
+std::unique_ptr<gles::EglContext> GlesTest::context_;
+
+void GlesTest::SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
+
+void GlesTest::TearDownTestSuite() { context_.reset(); }
+
+void GlesTest::SetUp() {
+  if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
+}
 
 std::string point_vertex_shader(glsl::Target t) {
   const bool es1 = t == glsl::Target::gles100;
@@ -111,6 +122,41 @@ void set_light_uniforms(GLuint program, const Scene& scene) {
   glUniform1fv(loc("oss_light_power"), n, power.data());
   glUniform2fv(loc("oss_light_spot"), n, spot.data());
   glUniform1fv(loc("oss_light_shadow"), n, shadow.data());
+}
+
+std::vector<float> draw_points(const gles::FloatTarget& target) {
+  glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
+  return target.read();
+}
+
+namespace {
+
+// The model class of `model` with `material`, handed to `f`: the one switch
+// over the models that both core functions below use.
+template <class F>
+auto with_model(Model model, const Material& material, const F& f) {
+  switch (model) {
+    case Model::brdf: return f(BrdfModel(material));
+    case Model::bssrdf: return f(BssrdfModel(material));
+    case Model::oss: return f(OssModel(material));
+  }
+  throw std::invalid_argument("not a model");
+}
+
+}  // namespace
+
+CoreRadiance core_radiance(Model model, const Material& material) {
+  return with_model(model, material, [](auto m) -> CoreRadiance {
+    return [m](const ShadingPoint& s, const PointLight& l) { return m.radiance(s, l); };
+  });
+}
+
+CoreRadianceLit core_radiance_lit(Model model, const Material& material) {
+  return with_model(model, material, [](auto m) -> CoreRadianceLit {
+    return [m](const ShadingPoint& s, const SceneLights& l) { return m.radiance_lit(s, l); };
+  });
 }
 
 }  // namespace oss::parity

@@ -1,9 +1,15 @@
-// The shared pieces of the execution parity tests: the harness's vertex
-// shader (point i goes to pixel i and carries its shading inputs as the
-// generated fragment shader's varyings), random shading points, their vertex
-// buffers, and the material uniforms.
+// The shared pieces of the execution parity tests: the test fixture that
+// holds the headless OpenGL ES context, the harness's vertex shader (point i
+// goes to pixel i and carries its shading inputs as the generated fragment
+// shader's varyings), random shading points, their vertex buffers, the
+// material and light uniforms, the draw, and the core's radiance to compare
+// the pixels with.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +20,19 @@
 namespace oss::parity {
 
 constexpr int kWidth = 64, kHeight = 64;  // 4096 shading points per draw
+
+// A fixture whose test suite shares one headless OpenGL ES context, current
+// from the suite's start to its end; each test is skipped where there is no
+// context (the reason printed). A suite derives its own fixture class from it.
+class GlesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite();
+  static void TearDownTestSuite();
+  void SetUp() override;
+
+ private:
+  static std::unique_ptr<gles::EglContext> context_;
+};
 
 // Attributes a_position, a_normal, a_tangent, a_pixel, a_thickness at 0-4;
 // varyings v_position, v_normal, v_tangent, v_uv, v_thickness.
@@ -57,5 +76,16 @@ void set_light_uniforms(GLuint program, const Scene& scene);
 
 // Sets the material inputs as uniforms (for Options::uniforms).
 void set_material_uniforms(GLuint program, const glsl::Options& o);
+
+// Clears `target` to -1 (a pixel no point reached reads negative), draws the
+// kWidth * kHeight points with the current program and reads the pixels.
+std::vector<float> draw_points(const gles::FloatTarget& target);
+
+// The core's radiance of `model` with `material`: the exact mode's one key
+// light (radiance) and the scene-lit mode's lights (radiance_lit).
+using CoreRadiance = std::function<Vec3(const ShadingPoint&, const PointLight&)>;
+using CoreRadianceLit = std::function<Vec3(const ShadingPoint&, const SceneLights&)>;
+CoreRadiance core_radiance(Model model, const Material& material);
+CoreRadianceLit core_radiance_lit(Model model, const Material& material);
 
 }  // namespace oss::parity

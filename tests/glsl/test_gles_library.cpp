@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <memory>
 
 #include "egl_context.h"
 #include "library.h"
@@ -67,16 +66,7 @@ struct Tally {
   }
 };
 
-class GlesLibrary : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  void SetUp() override {
-    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
-  }
-  static std::unique_ptr<gles::EglContext> context_;
-};
-std::unique_ptr<gles::EglContext> GlesLibrary::context_;
+class GlesLibrary : public parity::GlesTest {};
 
 // Links the library, sets its uniform materials' inputs, and calls
 // shade(material index, program) per material.
@@ -118,12 +108,7 @@ TEST_F(GlesLibrary, TwelveMaterialsInOneShaderMatchTheCoreExactMode) {
         glUniform3f(glGetUniformLocation(program, "oss_camera_position"), 0.3f, 0.5f, 4.0f);
         glUniform3fv(glGetUniformLocation(program, "oss_light_color"), 1, color);
         glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
-        std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
-        switch (o.model) {
-          case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-          case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-          case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-        }
+        const parity::CoreRadiance core = parity::core_radiance(o.model, o.material);
         Tally tally;
         for (const auto& lp : lights) {
           if (type == glsl::LightType::point) {
@@ -132,10 +117,7 @@ TEST_F(GlesLibrary, TwelveMaterialsInOneShaderMatchTheCoreExactMode) {
             glUniform3fv(glGetUniformLocation(program, "oss_light_direction"), 1, lp);
             glUniform1f(glGetUniformLocation(program, "oss_light_distance"), distance);
           }
-          glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-          glClear(GL_COLOR_BUFFER_BIT);
-          glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-          const std::vector<float> px = target.read();
+          const std::vector<float> px = parity::draw_points(target);
           const Vec3 light_vec(lp[0], lp[1], lp[2]);
           for (int i = 0; i < kWidth * kHeight; ++i) {
             const ShadingPoint s = pts.point(i, camera);
@@ -183,23 +165,15 @@ TEST_F(GlesLibrary, TwelveMaterialsInOneShaderMatchTheCoreSceneLit) {
     run_library(shared, [&](std::size_t, GLuint program, const glsl::Options& o) {
       glUniform3f(glGetUniformLocation(program, "oss_camera_position"), 0.3f, 0.5f, 4.0f);
       parity::set_light_uniforms(program, scene);
-      std::function<Vec3(const ShadingPoint&)> core;
-      switch (o.model) {
-        case Model::brdf: core = [m = BrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-        case Model::bssrdf: core = [m = BssrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-        case Model::oss: core = [m = OssModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-      }
-      glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-      glClear(GL_COLOR_BUFFER_BIT);
-      glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-      const std::vector<float> px = target.read();
+      const parity::CoreRadianceLit core = parity::core_radiance_lit(o.model, o.material);
+      const std::vector<float> px = parity::draw_points(target);
       Tally tally;
       for (int i = 0; i < kWidth * kHeight; ++i) {
         const ShadingPoint s = pts.point(i, camera);
         const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
         bool good = std::abs(glm::dot(N, V)) > kMinCos;
         for (const Light& l : scene.lights) good = good && std::abs(glm::dot(N, sample_light(l, s.P, N).L)) > kMinCos;
-        tally.add(px, i, core(s), good);
+        tally.add(px, i, core(s, lights), good);
       }
       return tally;
     });

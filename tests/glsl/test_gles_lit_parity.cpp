@@ -14,9 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <limits>
-#include <memory>
 
 #include "egl_context.h"
 #include "oss/glsl.h"
@@ -196,16 +194,11 @@ Result run_case(const LitCase& c) {
   // The core, with the same usable lights (as double) and shadow factors.
   const Scene usable = usable_part(scene);
   const SceneLights lights{usable.lights.data(), static_cast<std::size_t>(usable.count), usable.shadow.data()};
-  std::function<Vec3(const ShadingPoint&)> core;
-  switch (c.model) {
-    case Model::brdf: core = [m = BrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-    case Model::bssrdf: core = [m = BssrdfModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-    case Model::oss: core = [m = OssModel(o.material), lights](auto& s) { return m.radiance_lit(s, lights); }; break;
-  }
+  const parity::CoreRadianceLit core = parity::core_radiance_lit(c.model, o.material);
   Result r;
   for (int i = 0; i < kWidth * kHeight; ++i) {
     const ShadingPoint s = pts.point(i, camera);
-    const Vec3 want = core(s);
+    const Vec3 want = core(s, lights);
     const bool good = conditioned(s, usable);
     for (int ch = 0; ch < 3; ++ch) {
       const double got = px[4 * i + ch];
@@ -234,16 +227,7 @@ Result run_case(const LitCase& c) {
   return r;
 }
 
-class GlesLitParity : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  void SetUp() override {
-    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
-  }
-  static std::unique_ptr<gles::EglContext> context_;
-};
-std::unique_ptr<gles::EglContext> GlesLitParity::context_;
+class GlesLitParity : public parity::GlesTest {};
 
 void expect_match(const LitCase& c) {
   const Result r = run_case(c);

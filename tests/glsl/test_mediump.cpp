@@ -22,8 +22,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <functional>
-#include <memory>
 
 #include "egl_context.h"
 #include "mediump_emulation.h"
@@ -58,16 +56,29 @@ std::string at_highp(std::string fragment) {
   return fragment;
 }
 
-class Mediump : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
-  static void TearDownTestSuite() { context_.reset(); }
-  void SetUp() override {
-    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
-  }
-  static std::unique_ptr<gles::EglContext> context_;
-};
-std::unique_ptr<gles::EglContext> Mediump::context_;
+// The exact mode's four key light positions of the tests on the harness points.
+const float kKeyLights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
+
+// Makes `program` current with the harness viewport and the camera.
+void use_program(GLuint program, const V3<float>& camera) {
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+  glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
+}
+
+// The exact mode's key light colour and L.
+void set_key_light(GLuint program, const V3<float>& color, float L) {
+  glUniform3f(glGetUniformLocation(program, "oss_light_color"), color.x, color.y, color.z);
+  glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+}
+
+// Draws the points lit by the key light at `position` (the current program's).
+std::vector<float> draw_lit_by(const gles::FloatTarget& target, GLuint program, const float position[3]) {
+  glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, position);
+  return parity::draw_points(target);
+}
+
+class Mediump : public parity::GlesTest {};
 
 struct ParityCase {
   Model model;
@@ -105,7 +116,6 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
   const parity::Points pts = parity::random_points(31, 3.0f);
   const parity::PointBuffers buffers(pts);
   gles::FloatTarget target(kWidth, kHeight);
-  const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
   const V3<float> camera{0.3f, 0.5f, 4.0f}, color{1.0f, 0.9f, 0.8f};
   const float L = 2.0f;
   for (const ParityCase& c : cases) {
@@ -117,21 +127,14 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
     const glsl::Shader shader = glsl::generate(o);
     const GLuint program = gles::link_program(parity::point_vertex_shader(c.target), at_highp(shader.fragment),
                                               parity::point_attributes());
-    glUseProgram(program);
-    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
-    glUniform3f(glGetUniformLocation(program, "oss_light_color"), color.x, color.y, color.z);
-    glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+    use_program(program, camera);
+    set_key_light(program, color, L);
     const mediump::Inputs<float> in(c.model, o.material);
     double max_rel = 0.0;
     long compared = 0, failures = 0;
     std::string first;
-    for (const auto& lp : lights) {
-      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
-      glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-      glClear(GL_COLOR_BUFFER_BIT);
-      glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-      const std::vector<float> px = target.read();
+    for (const auto& lp : kKeyLights) {
+      const std::vector<float> px = draw_lit_by(target, program, lp);
       const V3<float> light{lp[0], lp[1], lp[2]};
       for (int i = 0; i < kWidth * kHeight; ++i) {
         const V3<float> P = f3(pts.at(pts.P, i)), Nr = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
@@ -157,7 +160,7 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
           if (!(err <= rel_tol * std::abs(want[ch]) + kAbsTol) && ++failures == 1) {
             char buf[200];
             std::snprintf(buf, sizeof buf, "point %d channel %d light %d: shader %.9g, emulation %.9g", i, ch,
-                          static_cast<int>(&lp - lights), got, want[ch]);
+                          static_cast<int>(&lp - kKeyLights), got, want[ch]);
             first = buf;
           }
 
@@ -214,14 +217,9 @@ TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
     o.material = make_material(c.preset, c.params);
     const GLuint program = gles::link_program(parity::point_vertex_shader(o.target), at_highp(glsl::generate(o).fragment),
                                               parity::point_attributes());
-    glUseProgram(program);
-    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
+    use_program(program, camera);
     parity::set_light_uniforms(program, scene);
-    glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-    const std::vector<float> px = target.read();
+    const std::vector<float> px = parity::draw_points(target);
     glDeleteProgram(program);
     const mediump::Inputs<float> in(c.model, o.material, true);
     double max_rel = 0.0;
@@ -264,7 +262,6 @@ TEST_F(Mediump, Llvmpipe16BitMediumpAgainstTheEmulationIsReported) {
   const parity::Points pts = parity::random_points(31, 0.0f);
   const parity::PointBuffers buffers(pts);
   gles::FloatTarget target(kWidth, kHeight);
-  const float lights[][3] = {{0.5f, 1.5f, 2.0f}, {0.0f, -1.0f, -2.0f}, {0.2f, 0.1f, 0.3f}, {6.0f, 5.0f, 8.0f}};
   const V3<float> camera{0.3f, 0.5f, 4.0f}, color{1.0f, 0.9f, 0.8f};
   const float L = 1.0f;
   for (Model model : {Model::brdf, Model::bssrdf, Model::oss}) {
@@ -274,26 +271,14 @@ TEST_F(Mediump, Llvmpipe16BitMediumpAgainstTheEmulationIsReported) {
     o.material = make_material("skin1");
     const GLuint program = gles::link_program(parity::point_vertex_shader(o.target), glsl::generate(o).fragment,
                                               parity::point_attributes());
-    glUseProgram(program);
-    glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-    glUniform3f(glGetUniformLocation(program, "oss_camera_position"), camera.x, camera.y, camera.z);
-    glUniform3f(glGetUniformLocation(program, "oss_light_color"), color.x, color.y, color.z);
-    glUniform1f(glGetUniformLocation(program, "oss_light_L"), L);
+    use_program(program, camera);
+    set_key_light(program, color, L);
     const mediump::Inputs<Half> in(model, o.material);
-    std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
-    switch (model) {
-      case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-      case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-      case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-    }
+    const parity::CoreRadiance core = parity::core_radiance(model, o.material);
     long samples = 0, near_emulation = 0, near_core = 0, bad = 0;
     double worst_emulation = 0.0, worst_core = 0.0;
-    for (const auto& lp : lights) {
-      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
-      glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-      glClear(GL_COLOR_BUFFER_BIT);
-      glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-      const std::vector<float> px = target.read();
+    for (const auto& lp : kKeyLights) {
+      const std::vector<float> px = draw_lit_by(target, program, lp);
       const V3<float> light{lp[0], lp[1], lp[2]};
       for (int i = 0; i < kWidth * kHeight; ++i) {
         const V3<float> P = f3(pts.at(pts.P, i)), N = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
@@ -347,18 +332,8 @@ SweepResult sweep(Model model, const Material& material, bool lit = false) {
   const V3<float> P{0.0f, 0.0f, 0.0f}, N{0.0f, 0.0f, 1.0f}, T{1.0f, 0.0f, 0.0f}, white{1.0f, 1.0f, 1.0f};
   const float L = 1.0f;
   const double distances[] = {0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0};
-  std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
-  switch (model) {
-    case Model::brdf: core = [m = BrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-    case Model::bssrdf: core = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-    case Model::oss: core = [m = OssModel(material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-  }
-  std::function<Vec3(const ShadingPoint&, const SceneLights&)> core_lit;
-  switch (model) {
-    case Model::brdf: core_lit = [m = BrdfModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
-    case Model::bssrdf: core_lit = [m = BssrdfModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
-    case Model::oss: core_lit = [m = OssModel(material)](auto& s, auto& l) { return m.radiance_lit(s, l); }; break;
-  }
+  const parity::CoreRadiance core = parity::core_radiance(model, material);
+  const parity::CoreRadianceLit core_lit = parity::core_radiance_lit(model, material);
   const float power = static_cast<float>(4.0 * kPi), thickness = 0.005f;
   // View: theta 0..85 deg in steps of 5 and the silhouette's 87, 88.5 and
   // 89.5 (where Ward's 1/sqrt(NoV) and the grazing cut matter), phi 0..315.
