@@ -92,7 +92,7 @@ endif
 # Prints the reports' paths, the timing tables and the fits. DEMO_ARGS adds
 # or overrides oss-compare options of both.
 DEMO_ARGS ?=
-DEMO_REFERENCE := --resolution 480x270 --samples 16 --groundtruth-samples 3072 --reference-cache out/reference-cache
+DEMO_REFERENCE := --resolution 480x270 --samples 16 --groundtruth-samples 1024 --reference-cache out/reference-cache
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
 	$(BUILD_DIR)/bin/oss-compare --scene character --camera closeup --fit --fit-frames 1,61 \

@@ -20,8 +20,8 @@ import shutil
 import subprocess
 
 # Bumped when the reference's setup changes (worker.Materials._groundtruth,
-# _fresnel_shadows; worker._configure's reference settings).
-SETUP_VERSION = 2
+# _fresnel_shadows; worker._configure's reference settings: 3, no adaptive sampling).
+SETUP_VERSION = 3
 _blender_versions = {}
 
 

@@ -243,6 +243,12 @@ def _configure(scene, engine, model, plan):
         c.device = "CPU"
         if model == "groundtruth":
             c.samples = plan["groundtruth_samples"]
+            # Every sample in every pixel: adaptive sampling (on in the factory
+            # settings, threshold 0.01) stops a pixel once its estimated noise
+            # is below 1%, which left the reference's halves apart by that much
+            # however many samples were asked for (measured: their SSIM 0.910
+            # at 3072 samples and 0.912 at 16384).
+            c.use_adaptive_sampling = False
             c.max_bounces = c.volume_bounces = c.transmission_bounces = 1024
             c.transparent_max_bounces, c.glossy_bounces, c.diffuse_bounces = 8, 64, 8
         else:
