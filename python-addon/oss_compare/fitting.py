@@ -160,7 +160,7 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
         held = errors(native, model, fitted, test, r["gain"]) if test is not None else None
         before = errors(native, model, start, test if test is not None else train)
         summary = {"reference": {"scene": job.scene, "camera": job.camera, "resolution": list(job.resolution),
-                                 "groundtruth_samples": job.groundtruth_samples, "out": os.path.abspath(job.out)},
+                                 "groundtruth_samples": job.groundtruth_samples, "out": job.out},
                    "free": r["free"], "start": r["start"], "values": r["values"],
                    "train_frames": list(train_frames), "held_out_frames": list(held_out),
                    "train": r["rmse"], "held_out": held, "unfitted": before,
