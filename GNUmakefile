@@ -82,8 +82,9 @@ else
 endif
 
 # The main job, two comparisons against the path-traced ground truth (the
-# reference at 3072 samples, kept in out/reference-cache: the first run
-# renders it, about 45 minutes on 2 cores; later runs about 12 minutes):
+# reference at 1024 samples, kept in out/reference-cache: the first run
+# renders it, about 31 minutes on 2 cores; with it cached, the run takes
+# about 7 minutes):
 # 1. the close-up (head and hands), EEVEE: the scene-lit models, the paper's
 #    OSS (oss-exact) and Principled with subsurface, with --fit on frames 1
 #    and 61 and frames 31 and 91 (back-lit) held out; docs/fit_closeup.png
