@@ -80,7 +80,10 @@ def test_the_library_is_complete_and_every_asset_is_marked_cataloged_tagged_and_
             f"{mat.name}: a library material with drivers would append the library's scene"
         assert mat.get(assets.UNBOUND), mat.name
         preset = mat.get("oss_preset")
-        if preset:
+        if mat.get("oss_preset_file"):  # a fitted preset file: its own catalog, whatever its base preset
+            assert catalogs[data.catalog_id] == assets.catalog_path(assets.FITTED), mat.name
+            assert "fitted" in tags, (mat.name, tags)
+        elif preset:
             seen.add((preset, model))
             assert catalogs[data.catalog_id] == assets.catalog_path(assets.catalog_of(preset))
     assert seen == {(p["name"], m) for p in oss.presets() for m in oss.MODELS}
@@ -142,9 +145,14 @@ def test_the_whole_library_arriving_at_once_keeps_every_value(addon):
         assert not mat.get(assets.UNBOUND), mat.name
         node = materials.find_node(mat)
         assert bool(su.compat.group_panels(node.node_tree)) == su.compat.HAS_PANELS, mat.name
-        if mat.get("oss_preset"):
+        if mat.get("oss_preset_file"):  # the fitted file's values, not its base preset's
+            fitted = os.path.join(ROOT, "presets", "fitted", mat["oss_preset_file"])
+            want = oss.load_preset_file(fitted).material.sigma_s
+        elif mat.get("oss_preset"):
             want = oss.Material(mat["oss_preset"]).sigma_s
-            assert tuple(su.oss_input(node, "sigma_s").default_value) == pytest.approx(want, rel=1e-6), mat.name
+        else:
+            continue
+        assert tuple(su.oss_input(node, "sigma_s").default_value) == pytest.approx(want, rel=1e-6), mat.name
 
 
 def test_a_file_holding_an_unbound_material_is_bound_when_opened(addon, tmp_path):
