@@ -12,7 +12,8 @@ Principled with it), and no slower than the scene-lit BSSRDF or BRDF. With
 --preset-file (a scene-lit OSS preset file, such as make demo's fit,
 out/demo-closeup/fit/oss-fitted.json) the oss row renders its values, and the
 fit's target applies: the fitted OSS at most 0.70x Principled with
-subsurface.
+subsurface; with an exact-mode OSS preset file (oss-exact-fitted.json) the
+oss-exact row renders it and the target applies to that row.
 
     /usr/bin/python3 bench/compare_timing.py [--oss-compare build/bin/oss-compare] [--out out/timing]
         [--preset-file FILE]
@@ -37,11 +38,16 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join("out", "timing"))
     ap.add_argument("--frames", default="1-120:10")
     ap.add_argument("--resolution", default="960x540")
-    ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file for the oss row")
+    ap.add_argument("--preset-file", dest="preset_file",
+                    help="an OSS preset file: scene-lit for the oss row, exact for the oss-exact row")
     args = ap.parse_args(argv)
-    ratios = RATIOS
+    ratios, fitted_row = RATIOS, None
     if args.preset_file:
-        ratios = [(n, d, 0.70 if (n, d) == ("oss", "principled-sss") else t) for n, d, t in RATIOS]
+        with open(args.preset_file) as f:
+            preset = json.load(f)  # oss-compare checks it (the core's reader); the mode picks the row
+        fitted_row = "oss-exact" if preset.get("mode") == "exact" else "oss"
+        ratios = [(n, d, t) for n, d, t in RATIOS if (n, d) != (fitted_row, "principled-sss")] + \
+            [(fitted_row, "principled-sss", 0.70)]
     log = os.path.join(args.out, "timings.jsonl")
     if os.path.exists(log):
         os.remove(log)  # one run: every ratio from the same session
@@ -76,7 +82,7 @@ def main(argv=None):
               f"{b['rays']} rays, {b['triangles']} triangles)" if b["status"] == "baked"
               else f"  thickness bake  {b['status']} ('{b['object']}')")
     if args.preset_file:
-        print(f"  oss: the values of {args.preset_file}")
+        print(f"  {fitted_row}: the values of {args.preset_file}")
     for num, den, target in ratios:
         ratio = med[num] / med[den]
         verdict = "" if target is None else \

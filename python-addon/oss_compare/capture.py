@@ -31,7 +31,7 @@ LEVELS = 1024.0
 INPUT_RANGES = {"P": (-8.0, 16.0), "N": (-1.0, 2.0), "T": (-1.0, 2.0), "V": (-1.0, 2.0)}
 THICKNESS_ATTRIBUTE = "OSS Thickness"  # oss_material.thickness.DEFAULT_ATTRIBUTE
 FORMAT = "oss-capture"
-VERSION = 1
+VERSION = 2  # 2: the key light of the exact models (meta "key_light")
 
 
 def _power_of_two_at_least(x):
@@ -229,9 +229,13 @@ def regions(P, frame_matrix, rest_matrix, spheres):
     return out
 
 
-def capture(scene, objects, lights, path, folder, frame, region_spheres=(), region_object=None, rest_matrix=None):
+def capture(scene, objects, lights, path, folder, frame, region_spheres=(), region_object=None, rest_matrix=None,
+            key_light=None):
     """Renders and traces frame `frame`'s data into `path` (.npz, written
     under a temporary name and renamed when complete). lights: light objects.
+    key_light: (light object, L_per_W) of the exact models (the one point
+    light their node reads, and the factor of its power), recorded as meta
+    "key_light" {name, position, color, power, L_per_W, L}; None: no exact fit.
     Cycles at one sample per pixel through the pixel's centre (a box filter
     0.01 wide), no bounces: each pixel's inputs are those of its centre."""
     import numpy as np
@@ -262,13 +266,28 @@ def capture(scene, objects, lights, path, folder, frame, region_spheres=(), regi
     meta = {"format": FORMAT, "version": VERSION, "frame": frame, "width": w, "height": h,
             "camera": scene.camera.name, "lights": light_list, "light_names": [o.name for o in lights],
             "regions": region_names(region_spheres), "ranges": ranges,
-            "blender": compat.blender_name()}
+            "blender": compat.blender_name(), "key_light": None}
+    if key_light is not None:
+        obj, per_w = key_light
+        kw = oss_lights.light_kwargs(obj)
+        meta["key_light"] = {"name": obj.name, "position": kw["position"], "color": kw["color"],
+                             "power": kw["power"], "L_per_W": per_w, "L": kw["power"] * per_w}
     tmp = os.path.join(os.path.dirname(path), f".{os.path.basename(path)}.tmp-{os.getpid()}")
     with open(tmp, "wb") as f:
         np.savez_compressed(f, P=P, N=N, T=T, V=V, thickness=thickness, visibility=vis, index=index,
                             region=region, meta=np.array(json.dumps(meta)))
     os.replace(tmp, path)
     return {"pixels": int(len(index)), "visible": float(vis.mean()) if vis.size else 0.0}
+
+
+def is_current(path):
+    """Whether `path` is a capture file of this format and version (one made
+    by an earlier version is captured again)."""
+    try:
+        load(path)
+    except ValueError:
+        return False
+    return True
 
 
 def load(path):

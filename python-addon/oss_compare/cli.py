@@ -105,9 +105,9 @@ def parse_args(argv):
                     help="with --scheduler: frames per task (default: each engine's frames split evenly over "
                          "the cluster's workers)")
     ap.add_argument("--fit", action="store_const", const=True, default=None,
-                    help="fit each scene-lit paper model (brdf, bssrdf, oss among --models) to the ground truth of "
-                         "the training frames with Levenberg-Marquardt and render it again as '<model>-fitted' "
-                         "(preset files in OUT/fit/); needs groundtruth")
+                    help="fit each paper model among --models (brdf, bssrdf, oss and their -exact forms) to the "
+                         "ground truth of the training frames with Levenberg-Marquardt and render it again as "
+                         "'<model>-fitted' (preset files in OUT/fit/); needs groundtruth")
     ap.add_argument("--fit-frames", dest="fit_frames",
                     help="with --fit: the training frames (default every other frame from the first); the "
                          "others are held out")
@@ -141,9 +141,9 @@ def is_complete(path):
     """A finished image (or capture): renamed into place only once complete, and readable."""
     if not os.path.isfile(path):
         return False
-    if path.endswith(".npz"):
-        import zipfile
-        return zipfile.is_zipfile(path)
+    if path.endswith(".npz"):  # a capture of this version (an older one is captured again)
+        from . import capture
+        return capture.is_current(path)
     import OpenImageIO as oiio
     inp = oiio.ImageInput.open(path)
     if inp is None:

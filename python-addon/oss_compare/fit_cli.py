@@ -3,7 +3,7 @@ made with --fit (its captures in OUT/fit/ and its ground truth in OUT/exr/),
 with other training frames, free parameters or point counts, and writes the
 preset files (README "Preset files"):
 
-  oss-fit OUT [--models oss,brdf,bssrdf] [--fit-frames 1,61] [--free oss=rho_d,rho_s]
+  oss-fit OUT [--models oss,brdf,bssrdf,oss-exact] [--fit-frames 1,61] [--free oss=rho_d,rho_s]
           [--preset skin1] [--max-points 40000] [--out-dir DIR]
 
 Without --out-dir the files go to OUT/fit/<model>-fitted.json, which the
@@ -25,7 +25,8 @@ def parse_args(argv):
     ap = argparse.ArgumentParser(prog="oss-fit", description=__doc__.split("\n\n")[0])
     ap.add_argument("out", help="the output folder of an `oss-compare --fit` run")
     ap.add_argument("--models", default=",".join(jobs.CORE_MODELS),
-                    help=f"comma list of {', '.join(jobs.CORE_MODELS)} (default all)")
+                    help=f"comma list of {', '.join(jobs.FITTABLE)} (default {', '.join(jobs.CORE_MODELS)}; "
+                         f"the -exact rows need captures that name the key light)")
     ap.add_argument("--fit-frames", dest="fit_frames",
                     help="training frames (default every other captured frame from the first); the rest are held out")
     ap.add_argument("--free", action="append", default=[], metavar="MODEL=NAME,...",
@@ -50,10 +51,10 @@ def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         models = [m.strip() for m in args.models.split(",") if m.strip()]
-        bad = [m for m in models if m not in jobs.CORE_MODELS]
+        bad = [m for m in models if m not in jobs.FITTABLE]
         if bad or not models:
             raise fitting.FitError(f"--models: unknown model '{bad[0] if bad else ''}': expected "
-                                   f"{', '.join(jobs.CORE_MODELS)}")
+                                   f"{', '.join(jobs.FITTABLE)}")
         free = {}
         for item in args.free:
             model, _, names = item.partition("=")

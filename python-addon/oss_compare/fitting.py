@@ -9,8 +9,10 @@ bpy-free.
 The data of a frame: the character's pixels of its capture whose ground-truth
 alpha is 1 (no edge pixels, whose colour mixes the background), at most
 `max_points` of them (a random subset, fixed seed). Several frames fit
-together: each frame's lights are lights of their own, visible (visibility
-as traced) only to that frame's pixels.
+together: in the scene-lit mode each frame's lights are lights of their own,
+visible (visibility as traced) only to that frame's pixels; in the exact mode
+(the rows oss-exact, ...) the frames share their one key light
+(exact_arguments).
 """
 
 import json
@@ -32,12 +34,21 @@ FITTED = "-fitted"
 # to 3e-4 mm^-1 (sigma_tr 0.006 mm^-1), and EEVEE then passed a quarter of the
 # light through a 200 mm torso, which the held-out frames' truth does not show
 # (measured: its held-out SSIM fell from 0.91 to 0.73).
-COMPARE_FREE = {"bssrdf": ("sigma_s",)}
+# The exact BSSRDF's default (k and the gain) has no gain on the node either:
+# it fits k and sigma_s.
+COMPARE_FREE = {"bssrdf": ("sigma_s",), "bssrdf-exact": ("k", "sigma_s")}
+EXACT = "-exact"
 MAX_POINTS = 40000
 
 
 class FitError(RuntimeError):
     """A fit that cannot run: missing data, a capture of another size."""
+
+
+def row_model(row):
+    """(core model, mode) of a fittable row: 'oss' -> ('oss', 'scene'),
+    'oss-exact' -> ('oss', 'exact')."""
+    return (row[:-len(EXACT)], "exact") if row.endswith(EXACT) else (row, "scene")
 
 
 def fitted_row(model):
@@ -86,6 +97,8 @@ def frame_data(cap, truth, max_points=MAX_POINTS, seed=1):
     out = {k: cap[k][picks] for k in ("P", "N", "T", "V", "thickness", "visibility", "region")}
     out["target"] = flat[cap["index"][picks], :3].astype(np.float64)
     out["lights"] = meta["lights"]
+    out["key_light"] = meta.get("key_light")
+    out["frame"] = meta["frame"]
     return out
 
 
@@ -111,6 +124,40 @@ def _arguments(native, data):
                 thickness=data["thickness"])
 
 
+def exact_arguments(frames):
+    """oss.fit's arguments in the exact mode for the points of several
+    frames: one key light (the exact models' node reads one), so each
+    frame's points move by the offset of its key light from the first
+    frame's. The exact models read a point's position only through the
+    vector to the light, x_light - P (the light's direction, and its
+    distance: OSS's d_L, the dipole's r = k |x - x_light|; models.h), which
+    the move keeps, so that each frame's radiance is unchanged, exactly.
+    The frames must share the light's colour and L (its power times the
+    node's L_per_W); thickness 0, as the exact models render it."""
+    keys = [f.get("key_light") for f in frames]
+    missing = [f["frame"] for f, k in zip(frames, keys) if not k]
+    if missing:
+        raise FitError(f"the capture of frame {missing[0]} names no key light: the exact models need the point "
+                       f"light their node reads (a scene without one cannot fit them)")
+    ref = keys[0]
+    for f, k in zip(frames[1:], keys[1:]):
+        if not (np.allclose(k["color"], ref["color"], rtol=1e-6, atol=0) and
+                np.isclose(k["L"], ref["L"], rtol=1e-6, atol=0)):
+            raise FitError(f"the key light '{ref['name']}' has colour {tuple(ref['color'])} and L {ref['L']:g} in "
+                           f"frame {frames[0]['frame']} but {tuple(k['color'])} and {k['L']:g} in frame "
+                           f"{f['frame']}: the exact mode fits frames with one light; choose training frames where "
+                           f"it is the same")
+    origin = np.asarray(ref["position"], dtype=np.float64)
+    moved = [f["P"] + (origin - np.asarray(k["position"], dtype=np.float64)) for f, k in zip(frames, keys)]
+    return dict(P=np.concatenate(moved), **{k: np.concatenate([f[k] for f in frames]) for k in ("N", "T", "V", "target")},
+                mode="exact", light_position=tuple(origin), light_color=tuple(ref["color"]), L=ref["L"])
+
+
+def arguments(native, mode, frames):
+    """oss.fit's and oss.fit_errors' data arguments of a list of frame_data."""
+    return _arguments(native, stack(frames)) if mode == "scene" else exact_arguments(frames)
+
+
 def load_frames(out, frames, truth_path, max_points=MAX_POINTS):
     """{frame: frame_data} of the captures and ground truths in `out`."""
     from . import report
@@ -128,37 +175,47 @@ def load_frames(out, frames, truth_path, max_points=MAX_POINTS):
     return result
 
 
-def fit_model(native, model, start, train, free=None, log=print, **options):
-    """oss.fit of `model` from the oss.Material `start` on stacked data."""
-    args = _arguments(native, train)
-    log(f"oss-fit: {model}: {len(train['P'])} points, free {', '.join(free or native.fit_parameters(model)['default'])}")
+def fit_model(native, row, start, train, free=None, log=print, **options):
+    """oss.fit of the row `row` ('oss', 'oss-exact', ...) from the
+    oss.Material `start` on the frames `train` (a list of frame_data)."""
+    model, mode = row_model(row)
+    args = arguments(native, mode, train)
+    names = free or native.fit_parameters(model, mode)["default"]
+    log(f"oss-fit: {row}: {len(args['P'])} points, free {', '.join(names)}")
     return native.fit(model, start, **args, free=list(free) if free else None, **options)
 
 
-def errors(native, model, material, data, gain=1.0):
-    return native.fit_errors(model, material, **_arguments(native, data), gain=gain)
+def errors(native, row, material, frames, gain=1.0):
+    """oss.fit_errors of `row` over frames (a list of frame_data), each frame
+    with its own lights, pooled over their pixels."""
+    model, mode = row_model(row)
+    each = [native.fit_errors(model, material, **arguments(native, mode, [f]), gain=gain) for f in frames]
+    n = sum(e["pixels"] for e in each)
+    return {k: float(np.sqrt(sum(e[k] ** 2 * e["pixels"] for e in each) / n)) for k in ("linear", "display")} | \
+        {"pixels": n}
 
 
 def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=print, max_points=MAX_POINTS,
              out_dir=None):
-    """Fits each model of `models` (scene-lit) to the run in job.out, writes
+    """Fits each row of `models` (scene-lit or -exact) to the run in job.out, writes
     out/fit/<model>-fitted.json, and returns {row: {"file", "name", "values",
     "fit"}} as job.preset_file_materials holds them."""
     native = _load_native()
     if not native.FIT_AVAILABLE:
         raise FitError("this build of the oss module has no solver (Ceres): oss.fit cannot run")
     data = load_frames(job.out, sorted(set(train_frames) | set(held_out)), truth_path, max_points)
-    train = stack([data[f] for f in train_frames])
-    test = stack([data[f] for f in held_out]) if held_out else None
+    train = [data[f] for f in train_frames]
+    test = [data[f] for f in held_out]
     base = job.preset or "skin1"
     rows = {}
     for model in models:
+        core_model, mode = row_model(model)
         start = native.Material(base)
         chosen = (free or {}).get(model) or COMPARE_FREE.get(model)
         r = fit_model(native, model, start, train, chosen, log)
         fitted = r["material"]
-        held = errors(native, model, fitted, test, r["gain"]) if test is not None else None
-        before = errors(native, model, start, test if test is not None else train)
+        held = errors(native, model, fitted, test, r["gain"]) if test else None
+        before = errors(native, model, start, test or train)
         summary = {"reference": {"scene": job.scene, "camera": job.camera, "resolution": list(job.resolution),
                                  "groundtruth_samples": job.groundtruth_samples, "out": job.out},
                    "free": r["free"], "start": r["start"], "values": r["values"],
@@ -171,7 +228,7 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
         path = os.path.join(out_dir, f"{row}.json") if out_dir else preset_path(job.out, row)
         os.makedirs(os.path.dirname(path), exist_ok=True)
         name = f"{base} {model} fitted"
-        native.save_preset_file(path, fitted, model, "scene", name=name, base_preset=base, fit=summary)
+        native.save_preset_file(path, fitted, core_model, mode, name=name, base_preset=base, fit=summary)
         log(f"oss-fit: {model}: {r['iterations']} iterations in {r['seconds']:.1f} s, display RMSE train "
             f"{r['rmse']['display']:.4f}" + (f", held-out {held['display']:.4f} (unfitted {before['display']:.4f})"
                                              if held else "") + f" -> {path}")

@@ -15,6 +15,7 @@ from oss_material.native import load as _load_native  # the add-on's guarded imp
 CORE_MODELS = tuple(_load_native().MODELS)
 EXACT_MODELS = tuple(f"{m}-exact" for m in CORE_MODELS)
 MODELS = CORE_MODELS + EXACT_MODELS + ("principled", "principled-sss", "groundtruth")
+FITTABLE = CORE_MODELS + EXACT_MODELS  # the rows --fit fits (oss_compare.fitting)
 ENGINES = ("eevee", "cycles")
 SCENES = {"character": 120, "character-white": 120}  # scene: frame count
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
@@ -52,7 +53,7 @@ class Job:
     # The values travel in the job, so that workers without the files render them.
     preset_files: tuple = ()
     preset_file_materials: dict = field(default_factory=dict)
-    # --fit: each scene-lit core model of `models` is fitted to the ground
+    # --fit: each paper model of `models` (FITTABLE) is fitted to the ground
     # truth of the training frames (fit_frames; default every other frame
     # from the first) and rendered again as the row '<model>-fitted' on every
     # frame (oss_compare.fitting); the other frames are held out.
@@ -61,8 +62,8 @@ class Job:
     extra: dict = field(default_factory=dict)
 
     def fitted_models(self):
-        """The core models that --fit fits: the scene-lit ones the job renders."""
-        return [m for m in CORE_MODELS if m in self.models] if self.fit else []
+        """The rows that --fit fits: the paper models the job renders, scene-lit and exact."""
+        return [m for m in FITTABLE if m in self.models] if self.fit else []
 
     def rows(self):
         """The model rows of the report: the job's models, then the fitted ones."""
@@ -317,7 +318,7 @@ def _from_values(values):
         if "groundtruth" not in job.models:
             raise JobError("fit: the fit needs the ground truth: add groundtruth to the models")
         if not job.fitted_models():
-            raise JobError(f"fit: no model to fit: expected one of {', '.join(CORE_MODELS)} (the scene-lit models) "
+            raise JobError(f"fit: no model to fit: expected one of {', '.join(FITTABLE)} (the paper's models) "
                            f"in the models")
     elif job.fit_frames:
         raise JobError("fit_frames: only with fit (--fit)")

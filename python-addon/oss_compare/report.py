@@ -217,11 +217,12 @@ def timing_rows(job):
 
 def timing_text(job):
     rows = timing_rows(job)
-    lines = [f"{'model':15s} {'engine':7s} {'frames':>6s} {'mean s':>8s} {'median s':>8s} {'min s':>7s} {'max s':>7s} "
+    w = max([15] + [len(r["model"]) for r in rows])  # bssrdf-exact-fitted is 19
+    lines = [f"{'model':{w}s} {'engine':7s} {'frames':>6s} {'mean s':>8s} {'median s':>8s} {'min s':>7s} {'max s':>7s} "
              f"{'every30 s':>9s} {'compile s':>9s} {'peak MB':>8s}"]
     for r in rows:
         fmt = lambda v: f"{v:.3f}" if v is not None else "-"
-        lines.append(f"{r['model']:15s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
+        lines.append(f"{r['model']:{w}s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
                      f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} {r['peak_mb']:8.1f}")
     missing = missing_timings(job)
     if missing:

@@ -97,7 +97,8 @@ class Materials:
 
     def _oss(self, name):
         from oss_material import material as materials
-        model, exact = name.removesuffix("-fitted").removesuffix("-exact"), name.endswith("-exact")
+        row = name.removesuffix("-fitted")  # oss, oss-exact; oss-fitted, oss-exact-fitted: their preset files
+        model, exact = row.removesuffix("-exact"), row.endswith("-exact")
         mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
                                      mode="exact" if exact else "scene")
         node = materials.find_node(mat)
@@ -118,9 +119,7 @@ class Materials:
         for link in list(thickness.links):
             mat.node_tree.links.remove(link)
         thickness.default_value = 0.0
-        # L = light power / (4 pi R^2): the irradiance at the light's orbit, as
-        # the physically based materials receive it there.
-        materials.socket(node, "L_per_W").default_value = 1.0 / (4.0 * math.pi * self.light_radius ** 2)
+        materials.socket(node, "L_per_W").default_value = self.exact_L_per_W()
         if self.texture == "grey":
             t = mat.node_tree
             mix = t.nodes.new("ShaderNodeMixRGB")
@@ -131,6 +130,11 @@ class Materials:
             t.links.new(mix.outputs[0], emission.inputs["Color"])
             t.links.new(emission.outputs[0], t.nodes["Material Output"].inputs["Surface"])
         return mat
+
+    def exact_L_per_W(self):
+        """The exact models' L = light power / (4 pi R^2): the irradiance at
+        the light's orbit, as the physically based materials receive it there."""
+        return 1.0 / (4.0 * math.pi * self.light_radius ** 2)
 
     def _albedo(self):
         return self.native.R_d_total(sigma_a=self.optics.sigma_a, sigma_s=self.optics.sigma_s, eta=self.optics.eta)
@@ -413,7 +417,7 @@ def _regions(scene, objs, character):
     return (character.REGIONS, objs["character"], rest)
 
 
-def _capture(scene, targets, path, frame, regions, engine_name):
+def _capture(scene, targets, path, frame, regions, engine_name, key_light):
     from oss_material import lights
     from oss_compare import capture
     _emit("OSS_START", engine=engine_name, model=CAPTURE, frame=frame)
@@ -424,7 +428,7 @@ def _capture(scene, targets, path, frame, regions, engine_name):
         try:
             spheres, obj, rest = regions
             info = capture.capture(scene, targets, lights.scene_lights(scene), path, folder, frame, spheres, obj,
-                                   rest)
+                                   rest, key_light)
         finally:
             import shutil
             shutil.rmtree(folder, ignore_errors=True)
@@ -481,7 +485,7 @@ def main():
         if len(slow) == 4 and slow[:2] == [model, engine_name] and slow[2] in ("*", str(frame)):
             time.sleep(float(slow[3]))
         if model == CAPTURE:
-            _capture(scene, targets, path, frame, regions, engine_name)
+            _capture(scene, targets, path, frame, regions, engine_name, (objs["light"], mats.exact_L_per_W()))
             continue
         try:
             for obj in targets:

@@ -14,7 +14,7 @@ OSS_COMPARE = os.environ.get("OSS_COMPARE", "oss-compare")
 OSS_FIT = os.path.join(os.path.dirname(OSS_COMPARE), "oss-fit")
 TINY = ["--scene", "character", "--camera", "closeup", "--engines", "eevee", "--frames", "1,61",
         "--resolution", "64x36", "--samples", "1", "--groundtruth-samples", "8"]
-MODELS = "brdf,bssrdf,oss,groundtruth"
+MODELS = "brdf,bssrdf,oss,oss-exact,groundtruth"
 
 
 def run(cmd, *args, check=True):
@@ -41,6 +41,11 @@ def test_captures_hold_the_character(fitted):
         meta = c["meta"]
         assert (meta["width"], meta["height"], meta["frame"], meta["camera"]) == (64, 36, frame, "CloseUp")
         assert meta["regions"] == ["face", "hands"] and meta["light_names"] == ["Key"]
+        # The exact models' key light: L = power / (4 pi R^2) with R the
+        # 1.5 m orbit, whose power the scene sets to 4 pi R^2 W: L = 1.
+        key = meta["key_light"]
+        assert key["name"] == "Key" and key["position"] == meta["lights"][0]["position"]
+        assert abs(key["L_per_W"] - 1.0 / (4.0 * np.pi * 1.5 ** 2)) < 1e-12 and abs(key["L"] - 1.0) < 1e-6
         n = len(c["P"])
         assert 200 < n < 64 * 36  # the close-up's character pixels
         # Unit vectors to the encoding's precision; points on the 1.8 m body.
@@ -61,19 +66,21 @@ def test_captures_hold_the_character(fitted):
 def test_preset_files_and_report(fitted):
     out, p = fitted
     import oss
-    assert "fitting brdf, bssrdf, oss on frame(s) 1; held out 61" in p.stdout
-    for model in ("brdf", "bssrdf", "oss"):
-        f = oss.load_preset_file(os.path.join(out, "fit", f"{model}-fitted.json"))
-        assert (f.model, f.mode, f.base_preset) == (model, "scene", "skin1")
+    assert "fitting brdf, bssrdf, oss, oss-exact on frame(s) 1; held out 61" in p.stdout
+    for row in ("brdf", "bssrdf", "oss", "oss-exact"):
+        model, mode = row.removesuffix("-exact"), "exact" if row.endswith("-exact") else "scene"
+        f = oss.load_preset_file(os.path.join(out, "fit", f"{row}-fitted.json"))
+        assert (f.model, f.mode, f.base_preset) == (model, mode, "skin1")
         fit = f.fit
         assert fit["train_frames"] == [1] and fit["held_out_frames"] == [61]
         assert fit["cost"] <= fit["initial_cost"]
-        assert fit["free"] == (["sigma_s"] if model == "bssrdf" else oss.fit_parameters(model)["default"])
+        assert fit["free"] == (["sigma_s"] if row == "bssrdf" else oss.fit_parameters(model, mode)["default"])
         for split in ("train", "held_out", "unfitted"):
             assert 0.0 < fit[split]["display"] < 1.0 and fit[split]["pixels"] > 100
     report = json.load(open(os.path.join(out, "metrics.json")))
     rows = {r["model"]: r for r in report["metrics"] if r["engine"] == "eevee"}
-    assert {"brdf", "bssrdf", "oss", "brdf-fitted", "bssrdf-fitted", "oss-fitted"} <= set(rows)
+    assert {"brdf", "bssrdf", "oss", "oss-exact", "brdf-fitted", "bssrdf-fitted", "oss-fitted",
+            "oss-exact-fitted"} <= set(rows)
     for r in rows.values():
         assert r["train"]["frames"] == [1] and r["held_out"]["frames"] == [61]
         assert set(r["regions"]) == {"face", "hands"}
@@ -81,9 +88,38 @@ def test_preset_files_and_report(fitted):
             assert np.isfinite(m["rmse"]) and 0.0 < m["ssim"] <= 1.0
     splits = {(m["model"], m["frame"]): m["split"] for m in report["per_frame"]}
     assert splits[("oss-fitted", 1)] == "train" and splits[("oss-fitted", 61)] == "held_out"
-    assert set(report["fits"]) == {"brdf-fitted", "bssrdf-fitted", "oss-fitted"}
+    assert set(report["fits"]) == {"brdf-fitted", "bssrdf-fitted", "oss-fitted", "oss-exact-fitted"}
     html = open(os.path.join(out, "index.html")).read()
     assert "Held-out frames" in html and "Fitted values" in html and "<td>face</td>" in html
+
+
+def test_exact_rows_share_one_key_light(fitted):
+    """The exact mode's frames fit with one light: each frame's points move
+    with its key light, which leaves every frame's radiance as it was (the
+    errors of the moved, joined frames are those of each frame with its own
+    light, pooled); a light whose power changes between them is refused."""
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    import oss
+    from oss_compare import fitting
+    out, _ = fitted
+    data = fitting.load_frames(out, [1, 61], lambda f: os.path.join(out, "exr", f"groundtruth_cycles_{f:04d}.exr"))
+    frames = [data[1], data[61]]
+    moved = np.subtract(frames[1]["key_light"]["position"], frames[0]["key_light"]["position"])
+    assert np.linalg.norm(moved) > 1.0  # the key light orbits: frame 61's is elsewhere
+    material = oss.Material("skin1")
+    joint = oss.fit_errors("oss", material, **fitting.exact_arguments(frames))
+    pooled = fitting.errors(oss, "oss-exact", material, frames)
+    alone = [oss.fit_errors("oss", material, **fitting.exact_arguments([f])) for f in frames]
+    assert joint["pixels"] == pooled["pixels"] == sum(a["pixels"] for a in alone)
+    for k in ("linear", "display"):
+        assert abs(joint[k] - pooled[k]) <= 1e-9 * pooled[k], (k, joint, pooled)
+    assert abs(alone[0]["display"] - alone[1]["display"]) > 1e-3  # the frames differ, so pooling is tested
+    brighter = dict(frames[1], key_light=dict(frames[1]["key_light"], L=2.0))
+    with pytest.raises(fitting.FitError, match="frame 61: the exact mode fits frames with one light"):
+        fitting.exact_arguments([frames[0], brighter])
+    with pytest.raises(fitting.FitError, match="frame 61 names no key light"):
+        fitting.exact_arguments([frames[0], dict(frames[1], key_light=None)])
 
 
 def test_rerun_keeps_the_fit(fitted):
