@@ -31,7 +31,7 @@ LEVELS = 1024.0
 INPUT_RANGES = {"P": (-8.0, 16.0), "N": (-1.0, 2.0), "T": (-1.0, 2.0), "V": (-1.0, 2.0)}
 THICKNESS_ATTRIBUTE = "OSS Thickness"  # oss_material.thickness.DEFAULT_ATTRIBUTE
 FORMAT = "oss-capture"
-VERSION = 2  # 2: the key light of the exact models (meta "key_light")
+VERSION = 3  # 2: the key light of the exact models (meta "key_light"); 3: visibility on the rendered triangles
 
 
 def _power_of_two_at_least(x):
@@ -153,19 +153,24 @@ def render_inputs(scene, engine, objects, folder, names=tuple(INPUT_RANGES), ran
 
 
 def _bvh(scene, depsgraph):
-    """Blender's BVH of every rendered mesh, world space."""
+    """Blender's BVH of every rendered mesh, world space, on the mesh's own
+    triangles (loop_triangles, which the renderers draw): a BVH of its
+    polygons would split a non-planar quad along its own diagonal, a surface
+    up to 0.5 mm off the rendered one on the character's subdivided body
+    (measured), which shadowed 38% of the points that face the light."""
     from mathutils.bvhtree import BVHTree
-    verts, polys = [], []
+    verts, tris = [], []
     for obj in scene.objects:
         if obj.type != "MESH" or obj.hide_render:
             continue
         ev = obj.evaluated_get(depsgraph)
         mesh = ev.to_mesh()
+        mesh.calc_loop_triangles()
         base = len(verts)
         verts.extend(obj.matrix_world @ v.co for v in mesh.vertices)
-        polys.extend([base + i for i in p.vertices] for p in mesh.polygons)
+        tris.extend([base + i for i in t.vertices] for t in mesh.loop_triangles)
         ev.to_mesh_clear()
-    return BVHTree.FromPolygons(verts, polys, epsilon=0.0)
+    return BVHTree.FromPolygons(verts, tris, epsilon=0.0)
 
 
 def visibility(scene, P, N, lights, eps):
