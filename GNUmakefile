@@ -118,6 +118,12 @@ bench: build
 	  $(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare --out out/timing-fitted \
 	    --preset-file out/demo-closeup/fit/oss-fitted.json; \
 	else echo "make bench: skipped the fitted OSS's timing: run make demo first (out/demo-closeup/fit/oss-fitted.json)"; fi
+	@if [ -f out/demo-closeup/fit/oss-exact-fitted.json ]; then \
+	  $(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare --out out/timing-exact-fitted \
+	    --preset-file out/demo-closeup/fit/oss-exact-fitted.json; \
+	else echo "make bench: skipped the fitted exact OSS's timing: run make demo first (out/demo-closeup/fit/oss-exact-fitted.json)"; fi
+	PYTHONPATH=$(ADDON_PYTHONPATH) blender -b --factory-startup --python-use-system-env --python-exit-code 1 \
+	  --python bench/eevee_closure_cost.py -- --preset-file presets/fitted/skin1_oss_closeup.json
 	$(PYTHON) bench/compare_dask.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 
 # The README's picture: the character close up, scene-lit OSS, oss-exact,

@@ -553,14 +553,15 @@ def _render(job, args, todo, progress, failures, timing_log):
     return cluster.render(job, args, todo, progress, failures, timing_log)
 
 
-def _fit(job, images, fitted, failures):
+def _fit(job, images, refit, failures):
     """--fit between the two render passes: the fit files of an earlier run
-    when every fitted image is there already, else a new fit (its rows'
-    images from an earlier fit are removed, to be rendered again). Returns
-    an exit status to stop with, or None."""
+    unless `refit` (a fitted image is missing, or the fit's data were
+    rendered again), else a new fit (its rows' images from an earlier fit
+    are removed, to be rendered again). Returns an exit status to stop
+    with, or None."""
     from . import fitting
     models = job.fitted_models()
-    rows = fitting.load_rows(job, models) if not fitted else None
+    rows = fitting.load_rows(job, models) if not refit else None
     if rows is None:
         missing = [f"{m} frame {f}" for e, m, f, p in images if m in ("groundtruth", jobs.CAPTURE)
                    and not is_complete(p)]
@@ -600,7 +601,10 @@ def _run(job, args):
     code = _render(job, args, [i for i in todo if i not in fitted], progress, failures, timing_log)
     _store_references(args.reference_cache, job, references, todo)
     if code is None and job.fit:
-        code = _fit(job, images, fitted, failures)
+        # A fit of an earlier run is kept only while its data are those of
+        # this one: no capture or ground truth rendered again.
+        fresh_data = any(i[1] in (jobs.CAPTURE, "groundtruth") for i in todo)
+        code = _fit(job, images, fitted or fresh_data, failures)
         if code is None:
             fitted = [i for i in images if i[1].endswith(jobs.FITTED) and not is_complete(i[3])]
             code = _render(job, args, fitted, progress, failures, timing_log)

@@ -53,14 +53,23 @@ def test_captures_hold_the_character(fitted):
             assert np.abs(np.linalg.norm(c[k], axis=1) - 1.0).max() < 1e-3, k
         assert np.all(np.abs(c["P"][:, :2]) < 0.45) and np.all((c["P"][:, 2] > 0.8) & (c["P"][:, 2] < 1.85))
         assert np.all((c["thickness"] > 0.05) & (c["thickness"] < 0.7))  # the bake's range, in m
-        assert set(np.unique(c["visibility"])) == {0.0, 1.0}
+        assert set(np.unique(c["visibility"])) <= {0.0, 1.0}
         # The points face the camera (V . N > 0 up to the pixel's centre).
         assert np.mean(np.sum(c["N"] * c["V"], axis=1) > 0.0) > 0.98
         assert {1, 2} <= set(np.unique(c["region"]))  # both regions in view
-    # Frame 1: the key light is on the camera's side (0.62 of the pixels see
-    # it at 64x36); frame 61 lights the character's back (0.35).
-    lit = [capture.load(os.path.join(out, "fit", f"capture_{f:04d}.npz"))["visibility"].mean() for f in (1, 61)]
-    assert lit[0] > 0.5 and lit[1] < lit[0] - 0.15, lit
+    # Frame 1: the key light is 1.1 m in front of the camera, a little
+    # lower, so the light sees what the camera sees: every point that faces
+    # it is lit (at 480x270, 99.9%; a BVH on the polygons, not the render
+    # triangles, shadowed 38%). Frame 61 lights the character's back.
+    caps = [capture.load(os.path.join(out, "fit", f"capture_{f:04d}.npz")) for f in (1, 61)]
+    facing = []
+    for c in caps:
+        to_light = np.asarray(c["meta"]["lights"][0]["position"]) - c["P"]
+        facing.append(np.sum(c["N"] * to_light, axis=1) > 0.0)
+    assert facing[0].mean() > 0.98 and c["visibility"].shape[1] == 1
+    assert caps[0]["visibility"][facing[0], 0].mean() > 0.98, caps[0]["visibility"][facing[0], 0].mean()
+    lit = [c["visibility"].mean() for c in caps]
+    assert lit[1] < lit[0] - 0.15 and 0.0 in caps[1]["visibility"], lit
 
 
 def test_preset_files_and_report(fitted):
@@ -128,6 +137,11 @@ def test_rerun_keeps_the_fit(fitted):
     p = run(OSS_COMPARE, *TINY, "--models", MODELS, "--fit", "--out", out)
     assert "already complete" in p.stdout and "fitting" not in p.stdout
     assert open(os.path.join(out, "fit", "oss-fitted.json")).read() == before
+    # A capture rendered again (deleted here; an older version's is redone
+    # alike) is new data: the fit runs again.
+    os.remove(os.path.join(out, "fit", "capture_0061.npz"))
+    p = run(OSS_COMPARE, *TINY, "--models", MODELS, "--fit", "--out", out)
+    assert "capture        cycles frame   61" in p.stdout and "fitting brdf, bssrdf, oss, oss-exact" in p.stdout
 
 
 def test_oss_fit_on_the_runs_data(fitted, tmp_path):

@@ -1,0 +1,158 @@
+"""What EEVEE's frame time is made of, for the scene-lit OSS: the add-on's
+material against the same node graph with parts of it taken out, and
+against Principled without and with subsurface and the exact OSS, all
+rendered interleaved frame by frame in one Blender process (ratios from one
+session). The character close up (as bench/compare_timing.py), EEVEE, 16
+samples, with the thickness bake. Each variant is the OSS material's node
+group, copied and edited:
+
+  oss                     the add-on's graph: Diffuse + Translucent +
+                          Anisotropic BSDFs, the Transparent BSDF of the
+                          shadow rays, hashed shadows
+  opaque shadows          without the shadow rays' Transparent BSDF
+  diffuse + anisotropic   ... and without the Translucent BSDF
+  diffuse + translucent   ... without the Anisotropic BSDF instead
+  diffuse only            one Diffuse BSDF: the cheapest material that
+                          Blender's light loop lights (lights, shadows, world)
+  emission only           the Diffuse BSDF's colour emitted: the same math,
+                          no light loop (the frame's fixed cost)
+
+With --preset-file (a scene-lit OSS preset file, such as make demo's
+out/demo-closeup/fit/oss-fitted.json) every variant has its values.
+Prints the median seconds per frame and each row's ratio to Principled with
+subsurface.
+
+    PYTHONPATH=build/plugin blender -b --factory-startup --python-use-system-env --python-exit-code 1 \\
+        --python bench/eevee_closure_cost.py -- [--resolution 960x540] [--frames 1,31,61,91] [--preset-file F]
+"""
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+import bpy
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    ap = argparse.ArgumentParser(prog="eevee_closure_cost.py", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--resolution", default="960x540")
+    ap.add_argument("--frames", default="1,31,61,91")
+    ap.add_argument("--samples", type=int, default=16)
+    ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file")
+    return ap.parse_args(argv)
+
+
+def first(tree, *kinds):
+    return next((n for n in tree.nodes if n.bl_idname in kinds), None)
+
+
+def opaque_shadows(mat, tree, compat):
+    """The shadow rays' Mix (nodes/scene.py through_body) bypassed."""
+    mix = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeMixShader"
+               and n.inputs["Fac"].links and n.inputs["Fac"].links[0].from_node.bl_idname == "ShaderNodeLightPath")
+    src = mix.inputs[1].links[0].from_socket
+    for link in list(mix.outputs[0].links):
+        tree.links.new(src, link.to_socket)
+    tree.nodes.remove(mix)
+    compat.set_shadows_read_shader(mat, False)
+
+
+def without(*kinds):
+    def edit(mat, tree, compat):
+        opaque_shadows(mat, tree, compat)
+        for n in [n for n in tree.nodes if n.bl_idname in kinds]:
+            tree.nodes.remove(n)  # its Add Shader input is left unlinked: no closure
+    return edit
+
+
+def emission_only(mat, tree, compat):
+    opaque_shadows(mat, tree, compat)
+    diffuse = first(tree, "ShaderNodeBsdfDiffuse")
+    emission = tree.nodes.new("ShaderNodeEmission")
+    tree.links.new(diffuse.inputs["Color"].links[0].from_socket, emission.inputs["Color"])
+    tree.links.new(emission.outputs[0], diffuse.outputs[0].links[0].to_socket)
+    for n in [n for n in tree.nodes if n.bl_idname in ("ShaderNodeBsdfDiffuse", "ShaderNodeBsdfTranslucent",
+                                                        compat.ANISOTROPIC_BSDF)]:
+        tree.nodes.remove(n)
+
+
+def main():
+    args = parse_args()
+    sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "scenes")]
+    import character
+    import oss_material
+    from oss_material import compat, material as materials
+    from oss_material.native import load
+    from oss_compare import worker
+    worker.compat = compat
+    native = load()
+    oss_material.register()
+    res = tuple(int(x) for x in args.resolution.split("x"))
+    frames = [int(f) for f in args.frames.split(",")]
+    objs = worker._load_scene({"scene": "character", "camera": "closeup", "resolution": res, "frames": frames},
+                              character)
+    scene = objs["scene"]
+    scene.render.engine = compat.EEVEE
+    scene.eevee.taa_render_samples = args.samples
+    files = {"oss": json.load(open(args.preset_file))} if args.preset_file else None
+    mats = worker.Materials(native, "skin1", objs["light"], character.MM_PER_UNIT, objs["light_radius"], None, files)
+    targets = objs["meshes"]
+    for obj in targets:
+        obj.data.materials.clear()
+        obj.data.materials.append(None)
+    worker.bake_thickness(targets, "eevee", 1000.0 * scene.unit_settings.scale_length)
+
+    def variant(label, edit):
+        mat = mats.get("oss").copy()
+        mat.name = f"bench {label}"
+        node = materials.find_node(mat)
+        node.node_tree = node.node_tree.copy()
+        edit(mat, node.node_tree, compat)
+        return mat
+
+    rows = {"oss": mats.get("oss"),
+            "opaque shadows": variant("opaque", opaque_shadows),
+            "diffuse + anisotropic": variant("no translucent", without("ShaderNodeBsdfTranslucent")),
+            "diffuse + translucent": variant("no anisotropic", without(compat.ANISOTROPIC_BSDF)),
+            "diffuse only": variant("diffuse", without("ShaderNodeBsdfTranslucent", compat.ANISOTROPIC_BSDF)),
+            "emission only": variant("emission", emission_only),
+            "oss-exact": mats.get("oss-exact"),
+            "principled": mats.get("principled"),
+            "principled-sss": mats.get("principled-sss")}
+    r = scene.render
+    for mat in rows.values():  # shader compilation, apart, on a tiny render
+        for obj in targets:
+            obj.material_slots[0].material = mat
+        size = (r.resolution_x, r.resolution_y)
+        r.resolution_x, r.resolution_y = 32, 18
+        scene.frame_set(frames[0])
+        bpy.ops.render.render(write_still=False)
+        r.resolution_x, r.resolution_y = size
+    times = {k: [] for k in rows}
+    for frame in frames:
+        scene.frame_set(frame)
+        for label, mat in rows.items():
+            for obj in targets:
+                obj.material_slots[0].material = mat
+            t0 = time.perf_counter()
+            bpy.ops.render.render(write_still=False)
+            times[label].append(time.perf_counter() - t0)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"\n{compat.blender_name()}, EEVEE, close-up {args.resolution}, {args.samples} samples, frames "
+          f"{args.frames}, one process" + (f", OSS values of {args.preset_file}" if args.preset_file else "")
+          + ": median seconds per frame, and / principled-sss")
+    for label in rows:
+        print(f"  {label:22s} {med[label]:7.3f} s  {med[label] / med['principled-sss']:5.2f}x")
+    print(f"  one Blender-lit closure (diffuse only) costs {med['diffuse only'] - med['emission only']:.3f} s over "
+          f"the emitted graph; principled-sss {med['principled-sss'] - med['emission only']:.3f} s")
+    oss_material.unregister()
+
+
+if __name__ == "__main__":
+    main()
