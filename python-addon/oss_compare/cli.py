@@ -411,9 +411,6 @@ def check_cluster_args(args, job):
             if value is not None:
                 raise jobs.JobError(f"{opt} needs --scheduler (it tunes the Dask backend)")
         return
-    if job.fit:
-        raise jobs.JobError("--fit renders on this machine (its captures and fit run between two render passes): "
-                            "run it without --scheduler")
     if args.reference_cache:
         raise jobs.JobError("--reference-cache needs the local Blender (its version is in the key): run it "
                             "without --scheduler")

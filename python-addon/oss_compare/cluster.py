@@ -227,15 +227,18 @@ def _watch_cancel(worker, key, stop, done):
 
 
 def _scratch_files(folder):
-    """(relative path, bytes) of every finished image under folder/exr, the
-    ground truth's halves before their mean (temporaries start with '.')."""
+    """(relative path, bytes) of every finished image under folder/exr and
+    capture under folder/fit (--fit), the ground truth's halves before their
+    mean (temporaries, and the capture's working folders, start with '.')."""
     files = []
-    for sub, _, names in os.walk(os.path.join(folder, "exr")):
-        for name in names:
-            if not name.startswith("."):
-                path = os.path.join(sub, name)
-                with open(path, "rb") as f:
-                    files.append((os.path.relpath(path, folder), f.read()))
+    for top in ("exr", "fit"):
+        for sub, dirs, names in os.walk(os.path.join(folder, top)):
+            dirs[:] = [d for d in dirs if not d.startswith(".")]
+            for name in names:
+                if not name.startswith("."):
+                    path = os.path.join(sub, name)
+                    with open(path, "rb") as f:
+                        files.append((os.path.relpath(path, folder), f.read()))
     return sorted(files, key=lambda item: (-item[0].count(os.sep), item[0]))
 
 
@@ -261,6 +264,7 @@ def render_task(job, blender, images, scratch, attempt, topic):
             folder = tempfile.mkdtemp(prefix="oss-compare-", dir=scratch)
             job = dataclasses.replace(job, out=folder)
             os.makedirs(os.path.join(folder, "exr"))
+            os.makedirs(os.path.join(folder, "fit"))  # --fit's captures
         else:
             folder = tempfile.mkdtemp(prefix="oss-compare-plan-")  # the plans: this machine's own disk
             if not os.path.isdir(os.path.join(job.out, "exr")):

@@ -3,8 +3,8 @@ of 2 workers renders the same images and metrics as one process; a Blender
 killed mid-image and a Dask worker killed mid-run are retried on another
 worker, leave nothing half-written and no process behind; SIGTERM of
 oss-compare cancels the cluster's tasks; a separate `dask scheduler` and
-`dask worker` render with --scratch (no shared folder), and kill -9 of
-oss-compare stops that worker's Blender.
+`dask worker` render with --scratch (no shared folder), --fit's captures
+and fitted rows too, and kill -9 of oss-compare stops that worker's Blender.
 
 Tolerances: Cycles renders with the plan's seeds, so the same image is the
 same on any worker up to the order of Cycles' float sums across its threads
@@ -331,6 +331,18 @@ def test_a_separate_scheduler_and_worker_with_scratch_and_kill_9_of_oss_compare(
     timed = [json.loads(line) for line in open(os.path.join(out, "timings.jsonl"))]
     assert sorted(r["path"] for r in timed if "kind" not in r) == [
         os.path.join(out, "exr", "groundtruth_cycles_0001.exr"), os.path.join(out, "exr", "oss-exact_cycles_0001.exr")]
+    # --fit on the cluster: the captures render there and come back, the fit
+    # runs here between the two passes, the fitted rows render there.
+    fit_out = str(tmp_path / "fit")
+    p = run("--models", "oss,oss-exact,groundtruth", "--engines", "eevee", "--frames", "1,61", "--camera", "closeup",
+            "--resolution", "48x27", "--samples", "1", "--groundtruth-samples", "2", "--scheduler", address,
+            "--scratch", scratch, "--fit", "--out", fit_out, "--no-report")
+    assert "fitting oss, oss-exact on frame(s) 1; held out 61" in p.stdout, p.stdout
+    assert sorted(os.listdir(os.path.join(fit_out, "fit"))) == [
+        "capture_0001.npz", "capture_0061.npz", "oss-exact-fitted.json", "oss-fitted.json"]
+    assert {"oss-fitted_eevee_0001.exr", "oss-fitted_eevee_0061.exr", "oss-exact-fitted_eevee_0061.exr"} <= \
+        set(images(fit_out))
+    assert os.listdir(scratch) == [] and not temporaries(fit_out)
     # kill -9 of oss-compare mid-image: the scheduler releases its tasks and the
     # worker's watcher kills the Blender (which is not oss-compare's child).
     proc = start([*FAULT, "--scheduler", address, "--out", str(tmp_path / "shared")])
