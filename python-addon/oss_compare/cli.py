@@ -485,33 +485,6 @@ def _render_local(job, args, todo, progress, failures, timing_log):
     return None
 
 
-def failure_rows(failures):
-    """The failed images as the report lists them (metrics.json 'failed')."""
-    keep = ("engine", "model", "frame", "error", "attempts", "workers")
-    return [{k: rec[k] for k in keep if k in rec} for rec in failures]
-
-
-def note_failures(job, failures):
-    """Adds the images that failed for good to the report: metrics.json
-    'failed' (an empty list when none) and, when any, a paragraph of
-    index.html before its first heading; both rewritten atomically."""
-    from . import report
-    path = os.path.join(job.out, "metrics.json")
-    data = json.load(open(path))
-    data["failed"] = failure_rows(failures)
-    report._write_text(path, json.dumps(data, indent=2))
-    if failures:
-        import html
-        index = os.path.join(job.out, "index.html")
-        text = open(index).read()
-        items = "".join(f"<li>{html.escape(f'{r[1]} ({r[0]}) frame {r[2]}: {r[3]}')}</li>" for r in
-                        ((f["engine"], f["model"], f["frame"], f.get("error", "")) for f in failures))
-        section = (f"<h2>Failed images</h2><p>{len(failures)} image(s) failed for good (not in the tables "
-                   f"below; a rerun renders them again):</p><ul>{items}</ul>\n")
-        cut = text.find("<h2>")
-        report._write_text(index, text[:cut] + section + text[cut:] if cut >= 0 else text + section)
-
-
 def _cached_references(job, args, images):
     """--reference-cache: {frame: key} of the run's ground truths, each
     restored from the cache when it is there and missing here."""
@@ -619,8 +592,7 @@ def _run(job, args):
               + ", ".join(f"{m} {e} frame {f}" for e, m, f in missing), flush=True)
     if not args.no_report:
         try:
-            index = report.build(job)
-            note_failures(job, failures)
+            index = report.build(job, failures)
         except RuntimeError as exc:  # OpenImageIO cannot write a PNG (a full disk)
             print(f"oss-compare: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
             return 2

@@ -15,7 +15,6 @@ visible (visibility as traced) only to that frame's pixels; in the exact mode
 (exact_arguments).
 """
 
-import json
 import os
 
 import numpy as np

@@ -268,8 +268,27 @@ def _sheet(job, frame, tiles, path):
     plt.close(fig)
 
 
-def build(job):
-    """Writes the report into job.out; returns the path of index.html."""
+def failure_rows(failures):
+    """The images that failed for good as the report lists them (metrics.json 'failed')."""
+    keep = ("engine", "model", "frame", "error", "attempts", "workers")
+    return [{k: rec[k] for k in keep if k in rec} for rec in failures]
+
+
+def _failures_html(failures):
+    """The paragraph of the images that failed for good, or ''."""
+    if not failures:
+        return ""
+    items = "".join(f"<li>{html.escape(f'{r[1]} ({r[0]}) frame {r[2]}: {r[3]}')}</li>" for r in
+                    ((f["engine"], f["model"], f["frame"], f.get("error", "")) for f in failures))
+    return (f"<h2>Failed images</h2><p>{len(failures)} image(s) failed for good (not in the tables "
+            f"below; a rerun renders them again):</p><ul>{items}</ul>\n")
+
+
+def build(job, failures=()):
+    """Writes the report into job.out; returns the path of index.html.
+    failures: the images that failed for good (oss-compare's records), listed
+    in metrics.json 'failed' (an empty list when none) and, when any, in a
+    paragraph of index.html before its first table."""
     out = job.out
     for sub in ("png", "diff", "sheets"):
         os.makedirs(os.path.join(out, sub), exist_ok=True)
@@ -344,12 +363,15 @@ def build(job):
         "blender": setup["blender"] if setup else None,
         "reference_settings": setup["settings"] if setup else None,
         "metrics": summary, "per_frame": per_frame, "fits": fits, "groundtruth_noise_rmse": noise,
-        "noise_floor": floor,
+        "noise_floor": floor, "failed": failure_rows(failures),
         "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
         "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
         "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2))
     index = os.path.join(out, "index.html")
-    _write_text(index, _html(job, summary, rows, sheets, noise, bakes, missing, setup, floor))
+    text = _html(job, summary, rows, sheets, noise, bakes, missing, setup, floor)
+    cut = text.find("<h2>")
+    section = _failures_html(failures)
+    _write_text(index, text[:cut] + section + text[cut:] if cut >= 0 else text + section)
     return index
 
 
@@ -428,7 +450,7 @@ def _fit_html(job, summary, floor):
 
 def _html(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, floor=()):
     e = html.escape
-    parts = [f"<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
+    parts = ["<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
              "td,th{border:1px solid #999;padding:3px 8px;text-align:right}img{max-width:100%}</style>",
              f"<h1>OSS Material comparison: {e(job.scene)}</h1>",
