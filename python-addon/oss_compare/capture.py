@@ -19,6 +19,7 @@ Emission stays positive (Cycles skips negative emission).
 import json
 import math
 import os
+import zipfile
 
 try:
     import bpy  # Blender side; load() is bpy-free (the driver reads the files)
@@ -303,8 +304,10 @@ def load(path):
         with np.load(path) as z:
             data = {k: z[k] for k in z.files}
         meta = json.loads(str(data.pop("meta")))
-    except (OSError, ValueError, KeyError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:  # a truncated file included
         raise ValueError(f"capture file '{path}' cannot be read: {exc}") from None
     if meta.get("format") != FORMAT or meta.get("version") != VERSION:
-        raise ValueError(f"capture file '{path}': expected format '{FORMAT}' version {VERSION}")
+        raise ValueError(f"capture file '{path}': expected format '{FORMAT}' version {VERSION}, got "
+                         f"'{meta.get('format')}' version {meta.get('version')} (oss-compare --fit captures it "
+                         f"again)")
     return data | {"meta": meta}

@@ -186,3 +186,25 @@ def test_reference_cache(tmp_path):
     assert timing[0]["cached"] is True and timing[0]["seconds"] > 0
     third = run(OSS_COMPARE, *base[:-3], "8", "--reference-cache", cache, "--out", str(tmp_path / "c"))
     assert "reference cache" not in third.stdout and len(os.listdir(cache)) == 2
+
+
+def test_a_capture_of_another_version_is_refused_and_captured_again(tmp_path):
+    """A capture written by an earlier oss-compare (its visibility or meta
+    differ) is not complete: the run captures that frame again, and reading
+    it names the file and both versions."""
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    from oss_compare import capture, cli
+    path = str(tmp_path / "capture_0001.npz")
+    meta = {"format": capture.FORMAT, "version": capture.VERSION - 1, "frame": 1}
+    np.savez_compressed(path, P=np.zeros((1, 3)), meta=np.array(json.dumps(meta)))
+    assert not cli.is_complete(path) and not capture.is_current(path)
+    with pytest.raises(ValueError, match=f"capture file '{path}': expected format 'oss-capture' version "
+                                         f"{capture.VERSION}, got 'oss-capture' version {capture.VERSION - 1}"):
+        capture.load(path)
+    broken = str(tmp_path / "broken.npz")  # a truncated file: the same one-line error, not a traceback
+    with open(path, "rb") as src, open(broken, "wb") as dst:
+        dst.write(src.read()[:40])
+    assert not cli.is_complete(broken)
+    with pytest.raises(ValueError, match=f"capture file '{broken}' cannot be read"):
+        capture.load(broken)
