@@ -577,6 +577,9 @@ def _run(job, args):
         code = _fit(job, images, fitted or fresh_data, failures)
         if code is None:
             fitted = [i for i in images if i[1].endswith(jobs.FITTED) and not is_complete(i[3])]
+            # A new fit removed the fitted images of an earlier one: count them again
+            # (the failed images of the first pass stay counted).
+            progress.done = len(images) - len([i for i in images if not is_complete(i[3])]) + len(failures)
             code = _render(job, args, fitted, progress, failures, timing_log)
     if code is not None:
         return code

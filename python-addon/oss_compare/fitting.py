@@ -24,8 +24,24 @@ from oss_material.native import load as _load_native
 from . import capture as captures
 
 FITTED = "-fitted"
-# The free sets of the comparison's fit: oss.fit_parameters' defaults, but
-# the scaled BSSRDF's: its scene-lit default (mm_per_unit and an output gain)
+# The comparison's fit of the models with a Ward lobe (OSS, BRDF): the
+# reference is a smooth dielectric boundary of index eta around the medium
+# (oss_compare.worker, groundtruth), so its reflection has no colour and the
+# strength of that boundary: the start holds rho_s at its normal-incidence
+# Fresnel reflectance F0 = ((eta - 1) / (eta + 1))^2 and f_s white
+# (boundary_start), and the fit leaves them there. With them free (the
+# core's default set), the display-referred residual, which clamps the
+# highlights, cannot tell the lobe from a colour term: on make demo's
+# close-up the fit made the lobe a broad magenta tint (alpha 1, f_s (1, 0,
+# 2.6)) and left the reference's highlights out (held-out linear RMSE 1.28x
+# Principled-SSS's; with the boundary's lobe, 1.16x, and SSIM 0.940 against
+# 0.929). The colour is then the medium's own, sigma_s (per channel), and
+# the lobe's width alpha (tied: the boundary is isotropic) is fitted from
+# several starts (ALPHA_STARTS), the lowest cost kept: from the preset's
+# alpha 0.3 the fit stopped at the bound 1, from 0.03 at 0.011 with a
+# training cost 0.73x as high (measured).
+# The free sets of the comparison's fit are oss.fit_parameters' defaults but
+# those below. The scaled BSSRDF's scene-lit default (mm_per_unit and an output gain)
 # has no place on the add-on's node (mm_per_unit is driven by the scene's unit
 # scale and the node has no output gain), so it fits the medium's scattering
 # sigma_s (per channel), which sets the albedo and so R_d. sigma_a stays the
@@ -35,7 +51,10 @@ FITTED = "-fitted"
 # (measured: its held-out SSIM fell from 0.91 to 0.73).
 # The exact BSSRDF's default (k and the gain) has no gain on the node either:
 # it fits k and sigma_s.
-COMPARE_FREE = {"bssrdf": ("sigma_s",), "bssrdf-exact": ("k", "sigma_s")}
+LOBE_FREE = ("rho_d", "rho_ts", "d", "sigma_s", "alpha")
+COMPARE_FREE = {"bssrdf": ("sigma_s",), "bssrdf-exact": ("k", "sigma_s"), "oss": LOBE_FREE, "oss-exact": LOBE_FREE,
+                "brdf": ("sigma_s", "alpha"), "brdf-exact": ("sigma_s", "alpha")}
+ALPHA_STARTS = (None, 0.1, 0.03)  # None: the start's own alpha (the preset's)
 EXACT = "-exact"
 MAX_POINTS = 40000
 
@@ -184,6 +203,40 @@ def fit_model(native, row, start, train, free=None, log=print, **options):
     return native.fit(model, start, **args, free=list(free) if free else None, **options)
 
 
+def boundary_start(native, base, row):
+    """The start of the comparison's fit: the preset `base`, with the
+    reflection of the reference's boundary where the model has a Ward lobe
+    (rho_s = F0 of eta; OSS: f_s white). Returns (material, {held name: value})."""
+    start = native.Material(base)
+    model, _ = row_model(row)
+    if model not in ("oss", "brdf"):
+        return start, {}
+    held = {"rho_s": ((start.eta - 1.0) / (start.eta + 1.0)) ** 2}
+    if model == "oss":
+        held["f_s"] = (1.0, 1.0, 1.0)
+    return native.Material(**(start.to_dict() | held)), held
+
+
+def fit_starts(native, row, start, train, free=None, log=print, starts=ALPHA_STARTS):
+    """fit_model from each alpha of `starts` (None: start's own) where the
+    lobe's width is free (alpha, alpha_x or alpha_y), else once; returns the
+    result of the lowest cost, with "starts": [(alpha, cost)] of each."""
+    names = set(free or ())
+    if not names & {"alpha", "alpha_x", "alpha_y"}:
+        return fit_model(native, row, start, train, free, log) | {"starts": []}
+    best, tried, seconds = None, [], 0.0
+    for a in starts:
+        s = start if a is None else native.Material(**(start.to_dict() | {"alpha_x": a, "alpha_y": a}))
+        r = fit_model(native, row, s, train, free, log)
+        tried.append((s.alpha_x, r["cost"]))
+        seconds += r["seconds"]
+        log(f"oss-fit: {row}: from alpha {s.alpha_x:g}: cost {r['cost']:.6g} after {r['iterations']} iterations "
+            f"(alpha {r['material'].alpha_x:.4g})")
+        if best is None or r["cost"] < best["cost"]:
+            best = r
+    return best | {"starts": tried, "seconds": seconds}  # seconds: every start's
+
+
 def errors(native, row, material, frames, gain=1.0):
     """oss.fit_errors of `row` over frames (a list of frame_data), each frame
     with its own lights, pooled over their pixels."""
@@ -209,15 +262,17 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
     rows = {}
     for model in models:
         core_model, mode = row_model(model)
-        start = native.Material(base)
+        start, kept = boundary_start(native, base, model)
         chosen = (free or {}).get(model) or COMPARE_FREE.get(model)
-        r = fit_model(native, model, start, train, chosen, log)
+        r = fit_starts(native, model, start, train, chosen, log)
         fitted = r["material"]
         held = errors(native, model, fitted, test, r["gain"]) if test else None
-        before = errors(native, model, start, test or train)
+        before = errors(native, model, native.Material(base), test or train)  # the unfitted row: the preset
         summary = {"reference": {"scene": job.scene, "camera": job.camera, "resolution": list(job.resolution),
                                  "groundtruth_samples": job.groundtruth_samples, "out": job.out},
                    "free": r["free"], "start": r["start"], "values": r["values"],
+                   "boundary": {k: v for k, v in kept.items() if k not in r["free"]},
+                   "alpha_starts": [{"alpha": a, "cost": c} for a, c in r["starts"]],
                    "train_frames": list(train_frames), "held_out_frames": list(held_out),
                    "train": r["rmse"], "held_out": held, "unfitted": before,
                    "initial_cost": r["initial_cost"], "cost": r["cost"],
@@ -228,7 +283,9 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
         os.makedirs(os.path.dirname(path), exist_ok=True)
         name = f"{base} {model} fitted"
         native.save_preset_file(path, fitted, core_model, mode, name=name, base_preset=base, fit=summary)
-        log(f"oss-fit: {model}: {r['iterations']} iterations in {r['seconds']:.1f} s, display RMSE train "
+        log(f"oss-fit: {model}: {r['iterations']} iterations"
+            + (f" (the best of {len(r['starts'])} starts)" if r["starts"] else "")
+            + f" in {r['seconds']:.1f} s, display RMSE train "
             f"{r['rmse']['display']:.4f}" + (f", held-out {held['display']:.4f} (unfitted {before['display']:.4f})"
                                              if held else "") + f" -> {path}")
         rows[row] = {"file": path, "name": name, "values": fitted.to_dict(), "fit": summary}

@@ -74,7 +74,10 @@ def test_captures_hold_the_character(fitted):
 
 def test_preset_files_and_report(fitted):
     out, p = fitted
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
     import oss
+    from oss_compare import fitting
     assert "fitting brdf, bssrdf, oss, oss-exact on frame(s) 1; held out 61" in p.stdout
     for row in ("brdf", "bssrdf", "oss", "oss-exact"):
         model, mode = row.removesuffix("-exact"), "exact" if row.endswith("-exact") else "scene"
@@ -83,7 +86,13 @@ def test_preset_files_and_report(fitted):
         fit = f.fit
         assert fit["train_frames"] == [1] and fit["held_out_frames"] == [61]
         assert fit["cost"] <= fit["initial_cost"]
-        assert fit["free"] == (["sigma_s"] if row == "bssrdf" else oss.fit_parameters(model, mode)["default"])
+        assert fit["free"] == list(fitting.COMPARE_FREE[row])
+        if model in ("oss", "brdf"):  # the reference boundary's reflection, held; alpha from several starts
+            f0 = ((1.3 - 1.0) / (1.3 + 1.0)) ** 2  # Skin1's eta
+            assert abs(f.material.rho_s - f0) < 1e-12 and fit["boundary"]["rho_s"] == f.material.rho_s
+            assert model == "brdf" or (tuple(f.material.f_s) == (1.0, 1.0, 1.0) and fit["boundary"]["f_s"] == [1, 1, 1])
+            assert [s["alpha"] for s in fit["alpha_starts"]] == [0.3, 0.1, 0.03]
+            assert min(s["cost"] for s in fit["alpha_starts"]) == fit["cost"]
         for split in ("train", "held_out", "unfitted"):
             assert 0.0 < fit[split]["display"] < 1.0 and fit[split]["pixels"] > 100
     report = json.load(open(os.path.join(out, "metrics.json")))
