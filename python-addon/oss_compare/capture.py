@@ -288,26 +288,36 @@ def capture(scene, objects, lights, path, folder, frame, region_spheres=(), regi
 
 def is_current(path):
     """Whether `path` is a capture file of this format and version (one made
-    by an earlier version is captured again)."""
+    by an earlier version is captured again); reads its meta only."""
     try:
-        load(path)
+        _check(path, _read(path, meta_only=True)["meta"])
     except ValueError:
         return False
     return True
 
 
-def load(path):
-    """A capture file: {P, N, T, V, thickness, visibility, index, region} arrays
-    and meta (a dict). Raises ValueError naming the file when it is not one."""
+def _read(path, meta_only=False):
+    """The file's arrays (or only its meta) and meta as a dict; ValueError naming the file."""
     import numpy as np
     try:
         with np.load(path) as z:
-            data = {k: z[k] for k in z.files}
-        meta = json.loads(str(data.pop("meta")))
+            data = {k: z[k] for k in (("meta",) if meta_only else z.files)}
+        data["meta"] = json.loads(str(data["meta"]))
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:  # a truncated file included
         raise ValueError(f"capture file '{path}' cannot be read: {exc}") from None
+    return data
+
+
+def _check(path, meta):
     if meta.get("format") != FORMAT or meta.get("version") != VERSION:
         raise ValueError(f"capture file '{path}': expected format '{FORMAT}' version {VERSION}, got "
                          f"'{meta.get('format')}' version {meta.get('version')} (oss-compare --fit captures it "
                          f"again)")
-    return data | {"meta": meta}
+
+
+def load(path):
+    """A capture file: {P, N, T, V, thickness, visibility, index, region} arrays
+    and meta (a dict). Raises ValueError naming the file when it is not one."""
+    data = _read(path)
+    _check(path, data["meta"])
+    return data

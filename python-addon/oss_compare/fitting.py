@@ -22,6 +22,7 @@ import numpy as np
 from oss_material.native import load as _load_native
 
 from . import capture as captures
+from .job import row_model
 
 FITTED = "-fitted"
 # The comparison's fit of the models with a Ward lobe (OSS, BRDF): the
@@ -55,18 +56,11 @@ LOBE_FREE = ("rho_d", "rho_ts", "d", "sigma_s", "alpha")
 COMPARE_FREE = {"bssrdf": ("sigma_s",), "bssrdf-exact": ("k", "sigma_s"), "oss": LOBE_FREE, "oss-exact": LOBE_FREE,
                 "brdf": ("sigma_s", "alpha"), "brdf-exact": ("sigma_s", "alpha")}
 ALPHA_STARTS = (None, 0.1, 0.03)  # None: the start's own alpha (the preset's)
-EXACT = "-exact"
 MAX_POINTS = 40000
 
 
 class FitError(RuntimeError):
     """A fit that cannot run: missing data, a capture of another size."""
-
-
-def row_model(row):
-    """(core model, mode) of a fittable row: 'oss' -> ('oss', 'scene'),
-    'oss-exact' -> ('oss', 'exact')."""
-    return (row[:-len(EXACT)], "exact") if row.endswith(EXACT) else (row, "scene")
 
 
 def fitted_row(model):

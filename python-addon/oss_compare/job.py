@@ -200,6 +200,12 @@ def from_values(values):
         raise JobError(f"job: a value of an unexpected type or size ({type(exc).__name__}: {exc})") from None
 
 
+def row_model(row):
+    """(core model, mode) of a paper model's row, preset_file_row's inverse:
+    'oss' -> ('oss', 'scene'), 'oss-exact' -> ('oss', 'exact')."""
+    return (row.removesuffix("-exact"), "exact") if row.endswith("-exact") else (row, "scene")
+
+
 def preset_file_row(model, mode):
     """The model row a preset file of `model` in `mode` replaces: 'oss', or 'oss-exact'."""
     return model if mode == "scene" else f"{model}-exact"

@@ -97,8 +97,9 @@ class Materials:
 
     def _oss(self, name):
         from oss_material import material as materials
-        row = name.removesuffix("-fitted")  # oss, oss-exact; oss-fitted, oss-exact-fitted: their preset files
-        model, exact = row.removesuffix("-exact"), row.endswith("-exact")
+        from oss_compare.job import row_model
+        model, mode = row_model(name.removesuffix("-fitted"))  # oss-fitted, oss-exact-fitted: their preset files
+        exact = mode == "exact"
         mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
                                      mode="exact" if exact else "scene")
         node = materials.find_node(mat)
