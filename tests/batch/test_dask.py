@@ -8,8 +8,13 @@ and fitted rows too, and kill -9 of oss-compare stops that worker's Blender.
 
 Tolerances: Cycles renders with the plan's seeds, so the same image is the
 same on any worker up to the order of Cycles' float sums across its threads
-(measured: at most 1.2e-7, as between two single-process runs; allowed: 1e-6
-absolute + 1e-5 relative, as in test_compare); EEVEE (llvmpipe) measured
+(the closures' images: measured at most 1.2e-7, as between two single-process
+runs; allowed: 1e-6 absolute + 1e-5 relative, as in test_compare). The ground
+truth's random walk has samples many times its pixel's mean, and a sum's
+rounding scales with its largest term: measured up to 5.7e-7 between two
+single-process runs and 1.8e-6 (relative 2e-5) between one process and the
+cluster, whose two Blenders share the cores; allowed: 1e-5 absolute + 1e-4
+relative, the metrics' relative tolerance. EEVEE (llvmpipe) measured
 identical, allowed 3e-3 absolute, the EEVEE tolerance of the scene-lit
 Blender tests (PLAIN_TOL)."""
 
@@ -37,6 +42,7 @@ TINY = ["--models", "oss,oss-exact,principled-sss,groundtruth", "--engines", "ee
 FAULT = ["--models", "oss-exact,principled", "--engines", "cycles", "--frames", "1,31,61,91",
          "--resolution", "48x27", "--samples", "1"]
 CYCLES_ATOL, CYCLES_RTOL, EEVEE_ATOL = 1e-6, 1e-5, 3e-3
+TRUTH_ATOL, TRUTH_RTOL = 1e-5, 1e-4  # the random walk's ground truth (and its halves)
 
 
 def run(*args, env=None, check=True, timeout=600):
@@ -167,7 +173,9 @@ def test_local_cluster_renders_the_same_images_and_metrics_as_one_process(tmp_pa
     for rel in images(one):
         a, b = pixels(os.path.join(one, "exr", rel)), pixels(os.path.join(dask, "exr", rel))
         assert a.shape == b.shape, rel
-        if "_cycles_" in rel:
+        if "groundtruth_" in rel:
+            assert np.allclose(a, b, rtol=TRUTH_RTOL, atol=TRUTH_ATOL), (rel, float(np.abs(a - b).max()))
+        elif "_cycles_" in rel:
             assert np.allclose(a, b, rtol=CYCLES_RTOL, atol=CYCLES_ATOL), (rel, float(np.abs(a - b).max()))
         else:
             assert float(np.abs(a - b).max()) <= EEVEE_ATOL, rel
