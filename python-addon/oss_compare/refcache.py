@@ -20,8 +20,9 @@ import shutil
 import subprocess
 
 # Bumped when the reference's setup changes (worker.Materials._groundtruth,
-# _fresnel_shadows; worker._configure's reference settings: 3, no adaptive sampling).
-SETUP_VERSION = 3
+# _fresnel_shadows; worker._configure's reference settings: 3, no adaptive sampling;
+# 4, no Filter Glossy).
+SETUP_VERSION = 4
 _blender_versions = {}
 
 

@@ -254,6 +254,13 @@ def _configure(scene, engine, model, plan):
             # however many samples were asked for (measured: their SSIM 0.910
             # at 3072 samples and 0.912 at 16384).
             c.use_adaptive_sampling = False
+            # Filter Glossy (1 in the factory settings) makes the smooth boundary
+            # rough after the first scatter: a rough dielectric loses energy (an
+            # albedo-1 medium in a white furnace returned 0.66 of it), and from
+            # 4.x on Cycles counts a rough refraction as glossy, so the light
+            # hidden from transmission (above) lit the medium twice, by the
+            # shadow rays and by the refracted paths (2.7x brighter than 3.4).
+            c.blur_glossy = 0.0
             c.max_bounces = c.volume_bounces = c.transmission_bounces = 1024
             c.transparent_max_bounces, c.glossy_bounces, c.diffuse_bounces = 8, 64, 8
         else:
