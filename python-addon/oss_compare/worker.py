@@ -99,17 +99,15 @@ class Materials:
         from oss_material import material as materials
         from oss_compare.job import row_model
         model, mode = row_model(name.removesuffix("-fitted"))  # oss-fitted, oss-exact-fitted: their preset files
-        exact = mode == "exact"
-        mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}",
-                                     mode="exact" if exact else "scene")
+        mat = materials.new_material(self.native, model, self.preset, self.light, name=f"cmp {name}", mode=mode)
         node = materials.find_node(mat)
         if name in self.preset_files:  # --preset-file: the file's values on this model's sockets
             from oss_material import params
             fitted = self.native.Material(**self.preset_files[name]["values"])
-            values = params.socket_values(self.native, model, fitted, "exact" if exact else "scene")
+            values = params.socket_values(self.native, model, fitted, mode)
             values.pop("mm_per_unit", None)  # driven by the scene's unit scale
             materials.set_values(node, values)
-        if not exact:
+        if mode == "scene":
             if self.texture == "grey":  # only brdf passes the job's check
                 mat.node_tree.links.new(self._grey(mat.node_tree), materials.socket(node, "texture_color"))
             return mat
