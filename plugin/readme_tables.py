@@ -1,10 +1,10 @@
-"""Writes the README's parameter tables from their sources: the core's
-parameter table (oss.param_table()) and the add-on's per-point and light
-inputs (python-addon/oss_material/params.py). The README holds them between
-generated-table markers; tests/python/test_readme_tables.py fails when they
-are stale.
+"""Writes the generated tables of docs/parameters.md from their sources: the
+core's parameter table (oss.param_table()) and the add-on's per-point and
+light inputs (python-addon/oss_material/params.py). The page holds them
+between generated-table markers; tests/python/test_readme_tables.py fails
+when they are stale. `make readme` runs it.
 
-    PYTHONPATH=build/plugin /usr/bin/python3 plugin/readme_tables.py [--check] [README.md]
+    PYTHONPATH=build/plugin /usr/bin/python3 plugin/readme_tables.py [--check] [docs/parameters.md]
 """
 
 import argparse
@@ -91,11 +91,11 @@ TABLES = {"parameter table": parameter_table, "add-on inputs": input_table}
 
 
 def render(text):
-    """The README text with every generated table replaced by its source's."""
+    """The page's text with every generated table replaced by its source's."""
     for name, make in TABLES.items():
         begin, end = BEGIN.format(name), END.format(name)
         if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
-            raise ValueError(f"the README needs one '{begin}' line before one '{end}' line")
+            raise ValueError(f"the page needs one '{begin}' line before one '{end}' line")
         head, rest = text.split(begin, 1)
         _, tail = rest.split(end, 1)
         text = f"{head}{begin}\n{make()}\n{end}{tail}"
@@ -104,8 +104,9 @@ def render(text):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("readme", nargs="?", default=os.path.join(ROOT, "README.md"))
-    ap.add_argument("--check", action="store_true", help="exit 1 if the README's tables are stale; write nothing")
+    ap.add_argument("readme", nargs="?", default=os.path.join(ROOT, "docs", "parameters.md"),
+                    help="the page that holds the tables (default: docs/parameters.md)")
+    ap.add_argument("--check", action="store_true", help="exit 1 if the page's tables are stale; write nothing")
     args = ap.parse_args(argv)
     try:
         with open(args.readme, encoding="utf-8") as f:

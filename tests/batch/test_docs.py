@@ -1,6 +1,8 @@
-"""make docs-images' sheet (oss_compare.docs), from stand-in tiles: no Blender."""
+"""make docs-images' sheet (oss_compare.docs), from stand-in tiles, and the
+documentation's layout: a short README, the pictures shown by docs/ (no Blender)."""
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -36,3 +38,41 @@ def test_the_sheet_has_the_four_tiles_at_their_size_in_order(tmp_path):
 def test_a_missing_tile_is_an_error(tmp_path):
     with pytest.raises(FileNotFoundError):
         docs.write_sheet(docs.tile_paths(str(tmp_path), "eevee", 61), "caption", str(tmp_path / "sheet.png"))
+
+
+# The layout of the documentation (issue 24): a short README whose first
+# screen has the picture, the install and the two commands, and the rest in
+# docs/, where every picture that make docs-images, make demo and
+# make screenshots write is shown by a page.
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+IMAGE = re.compile(r"!\[[^\]]*\]\(\s*([^)\s]+)\s*\)")
+
+
+def _read(rel):
+    with open(os.path.join(ROOT, rel), encoding="utf-8") as f:
+        return f.read()
+
+
+def _pages():
+    return ["README.md"] + [os.path.join("docs", f) for f in sorted(os.listdir(os.path.join(ROOT, "docs")))
+                            if f.endswith(".md")]
+
+
+def test_the_readme_is_short_and_its_first_screen_has_the_essentials():
+    lines = _read("README.md").splitlines()
+    assert len(lines) <= 150, f"README.md has {len(lines)} lines; move the rest into docs/"
+    first = "\n".join(lines[:70])
+    for needed in ("make addon", "make demo", "make test", "](docs/"):
+        assert needed in first, f"README.md's first screen lacks {needed!r}"
+    pictures = IMAGE.findall("\n".join(lines))
+    assert len(pictures) == 1 and pictures[0].startswith("docs/") and IMAGE.search(first), pictures
+
+
+def test_every_picture_in_docs_is_shown_by_a_page():
+    shown = set()
+    for page in _pages():
+        here = os.path.dirname(page)
+        shown |= {os.path.normpath(os.path.join(here, p)) for p in IMAGE.findall(_read(page))}
+    pictures = {os.path.join("docs", f) for f in os.listdir(os.path.join(ROOT, "docs")) if f.endswith(".png")}
+    assert os.path.join("docs", "scene_lit_character.png") in shown  # this sheet, make docs-images'
+    assert not pictures - shown, f"pictures no page shows: {sorted(pictures - shown)}"
