@@ -8,7 +8,7 @@
 #   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
 #   make docs-images  deps + build + docs/scene_lit_character.png and docs/threejs.png, the README's pictures
-#   make readme  deps + build + the README's generated tables (plugin/readme_tables.py)
+#   make readme  deps + build + the generated tables of docs/parameters.md (plugin/readme_tables.py)
 #   make assets  deps + the module + BUILD_DIR/assets, the asset library of the presets with
 #                EEVEE previews (tools/make_assets.py; `make addon` then carries it)
 #   make screenshots  the README's pictures of the panel, the node and the Asset Browser
@@ -204,10 +204,10 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	  status=$$?; tools/test-counts build-$* '^blender\.' --label "$* $$($(BLENDER_CHROOT) run $* -- blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 
-# The README's parameter and input tables, from the core's table and the
-# add-on's inputs (tests/python/test_readme_tables.py fails when stale).
+# The parameter and input tables of docs/parameters.md, from the core's table
+# and the add-on's inputs (tests/python/test_readme_tables.py fails when stale).
 readme: build
-	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/readme_tables.py README.md
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/readme_tables.py docs/parameters.md
 
 # The asset library (README "The asset library"): every preset in every model,
 # and every fitted preset file presets/fitted/*.json, as a material asset with a
