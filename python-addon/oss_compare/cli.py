@@ -41,6 +41,7 @@ import sys
 import time
 
 from . import job as jobs
+from . import options
 
 # The same layout in the source tree and installed (cmake --install):
 # <root>/python-addon/{oss_compare,oss_material} and <root>/scenes, or
@@ -67,9 +68,9 @@ class SceneFailure(Exception):
     """The scene cannot be rendered at all (no camera, no light, frames outside)."""
 
 
-def parse_args(argv):
-    ap = argparse.ArgumentParser(prog="oss-compare", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+def parser():
+    ap = options.Parser(prog="oss-compare", description=__doc__,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--job", help="a JSON or TOML job file (its keys: " + ", ".join(sorted(jobs.KEYS)) + ")")
     ap.add_argument("--scene", help="character (Skin1), character-white (the paper's Figure 1), bunny (marble), "
                                     "dragon (ketchup), head (Skin1), or a .blend (its meshes, camera and first "
@@ -114,13 +115,38 @@ def parse_args(argv):
                          "others are held out")
     ap.add_argument("--reference-cache", dest="reference_cache", metavar="DIR",
                     help="keep each rendered ground truth in DIR under a hash of its scene, frame, camera, "
-                         "resolution, samples, material and Blender, and reuse it in later runs")
+                         "resolution, samples, material and Blender, with its files' sizes and SHA-256, and "
+                         "reuse it in later runs once verified (an entry that fails is discarded and rendered "
+                         "again); DIR must be a writable folder (created if missing)")
     ap.add_argument("--no-report", action="store_true", help="render only")
-    return ap.parse_args(argv)
+    return ap
+
+
+def parse_args(argv):
+    """The options; an empty value is an error naming the option."""
+    ap = parser()
+    args = ap.parse_args(argv)
+    empty = options.empty_option(ap, args, EXPECTED)
+    if empty:
+        ap.error(empty)
+    return args
+
+
+# What each option that takes a value expects, for the error of an empty value
+# (the job's keys: job.EXPECTED).
+EXPECTED = jobs.EXPECTED | {
+    "job": "a job file (.json or .toml)",
+    "blender": "the path or name of a Blender (leave the option out for blender on PATH)",
+    "scheduler": "tcp://HOST:PORT or local:N",
+    "retries": "a number of retries",
+    "scratch": "a folder on each worker",
+    "task_frames": "a number of frames per task",
+    "reference_cache": "the path of a cache folder",
+}
 
 
 def build_job(args):
-    values = jobs.load_job_file(args.job) if args.job else {}
+    values = jobs.load_job_file(args.job) if args.job is not None else {}
     for key in jobs.KEYS:
         v = getattr(args, key, None)
         if v is not None:
@@ -412,7 +438,7 @@ def check_cluster_args(args, job):
             if value is not None:
                 raise jobs.JobError(f"{opt} needs --scheduler (it tunes the Dask backend)")
         return
-    if args.reference_cache:
+    if args.reference_cache is not None:
         raise jobs.JobError("--reference-cache needs the local Blender (its version is in the key): run it "
                             "without --scheduler")
     try:
@@ -432,6 +458,7 @@ def main(argv=None):
             args.blender = args.blender or shutil.which("blender") or "blender"
             if not shutil.which(args.blender) and not os.path.isfile(args.blender):
                 raise jobs.JobError(f"Blender '{args.blender}' not found (make deps installs it)")
+        check_reference_cache(args, job)
     except jobs.JobError as exc:
         print(f"oss-compare: error: {exc}", file=sys.stderr)
         return 2
@@ -486,10 +513,26 @@ def _render_local(job, args, todo, progress, failures, timing_log):
     return None
 
 
+def check_reference_cache(args, job):
+    """--reference-cache DIR: a folder this run can write (created if
+    needed), checked before any render; a note when the job renders no
+    ground truth (nothing to cache)."""
+    if args.reference_cache is None:
+        return
+    from . import refcache
+    try:
+        refcache.check_cache(args.reference_cache)
+    except ValueError as exc:
+        raise jobs.JobError(str(exc)) from None
+    if "groundtruth" not in job.models:
+        print("oss-compare: --reference-cache: the job renders no groundtruth, so nothing is cached", flush=True)
+
+
 def _cached_references(job, args, images):
     """--reference-cache: {frame: key} of the run's ground truths, each
-    restored from the cache when it is there and missing here."""
-    if not args.reference_cache or args.scheduler is not None or "groundtruth" not in job.models:
+    restored from the cache when it is there and missing here (an entry
+    that fails verification is discarded, with a line, and rendered again)."""
+    if args.reference_cache is None or args.scheduler is not None or "groundtruth" not in job.models:
         return {}
     from . import refcache
     from oss_material.native import load
@@ -500,8 +543,20 @@ def _cached_references(job, args, images):
         if m != "groundtruth":
             continue
         keys[f] = refcache.key(job, f, args.blender, SCENES_DIR, optics)
-        if not is_complete(path) and refcache.restore(args.reference_cache, keys[f], path,
-                                                      jobs.halves_paths(path), os.path.join(job.out, "timings.jsonl")):
+        if keys[f] is None:
+            print(f"oss-compare: --reference-cache not used: '{args.blender} --version' printed no version "
+                  f"(the cache keys on it)", flush=True)
+            return {}
+        if is_complete(path):
+            continue
+        try:
+            restored = refcache.restore(args.reference_cache, keys[f], f, path, jobs.halves_paths(path),
+                                        os.path.join(job.out, "timings.jsonl"))
+        except refcache.BrokenEntry as exc:
+            print(f"oss-compare: reference cache entry {keys[f]} (ground truth of frame {f}) discarded, "
+                  f"rendering it again: {exc}", flush=True)
+            continue
+        if restored:
             print(f"oss-compare: ground truth of frame {f} from the reference cache ({keys[f]})", flush=True)
     return keys
 
@@ -512,7 +567,11 @@ def _store_references(cache, job, keys, rendered):
     timings = {(r["model"], r["frame"]): r for r in report._log(job) if "kind" not in r}
     for e, m, f, path in rendered:
         if m == "groundtruth" and f in keys and is_complete(path) and (m, f) in timings:
-            refcache.store(cache, keys[f], path, jobs.halves_paths(path), timings[(m, f)])
+            try:
+                refcache.store(cache, keys[f], path, jobs.halves_paths(path), timings[(m, f)])
+            except OSError as exc:  # not an error of the run: its images are in place
+                print(f"oss-compare: ground truth of frame {f} not kept in the reference cache "
+                      f"'{cache}': {exc.strerror or exc}", flush=True)
 
 
 def _render(job, args, todo, progress, failures, timing_log):

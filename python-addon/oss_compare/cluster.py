@@ -48,6 +48,7 @@ oss_material with each worker's, and warns if the workers' Blenders differ).
 import contextlib
 import dataclasses
 import hashlib
+import ipaddress
 import itertools
 import logging
 import os
@@ -78,18 +79,35 @@ class Terminated(BaseException):
 # ----------------------------------------------------------------------------
 # Options
 
+_HOST = re.compile(r"[A-Za-z0-9_](?:[A-Za-z0-9_.\-]*[A-Za-z0-9_])?")  # a host name or an IPv4 address
+
+
 def parse_scheduler(text):
-    """'local:N' -> ('local', N); 'tcp://HOST:PORT' -> ('tcp', text)."""
+    """'local:N' -> ('local', N); 'tcp://HOST:PORT' -> ('tcp', text), HOST a
+    name, an IPv4 address or a bracketed IPv6 address ([::1]), PORT 1 to
+    65535. Anything else is a one-line error naming --scheduler."""
+    expected = (f"--scheduler '{text}': expected tcp://HOST:PORT (a running `dask scheduler`) or local:N (a "
+                f"LocalCluster of N workers on this machine); an IPv6 HOST in brackets: tcp://[::1]:8786")
     m = re.fullmatch(r"local:(\d{1,3})", text.strip())
     if m:
         n = int(m.group(1))
         if not 1 <= n <= 64:
-            raise jobs.JobError(f"scheduler '{text}': local:N takes 1 to 64 workers")
+            raise jobs.JobError(f"--scheduler '{text}': local:N takes 1 to 64 workers")
         return "local", n
-    if re.fullmatch(r"tcp://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", text.strip()):
-        return "tcp", text.strip()
-    raise jobs.JobError(f"scheduler '{text}': expected tcp://HOST:PORT (a running `dask scheduler`) or local:N "
-                        f"(a LocalCluster of N workers on this machine)")
+    m = re.fullmatch(r"tcp://(?:\[([0-9A-Fa-f:.]+)\]|([^\[\]:/]+)):(\d{1,5})", text.strip())
+    if not m:
+        raise jobs.JobError(expected)
+    v6, host, port = m.groups()
+    if v6:
+        try:
+            ipaddress.IPv6Address(v6)
+        except ValueError:
+            raise jobs.JobError(expected) from None
+    elif not _HOST.fullmatch(host):
+        raise jobs.JobError(expected)
+    if not 1 <= int(port) <= 65535:
+        raise jobs.JobError(f"--scheduler '{text}': port {port} is outside 1 to 65535")
+    return "tcp", text.strip()
 
 
 def check_args(args, job):
@@ -97,15 +115,16 @@ def check_args(args, job):
     (args.cluster, ints); the output folder becomes absolute: the shared
     folder must have the same path on every machine."""
     args.cluster = parse_scheduler(args.scheduler)
-    args.retries = cli.DEFAULT_RETRIES if args.retries is None else jobs._positive_int(args.retries, "retries", 0, 100)
+    args.retries = (cli.DEFAULT_RETRIES if args.retries is None
+                    else jobs._positive_int(args.retries, "--retries", 0, 100))
     if args.task_frames is not None:
-        args.task_frames = jobs._positive_int(args.task_frames, "task-frames", 1, 1 << 20)
+        args.task_frames = jobs._positive_int(args.task_frames, "--task-frames", 1, 1 << 20)
     if job.jobs != 1:
         raise jobs.JobError("jobs splits the frames over local Blender processes; with --scheduler the cluster's "
                             "workers do (--task-frames sets the frames per task): give one of them")
     if args.scratch is not None:
         if not args.scratch.strip():
-            raise jobs.JobError("scratch '': expected a folder on each worker")
+            raise jobs.JobError(f"--scratch '{args.scratch}': expected a folder on each worker")
         if args.cluster[0] == "local":
             args.scratch = os.path.abspath(args.scratch)
     job.out = os.path.abspath(job.out)

@@ -22,6 +22,7 @@ import numpy as np
 from oss_material.native import load as _load_native
 
 from . import capture as captures
+from . import files
 from .job import row_model, scene_preset
 
 FITTED = "-fitted"
@@ -180,9 +181,12 @@ def load_frames(out, frames, truth_path, max_points=MAX_POINTS):
             if not os.path.isfile(p):
                 raise FitError(f"the {what} of frame {frame} is missing: expected '{p}' (oss-compare --fit renders it)")
         try:
+            files.check_size(path, files.CAPTURE_LIMIT, "capture file")  # numpy reads it whole
             cap = captures.load(path)
-        except ValueError as exc:
+        except ValueError as exc:  # files.FileTooLarge included
             raise FitError(str(exc)) from None
+        except OSError as exc:
+            raise FitError(f"capture file '{path}' cannot be read: {exc.strerror or exc}") from None
         result[frame] = frame_data(cap, images.load(truth), max_points)
     return result
 

@@ -28,6 +28,26 @@ KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "sa
         "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames"}
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
+# What each key expects, for the error of an empty value (an empty string
+# never means the default; oss-compare's options of the same names too).
+EXPECTED = {
+    "scene": "a scene (" + ", ".join(SCENES) + ") or a .blend file",
+    "models": "a comma list of " + ", ".join(MODELS),
+    "engines": "a comma list of " + ", ".join(ENGINES),
+    "frames": "START-END:STEP, a list like 1,31,61, or a frame number",
+    "resolution": "WIDTHxHEIGHT (e.g. 960x540)",
+    "out": "the path of the output folder",
+    "jobs": "a number of Blender processes per engine",
+    "samples": "a sample count",
+    "groundtruth_samples": "a sample count",
+    "camera": "one of " + ", ".join(CAMERAS),
+    "preset": "a preset name (leave it out for the scene's)",
+    "texture": "one of " + ", ".join(TEXTURES),
+    "view": "an OCIO view of Blender's config (e.g. Standard)",
+    "preset_files": "the path of a preset file",
+    "fit": "true or false",
+    "fit_frames": "a list of the job's frames, like 1,61",
+}
 FITTED = "-fitted"     # the rows of --fit: oss-fitted, ...
 CAPTURE = "capture"    # the fit's data of a frame (worker.CAPTURE)
 
@@ -248,6 +268,9 @@ def _from_values(values):
     unknown = set(values) - KEYS
     if unknown:
         raise JobError(f"unknown key '{sorted(unknown)[0]}': expected {', '.join(sorted(KEYS))}")
+    for key in sorted(values):
+        if isinstance(values[key], str) and not values[key].strip():
+            raise JobError(f"{key} '{values[key]}': expected {EXPECTED[key]}")
     job = Job()
     scene = values.get("scene", job.scene)
     if not isinstance(scene, str):
@@ -349,21 +372,31 @@ def _from_values(values):
     return job
 
 
+JOB_SUFFIXES = {".json": "JSON", ".toml": "TOML"}  # by the file's suffix, in any case (job.TOML is TOML)
+
+
 def load_job_file(path):
-    """Values from a .json or .toml job file."""
+    """Values from a .json or .toml job file (at most files.METADATA_LIMIT bytes)."""
+    from . import files
+    kind = JOB_SUFFIXES.get(os.path.splitext(path)[1].lower())
+    if kind is None:
+        raise JobError(f"job file '{path}': expected a name ending in {' or '.join(JOB_SUFFIXES)} "
+                       f"(its suffix says how it is parsed)")
     try:
-        with open(path, "rb") as f:
-            data = f.read()
+        data = files.read_bounded(path, files.METADATA_LIMIT, "job file")
+    except files.FileTooLarge as exc:
+        raise JobError(str(exc)) from None
     except OSError as exc:
-        raise JobError(f"job file '{path}' cannot be read: {exc.strerror}") from None
+        raise JobError(f"job file '{path}' cannot be read: {exc.strerror or exc}") from None
     try:
-        if path.endswith(".toml"):
+        if kind == "TOML":
             import tomllib
             values = tomllib.loads(data.decode())
         else:
             values = json.loads(data)
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise JobError(f"job file '{path}' is not valid {'TOML' if path.endswith('.toml') else 'JSON'}: {exc}") from None
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
+        detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise JobError(f"job file '{path}' is not valid {kind}: {detail}") from None
     if not isinstance(values, dict):
         raise JobError(f"job file '{path}': expected a table of keys")
     return values

@@ -4,26 +4,52 @@ run of the same scene, frame, camera, resolution, sample count, material and
 Blender, so it is rendered once and kept, with its two halves and its timing
 line, under a key that hashes all of these:
 
-  DIR/KEY/reference.exr, halves/a.exr, halves/b.exr, timing.json
+  DIR/KEY/reference.exr, halves/a.exr, halves/b.exr, entry.json
 
-oss-compare restores a cached reference into its output folder before it
-renders (its timing line says "cached": true and keeps the first render's
-seconds) and stores each reference it renders. A partial entry (a killed
-store) has no timing.json and is ignored; entries are written under a
-temporary name and renamed. bpy-free.
+entry.json (format FORMAT, version FORMAT_VERSION) holds each file's size and
+SHA-256 and the timing line. oss-compare restores a cached reference into
+its output folder before it renders (its timing line says "cached": true
+and keeps the first render's seconds) and stores each reference it renders.
+A restore verifies every byte it copies against entry.json; an entry that
+fails (a truncated or changed file, an entry.json that is not JSON, too
+large or of the wrong shape, an entry of an earlier version without
+checksums) is discarded (BrokenEntry says why) and the reference rendered
+again. Entries are written under a temporary name and renamed. bpy-free.
 """
 
 import hashlib
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
+
+from . import files
 
 # Bumped when the reference's setup changes (worker.Materials._groundtruth,
 # _fresnel_shadows; worker._configure's reference settings: 3, no adaptive sampling;
 # 4, no Filter Glossy; 5, no clamps).
 SETUP_VERSION = 5
+# The layout of an entry (not part of its key, so that an entry of an earlier
+# layout is found, and discarded with the reason): 2, entry.json with each
+# file's size and SHA-256; 1 (timing.json alone) could not be verified.
+FORMAT = "oss-reference-cache"
+FORMAT_VERSION = 2
+META = "entry.json"
+# An entry's files; a restore renames them into place in this order, the reference last.
+FILES = ("halves/a.exr", "halves/b.exr", "reference.exr")
+_SHA256 = re.compile(r"[0-9a-f]{64}")
 _blender_versions = {}
+
+
+class BrokenEntry(Exception):
+    """A cache entry that failed verification and was discarded; the message says why."""
+
+
+def check_cache(path):
+    """--reference-cache DIR: created if needed, and writable; else ValueError (one line)."""
+    files.check_folder(path, "--reference-cache")
 
 
 def blender_version(blender):
@@ -79,50 +105,166 @@ def key(job, frame, blender, scenes_dir, optics):
     return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()[:32]
 
 
-def restore(base, k, path, halves, log_path):
-    """Copies a cached reference into place (halves first, the reference
-    last, each renamed into place) and appends its timing line. True if it
-    was there."""
+def _short(value):
+    text = json.dumps(value, default=str)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _check_timing(timing, frame):
+    """The timing line of an entry: the ground truth of `frame`, as timings.jsonl holds it."""
+    if not isinstance(timing, dict):
+        return f"its timing is {_short(timing)}: expected an object"
+    for name, kind in (("engine", str), ("model", str), ("frame", int), ("seconds", (int, float))):
+        v = timing.get(name)
+        if not isinstance(v, kind) or isinstance(v, bool):
+            return f"its timing's {name} is {_short(v)}: expected a {'text' if kind is str else 'number'}"
+    if timing["model"] != "groundtruth" or timing["frame"] != frame:
+        return f"its timing is of {timing['model']} frame {timing['frame']}: expected groundtruth frame {frame}"
+    if not (math.isfinite(timing["seconds"]) and timing["seconds"] >= 0):
+        return f"its timing's seconds are {timing['seconds']}: expected a time >= 0"
+    return None
+
+
+def _read_meta(entry, frame):
+    """entry.json of an entry, checked: {"files": {name: {"size", "sha256"}}, "timing": {...}}.
+    Raises BrokenEntry (the entry is not yet discarded)."""
+    path = os.path.join(entry, META)
+    if not os.path.isfile(path):
+        if os.path.lexists(os.path.join(entry, "timing.json")):
+            raise BrokenEntry("it was written by an earlier oss-compare (cache format 1, without checksums), "
+                              "so it cannot be verified")
+        raise BrokenEntry(f"it has no {META} (an incomplete entry)")
+    try:
+        meta = json.loads(files.read_bounded(path, files.METADATA_LIMIT, "cache metadata"))
+    except files.FileTooLarge as exc:
+        raise BrokenEntry(str(exc)) from None
+    except OSError as exc:
+        raise BrokenEntry(f"'{path}' cannot be read: {exc.strerror or exc}") from None
+    except (ValueError, RecursionError) as exc:  # UnicodeDecodeError is a ValueError
+        raise BrokenEntry(f"'{path}' is not valid JSON: {str(exc).splitlines()[0] if str(exc) else exc}") from None
+    if not isinstance(meta, dict):
+        raise BrokenEntry(f"'{path}' holds {_short(meta)}: expected an object with format, version, files "
+                          f"and timing")
+    if (meta.get("format"), meta.get("version")) != (FORMAT, FORMAT_VERSION):
+        raise BrokenEntry(f"'{path}' is format {_short(meta.get('format'))} version {_short(meta.get('version'))}: "
+                          f"expected '{FORMAT}' version {FORMAT_VERSION}")
+    sums = meta.get("files")
+    if not isinstance(sums, dict) or set(sums) != set(FILES):
+        raise BrokenEntry(f"'{path}' lists the files {_short(sums)}: expected {', '.join(FILES)}")
+    for name, s in sums.items():
+        if not (isinstance(s, dict) and isinstance(s.get("size"), int) and not isinstance(s["size"], bool)
+                and s["size"] >= 0 and isinstance(s.get("sha256"), str) and _SHA256.fullmatch(s["sha256"])):
+            raise BrokenEntry(f"'{path}' records {_short(s)} for {name}: expected its size and SHA-256")
+    problem = _check_timing(meta.get("timing"), frame)
+    if problem:
+        raise BrokenEntry(f"'{path}': {problem}")
+    return meta
+
+
+def _copy(src, dst, limit=None):
+    """Copies src to dst (at most limit + 1 bytes when limit is given);
+    returns the size and SHA-256 of the bytes copied."""
+    h, n = hashlib.sha256(), 0
+    with open(src, "rb") as fin, open(dst, "wb") as fout:
+        while limit is None or n <= limit:
+            block = fin.read(1 << 20)
+            if not block:
+                break
+            h.update(block)
+            fout.write(block)
+            n += len(block)
+    return n, h.hexdigest()
+
+
+def _discard(entry):
+    """Removes a broken entry; returns '' or why it could not be removed."""
+    try:
+        if os.path.isdir(entry) and not os.path.islink(entry):
+            shutil.rmtree(entry)
+        else:
+            os.remove(entry)
+    except OSError as exc:
+        return f" (it could not be removed: {exc.strerror or exc})"
+    return ""
+
+
+def _restore_files(entry, meta, targets):
+    """Copies the entry's files to temporaries beside their targets, each
+    verified against its size and SHA-256, then renames them into place
+    (halves first, the reference last). BrokenEntry if one fails, OSError
+    if a target cannot be written; no target is touched then."""
+    tmps = []
+    try:
+        for name, dst in zip(FILES, targets):
+            src, want = os.path.join(entry, name), meta["files"][name]
+            try:
+                size = os.stat(src).st_size
+            except OSError as exc:
+                raise BrokenEntry(f"{name} cannot be read: {exc.strerror or exc}") from None
+            if size != want["size"]:
+                raise BrokenEntry(f"{name} is {size} bytes, expected {want['size']} (truncated or changed)")
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            tmps.append(os.path.join(os.path.dirname(dst), f".{os.path.basename(dst)}.tmp-{os.getpid()}"))
+            if _copy(src, tmps[-1], want["size"]) != (want["size"], want["sha256"]):
+                raise BrokenEntry(f"{name} does not match its SHA-256 (changed)")
+        for tmp, dst in zip(tmps, targets):
+            os.replace(tmp, dst)
+        tmps = []
+    finally:
+        for tmp in tmps:
+            try:
+                os.remove(tmp)
+            except OSError:
+                pass
+
+
+def restore(base, k, frame, path, halves, log_path):
+    """Copies the cached reference of `frame` (key k) into place, verified
+    (_restore_files), and appends its timing line to log_path. True if it
+    was restored, False if the cache has no entry for k; BrokenEntry, with
+    the entry discarded, if it fails verification."""
     if k is None or base is None:
         return False
     entry = os.path.join(base, k)
-    timing = os.path.join(entry, "timing.json")
-    if not os.path.isfile(timing):
+    if not os.path.lexists(entry):
         return False
-    for src, dst in ((os.path.join(entry, "halves", "a.exr"), halves[0]),
-                     (os.path.join(entry, "halves", "b.exr"), halves[1]),
-                     (os.path.join(entry, "reference.exr"), path)):
-        os.makedirs(os.path.dirname(dst), exist_ok=True)
-        tmp = os.path.join(os.path.dirname(dst), f".{os.path.basename(dst)}.tmp-{os.getpid()}")
-        shutil.copyfile(src, tmp)
-        os.replace(tmp, dst)
-    rec = json.load(open(timing)) | {"cached": True}
+    try:
+        meta = _read_meta(entry, frame)
+        _restore_files(entry, meta, (halves[0], halves[1], path))
+    except BrokenEntry as exc:
+        raise BrokenEntry(f"{exc}{_discard(entry)}") from None
     with open(log_path, "a") as f:
-        f.write(json.dumps(rec) + "\n")
+        f.write(json.dumps(meta["timing"] | {"cached": True}) + "\n")
     return True
 
 
 def store(base, k, path, halves, rec):
-    """Keeps a rendered reference (and its timing record) under key k; a
-    failure to write (a full disk, a read-only cache) leaves no entry and
-    is not an error of the run."""
+    """Keeps a rendered reference (and its timing record) under key k, with
+    each file's size and SHA-256 in entry.json. True if stored (or another
+    run stored it meanwhile); OSError, leaving no entry, if the cache cannot
+    be written (a full disk): that is not an error of the run."""
     if k is None or base is None or not all(os.path.isfile(p) for p in (path, *halves)):
         return False
     entry = os.path.join(base, k)
-    if os.path.isfile(os.path.join(entry, "timing.json")):
+    if os.path.isfile(os.path.join(entry, META)):
         return True
     tmp = f"{entry}.tmp-{os.getpid()}"
     try:
         os.makedirs(os.path.join(tmp, "halves"), exist_ok=True)
-        shutil.copyfile(path, os.path.join(tmp, "reference.exr"))
-        for src, name in zip(halves, ("a.exr", "b.exr")):
-            shutil.copyfile(src, os.path.join(tmp, "halves", name))
-        with open(os.path.join(tmp, "timing.json"), "w") as f:
-            json.dump({k2: v for k2, v in rec.items() if k2 != "cached"}, f)
-        if os.path.isdir(entry):
-            shutil.rmtree(entry)  # a partial entry of a killed store
+        sums = {}
+        for name, src in zip(FILES, (halves[0], halves[1], path)):
+            size, digest = _copy(src, os.path.join(tmp, name))
+            sums[name] = {"size": size, "sha256": digest}
+        meta = {"format": FORMAT, "version": FORMAT_VERSION, "files": sums,
+                "timing": {k2: v for k2, v in rec.items() if k2 != "cached"}}
+        with open(os.path.join(tmp, META), "w") as f:
+            json.dump(meta, f, indent=1)
+        if os.path.lexists(entry):
+            _discard(entry)  # an entry of an earlier format, or a broken one
         os.replace(tmp, entry)
         return True
     except OSError:
         shutil.rmtree(tmp, ignore_errors=True)
-        return False
+        if os.path.isfile(os.path.join(entry, META)):  # a concurrent run stored it first
+            return True
+        raise

@@ -4,6 +4,12 @@ add_test(NAME batch.job
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_job.py)
 add_test(NAME batch.docs
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_docs.py)
+# Every relative link of README.md and docs/*.md resolves, and every repository
+# path they name in backticks exists (pure Python, well under a second).
+add_test(NAME batch.docs_links
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_links.py)
+set_tests_properties(batch.docs_links PROPERTIES ENVIRONMENT "OSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                     LABELS unit TIMEOUT 60)
 # The report's object metrics and fidelity against cost, on synthetic images
 # and a synthetic run folder (no Blender; Blender's OCIO config).
 add_test(NAME batch.report_metrics
@@ -11,9 +17,18 @@ add_test(NAME batch.report_metrics
 # --fit's check of what renders, with a stand-in renderer (no Blender).
 add_test(NAME batch.render_check
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_render_check.py)
+# Issue 25 with a stand-in Blender (fake_blender.py; no render; Blender's OCIO
+# config): the reference cache verified, discarded and rendered again, unusable
+# cache folders; one-line errors of oss-fit --out-dir and --scheduler, missing
+# training captures, empty options, job files by suffix, size limits.
+add_test(NAME batch.hardening_cache
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening_cache.py)
+add_test(NAME batch.hardening_inputs
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening_inputs.py)
 # The job reads the core's model list and OCIO config from the native module.
-set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check PROPERTIES
-                     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.hardening_cache
+                     batch.hardening_inputs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIMEOUT 600)
 # oss-compare installed with `cmake --install` (the component oss-compare) into
 # a temporary prefix, moved, and run from there (a tiny render where Blender is).
 add_test(NAME batch.install
