@@ -118,6 +118,13 @@ def parser():
                          "resolution, samples, material and Blender, with its files' sizes and SHA-256, and "
                          "reuse it in later runs once verified (an entry that fails is discarded and rendered "
                          "again); DIR must be a writable folder (created if missing)")
+    ap.add_argument("--mitsuba-frame", dest="mitsuba_frame", metavar="FRAME",
+                    help="cross-check the ground truth of this frame (one of --frames) with Mitsuba 3, an "
+                         "independent path tracer (make deps installs it into .venv; $OSS_MITSUBA_PYTHON names "
+                         "another Python that has it): region means, their ratio and the difference image in the "
+                         "report (oss_compare.crosscheck)")
+    ap.add_argument("--mitsuba-samples", dest="mitsuba_samples",
+                    help="with --mitsuba-frame: Mitsuba's samples per seed (default 256)")
     ap.add_argument("--no-report", action="store_true", help="render only")
     return ap
 
@@ -632,6 +639,34 @@ def _check_fit(job, args, images, progress, failures, timing_log):
                               log=lambda line: print(line, flush=True))
 
 
+def _cross_check(job, args):
+    """The Mitsuba cross-check of job.mitsuba_frame (oss_compare.crosscheck),
+    kept while its settings are the job's; a failure is a printed line and
+    the report says so (OUT/mitsuba/failed.txt), the run goes on."""
+    from . import crosscheck
+    folder = crosscheck.folder(job.out)
+    plan = job.to_dict() | {"addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}
+    done = crosscheck.load(folder)
+    if done and done.get("job") == crosscheck.signature(plan, job.mitsuba_frame, job.mitsuba_samples):
+        return
+    print(f"oss-compare: the Mitsuba cross-check of frame {job.mitsuba_frame} ({crosscheck.SEEDS} seeds of "
+          f"{job.mitsuba_samples} samples)", flush=True)
+    failed = os.path.join(folder, "failed.txt")
+    try:
+        result = crosscheck.run(plan, args.blender or "blender", job.mitsuba_frame, folder, job.mitsuba_samples)
+    except (crosscheck.CrossCheckError, OSError) as exc:
+        print(f"oss-compare: the Mitsuba cross-check failed: {exc}", file=sys.stderr, flush=True)
+        from .images import write_text
+        with contextlib.suppress(OSError):  # a result of other settings is no longer this run's
+            os.remove(os.path.join(folder, "crosscheck.json"))
+        write_text(failed, f"{exc}\n")
+        return
+    if os.path.exists(failed):
+        os.remove(failed)
+    for line in crosscheck.lines(result):
+        print(f"oss-compare: {line}")
+
+
 def _run(job, args):
     removed = clean_stale(job.out)
     if removed:
@@ -662,6 +697,8 @@ def _run(job, args):
             code = _render(job, args, fitted, progress, failures, timing_log)
     if code is not None:
         return code
+    if job.mitsuba_frame:
+        _cross_check(job, args)
     if failures:
         print(f"oss-compare: {len(failures)} image(s) failed:", file=sys.stderr)
         for rec in failures:

@@ -25,7 +25,8 @@ SCENE_PRESETS = {"character": "skin1", "character-white": "white_coated", "bunny
                  "head": "skin1"}
 CLASSIC_SCENES = ("bunny", "dragon", "head")  # scenes/classic.py: one camera each (full)
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
-        "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames"}
+        "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames", "mitsuba_frame",
+        "mitsuba_samples"}
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 # What each key expects, for the error of an empty value (an empty string
@@ -47,6 +48,8 @@ EXPECTED = {
     "preset_files": "the path of a preset file",
     "fit": "true or false",
     "fit_frames": "a list of the job's frames, like 1,61",
+    "mitsuba_frame": "one of the job's frames",
+    "mitsuba_samples": "a sample count",
 }
 FITTED = "-fitted"     # the rows of --fit: oss-fitted, ...
 CAPTURE = "capture"    # the fit's data of a frame (worker.CAPTURE)
@@ -85,6 +88,10 @@ class Job:
     # frame (oss_compare.fitting); the other frames are held out.
     fit: bool = False
     fit_frames: tuple = ()
+    # The cross-check of the reference with Mitsuba 3 on one of the frames
+    # (oss_compare.crosscheck; 0: none), at these samples per seed.
+    mitsuba_frame: int = 0
+    mitsuba_samples: int = 256
     extra: dict = field(default_factory=dict)
 
     def fitted_models(self):
@@ -126,7 +133,8 @@ class Job:
                 "camera": self.camera, "preset": self.preset, "texture": self.texture,
                 "view": self.view, "preset_files": list(self.preset_files),
                 "preset_file_materials": self.preset_file_materials, "fit": self.fit,
-                "fit_frames": list(self.fit_frames)}
+                "fit_frames": list(self.fit_frames), "mitsuba_frame": self.mitsuba_frame,
+                "mitsuba_samples": self.mitsuba_samples}
 
 
 def halves_paths(path):
@@ -356,6 +364,15 @@ def _from_values(values):
         if outside:
             raise JobError(f"fit_frames: frame {outside[0]} is not one of the job's frames "
                            f"({', '.join(map(str, job.frames))})")
+    if "mitsuba_frame" in values:
+        job.mitsuba_frame = _positive_int(values["mitsuba_frame"], "mitsuba_frame", 1, 1 << 20)
+        if job.mitsuba_frame not in job.frames:
+            raise JobError(f"mitsuba_frame: frame {job.mitsuba_frame} is not one of the job's frames "
+                           f"({', '.join(map(str, job.frames))})")
+        if "groundtruth" not in job.models:
+            raise JobError("mitsuba_frame: the cross-check checks the ground truth: add groundtruth to the models")
+    if "mitsuba_samples" in values:
+        job.mitsuba_samples = _positive_int(values["mitsuba_samples"], "mitsuba_samples", 1, 1 << 20)
     if job.fit:
         if "groundtruth" not in job.models:
             raise JobError("fit: the fit needs the ground truth: add groundtruth to the models")

@@ -121,12 +121,12 @@ def export(scene, objects, optics, mm_per_unit, folder):
     return description
 
 
-def render_references(scene, folder, seeds, samples):
+def render_references(scene, folder, seeds, samples, prefix="reference"):
     """The Cycles reference of the scene as it is set (the worker's
-    material and settings) at seeds 1 to `seeds`: folder/reference-SEED.exr,
+    material and settings) at seeds 1 to `seeds`: folder/PREFIX-SEED.exr,
     the images the cross-check sets against Mitsuba's."""
     from . import worker
     scene.cycles.samples = samples
     for seed in range(1, seeds + 1):
         scene.cycles.seed = seed
-        worker._render(scene, os.path.join(folder, f"reference-{seed}.exr"))
+        worker._render(scene, os.path.join(folder, f"{prefix}-{seed}.exr"))

@@ -1,6 +1,6 @@
 """Renders a scene description of oss_compare.mitsuba_export with Mitsuba 3's
-volumetric path tracer (volpath: unbiased, no bounce limit, Russian roulette
-from depth 5), the cross-check of the Cycles reference. bpy-free; needs the
+volumetric path tracer with spectral MIS (volpathmis: unbiased, no bounce
+limit, no Russian roulette), the cross-check of the Cycles reference. bpy-free; needs the
 `mitsuba` package (make deps installs it into .venv)."""
 
 import json
@@ -43,7 +43,21 @@ def scene_dict(description, folder, samples, seed=0):
     scale = max(max(sigma_t), 1e-30)  # a vacuum: any scale of a zero colour
     scene = {
         "type": "scene",
-        "integrator": {"type": "volpath", "max_depth": -1},
+        # No Russian roulette: Mitsuba's (from rr_depth, 5 by default) keeps a
+        # path with probability min(throughput * eta^2, 0.95), so a walk of n
+        # scatterings survives 0.95^n and returns 1 / 0.95^n: unbiased, but a
+        # dense medium's walks of thousands of events almost all end at 0 and
+        # the mean falls short (a white furnace around an albedo-1 sphere of
+        # optical radius 130: 0.66, at any scale; without it, 1.000). Paths
+        # end by absorption or by leaving; Cycles' roulette follows the
+        # throughput and keeps high-albedo walks.
+        # volpathmis: spectral MIS over the channels (Miller et al. 2019). The
+        # plain volpath samples distances in one channel and weights the
+        # others by their transmittance ratio, heavy-tailed in a chromatic
+        # medium: a white furnace around the bunny (sigma_s 2.2 to 3.0 mm^-1,
+        # no absorption) returned 0.91 to 0.96 at eta 1, its median 0.89;
+        # volpathmis 0.99 to 1.01.
+        "integrator": {"type": "volpathmis", "max_depth": -1, "rr_depth": 2 ** 31 - 1},
         "sensor": {
             "type": "perspective", "fov": cam["fov"], "fov_axis": cam["fov_axis"],
             "to_world": T().look_at(origin=origin.tolist(), target=(origin + np.array(cam["forward"])).tolist(),
@@ -64,7 +78,12 @@ def scene_dict(description, folder, samples, seed=0):
                              "bsdf": {"type": "dielectric", "int_ior": medium["eta"], "ext_ior": 1.0},
                              "interior": {"type": "ref", "id": "medium"}}
     for k, light in enumerate(description["lights"]):
+        # A null BSDF: rays pass through the sphere as through Blender's lights,
+        # which occlude nothing. Without it Mitsuba gives an emitter shape a
+        # diffuse surface that shades the medium from the world and the other
+        # lights (a 5 cm sphere beside the 10 cm bunny: 0.905 of Cycles).
         scene[f"light{k}"] = {"type": "sphere", "center": light["center"], "radius": light["radius"],
+                              "bsdf": {"type": "null"},
                               "emitter": {"type": "area", "radiance": {"type": "rgb", "value": light["radiance"]}}}
     return scene
 
@@ -76,3 +95,27 @@ def render(folder, samples, seed=0):
         description = json.load(f)
     scene = mi.load_dict(scene_dict(description, folder, samples, seed))
     return np.array(mi.render(scene, seed=seed, spp=samples), dtype=np.float32)
+
+
+def main(argv):
+    """python -m oss_compare.mitsuba_render FOLDER SAMPLES SEEDS: FOLDER/mitsuba-SEED.exr for seeds 1 to
+    SEEDS (Mitsuba's seeds 0 to SEEDS - 1); prints Mitsuba's version and variant last."""
+    folder, samples, seeds = argv[0], int(argv[1]), int(argv[2])
+    mi = _mitsuba()
+    for seed in range(1, seeds + 1):
+        px = render(folder, samples, seed=seed - 1)
+        path = os.path.join(folder, f"mitsuba-{seed}.exr")
+        tmp = os.path.join(folder, f".mitsuba-{seed}.tmp-{os.getpid()}.exr")
+        mi.Bitmap(px, mi.Bitmap.PixelFormat.RGBA).write(tmp)
+        os.replace(tmp, path)
+        print(f"Mitsuba seed {seed} of {seeds}: {path}", flush=True)
+    print(*version())
+
+
+if __name__ == "__main__":
+    import sys
+    try:
+        main(sys.argv[1:])
+    except RuntimeError as exc:
+        print(f"oss_compare.mitsuba_render: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
+        sys.exit(2)

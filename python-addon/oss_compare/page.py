@@ -216,8 +216,37 @@ def _bakes_html(bakes):
     return parts
 
 
+def crosscheck_html(record):
+    """The Mitsuba cross-check (oss_compare.crosscheck.report_record): its
+    table, verdict and difference image, or why it is missing."""
+    if record is None:
+        return []
+    head = "<h2>The reference against Mitsuba 3</h2>"
+    if "failed" in record:
+        return [head, f"<p class='failed'>The cross-check did not run: {html.escape(record['failed'])}</p>"]
+    m = record["mitsuba"]
+    lights = ", ".join(f"{html.escape(x['name'])} {x['radius']:.3g}" for x in record["lights"])
+    parts = [head, f"<p>Frame {record['frame']} at {record['resolution'][0]}x{record['resolution'][1]}, "
+                   f"rendered by Mitsuba {html.escape(m['version'])} ({html.escape(m['variant'])}, "
+                   f"{html.escape(m['integrator'])}, {record['seeds']} seeds of {m['samples']} samples) and by "
+                   f"the Cycles reference ({record['seeds']} seeds of {record['cycles_samples']}) from the same "
+                   f"description, the point lights as spheres of radius {lights} in both. Region means over "
+                   f"the object (the reference's alpha 1) and its halves, mean &plusmn; the error of the mean "
+                   f"over the seeds. <b>{'Agrees' if record['agrees'] else 'Does not agree'}</b> within "
+                   f"{record['tolerance']:.0%} plus 3 sigma on the object.</p>",
+             "<table><tr><th>region</th><th>Cycles reference</th><th>Mitsuba</th><th>Mitsuba / Cycles</th></tr>"]
+    for name, r in record["regions"].items():
+        (mc, ec), (mm, em) = r["cycles"], r["mitsuba"]
+        parts.append(f"<tr><td>{html.escape(name)}</td><td>{mc:.5f} &plusmn; {ec:.5f}</td><td>{mm:.5f} &plusmn; "
+                     f"{em:.5f}</td><td>{r['ratio']:.4f} &plusmn; {r['ratio_error']:.4f}</td></tr>")
+    parts.append("</table>")
+    parts.append(f"<p><img src='{html.escape(record['difference'])}' alt='Mitsuba minus Cycles' width='384'><br>"
+                 f"0.5 + 4 (Mitsuba &minus; Cycles), per channel: grey is no difference.</p>")
+    return parts
+
+
 def page(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, floor=(), fidelity=None,
-         noise_object=(), failures=()):
+         noise_object=(), failures=(), crosscheck=None):
     """index.html's text. The paragraph of failed images (failures_html), if
     any, comes before the first table."""
     parts = _intro(job, setup, noise, noise_object)
@@ -228,6 +257,7 @@ def page(job, summary, rows, sheets, noise, bakes=(), missing=(), setup=None, fl
         parts.extend(_regions_html(job, summary, floor))
         parts.extend(_fits_html(job))
     parts.extend(fidelity_html(fidelity))
+    parts.extend(crosscheck_html(crosscheck))
     parts.extend(_timing_html(rows, missing))
     parts.extend(_bakes_html(bakes))
     for frame, path in sheets:

@@ -15,7 +15,7 @@ import os
 
 import numpy as np
 
-from . import fidelity, page, plots
+from . import crosscheck, fidelity, page, plots
 from .images import BLENDER_OCIO, DISPLAY, load, to_display, write_png, write_text  # noqa: F401
 from .job import halves_paths
 from .metrics import (COVERAGE_ALPHA, METRIC_KEYS, OBJECT_ALPHA, SSIM_WINDOW, coverage_mask,  # noqa: F401
@@ -176,6 +176,7 @@ def build(job, failures=()):
     fits = {row: v.get("fit") for row, v in job.preset_file_materials.items() if row.endswith("-fitted")}
     missing = missing_timings(job)
     setup = setup_record(job)
+    cross = crosscheck.report_record(out) if job.mitsuba_frame else None
     write_text(os.path.join(out, "metrics.json"), json.dumps({
         "blender": setup["blender"] if setup else None,
         "reference_settings": setup["settings"] if setup else None,
@@ -187,8 +188,9 @@ def build(job, failures=()):
         "failed": failure_rows(failures),
         "timing": [{k: v for k, v in r.items() if k != "series"} for r in rows],
         "missing_timings": [{"engine": e, "model": m, "frame": f} for e, m, f in missing],
-        "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes]}, indent=2))
+        "thickness_bake": [{k: v for k, v in b.items() if k != "kind"} for b in bakes],
+        "mitsuba_crosscheck": cross}, indent=2))
     index = os.path.join(out, "index.html")
     write_text(index, page.page(job, summary, rows, sheets, noise, bakes, missing, setup, floor, fidelity_cost,
-                                noise_object, failures))
+                                noise_object, failures, cross))
     return index

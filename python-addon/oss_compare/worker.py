@@ -69,6 +69,9 @@ def _peak_rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+SHADOW_RAYS_NODE = "shadow rays"  # the ground truth's Mix Shader: the Glass, or for shadow rays the Transparent
+
+
 class Materials:
     """The comparison set for one preset; each material is made once."""
 
@@ -197,6 +200,7 @@ class Materials:
         t.links.new(scale.outputs[0], transparent.inputs["Color"])
         path = t.nodes.new("ShaderNodeLightPath")
         mix = t.nodes.new("ShaderNodeMixShader")
+        mix.name = SHADOW_RAYS_NODE
         t.links.new(path.outputs["Is Shadow Ray"], mix.inputs["Fac"])
         t.links.new(glass, mix.inputs[1])
         t.links.new(transparent.outputs[0], mix.inputs[2])
@@ -233,6 +237,21 @@ class Materials:
         t.links.new(scatter.outputs[0], add.inputs[1])
         t.links.new(add.outputs[0], out.inputs["Volume"])
         return mat
+
+
+def plain_path_tracing(scene, mat):
+    """Turns the ground truth `mat` into plain path tracing of the same
+    medium: the boundary is the Glass for every ray (no shadow rays through
+    it), and the lights are visible after a transmission, so that light
+    enters the medium only by paths that leave it through the boundary and
+    hit a light. Unbiased, with the bending at entry, but it finds a light
+    only by chance: it needs lights of some size and many samples
+    (docs/reference.md, (c))."""
+    mix = mat.node_tree.nodes[SHADOW_RAYS_NODE]
+    for link in list(mix.inputs["Fac"].links):
+        mat.node_tree.links.remove(link)
+    mix.inputs["Fac"].default_value = 0.0
+    compat.set_lights_visible_to_transmission(scene, True)
 
 
 def _configure(scene, engine, model, plan):

@@ -14,6 +14,10 @@ set_tests_properties(batch.docs_links PROPERTIES ENVIRONMENT "OSS_SOURCE_DIR=${P
 # and a synthetic run folder (no Blender; Blender's OCIO config).
 add_test(NAME batch.report_metrics
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_report_object.py)
+# The Mitsuba cross-check's ratios, verdict, report section and job keys on
+# synthetic images (no renderer; the renders: batch.mitsuba).
+add_test(NAME batch.crosscheck
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_crosscheck.py)
 # --fit's check of what renders, with a stand-in renderer (no Blender).
 add_test(NAME batch.render_check
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_render_check.py)
@@ -26,7 +30,7 @@ add_test(NAME batch.hardening_cache
 add_test(NAME batch.hardening_inputs
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening_inputs.py)
 # The job reads the core's model list and OCIO config from the native module.
-set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.hardening_cache
+set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck batch.hardening_cache
                      batch.hardening_inputs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
 set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIMEOUT 600)
 # oss-compare installed with `cmake --install` (the component oss-compare) into
@@ -67,7 +71,7 @@ if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.mitsuba
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_mitsuba_crosscheck.py)
   set_tests_properties(batch.mitsuba PROPERTIES
-                       ENVIRONMENT "OSS_BLENDER=${OSS_BLENDER};OSS_MODULE_DIR=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv"
+                       ENVIRONMENT "OSS_BLENDER=${OSS_BLENDER};OSS_MODULE_DIR=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv;OSS_BUILD_DIR=${PROJECT_BINARY_DIR}"
                        TIMEOUT 900)
 else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")

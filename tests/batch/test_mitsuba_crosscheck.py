@@ -1,18 +1,24 @@
 """The Cycles reference against an independent renderer: Mitsuba 3's
-volumetric path tracer (volpath, scalar_rgb) renders the reference's test
-sphere (tests/blender/test_groundtruth.py: eta 1.3, a sphere light of radius
-0.3) from the description oss_compare.mitsuba_export writes in Blender: the
-evaluated mesh, the camera, a smooth dielectric around the homogeneous
-medium, the light as a sphere emitter.
+volumetric path tracer with spectral MIS (volpathmis, scalar_rgb) renders
+the reference's test sphere (tests/blender/test_groundtruth.py: eta 1.3, a
+sphere light of radius 0.3) from the description oss_compare.mitsuba_export
+writes in Blender: the evaluated mesh, the camera, a smooth dielectric
+around the homogeneous medium, the light as a sphere emitter.
 
 Mitsuba traces the medium plainly (no shadow rays through a dielectric), so
 its image is unbiased and noisy. Its region means (the frame, the half
 towards the light, the far half) over independent seeds agree with the
 Cycles reference's within 5% plus 3 sigma on the frame and the half towards
-the light. The far half carries the reference's bending bias (measured here
-0.835x of Mitsuba's, as test_groundtruth's (c) measures it against Cycles'
-plain path tracing, 0.87x): printed here, bounded there. The difference
-image is written beside the renders (difference.exr, Mitsuba - Cycles)."""
+the light. The far half carries the reference's bending bias (Mitsuba
+0.89x of the reference there, as test_groundtruth's (c) measures it against
+Cycles' plain path tracing, 0.87x): printed here, bounded there. Cycles'
+plain path tracing of the same medium is the same physics as Mitsuba's:
+the two agree within 5% plus 3 sigma on every region, the far half too. The
+difference image is written beside the renders (difference.exr, Mitsuba -
+Cycles).
+
+Then oss-compare itself on the bunny with --mitsuba-frame: the cross-check
+in its report (oss_compare.crosscheck), small."""
 
 import glob
 import json
@@ -36,7 +42,7 @@ from oss_compare import mitsuba_render  # noqa: E402
 BLENDER = os.environ.get("OSS_BLENDER", "blender")
 # Mitsuba finds the light only by paths that leave the medium and hit it: 16
 # seeds of 1024 samples bring its error of the mean to about 1% (2 minutes).
-SEEDS, REFERENCE_SPP, MITSUBA_SPP = 16, 64, 1024
+SEEDS, REFERENCE_SPP, MITSUBA_SPP, PLAIN_SPP = 16, 64, 1024, 512
 REGIONS = ("frame", "lit half", "far half")
 
 
@@ -63,12 +69,14 @@ def sphere(tmp_path_factory):
         [os.path.join(ROOT, "python-addon"), os.environ.get("OSS_MODULE_DIR", "")]))
     subprocess.run([BLENDER, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
                     "--python", os.path.join(ROOT, "tests", "blender", "mitsuba_sphere.py"), "--",
-                    out, str(SEEDS), str(REFERENCE_SPP)],
+                    out, str(SEEDS), str(REFERENCE_SPP), str(PLAIN_SPP)],
                    check=True, env=env, cwd=os.path.join(ROOT, "tests", "blender"), stdout=subprocess.DEVNULL)
     cycles = [_read(os.path.join(out, f"reference-{s}.exr")) for s in range(1, SEEDS + 1)]
+    plain = [_read(os.path.join(out, f"plain-{s}.exr")) for s in range(1, SEEDS + 1)]
     images = [mitsuba_render.render(out, MITSUBA_SPP, seed=s) for s in range(SEEDS)]
     _write(os.path.join(out, "difference.exr"), np.mean(images, axis=0) - np.mean(cycles, axis=0))
     return {"folder": out, "cycles": _mean_and_error([_regions(px) for px in cycles]),
+            "plain": _mean_and_error([_regions(px) for px in plain]),
             "mitsuba": _mean_and_error([_regions(px) for px in images])}
 
 
@@ -108,3 +116,41 @@ def test_mitsuba_agrees_with_the_cycles_reference_within_5_percent(sphere):
     for k in (0, 1):  # the frame and the lit half; the far half: test_groundtruth's bending bias
         assert abs(mm[k] / mc[k] - 1.0) <= 0.05 + 3.0 * sigma[k] / mc[k], REGIONS[k]
     assert os.path.isfile(os.path.join(sphere["folder"], "difference.exr"))
+
+
+def test_mitsuba_agrees_with_cycles_plain_path_tracing_everywhere(sphere):
+    _print("plain", sphere["mitsuba"], sphere["plain"])
+    (mm, em), (mp, ep) = sphere["mitsuba"], sphere["plain"]
+    sigma = np.hypot(em, ep)
+    assert np.all(sigma < 0.03 * mp), "too noisy to tell a 10% error"
+    for k in range(3):
+        assert abs(mm[k] / mp[k] - 1.0) <= 0.05 + 3.0 * sigma[k] / mp[k], REGIONS[k]
+
+
+def test_oss_compare_reports_the_cross_check(tmp_path):
+    """--mitsuba-frame on the bunny at 48x27: the report's section, its
+    record in metrics.json, and a verdict that Mitsuba agrees."""
+    out = str(tmp_path / "cmp")
+    venv = os.environ.get("OSS_VENV", os.path.join(ROOT, ".venv"))
+    env = dict(os.environ, OSS_MITSUBA_PYTHON=os.path.join(venv, "bin", "python"))
+    cmd = [os.path.join(os.environ["OSS_BUILD_DIR"], "bin", "oss-compare"), "--scene", "bunny", "--models",
+           "groundtruth", "--engines", "cycles", "--frames", "41", "--resolution", "48x27",
+           "--groundtruth-samples", "8", "--mitsuba-frame", "41", "--mitsuba-samples", "64", "--out", out,
+           "--blender", BLENDER]
+    p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    print(p.stdout)
+    assert p.returncode == 0, p.stdout
+    with open(os.path.join(out, "metrics.json")) as f:
+        record = json.load(f)["mitsuba_crosscheck"]
+    assert record["frame"] == 41 and record["resolution"] == [48, 27] and record["seeds"] == 4
+    assert record["mitsuba"]["version"] == mitsuba.__version__ and record["mitsuba"]["integrator"] == "volpathmis"
+    obj = record["regions"]["object"]
+    assert obj["ratio_error"] < 0.03, "too noisy to tell a 10% error"
+    assert record["agrees"], obj
+    assert os.path.isfile(os.path.join(out, record["difference"]))
+    with open(os.path.join(out, "index.html")) as f:
+        page = f.read()
+    assert "The reference against Mitsuba 3" in page and "<b>Agrees</b>" in page
+    # a rerun keeps the cross-check of the same settings
+    p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0 and "the Mitsuba cross-check of frame" not in p.stdout, p.stdout

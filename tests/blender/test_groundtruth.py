@@ -91,18 +91,6 @@ def _sphere_scene(world, eta=None, power=100.0):
     return scene, mat
 
 
-def _plain_path_tracing(scene, mat):
-    """The same medium path traced plainly: the boundary is the Glass for
-    every ray (no shadow rays through it), and the lights are visible after
-    a transmission, so light enters only by paths that leave the medium and
-    hit the light."""
-    mix = next(n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeMixShader")
-    for link in list(mix.inputs["Fac"].links):
-        mat.node_tree.links.remove(link)
-    mix.inputs["Fac"].default_value = 0.0
-    su.compat.set_lights_visible_to_transmission(scene, True)
-
-
 def _mean(scene, path):
     worker._render(scene, path)
     px = _read(path)[..., :3]
@@ -183,7 +171,7 @@ def _compare_with_plain_path_tracing(tmp_path, eta):
     scene, mat = _sphere_scene(world=0.0, eta=eta)
     scene.cycles.samples = SETUP_SPP
     setup = _seeds(scene, str(tmp_path), "setup", SETUP_SEEDS, _sphere_regions)
-    _plain_path_tracing(scene, mat)
+    worker.plain_path_tracing(scene, mat)
     scene.cycles.samples = PLAIN_SPP
     assert worker.reference_problems(scene) == []  # plain, but with the reference's unclamped settings
     plain = _seeds(scene, str(tmp_path), "plain", PLAIN_SEEDS, _sphere_regions)
