@@ -38,7 +38,7 @@ oss_warnings(oss_glsl)
 # The three.js target (oss/threejs.h): an ES module around the node functions.
 target_sources(oss_glsl PRIVATE src/threejs.cpp)
 
-add_executable(oss-glsl tools/oss_glsl.cpp src/output_files.cpp src/library_file.cpp)
+add_executable(oss-glsl tools/oss_glsl.cpp src/library_file.cpp)  # files written by oss/output_files.h
 target_include_directories(oss-glsl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss-glsl PRIVATE oss::glsl)
 oss_warnings(oss-glsl)

@@ -12,7 +12,8 @@ find_package(pybind11 CONFIG REQUIRED)
 #   libcholmod, LAPACK and BLAS, which Blender's package does not install.
 #   tests/python/test_addon_module.py checks what it links.
 add_library(oss_python_objects OBJECT module.cpp convert.cpp bind_formulas.cpp bind_models.cpp bind_glsl.cpp
-            bind_lights.cpp bind_thickness.cpp bind_facts.cpp bind_preset_file.cpp bind_fit.cpp)
+            bind_lights.cpp bind_thickness.cpp bind_facts.cpp bind_preset_file.cpp bind_fit.cpp bind_errors.cpp
+            bind_files.cpp)
 set_target_properties(oss_python_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(oss_python_objects PRIVATE pybind11::module oss::core oss::glsl oss::thickness)

@@ -13,18 +13,6 @@
 namespace oss::py_bind {
 namespace {
 
-// A path: a str or an os.PathLike whose os.fspath() is a str, without
-// control characters (to_plain_text).
-std::string path_of(std::string_view what, const py::handle& obj) {
-  if (!PyUnicode_Check(obj.ptr()) && py::hasattr(obj, "__fspath__")) {
-    const py::object path = py::module_::import("os").attr("fspath")(obj);
-    if (!PyUnicode_Check(path.ptr())) type_error(what, "a str or os.PathLike of str", path);
-    return to_plain_text(what, path);
-  }
-  if (!PyUnicode_Check(obj.ptr())) type_error(what, "a str or os.PathLike", obj);
-  return to_plain_text(what, obj);
-}
-
 std::string mode_of(const py::handle& obj) {
   const std::string mode = to_name("mode", obj);
   if (mode != "exact" && mode != "scene") throw py::value_error("mode = '" + mode + "': expected 'scene' or 'exact'");
@@ -120,7 +108,7 @@ void bind_preset_file(py::module_& m) {
            (f.fit_json.empty() ? "" : ", with fit metadata") + ">";
   });
 
-  def(m, "load_preset_file", [](const py::object& path) { return read_preset_file(path_of("path", path)); },
+  def(m, "load_preset_file", [](const py::object& path) { return read_preset_file(to_path("path", path)); },
       "path"_a,
       "Reads a fitted preset file (JSON, README 'Preset files') and returns an oss.PresetFile. A missing or "
       "bad file raises one-line ValueError naming the file and the key.");
@@ -128,7 +116,7 @@ void bind_preset_file(py::module_& m) {
   def(m, "save_preset_file",
       [](const py::object& path, const MaterialArg& material, const Text& model, const Text& mode,
          const TextOrNone& name, const TextOrNone& base_preset, const py::object& fit) {
-        const std::string file = path_of("path", path);
+        const std::string file = to_path("path", path);
         const std::string text = name.is_none() ? stem_of(file) : to_text("name", name);
         write_preset_file(file, make_preset(material, model, mode, text, base_preset, fit));
       },
@@ -147,7 +135,7 @@ void bind_preset_file(py::module_& m) {
         if (args.size() == 1 && kwargs.empty()) path = args[0];
         else if (args.empty() && kwargs.size() == 1 && kwargs.contains("path")) path = kwargs["path"];
         else raise_call_error("Material.from_file", from_file_sig, args, kwargs, {});
-        return read_preset_file(path_of("path", path)).material;
+        return read_preset_file(to_path("path", path)).material;
       },
       py::name("from_file"),
       py::doc("Material.from_file(path) -> oss.Material: the material of a fitted preset file "

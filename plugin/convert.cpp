@@ -218,6 +218,16 @@ std::string to_plain_text(std::string_view what, py::handle obj) {
   return s;
 }
 
+std::string to_path(std::string_view what, const py::handle& obj) {
+  if (!PyUnicode_Check(obj.ptr()) && py::hasattr(obj, "__fspath__")) {
+    const py::object path = py::module_::import("os").attr("fspath")(obj);
+    if (!PyUnicode_Check(path.ptr())) type_error(what, "a str or os.PathLike of str", path);
+    return to_plain_text(what, path);
+  }
+  if (!PyUnicode_Check(obj.ptr())) type_error(what, "a str or os.PathLike", obj);
+  return to_plain_text(what, obj);
+}
+
 const Material& to_material(std::string_view what, py::handle obj) {
   if (!py::isinstance<Material>(obj)) type_error(what, "an oss.Material", obj);
   return obj.cast<const Material&>();

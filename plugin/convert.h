@@ -106,6 +106,10 @@ std::string to_text(std::string_view what, py::handle obj);
 // otherwise, since a NUL would cut it short where the C APIs read it.
 std::string to_plain_text(std::string_view what, py::handle obj);
 
+// A path: a str or an os.PathLike whose os.fspath() is a str, without
+// control characters (to_plain_text).
+std::string to_path(std::string_view what, const py::handle& obj);
+
 // An oss.Material (TypeError otherwise); the reference lives as long as obj.
 const Material& to_material(std::string_view what, py::handle obj);
 // A list or tuple of oss.Light.

@@ -1,6 +1,7 @@
 // The `oss` Python module: thin bindings of the C++ core (no physics here).
 // C++ std::invalid_argument becomes ValueError through pybind11's own
-// exception translation.
+// exception translation, after bind_errors.cpp's, which escapes the bytes of
+// a message that are not UTF-8.
 #include "bindings.h"
 
 namespace oss::py_bind {
@@ -13,6 +14,7 @@ PYBIND11_MODULE(oss, m) {
       "OSS Material core: the Ward BRDF, the scaled Jensen dipole BSSRDF and the OSS model of "
       "Lee, Kim, Chin 2014, with the parameter table and measured presets.";
   m.attr("__version__") = "0.1.0";
+  oss::py_bind::bind_errors(m);
   oss::py_bind::bind_formulas(m);
   oss::py_bind::bind_lights(m);
   oss::py_bind::bind_models(m);
@@ -21,4 +23,5 @@ PYBIND11_MODULE(oss, m) {
   oss::py_bind::bind_thickness(m);
   oss::py_bind::bind_facts(m);
   oss::py_bind::bind_fit(m);
+  oss::py_bind::bind_files(m);
 }

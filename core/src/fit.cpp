@@ -372,31 +372,52 @@ FitErrors fit_errors(Model model, const Material& material, const FitData& data,
   const std::size_t n = data.points.n;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<double> sum_linear(chunks), sum_display(chunks);
+  // Each chunk's linear sum of squares also as scale^2 * ssq (LAPACK dnrm2's
+  // way), for the sums that overflow: e^2 is inf past |e| = 1.3e154, and a
+  // target near 1e300 has finite errors of that size.
+  std::vector<double> scale_linear(chunks), ssq_linear(chunks, 1.0);
   with_model(model, material, [&](const auto& m) {
     parallel_chunks(chunks, thread_count(threads), [&](std::size_t k) {
       const std::size_t begin = k * kChunk, end = std::min(n, begin + kChunk);
       std::vector<double> rgb(3 * (end - begin));
       radiance_chunk(m, data, begin, end, rgb.data());
-      double lin = 0.0, disp = 0.0;
+      double lin = 0.0, disp = 0.0, largest = 0.0;
+      auto error = [&](std::size_t j) { return gain * rgb[j] - data.target[3 * begin + j]; };
       for (std::size_t j = 0; j < rgb.size(); ++j) {
         const double model_value = gain * rgb[j], target = data.target[3 * begin + j];
         const double e = model_value - target;
         const double f = srgb_encode(exposure * model_value) - srgb_encode(exposure * target);
         lin += e * e;
         disp += f * f;
+        largest = std::max(largest, std::abs(e));
       }
       sum_linear[k] = lin;
       sum_display[k] = disp;
+      scale_linear[k] = std::sqrt(lin);
+      if (!std::isfinite(lin) && std::isfinite(largest)) {
+        double ssq = 0.0;
+        for (std::size_t j = 0; j < rgb.size(); ++j) ssq += (error(j) / largest) * (error(j) / largest);
+        scale_linear[k] = largest;
+        ssq_linear[k] = ssq;
+      }
     });
   });
   // Summed in chunk order: the same result for any thread count.
-  double lin = 0.0, disp = 0.0;
+  double lin = 0.0, disp = 0.0, largest = 0.0;
   for (std::size_t k = 0; k < chunks; ++k) {
     lin += sum_linear[k];
     disp += sum_display[k];
+    largest = std::max(largest, scale_linear[k]);
   }
   const double count = 3.0 * static_cast<double>(n);
-  return {std::sqrt(lin / count), std::sqrt(disp / count), n};
+  double rmse_linear = std::sqrt(lin / count);
+  if (!std::isfinite(lin) && std::isfinite(largest)) {
+    double ssq = 0.0;
+    for (std::size_t k = 0; k < chunks; ++k)
+      ssq += (scale_linear[k] / largest) * (scale_linear[k] / largest) * ssq_linear[k];
+    rmse_linear = largest * std::sqrt(ssq / count);
+  }
+  return {rmse_linear, std::sqrt(disp / count), n};
 }
 
 bool fit_available() noexcept { return OSS_HAVE_CERES != 0; }

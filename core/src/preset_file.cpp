@@ -1,14 +1,8 @@
 // Fitted preset files (see oss/preset_file.h): JSON read and written with
 // nlohmann::json (Debian's nlohmann-json3-dev), checked against the
-// parameter table, written atomically.
+// parameter table, written by the project's one writer (oss/output_files.h).
 #include "oss/preset_file.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <set>
@@ -19,7 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "oss/input_file.h"
+#include "oss/message_text.h"
 #include "oss/models.h"
+#include "oss/output_files.h"
 #include "oss/presets.h"
 
 namespace oss {
@@ -30,28 +27,10 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 constexpr const char* kTopKeys[] = {"format", "version", "name", "model", "mode", "base_preset", "values", "fit"};
-// A preset file is a few kB; anything far larger is not one (and is not read
-// into memory whole).
-constexpr off_t kMaxFileBytes = 64 << 20;
 
 // Text that goes into a one-line message: backslashes and control characters
 // escaped (\\, \x0a), so that a file name or key cannot split the line.
-std::string escaped(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '\\') {
-      out += "\\\\";
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", u);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+std::string escaped(std::string_view s) { return escape_controls(s); }
 
 std::string file_label(const std::string& path) { return "preset file '" + escaped(path) + "'"; }
 
@@ -103,34 +82,8 @@ class Reader {
     fail("key '" + escaped(key) + "': " + msg);
   }
 
-  std::string read_text() const {
-    const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) fail(std::string("cannot be read: ") + std::strerror(errno));
-    struct Closer {
-      int fd;
-      ~Closer() { ::close(fd); }
-    } closer{fd};
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) fail(std::string("cannot be read: ") + std::strerror(errno));
-    if (S_ISDIR(st.st_mode)) fail("cannot be read: it is a directory, not a preset file");
-    if (S_ISREG(st.st_mode) && st.st_size > kMaxFileBytes)
-      fail("is " + std::to_string(st.st_size) + " bytes: expected a preset file (JSON) of at most " +
-           std::to_string(kMaxFileBytes) + " bytes");
-    std::string text;
-    char buf[65536];
-    for (;;) {
-      const ssize_t n = ::read(fd, buf, sizeof buf);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        fail(std::string("cannot be read: ") + std::strerror(errno));
-      }
-      if (n == 0) break;
-      text.append(buf, static_cast<std::size_t>(n));
-      if (static_cast<off_t>(text.size()) > kMaxFileBytes)
-        fail("is larger than " + std::to_string(kMaxFileBytes) + " bytes: expected a preset file (JSON)");
-    }
-    return text;
-  }
+  // At most kMaxInputFileBytes (oss/input_file.h): a preset file is a few kB.
+  std::string read_text() const { return read_input_file(path_, file_label(path_), "a preset file"); }
 
   // Parses JSON; a repeated key in any object is an error (the parser would
   // keep the last one silently).
@@ -226,7 +179,11 @@ class Reader {
   }
 
   PresetFile read() const {
-    const Json doc = parse(read_text());
+    const std::string text = read_text();
+    // A UTF-16 file (Windows' Notepad "Unicode") begins with its byte-order mark.
+    if (text.rfind("\xff\xfe", 0) == 0 || text.rfind("\xfe\xff", 0) == 0)
+      fail("is UTF-16 text (it begins with a UTF-16 byte-order mark): expected JSON in UTF-8");
+    const Json doc = parse(text);
     if (!doc.is_object()) fail("expected a JSON object (an OSS preset file) at the top level, got " + kind_of(doc));
 
     const std::string format_expected = "\"" + std::string(kPresetFileFormat) + "\"";
@@ -353,8 +310,6 @@ std::string indented(const std::string& text) {
   throw std::runtime_error(file_label(path) + ": cannot be written (" + what + "): " + std::strerror(err));
 }
 
-std::atomic<unsigned> temp_counter{0};
-
 }  // namespace
 
 std::vector<const ParamInfo*> preset_file_params(Model model) {
@@ -421,48 +376,16 @@ void write_preset_file(const std::string& path, const PresetFile& preset) {
     throw std::invalid_argument(file_label(path) + ": " + e.what());
   }
   const auto slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (base.empty()) throw std::invalid_argument(file_label(path) + ": expected the path of a file, not a folder");
-
-  // The temporary: ".NAME.tmp-PID-N" beside the file (the same file system,
-  // so that rename() replaces the file in one step).
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; fd < 0; ++attempt) {
-    tmp = (slash == std::string::npos ? "" : dir + "/") + "." + base + ".tmp-" + std::to_string(::getpid()) + "-" +
-          std::to_string(temp_counter++);
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && (errno != EEXIST || attempt > 100))
-      write_error(path, "creating a temporary file in '" + escaped(dir) + "'", errno);
-  }
-  auto abandon = [&](const std::string& what, int err) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    write_error(path, what, err);
-  };
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::fchmod(fd, st.st_mode & 07777) != 0)
-    abandon("keeping the file's permissions", errno);
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon("writing", errno);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("flushing to disk", errno);
-  const int closed = ::close(fd);
-  fd = -1;
-  if (closed != 0) abandon("closing", errno);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("renaming the temporary file over it", errno);
-  // The rename itself on disk: best effort (some file systems refuse fsync on a folder).
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+  if (path.empty() || slash + 1 == path.size())
+    throw std::invalid_argument(file_label(path) + ": expected the path of a file, not a folder");
+  // oss/output_files.h: a regular file replaced atomically, a symlink written
+  // through, a device or FIFO written into, a socket or block device refused.
+  try {
+    write_file_atomic(path, text);
+  } catch (const OutputError& e) {
+    if (e.err == 0) throw std::runtime_error(file_label(path) + ": cannot be written: " + escaped(e.step) +
+                                             ": expected a regular file, a character device or a FIFO");
+    write_error(path, escaped(e.step), e.err);
   }
 }
 

@@ -451,7 +451,10 @@ struct MaterialPart {
   std::string node_function;
 };
 
-MaterialPart material_part(const Options& o, const std::string& id, int index, int* source) {
+// `heading` names it in a comment (text safe in one); `binding` is the vk450
+// uniform block's.
+MaterialPart material_part(const Options& o, const std::string& id, const std::string& heading,
+                           const std::string& binding, int* source) {
   MaterialPart part;
   const std::vector<ShaderInput> inputs = shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting(o));
   const SwitchValues v = switch_values(o);
@@ -476,10 +479,9 @@ MaterialPart material_part(const Options& o, const std::string& id, int index, i
   const bool thickness = uses_thickness(o);
   part.node_function = node_name(o, id, o.lights > 0 ? "_lit" : thickness ? "_thickness" : "");
   std::ostringstream s;
-  s << "\n// ---- Material " << index << ": " << sanitize_comment(o.name.empty() ? "(unnamed)" : o.name) << " -> "
-    << id << " (model " << model_name(o.model) << (o.uniforms ? ", uniforms" : ", baked") << ") ----\n"
-    << material_block(o, inputs, id, "set = 1, binding = " + std::to_string(index))
-    << rename_identifiers(code, rename);
+  s << "\n// ---- " << heading << " (model " << model_name(o.model) << (o.uniforms ? ", uniforms" : ", baked")
+    << ") ----\n"
+    << material_block(o, inputs, id, binding) << rename_identifiers(code, rename);
   part.text = s.str();
   return part;
 }
@@ -540,11 +542,67 @@ std::string library_main(const Options& shared, const std::vector<Options>& opts
   return s.str();
 }
 
+// ---- Snippets (--snippet) ----
+
+// Several snippets may share one shader (README: --name). Their shared part
+// (prelude_common and the shared files, include-guarded) is the same text
+// when they share the target, precision and lighting, which the preprocessor
+// takes twice; each material's own names carry its identifier. These guards
+// stop the compile with an #error saying what to do where a second snippet
+// breaks that: a different target, precision or lighting, or a material
+// identifier given twice (one --name twice, look-alike names, two unnamed
+// snippets).
+std::string snippet_guards(const Options& o, const std::string& id) {
+  // One number for all that the shared part depends on.
+  const int mediump = o.precision == Precision::mediump ? 1 : 0;
+  const int directional = o.lights == 0 && o.light == LightType::directional ? 1 : 0;
+  const int shared = ((static_cast<int>(o.target) * 2 + mediump) * (kMaxLights + 1) + o.lights) * 2 + directional;
+  const std::string self = id.empty() ? "OSS_SNIPPET_UNNAMED" : "OSS_SNIPPET_" + id;
+  std::ostringstream s;
+  s << "#if defined(OSS_SNIPPET_SHARED) && OSS_SNIPPET_SHARED != " << shared << "\n"
+    << "#error oss-glsl snippets of different targets, precisions or lights in one shader: export them alike, "
+       "or as one shader with oss-glsl --library\n"
+    << "#endif\n"
+    << "#define OSS_SNIPPET_SHARED " << shared << "  // this snippet's target, precision and lights\n"
+    << "#ifdef " << self << "\n"
+    << "#error two oss-glsl snippets of the material " << (id.empty() ? "without a name" : id)
+    << " in one shader: give each material its own --name, or use oss-glsl --library\n"
+    << "#endif\n"
+    << "#define " << self << "\n";
+  return s.str();
+}
+
+// A named snippet: the shared files as they are and the material's own copy
+// of the model files, its switches resolved and all its names carrying its
+// identifier (a library's material, material_part), so that the snippets of
+// materials with different Ward variants, isotropy or L_all share one shader.
+// (An unnamed snippet keeps the switches as macros: it is one material's.)
+Shader named_snippet(const Options& o, const std::string& id) {
+  int source = 3;  // #line source numbers: 1 common.glsl, 2 light.glsl or scene_light.glsl
+  const MaterialPart part = material_part(o, id, "material " + id, "set = 0, binding = 1", &source);
+  for (const std::string& name : part.names)
+    if (shared_names().count(name))
+      throw std::invalid_argument("--name '" + sanitize_comment(o.name) + "' gives the GLSL name '" + name +
+                                  "', which the shared library declares: choose another name");
+  const char* light_file = o.lights > 0 ? "scene_light.glsl" : "light.glsl";
+  std::ostringstream f;
+  f << header(o, "snippet") << snippet_guards(o, id) << prelude_common(o);
+  if (o.lights > 0) f << scene_light_uniforms(o);  // the lit node functions read them
+  f << "#line 1 1  // common.glsl\n" << library_file("common.glsl") << "#line 1 2  // " << light_file << "\n"
+    << library_file(light_file) << part.text << "#line 1 " << source << "  // generated\n";
+  Shader out;
+  out.fragment = f.str();
+  out.node_function = part.node_function;
+  return out;
+}
+
 // The OCIO display/view transform of Options::ocio (none without it); only a
 // full shader has a place for it.
 OcioShader ocio_transform(const Options& o) {
   if (!o.ocio) return {};
-  if (o.snippet) throw std::invalid_argument("--ocio-config applies to a full shader, not to --snippet");
+  if (o.snippet)
+    throw std::invalid_argument("--ocio-view applies to a full shader (its colour output), not to --snippet "
+                                "(node functions that return linear radiance)");
   return ocio_shader(*o.ocio, o.target);
 }
 
@@ -589,7 +647,9 @@ Library generate_library(const std::vector<Options>& opts, OnClash on_clash) {
     std::string id = base;
     for (int n = 2;; ++n) {
       int probe = source;
-      MaterialPart part = material_part(o, id, static_cast<int>(i), &probe);
+      const std::string heading = "Material " + std::to_string(i) + ": " +
+                                  sanitize_comment(o.name.empty() ? "(unnamed)" : o.name) + " -> " + id;
+      MaterialPart part = material_part(o, id, heading, "set = 1, binding = " + std::to_string(i), &probe);
       std::string clash;
       for (const std::string& name : part.names)
         if (owner.count(name) || shared_names().count(name)) {
@@ -666,10 +726,12 @@ Shader generate(const Options& o) {
   const std::string id = o.name.empty() ? std::string() : sanitize_identifier(o.name);
   Shader out;
   const OcioShader ocio = ocio_transform(o);
+  if (o.snippet && !id.empty()) return named_snippet(o, id);
   out.textures = ocio.textures;
   std::ostringstream f;
   if (!o.snippet) f << version_line(o.target);
   f << header(o, o.snippet ? "snippet" : "fragment shader");
+  if (o.snippet) f << snippet_guards(o, id);
   if (is_es(o.target) && !o.snippet) f << "precision " << precision_name(o.precision) << " float;\n";
   f << sampler_precisions(o, ocio);
   f << prelude(o) << material_block(o, inputs, id);

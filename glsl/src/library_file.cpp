@@ -2,10 +2,11 @@
 #include "library_file.h"
 
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "oss/input_file.h"
+#include "oss/message_text.h"
 #include "oss/preset_file.h"
 #include "oss/presets.h"
 
@@ -42,15 +43,12 @@ ParamValue parse_param_value(const std::string& text, const std::string& where) 
     return !s.empty() && end == s.c_str() + s.size();
   };
   if (text.find(',') != std::string::npos) {
+    // Exactly three numbers: "1,2,3," and "1,,3" are no colour.
+    const std::size_t a = text.find(','), b = text.find(',', a + 1);
     Vec3 v;
-    std::stringstream ss(text);
-    std::string part;
-    int i = 0;
-    while (std::getline(ss, part, ',')) {
-      if (i >= 3 || !number(part, &v[i])) throw std::invalid_argument(where + ": expected r,g,b (three numbers)");
-      ++i;
-    }
-    if (i != 3) throw std::invalid_argument(where + ": expected r,g,b (three numbers)");
+    if (b == std::string::npos || text.find(',', b + 1) != std::string::npos || !number(text.substr(0, a), &v.x) ||
+        !number(text.substr(a + 1, b - a - 1), &v.y) || !number(text.substr(b + 1), &v.z))
+      throw std::invalid_argument(where + ": expected r,g,b (three numbers)");
     return v;
   }
   double x;
@@ -59,8 +57,9 @@ ParamValue parse_param_value(const std::string& text, const std::string& where) 
 }
 
 std::vector<Options> read_library_file(const std::string& path, const Options& shared) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("--library " + path + ": cannot open the file");
+  // At most kMaxInputFileBytes, as a preset file: a list of materials is a few kB.
+  std::istringstream in(
+      read_input_file(path, "--library '" + escape_controls(path) + "'", "a list of materials (one per line)"));
   std::vector<Options> out;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
@@ -75,6 +74,8 @@ std::vector<Options> read_library_file(const std::string& path, const Options& s
       const std::string& a = w[i];
       auto value = [&]() -> std::string {
         if (i + 1 >= w.size()) throw std::invalid_argument(where + ": " + a + " needs a value");
+        if (w[i + 1].empty() && a != "--name")  // "" is no model, preset or file ("--name" "": unnamed)
+          throw std::invalid_argument(where + ": " + a + " '': expected a value");
         return w[++i];
       };
       try {
@@ -119,7 +120,7 @@ std::vector<Options> read_library_file(const std::string& path, const Options& s
     }
     out.push_back(std::move(o));
   }
-  if (out.empty()) throw std::invalid_argument("--library " + path + ": no materials (one per line)");
+  if (out.empty()) throw std::invalid_argument("--library '" + path + "': no materials (one per line)");
   return out;
 }
 

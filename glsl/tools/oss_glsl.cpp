@@ -13,10 +13,11 @@
 #include <vector>
 
 #include "oss/glsl.h"
+#include "oss/message_text.h"
+#include "oss/output_files.h"
 #include "oss/preset_file.h"
 #include "oss/threejs.h"
 #include "oss/presets.h"
-#include "output_files.h"
 #include "library_file.h"
 
 namespace {
@@ -49,15 +50,17 @@ Exports a reflectance model of OSS Material as GLSL.
   --precision P      highp | mediump (default highp)
   --snippet          the node functions only (node_oss_<model>), for a shader library
                      or Blender's GPU module
-  --name NAME        material name, made into identifiers (node_oss_<model>_<name>)
+  --name NAME        material name, made into identifiers (node_oss_<model>_<name>); named
+                     --snippet outputs of one target, precision and lighting can share a
+                     shader (a clash stops its compile with an #error), else use --library
   --ocio-view VIEW   append OpenColorIO's display/view transform (e.g. Standard)
   --ocio-config FILE the OCIO config (default: Blender's, printed below)
-  --ocio-display D   the display (default: the config's default display)
+  --ocio-display D   the display (default: the config's default display); needs --ocio-view
   -o PATH            write the fragment shader (or snippet) to PATH and the vertex
                      shader beside it (PATH with .frag replaced by .vert); default stdout
-  --library FILE     a shader library of many materials: FILE lists one per line as
-                     material options (--name, --model, --preset, --preset-file, --param,
-                     --uniforms, --isotropic); the command line gives the rest
+  --library FILE     a shader library of many materials: FILE (at most 64 MiB) lists one
+                     per line as material options (--name, --model, --preset, --preset-file,
+                     --param, --uniforms, --isotropic); the command line gives the rest
   --refuse-clashes   with --library: names that give the same identifiers are an
                      error (default: the later material's identifier gets _2, _3, ...)
   --list-uniforms    print the material inputs, their GLSL names and values, and exit
@@ -66,9 +69,11 @@ Exports a reflectance model of OSS Material as GLSL.
   -h, --help         this text
 )";
 
-// One line on stderr; status 2 for bad input, 1 for a failed write.
+// One line on stderr; status 2 for bad input, 1 for a failed write. Bytes
+// that are not UTF-8 (a Latin-1 file's, quoted by the preset file reader)
+// are shown as \xNN, as the Python module shows them.
 [[noreturn]] void fail(const std::string& msg, int status = 2) {
-  std::fprintf(stderr, "oss-glsl: error: %s\n", msg.c_str());
+  std::fprintf(stderr, "oss-glsl: error: %s\n", escape_non_utf8(msg).c_str());
   std::_Exit(status);  // not exit(): stdout's buffer, if it is what failed, is not flushed again
 }
 
@@ -141,18 +146,18 @@ void add_texture_files(std::vector<std::pair<std::string, std::string>>& files, 
 // Writes the generated shaders, of one material or a library alike: without
 // -o PATH to stdout (the vertex shader first, unless a snippet); with it, the
 // fragment shader (or snippet) to PATH, the vertex shader and the OCIO lookup
-// textures beside it, all or none (glsl::write_file_set).
+// textures beside it, all or none (write_file_set).
 int write_shaders(const std::string& output, bool snippet, const std::string& vertex, const std::string& fragment,
                   const std::vector<glsl::OcioTexture>& textures) {
   if (output.empty()) {
     if (!textures.empty()) fail("the OCIO view needs lookup textures, which are written beside -o PATH; give -o");
-    glsl::write_all(STDOUT_FILENO, (snippet ? "" : vertex + "// ---- fragment shader ----\n") + fragment, "stdout");
+    write_all(STDOUT_FILENO, (snippet ? "" : vertex + "// ---- fragment shader ----\n") + fragment, "stdout");
     return 0;
   }
   std::vector<std::pair<std::string, std::string>> files = {{output, fragment}};
   if (!snippet) files.push_back({vertex_path(output), vertex});
   add_texture_files(files, output, textures);
-  glsl::write_file_set(files);
+  write_file_set(files);
   return 0;
 }
 
@@ -172,9 +177,13 @@ int run(int argc, char** argv) {
   bool threejs = false;  // --target threejs
   std::string library;
   bool refuse_clashes = false;
-  auto value_of = [&](int& i) -> std::string {
+  // An option's value; an empty one is an error naming the option and what it
+  // expects (only --name takes '': no name).
+  auto value_of = [&](int& i, const char* expected = nullptr) -> std::string {
     if (i + 1 >= argc) fail(std::string(argv[i]) + " needs a value");
-    return argv[++i];
+    const std::string value = argv[++i];
+    if (value.empty() && expected) fail(std::string(argv[i - 1]) + " '': expected " + expected);
+    return value;
   };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -184,18 +193,18 @@ int run(int argc, char** argv) {
       return 0;
     }
     if (a == "--model") {
-      o.model = model_from_name(value_of(i));
+      o.model = model_from_name(value_of(i, "brdf, bssrdf or oss"));
       model_given = true;
     }
     else if (a == "--target") {
-      const std::string t = value_of(i);
+      const std::string t = value_of(i, "gles100, gles300, glsl330, vk450 or threejs");
       threejs = t == "threejs";  // GLSL ES 3.00 inside a three.js module
       o.target = threejs ? glsl::Target::gles300 : glsl::target_from_name(t);
     }
-    else if (a == "--preset") preset = value_of(i);
-    else if (a == "--preset-file") preset_file = value_of(i);
+    else if (a == "--preset") preset = value_of(i, "a preset name (see --list-presets)");
+    else if (a == "--preset-file") preset_file = value_of(i, "the path of a preset file");
     else if (a == "--param") {
-      const std::string kv = value_of(i);
+      const std::string kv = value_of(i, "NAME=VALUE");
       const auto eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) fail("--param " + kv + ": expected NAME=VALUE");
       const std::string name = kv.substr(0, eq);
@@ -204,20 +213,22 @@ int run(int argc, char** argv) {
     else if (a == "--uniforms") o.uniforms = true;
     else if (a == "--isotropic") o.isotropic = true;
     else if (a == "--light") {
-      o.light = glsl::light_from_name(value_of(i));
+      o.light = glsl::light_from_name(value_of(i, "point or directional"));
       light_given = true;
     }
-    else if (a == "--lights") o.lights = parse_lights(value_of(i));
+    else if (a == "--lights") o.lights = parse_lights(value_of(i, "a whole number of lights, 1..16"));
     else if (a == "--no-thickness") o.thickness = false;
-    else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i));
+    else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i, "highp or mediump"));
     else if (a == "--snippet") o.snippet = true;
     else if (a == "--name") o.name = value_of(i);
-    else if (a == "--ocio-config") ocio_config = value_of(i);
-    else if (a == "--ocio-view") ocio_view = value_of(i);
-    else if (a == "--ocio-display") ocio_display = value_of(i);
-    else if (a == "-o" || a == "--output") output = value_of(i);
+    else if (a == "--ocio-config") ocio_config = value_of(i, "the path of an OCIO config");
+    else if (a == "--ocio-view") ocio_view = value_of(i, "a view of the OCIO config (e.g. Standard)");
+    else if (a == "--ocio-display") ocio_display = value_of(i, "a display of the OCIO config (e.g. sRGB)");
+    else if (a == "-o" || a == "--output")
+      output = value_of(i, "the path of the output file (leave -o out for stdout)");
     else if (a == "--list-uniforms") want_uniform_list = true;
-    else if (a == "--library") library = value_of(i);
+    else if (a == "--library")
+      library = value_of(i, "the path of a list of materials, one per line");
     else if (a == "--refuse-clashes") refuse_clashes = true;
     else if (a == "--list-presets") {
       for (const auto& p : presets()) std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
@@ -232,6 +243,10 @@ int run(int argc, char** argv) {
   }
   if (light_given && o.lights > 0)
     fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
+  if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
+  if (!ocio_display.empty() && ocio_view.empty()) fail("--ocio-display needs --ocio-view (e.g. Standard)");
+  if (!ocio_view.empty())
+    o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
   if (threejs && !library.empty())
     fail("--target threejs writes one material's module; --library is for the GLSL targets");
   if (threejs && want_uniform_list)
@@ -240,9 +255,6 @@ int run(int argc, char** argv) {
     if (!preset.empty() || !preset_file.empty() || !params.empty() || model_given || !o.name.empty())
       fail("--library FILE gives the materials: put --model, --preset, --preset-file, --param and --name in its lines");
     if (want_uniform_list) fail("--list-uniforms lists one material; not with --library");
-    if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
-    if (!ocio_view.empty())
-      o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
     return write_library(o, library, refuse_clashes, output);
   }
   if (refuse_clashes) fail("--refuse-clashes applies to --library");
@@ -260,17 +272,14 @@ int run(int argc, char** argv) {
     o.material = file.material;
     for (const auto& [name, value] : params) set_param(o.material, name, value);
   }
-  if (!ocio_config.empty() && ocio_view.empty()) fail("--ocio-config needs --ocio-view (e.g. Standard)");
-  if (!ocio_view.empty())
-    o.ocio = glsl::OcioOptions{ocio_config.empty() ? kBlenderOcioConfig : ocio_config, ocio_view, ocio_display};
   if (want_uniform_list) {
     list_uniforms(o);
     return 0;
   }
   if (threejs) {
     const std::string module = glsl::threejs_module(o);
-    if (output.empty()) glsl::write_all(STDOUT_FILENO, module, "stdout");
-    else glsl::write_file_set({{output, module}});
+    if (output.empty()) write_all(STDOUT_FILENO, module, "stdout");
+    else write_file_set({{output, module}});
     return 0;
   }
   const glsl::Shader shader = glsl::generate(o);
@@ -283,7 +292,7 @@ int main(int argc, char** argv) {
   try {
     run(argc, argv);
     return flush_stdout();
-  } catch (const glsl::OutputError& e) {
+  } catch (const OutputError& e) {
     fail(e.what(), 1);
   } catch (const std::exception& e) {
     fail(e.what());

@@ -2,14 +2,15 @@
 the material's mode: a scene-lit material (the default) as the light loop
 over up to N engine lights (`generate_glsl(lights=N)`, what the artist sees
 in Blender's light loop), an exact-mode one as the single key light shader
-(`lights=0`). Files are written to temporary names and renamed; a failure
-removes them and puts back any file already renamed, so it leaves no partial
-file and an earlier export untouched."""
+(`lights=0`). The files are written by the core's one writer
+(`native.write_file_set`, core/include/oss/output_files.h), all or nothing:
+regular files through temporary names renamed over them, symlinks written
+through, devices and FIFOs written into, sockets and block devices refused,
+a new file's mode from the umask; a failure raises OSError and leaves no
+partial file and an earlier export untouched."""
 
 import json
 import os
-import shutil
-import tempfile
 
 from . import material as materials
 from . import params
@@ -46,52 +47,6 @@ def vertex_path(path):
     return path[:-5] + ".vert" if path.endswith(".frag") else path + ".vert"
 
 
-def _keep(path, tmp):
-    """A second name for an earlier file, to put it back if the export fails:
-    a hard link beside it (the same file, mode included), or a copy where the
-    file system has no links."""
-    backup = tmp + ".old"
-    try:
-        os.link(path, backup)
-    except OSError:
-        shutil.copy2(path, backup)
-    return backup
-
-
-def _remove(paths):
-    for p in paths:
-        if os.path.lexists(p):
-            os.remove(p)
-
-
-def _write_all(files):
-    temps, kept, renamed = [], {}, []
-    try:
-        for path, data in files:
-            folder = os.path.dirname(os.path.abspath(path))
-            fd, tmp = tempfile.mkstemp(prefix=".oss-", dir=folder)
-            temps.append(tmp)
-            with os.fdopen(fd, "wb") as f:
-                f.write(data if isinstance(data, bytes) else data.encode())
-        for (path, _), tmp in zip(files, temps):
-            if os.path.isfile(path):
-                kept[path] = _keep(path, tmp)
-        for (path, _), tmp in zip(files, temps):
-            os.replace(tmp, path)
-            renamed.append(path)
-    except OSError:
-        # Put back what was renamed (the earlier file, or nothing), newest first.
-        for path in reversed(renamed):
-            if path in kept:
-                os.replace(kept.pop(path), path)
-            else:
-                os.remove(path)
-        _remove(temps)
-        _remove(kept.values())
-        raise
-    _remove(kept.values())
-
-
 def export(native, node, path, target="gles300", uniforms=False, precision="highp", snippet=False,
            ocio_view=None, name="", lights=4):
     """Writes the shader(s) of the group node's material in its mode (`lights`:
@@ -112,5 +67,5 @@ def export(native, node, path, target="gles300", uniforms=False, precision="high
             manifest.append({k: t[k] for k in ("sampler", "width", "height", "depth", "channels", "interpolation")}
                             | {"file": os.path.basename(tex_path)})
         files.append((path + ".textures.json", json.dumps({"textures": manifest}, indent=2) + "\n"))
-    _write_all(files)
+    native.write_file_set(files)
     return [p for p, _ in files]

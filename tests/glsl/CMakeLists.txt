@@ -57,6 +57,12 @@ add_test(NAME glsl.output_files
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py)
 set_tests_properties(glsl.output_files PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" TIMEOUT 300)
 
+# What oss-glsl refuses, with one line (issue 25): bounded input, empty
+# values, colours, OCIO options, escaped messages, snippets sharing a shader.
+add_test(NAME glsl.cli_hardening
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_hardening.py)
+set_tests_properties(glsl.cli_hardening PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+
 if(TARGET oss_python)
   add_test(NAME glsl.python
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)

@@ -195,8 +195,9 @@ def test_hostile_material_names_are_sanitised(tmp_path, name):
     run("--model", "oss", "--target", "gles300", "--snippet", "--name", name, "-o", str(frag))
     text = frag.read_text()
     for line in text.splitlines():
-        # User text may appear only inside a // comment, on one line.
-        if "#error" in line or "#define X" in line:
+        # User text may appear only inside a // comment, on one line. (The
+        # snippet's own guards hold #error lines: "injected" is the user's.)
+        if "#error injected" in line or "#define X" in line:
             assert line.startswith("// Material: "), line
         assert "\\" not in line
     # It still compiles inside a host shader, and the node name is one identifier.

@@ -290,6 +290,16 @@ CALLS["save_preset_file"] = Call(lambda **k: oss.save_preset_file(**k),
                                  PATH_NAMES)
 CALLS["PresetFile"] = Call(lambda **k: oss.PresetFile(**k), dict(PRESET_ARGS), dict(PRESET_BAD))
 CALLS["PresetFile.__repr__"] = Call(lambda **k: oss.load_preset_file(_PRESET_PATH).__repr__(**k), {}, {})
+# The file writer (bind_files.cpp): files written into the same folder.
+FILE_PATH = [None, 3, 1.5, b"x.frag", ["x.frag"], "", "go\x00od", "go\nod", f"{_PRESET_DIR}/folder/"]
+DATA = [None, 3, 1.5, ["x"], memoryview(b"x"), object()]
+CALLS["write_file_atomic"] = Call(lambda **k: oss.write_file_atomic(**k),
+                                  dict(path=f"{_PRESET_DIR}/written.frag", data="void main() {}\n"),
+                                  dict(path=FILE_PATH, data=DATA))
+CALLS["write_file_set"] = Call(lambda **k: oss.write_file_set(**k),
+                               dict(files=[(f"{_PRESET_DIR}/set.frag", "a"), (f"{_PRESET_DIR}/set.vert", b"b")]),
+                               dict(files=[None, 3, "x", (("x",),), [(3, b"x")], [["x", b"x"]], [("x", 3)],
+                                           [(f"{_PRESET_DIR}/folder/", b"x")]]))
 
 _FIT_POINTS = dict(POINT_ARGS, target=np.full((N_POINTS, 3), 0.1), lights=_light_list(),
                    visibility=np.full((N_POINTS, 2), 0.5), thickness=[0.0, 1e-3, 2e-3, 0.0])

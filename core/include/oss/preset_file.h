@@ -61,11 +61,14 @@ PresetFile read_preset_file(const std::string& path);
 // that is not a JSON object.
 std::string preset_file_text(const PresetFile& preset);
 
-// Writes preset_file_text() atomically: to a temporary file beside `path`,
-// flushed to disk, then renamed over it. A failure (std::runtime_error with
-// the system's reason, or the std::invalid_argument above) leaves no
-// temporary file and an existing file at `path` as it was. An existing
-// file's permissions are kept.
+// Writes preset_file_text() with oss::write_file_atomic (oss/output_files.h):
+// a regular file (or none) through a temporary file beside it, flushed to
+// disk, then renamed over it, its permissions kept (a new file's: 0666 less
+// the umask); a symlink written through; a character device or FIFO written
+// into; a socket or block device refused. A failure (std::runtime_error
+// "preset file 'PATH': cannot be written (STEP): REASON", or the
+// std::invalid_argument above) leaves no temporary file and an existing
+// file at `path` as it was.
 void write_preset_file(const std::string& path, const PresetFile& preset);
 
 }  // namespace oss

@@ -1,5 +1,5 @@
-// All-or-nothing output of oss-glsl's file set; see output_files.h.
-#include "output_files.h"
+// The project's file writer; see oss/output_files.h.
+#include "oss/output_files.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -13,11 +13,13 @@
 #include <cstdlib>
 #include <cstring>
 
-namespace oss::glsl {
+namespace oss {
 namespace {
 
-[[noreturn]] void io_fail(const std::string& path, int err, const std::string& doing = "cannot write") {
-  throw OutputError(doing + " '" + path + "': " + std::strerror(err));
+// `step` says what failed (OutputError::step); `doing` starts the message.
+[[noreturn]] void io_fail(const std::string& path, int err, const std::string& step,
+                          const std::string& doing = "cannot write") {
+  throw OutputError(path, step, err, doing + " '" + path + "': " + std::strerror(err));
 }
 
 std::string dir_of(const std::string& path) {
@@ -35,20 +37,20 @@ std::string resolve(const std::string& requested) {
     if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return path;
     std::vector<char> buf(PATH_MAX + 1);
     const ssize_t n = ::readlink(path.c_str(), buf.data(), PATH_MAX);
-    if (n < 0) io_fail(requested, errno);
+    if (n < 0) io_fail(requested, errno, "following its symlink");
     const std::string target(buf.data(), static_cast<std::size_t>(n));
     path = target.front() == '/' ? target : dir_of(path) + "/" + target;
   }
-  io_fail(requested, ELOOP);
+  io_fail(requested, ELOOP, "following its symlink");
 }
 
-void write_fd(int fd, const std::string& bytes, const std::string& path) {
+void write_fd(int fd, std::string_view bytes, const std::string& path) {
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      io_fail(path, errno);
+      io_fail(path, errno, "writing");
     }
     done += static_cast<std::size_t>(n);
   }
@@ -59,7 +61,7 @@ enum class Kind { replace, direct };
 struct Entry {
   std::string requested;  // as given (for messages)
   std::string path;       // after following symlinks
-  const std::string* bytes = nullptr;
+  std::string_view bytes;
   Kind kind = Kind::replace;
   bool existed = false;   // a file stood at path (kept under backup while committing)
   std::string temp, backup;
@@ -79,17 +81,20 @@ void write_temp(Entry& e) {
   if (::stat(e.path.c_str(), &st) == 0 && S_ISREG(st.st_mode)) mode = st.st_mode & 07777;
   std::string name = e.path + ".tmpXXXXXX";
   const int fd = ::mkstemp(name.data());
-  if (fd < 0) io_fail(e.requested, errno);
+  if (fd < 0) io_fail(e.requested, errno, "creating a temporary file in '" + dir_of(e.path) + "'");
   e.temp = name;
   try {
-    write_fd(fd, *e.bytes, e.requested);
-    if (::fchmod(fd, mode) != 0 || ::fsync(fd) != 0) io_fail(e.requested, errno);
+    write_fd(fd, e.bytes, e.requested);
+    if (::fchmod(fd, mode) != 0) io_fail(e.requested, errno, "setting the file's mode");
+    if (::fsync(fd) != 0) io_fail(e.requested, errno, "flushing to disk");
   } catch (...) {
     ::close(fd);
     throw;
   }
-  if (::close(fd) != 0) io_fail(e.requested, errno);
+  if (::close(fd) != 0) io_fail(e.requested, errno, "closing");
 }
+
+constexpr const char* kBackup = "keeping the earlier file under a backup name";
 
 // Keeps the file at e.path under a backup name: a hard link, so the path
 // itself is never missing; where the file system has none, a copy.
@@ -97,7 +102,7 @@ void keep_backup(Entry& e) {
   struct stat st;
   if (::lstat(e.path.c_str(), &st) != 0) {
     if (errno == ENOENT) return;
-    io_fail(e.requested, errno);
+    io_fail(e.requested, errno, "looking at the earlier file");
   }
   if (!S_ISREG(st.st_mode)) return;  // a directory: the rename fails and says so
   e.backup = e.path + ".bak" + std::to_string(::getpid());
@@ -108,16 +113,16 @@ void keep_backup(Entry& e) {
   }
   // No hard links here: copy the old bytes.
   const int in = ::open(e.path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (in < 0) io_fail(e.requested, errno, "cannot back up");
+  if (in < 0) io_fail(e.requested, errno, kBackup, "cannot back up");
   std::string old;
   char buf[65536];
   ssize_t n;
   while ((n = ::read(in, buf, sizeof buf)) > 0) old.append(buf, static_cast<std::size_t>(n));
   const int read_err = errno;
   ::close(in);
-  if (n < 0) io_fail(e.requested, read_err, "cannot back up");
+  if (n < 0) io_fail(e.requested, read_err, kBackup, "cannot back up");
   const int out = ::open(e.backup.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, st.st_mode & 07777);
-  if (out < 0) io_fail(e.requested, errno, "cannot back up");
+  if (out < 0) io_fail(e.requested, errno, kBackup, "cannot back up");
   try {
     write_fd(out, old, e.backup);
   } catch (...) {
@@ -153,13 +158,13 @@ struct FolderLocks {
 
 }  // namespace
 
-void write_all(int fd, const std::string& bytes, const std::string& what) {
+void write_all(int fd, std::string_view bytes, const std::string& what) {
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw OutputError("cannot write to " + what + ": " + std::strerror(errno));
+      throw OutputError(what, "writing", errno, "cannot write to " + what + ": " + std::strerror(errno));
     }
     done += static_cast<std::size_t>(n);
   }
@@ -171,13 +176,17 @@ void write_file_set(const std::vector<std::pair<std::string, std::string>>& file
   for (std::size_t i = 0; i < files.size(); ++i) {
     Entry& e = set[i];
     e.requested = files[i].first;
-    e.bytes = &files[i].second;
+    e.bytes = files[i].second;
     e.path = resolve(e.requested);
     struct stat st;
     if (::stat(e.path.c_str(), &st) == 0) {
       if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) e.kind = Kind::direct;
-      else if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode))
-        throw OutputError("cannot write '" + e.requested + "': not a regular file, character device or FIFO");
+      else if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode)) {
+        const std::string kind = S_ISBLK(st.st_mode) ? "it is a block device" : "it is a socket";
+        throw OutputError(e.requested, kind, 0,
+                          "cannot write '" + e.requested + "': " + kind +
+                              ": expected a regular file, a character device or a FIFO");
+      }
     }
     dirs.push_back(dir_of(e.path));
   }
@@ -211,20 +220,21 @@ void write_file_set(const std::vector<std::pair<std::string, std::string>>& file
         if (e.kind == Kind::replace) keep_backup(e);
       for (auto& e : set) {
         if (e.kind != Kind::replace) continue;
-        if (::rename(e.temp.c_str(), e.path.c_str()) != 0) io_fail(e.requested, errno);
+        if (::rename(e.temp.c_str(), e.path.c_str()) != 0)
+          io_fail(e.requested, errno, "renaming the temporary file over it");
         e.renamed = true;
       }
       for (auto& e : set) {
         if (e.kind != Kind::direct) continue;
         const int fd = ::open(e.path.c_str(), O_WRONLY | O_CLOEXEC);
-        if (fd < 0) io_fail(e.requested, errno);
+        if (fd < 0) io_fail(e.requested, errno, "opening");
         try {
-          write_fd(fd, *e.bytes, e.requested);
+          write_fd(fd, e.bytes, e.requested);
         } catch (...) {
           ::close(fd);
           throw;
         }
-        if (::close(fd) != 0) io_fail(e.requested, errno);
+        if (::close(fd) != 0) io_fail(e.requested, errno, "closing");
       }
     } catch (...) {
       roll_back();
@@ -235,6 +245,18 @@ void write_file_set(const std::vector<std::pair<std::string, std::string>>& file
     throw;
   }
   clean();  // the backups
+  // The renames themselves on disk: best effort (some file systems refuse
+  // fsync on a folder).
+  for (const auto& d : dirs) {
+    const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) continue;
+    ::fsync(fd);
+    ::close(fd);
+  }
 }
 
-}  // namespace oss::glsl
+void write_file_atomic(const std::string& path, std::string_view bytes) {
+  write_file_set({{path, std::string(bytes)}});
+}
+
+}  // namespace oss
