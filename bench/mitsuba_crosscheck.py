@@ -6,10 +6,11 @@ mean), their ratio, and the difference image.
 
   .venv/bin/python bench/mitsuba_crosscheck.py --scene bunny --frame 41 \\
       [--resolution 96x54] [--samples 64] [--mitsuba-samples 256] [--seeds 8] \\
-      [--light-radius 0] [--plain-samples 0] [--out out/mitsuba-bunny]
+      [--light-radius 0] [--plain-samples 0] [--reference shadow-rays] [--out out/mitsuba-bunny]
 
 --light-radius R gives every point light the radius R in both renderers
-(0: a tenth of its distance to the meshes' centre, oss_compare.crosscheck).
+(0: a tenth of its distance to the meshes' centre, oss_compare.crosscheck;
+negative: the scene's own radii, 2% of the key's distance).
 --plain-samples N also renders Cycles' plain path tracing of the medium
 (the light found only by paths that leave it, as Mitsuba does): the ratio
 plain / reference measures the reference's bending bias on the scene, and
@@ -40,14 +41,18 @@ def main():
     ap.add_argument("--mitsuba-samples", type=int, default=256, help="Mitsuba samples per seed")
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--light-radius", type=float, default=0.0,
-                    help="every point light's radius (0: a tenth of its distance to the meshes' centre)")
+                    help="every point light's radius (0: a tenth of its distance to the meshes' centre; "
+                         "negative: the scene's own)")
     ap.add_argument("--plain-samples", type=int, default=0,
                     help="also Cycles' plain path tracing of the medium, these samples per seed (0: none)")
+    ap.add_argument("--reference", choices=("plain", "shadow-rays"),
+                    help="the Cycles reference's method (default: the scene's, oss_compare.job.scene_reference)")
     ap.add_argument("--blender", default="blender")
     ap.add_argument("--out")
     args = ap.parse_args()
     out = os.path.abspath(args.out or os.path.join("out", f"mitsuba-{args.scene}"))
-    job = jobs.from_values({"scene": args.scene, "frames": [args.frame]})
+    job = jobs.from_values({"scene": args.scene, "frames": [args.frame]}
+                           | ({"reference": args.reference} if args.reference else {}))
     plan = job.to_dict() | {"addon_dir": cli.ADDON_DIR, "scenes_dir": cli.SCENES_DIR}
     t0 = time.perf_counter()
     result = crosscheck.run(plan, args.blender, args.frame, out, args.mitsuba_samples, seeds=args.seeds,

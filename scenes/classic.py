@@ -44,14 +44,13 @@ RIM_ELEVATION = 45.0
 # orbit and of the rim light. The camera looks from `camera_azimuth` and
 # `camera_elevation` (degrees) about the pivot; the framed part (vertices
 # above `frame_z_min`, or all) fills FILL of the frame. The key orbits at
-# `key_radius` m, `key_elevation` degrees up; `soft`: the lights' soft size,
-# 2% of the key's radius (sharp shadows; thin parts stay resolved). `back`:
+# `key_radius` m, `key_elevation` degrees up. `back`:
 # (distance m, turn degrees, rise m) of the back light from `thin`, the
 # centre of the thin parts: level, away from the camera (its azimuth + 180
 # degrees + turn), raised by rise. `regions` (name, centre, radius) are the
 # per-region metrics' spheres, measured on the meshes of classic_meshes.
 Spec = namedtuple("Spec", "mesh preset size chin_z subdivision pivot camera_azimuth camera_elevation lens "
-                          "frame_z_min key_radius key_elevation soft thin back regions")
+                          "frame_z_min key_radius key_elevation thin back regions")
 SPECS = {
     # 10 cm tall; seen from the front-left, so that both ears show their
     # broad sides; the back light sits behind the ears. Marble (Jensen et
@@ -59,7 +58,7 @@ SPECS = {
     # thickness (4 to 8 mm, measured along rays through them).
     "bunny": Spec(mesh="bunny", preset="marble", size=("height", 0.10), chin_z=None, subdivision=1,
                   pivot=(-0.5, 0.0, 4.8), camera_azimuth=-120.0, camera_elevation=12.0, lens=85.0,
-                  frame_z_min=None, key_radius=0.25, key_elevation=30.0, soft=0.005,
+                  frame_z_min=None, key_radius=0.25, key_elevation=30.0,
                   thin=(-2.0, 1.6, 8.6), back=(0.12, 0.0, 0.0),
                   regions=(("ears", (-0.7, 0.8, 8.6), 1.7), ("ears", (-3.3, 2.5, 8.5), 1.4))),
     # 15 cm long, in profile; the back light behind its head (horns, jaw).
@@ -67,7 +66,7 @@ SPECS = {
     # chromatic, short-range case.
     "dragon": Spec(mesh="dragon", preset="ketchup", size=("length", 0.15), chin_z=None, subdivision=0,
                    pivot=(0.0, 0.0, 0.12), camera_azimuth=-95.0, camera_elevation=10.0, lens=85.0,
-                   frame_z_min=None, key_radius=0.35, key_elevation=30.0, soft=0.007,
+                   frame_z_min=None, key_radius=0.35, key_elevation=30.0,
                    thin=(-0.072, 0.005, 0.163), back=(0.15, 0.0, 0.0),
                    regions=(("head", (-0.072, 0.005, 0.163), 0.038), ("tail", (0.085, 0.0, 0.135), 0.022))),
     # A bust, the head 24 cm chin to crown; seen from the front, turned 15
@@ -77,7 +76,7 @@ SPECS = {
     # right). Skin1.
     "head": Spec(mesh="head", preset="skin1", size=("chin_crown", 0.24), chin_z=-0.6, subdivision=0,
                  pivot=(-0.09, -0.2, 1.3), camera_azimuth=-105.0, camera_elevation=5.0, lens=85.0,
-                 frame_z_min=-2.0, key_radius=1.0, key_elevation=30.0, soft=0.02,
+                 frame_z_min=-2.0, key_radius=1.0, key_elevation=30.0,
                  thin=(-0.09, -0.2, 1.3), back=(1.0, 9.0, 0.03),
                  regions=(("ears", (-1.27, 0.03, 1.28), 0.6), ("ears", (1.26, -0.13, 1.3), 0.6),
                           ("nose", (-0.45, -1.95, 0.55), 0.45))),
@@ -160,10 +159,19 @@ def _key_angle(frame, frames):
     return KEY_START + 360.0 * (frame - 1) / frames
 
 
-def _point_light(scene, name, power, soft, location):
+# Every light's radius (Blender's soft size), relative to its distance from
+# what it lights: a tenth, so that the plain path-traced reference (the
+# classic scenes' default, docs/reference.md) finds the lights by the paths
+# that leave the medium (at 2%, 25 times fewer of them hit a light: the
+# bunny's reference mean wandered by 5% over 4 seeds of 64 samples, where
+# at a tenth it held 0.9%), while shadows stay soft-edged, not washed out.
+LIGHT_SIZE = 0.1
+
+
+def _point_light(scene, name, power, distance, location):
     light = bpy.data.objects.new(name, bpy.data.lights.new(name, "POINT"))
     light.data.energy = power
-    light.data.shadow_soft_size = soft
+    light.data.shadow_soft_size = LIGHT_SIZE * distance
     light.location = location
     scene.collection.objects.link(light)
     return light
@@ -222,7 +230,7 @@ def build(name, resolution=(960, 540), frames=FRAMES):
     rig.location = pivot
     scene.collection.objects.link(rig)
     start = _direction(spec.camera_azimuth, spec.key_elevation) * spec.key_radius
-    key = _point_light(scene, "Key", _power(KEY_E, spec.key_radius), spec.soft, start)
+    key = _point_light(scene, "Key", _power(KEY_E, spec.key_radius), spec.key_radius, start)
     key.parent = rig
     rig.rotation_euler[2] = math.radians(KEY_START)
     rig.keyframe_insert("rotation_euler", index=2, frame=1)
@@ -236,13 +244,14 @@ def build(name, resolution=(960, 540), frames=FRAMES):
     # The rim light, fixed, high behind the object (RIM_AZIMUTH); the back
     # light behind the thin parts.
     rim_distance = spec.key_radius
-    rim = _point_light(scene, "Rim", _power(RIM_E, rim_distance), spec.soft,
+    rim = _point_light(scene, "Rim", _power(RIM_E, rim_distance), rim_distance,
                        pivot + _direction(spec.camera_azimuth + RIM_AZIMUTH, RIM_ELEVATION) * rim_distance)
     thin = to_scene(spec.thin)
     distance, turn, rise = spec.back
     back_location = thin + _direction(spec.camera_azimuth + 180.0 + turn, 0.0) * distance
     back_location.z += rise
-    back = _point_light(scene, "Back", _power(BACK_E, (back_location - thin).length), spec.soft, back_location)
+    back_distance = (back_location - thin).length
+    back = _point_light(scene, "Back", _power(BACK_E, back_distance), back_distance, back_location)
 
     scene.world = compat.new_world("Studio", (WORLD_GREY,) * 3)
     r = scene.render

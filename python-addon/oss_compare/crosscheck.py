@@ -39,7 +39,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 # within 1.3% of each other; Blender 4.x's point light is a sphere.
 LIGHT_FRACTION = 0.1
 SEEDS = 4
-CYCLES_SAMPLES = 64   # per seed: the reference's error of the mean is far below Mitsuba's
+CYCLES_SAMPLES = 256  # per seed: a plain reference needs about 4x the samples of a shadow-ray one
 MAX_WIDTH = 96        # the frame is scaled down to this width at most
 TOLERANCE = 0.05      # |ratio - 1| within this, plus 3 sigma, on the object
 REGIONS = ("object", "left half", "right half")
@@ -143,7 +143,8 @@ def signature(plan, frame, mitsuba_samples):
     """What a cross-check's images depend on in the job: a result whose
     "job" is this one is kept by a rerun."""
     return {"scene": plan["scene"], "preset": plan["preset"], "camera": plan["camera"], "frame": frame,
-            "resolution": list(size(plan["resolution"])), "mitsuba_samples": mitsuba_samples}
+            "resolution": list(size(plan["resolution"])), "mitsuba_samples": mitsuba_samples,
+            "reference": plan.get("reference", "shadow-rays")}
 
 
 def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=CYCLES_SAMPLES, plain_samples=0,
@@ -181,7 +182,7 @@ def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=
     with open(os.path.join(out, "scene.json")) as f:
         lights = [{"name": x["name"], "radius": x["radius"]} for x in json.load(f)["lights"]]
     result = {"job": signature(plan, frame, mitsuba_samples), "scene": os.path.basename(plan["scene"]),
-              "frame": frame, "resolution": list(resolution),
+              "frame": frame, "resolution": list(resolution), "reference": plan.get("reference", "shadow-rays"),
               "lights": lights, "mitsuba": {"version": version[0], "variant": version[1],
                                             "integrator": "volpathmis", "samples": mitsuba_samples},
               "cycles_samples": cycles_samples, "plain_samples": plain_samples, "seeds": seeds,

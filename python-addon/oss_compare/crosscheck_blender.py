@@ -1,5 +1,6 @@
 """Blender's half of oss_compare.crosscheck: the job's scene at one frame
-with its ground truth (oss_compare.worker's material and settings), every
+with its ground truth (oss_compare.worker's material and settings, by the
+job's reference method), every
 point light given the cross-check's radius, the Mitsuba description
 (oss_compare.mitsuba_export) and the Cycles reference over seeds; with
 plain_samples, also Cycles' plain path tracing of the same medium
@@ -19,8 +20,11 @@ ERROR = "oss-crosscheck: error:"  # the line oss_compare.crosscheck reports when
 
 
 def _light_radii(scene, meshes, fraction, radius):
-    """Every point light's radius: `radius`, or `fraction` of its distance to
-    the centre of the meshes' bounding box (world space)."""
+    """Every point light's radius: `radius` (negative: the scene's own), or
+    `fraction` of its distance to the centre of the meshes' bounding box
+    (world space)."""
+    if radius is not None and radius < 0.0:
+        return
     from mathutils import Vector
     corners = [obj.matrix_world @ Vector(c) for obj in meshes for c in obj.bound_box]
     centre = sum(corners, Vector()) / len(corners)
@@ -48,13 +52,15 @@ def main():
     compat.set_exr(scene.render.image_settings)
     scene.render.image_settings.color_mode = "RGBA"
     mm_per_unit = character.MM_PER_UNIT  # as the worker's Materials
+    reference = plan.get("reference", "shadow-rays")  # the job's method (job.REFERENCES)
     mats = worker.Materials(native, plan["preset"] or objs["preset"], objs["light"], mm_per_unit,
-                            objs["light_radius"], None)
+                            objs["light_radius"], None, reference=reference)
     truth = mats.get("groundtruth")
     for obj in objs["meshes"]:
         obj.data.materials.clear()
         obj.data.materials.append(truth)
-    worker._configure(scene, compat.CYCLES, "groundtruth", {"groundtruth_samples": spec["samples"], "samples": 1})
+    worker._configure(scene, compat.CYCLES, "groundtruth",
+                      {"groundtruth_samples": spec["samples"], "samples": 1, "reference": reference})
     mitsuba_export.export(scene, objs["meshes"], mats.optics, mm_per_unit, spec["out"])
     mitsuba_export.render_references(scene, spec["out"], spec["seeds"], spec["samples"])
     if spec["plain_samples"] > 0:

@@ -26,7 +26,15 @@ SCENE_PRESETS = {"character": "skin1", "character-white": "white_coated", "bunny
 CLASSIC_SCENES = ("bunny", "dragon", "head")  # scenes/classic.py: one camera each (full)
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
         "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames", "mitsuba_frame",
-        "mitsuba_samples"}
+        "mitsuba_samples", "reference"}
+# How the ground truth path traces the medium (oss_compare.worker; docs/reference.md):
+# "plain", the light found only by paths that leave the medium and hit it
+# (unbiased; it needs lights of some size: the classic scenes' are 10% of their
+# distance); "shadow-rays", shadow rays through the boundary (next-event
+# estimation, converges with small lights, but they ignore the bending at entry:
+# measured 0.86x to 1.05x of plain path tracing on the classic scenes and the
+# test sphere). The default is the scene's (scene_reference).
+REFERENCES = ("plain", "shadow-rays")
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 # What each key expects, for the error of an empty value (an empty string
@@ -50,6 +58,7 @@ EXPECTED = {
     "fit_frames": "a list of the job's frames, like 1,61",
     "mitsuba_frame": "one of the job's frames",
     "mitsuba_samples": "a sample count",
+    "reference": "one of " + ", ".join(REFERENCES),
 }
 FITTED = "-fitted"     # the rows of --fit: oss-fitted, ...
 CAPTURE = "capture"    # the fit's data of a frame (worker.CAPTURE)
@@ -92,6 +101,7 @@ class Job:
     # (oss_compare.crosscheck; 0: none), at these samples per seed.
     mitsuba_frame: int = 0
     mitsuba_samples: int = 256
+    reference: str = "shadow-rays"    # the ground truth's method (REFERENCES; scene_reference by default)
     extra: dict = field(default_factory=dict)
 
     def fitted_models(self):
@@ -134,7 +144,7 @@ class Job:
                 "view": self.view, "preset_files": list(self.preset_files),
                 "preset_file_materials": self.preset_file_materials, "fit": self.fit,
                 "fit_frames": list(self.fit_frames), "mitsuba_frame": self.mitsuba_frame,
-                "mitsuba_samples": self.mitsuba_samples}
+                "mitsuba_samples": self.mitsuba_samples, "reference": self.reference}
 
 
 def halves_paths(path):
@@ -149,6 +159,13 @@ MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned
 def scene_preset(scene):
     """The default preset of a scene (a .blend's is Skin1, as the worker's)."""
     return SCENE_PRESETS.get(scene, "skin1")
+
+
+def scene_reference(scene):
+    """The ground truth's default method for a scene: plain path tracing for
+    the classic scenes (lights of 10% of their distance), shadow rays for
+    the character (its key light is 3% of its orbit) and a user's .blend."""
+    return "plain" if scene in CLASSIC_SCENES else "shadow-rays"
 
 
 def parse_frames(text, scene):
@@ -291,6 +308,12 @@ def _from_values(values):
             raise JobError(f"unknown scene '{scene}': no such .blend file")
         scene = os.path.abspath(scene)
     job.scene = scene
+    job.reference = scene_reference(scene)
+    if "reference" in values:
+        if values["reference"] not in REFERENCES:
+            raise JobError(f"unknown reference {json.dumps(values['reference'], default=str)}: expected one of "
+                           f"{', '.join(REFERENCES)}")
+        job.reference = values["reference"]
     if "models" in values:
         job.models = _names(values["models"], MODELS, "models")
     if "engines" in values:

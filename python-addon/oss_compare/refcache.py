@@ -100,6 +100,8 @@ def key(job, frame, blender, scenes_dir, optics):
     record = {"setup": SETUP_VERSION, "scene": scene_digest(job.scene, scenes_dir), "frame": frame,
               "camera": job.camera, "resolution": list(job.resolution), "samples": job.groundtruth_samples,
               "material": optics, "blender": blender_version(blender)}
+    if job.reference != "shadow-rays":  # (the keys of shadow-ray references stay those of setup 5)
+        record["reference"] = job.reference
     if not record["blender"]:
         return None  # an unknown Blender: no cache
     return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()[:32]

@@ -75,8 +75,10 @@ SHADOW_RAYS_NODE = "shadow rays"  # the ground truth's Mix Shader: the Glass, or
 class Materials:
     """The comparison set for one preset; each material is made once."""
 
-    def __init__(self, native, preset, light, mm_per_unit, light_radius, texture, preset_files=None):
+    def __init__(self, native, preset, light, mm_per_unit, light_radius, texture, preset_files=None,
+                 reference="shadow-rays"):
         self.native, self.preset, self.light, self.texture = native, preset, light, texture
+        self.reference = reference  # the ground truth's method (job.REFERENCES)
         self.preset_files = preset_files or {}  # {row: the values of its preset file} (job.preset_file_materials)
         self.mm_per_unit, self.light_radius = mm_per_unit, light_radius
         self.optics = native.Material(preset)
@@ -236,7 +238,24 @@ class Materials:
         t.links.new(absorb.outputs[0], add.inputs[0])
         t.links.new(scatter.outputs[0], add.inputs[1])
         t.links.new(add.outputs[0], out.inputs["Volume"])
+        if self.reference == "plain":
+            _plain_boundary(mat)
         return mat
+
+
+def _plain_boundary(mat):
+    """The Glass for every ray, shadow rays too (they stop at the boundary)."""
+    mix = mat.node_tree.nodes[SHADOW_RAYS_NODE]
+    for link in list(mix.inputs["Fac"].links):
+        mat.node_tree.links.remove(link)
+    mix.inputs["Fac"].default_value = 0.0
+
+
+def lights_after_transmission(model, plan):
+    """Whether the lights are visible to rays after a transmission: for the
+    models, and for a plain reference; the shadow-ray reference's lights
+    enter the medium by its shadow rays only (Materials._fresnel_shadows)."""
+    return model != "groundtruth" or plan.get("reference", "shadow-rays") == "plain"
 
 
 def plain_path_tracing(scene, mat):
@@ -247,18 +266,13 @@ def plain_path_tracing(scene, mat):
     hit a light. Unbiased, with the bending at entry, but it finds a light
     only by chance: it needs lights of some size and many samples
     (docs/reference.md, (c))."""
-    mix = mat.node_tree.nodes[SHADOW_RAYS_NODE]
-    for link in list(mix.inputs["Fac"].links):
-        mat.node_tree.links.remove(link)
-    mix.inputs["Fac"].default_value = 0.0
+    _plain_boundary(mat)
     compat.set_lights_visible_to_transmission(scene, True)
 
 
 def _configure(scene, engine, model, plan):
     scene.render.engine = engine
-    # The reference's lights take no part after a transmission: their light
-    # enters the medium by the shadow rays of Materials._fresnel_shadows only.
-    compat.set_lights_visible_to_transmission(scene, model != "groundtruth")
+    compat.set_lights_visible_to_transmission(scene, lights_after_transmission(model, plan))
     if engine == compat.CYCLES:
         c = scene.cycles
         c.use_denoising = False
@@ -532,7 +546,8 @@ def main():
     compat.set_exr(r.image_settings)
     r.image_settings.color_mode = "RGBA"
     mats = Materials(native, plan["preset"] or objs["preset"], objs["light"], character.MM_PER_UNIT,
-                     objs["light_radius"], plan["texture"], plan.get("preset_file_materials"))
+                     objs["light_radius"], plan["texture"], plan.get("preset_file_materials"),
+                     plan.get("reference", "shadow-rays"))
     targets = objs["meshes"]
     for obj in targets:
         obj.data.materials.clear()

@@ -81,7 +81,7 @@ def test_a_malformed_scheduler_address_is_one_line(tmp_path):
 COMPARE_OPTIONS = ["--job", "--scene", "--models", "--engines", "--frames", "--resolution", "--out", "--jobs",
                    "--samples", "--groundtruth-samples", "--camera", "--preset", "--texture", "--view",
                    "--preset-file", "--blender", "--scheduler", "--retries", "--scratch", "--task-frames",
-                   "--fit-frames", "--reference-cache", "--mitsuba-frame", "--mitsuba-samples"]
+                   "--fit-frames", "--reference-cache", "--mitsuba-frame", "--mitsuba-samples", "--reference"]
 
 
 def exit_code(main, argv):

@@ -42,7 +42,7 @@ from oss_compare import mitsuba_render  # noqa: E402
 BLENDER = os.environ.get("OSS_BLENDER", "blender")
 # Mitsuba finds the light only by paths that leave the medium and hit it: 16
 # seeds of 1024 samples bring its error of the mean to about 1% (2 minutes).
-SEEDS, REFERENCE_SPP, MITSUBA_SPP, PLAIN_SPP = 16, 64, 1024, 512
+SEEDS, REFERENCE_SPP, MITSUBA_SPP, PLAIN_SPP = 16, 64, 1024, 1536
 REGIONS = ("frame", "lit half", "far half")
 
 
@@ -135,7 +135,7 @@ def test_oss_compare_reports_the_cross_check(tmp_path):
     env = dict(os.environ, OSS_MITSUBA_PYTHON=os.path.join(venv, "bin", "python"))
     cmd = [os.path.join(os.environ["OSS_BUILD_DIR"], "bin", "oss-compare"), "--scene", "bunny", "--models",
            "groundtruth", "--engines", "cycles", "--frames", "41", "--resolution", "48x27",
-           "--groundtruth-samples", "8", "--mitsuba-frame", "41", "--mitsuba-samples", "64", "--out", out,
+           "--groundtruth-samples", "8", "--mitsuba-frame", "41", "--mitsuba-samples", "256", "--out", out,
            "--blender", BLENDER]
     p = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     print(p.stdout)

@@ -121,8 +121,13 @@ def test_lights(built):
     assert key.data.energy == pytest.approx(4.0 * math.pi * R * R, rel=1e-6)
     pos = _world(objs, 1)
     assert np.linalg.norm(pos["light"] - np.array(objs["pivot"])) == pytest.approx(R, rel=1e-5)
-    for o in (key, objs["rim"], objs["back"]):
-        assert 0.0 < o.data.shadow_soft_size <= 0.03 * R  # small: sharp shadows, thin parts resolved
+    # Each light's radius a tenth of its distance to what it lights (classic.LIGHT_SIZE): the
+    # key's orbit, the rim's from the pivot, the back light's from the thin parts.
+    assert key.data.shadow_soft_size == pytest.approx(0.1 * R, rel=1e-6)
+    rim = np.linalg.norm(pos["rim"] - np.array(objs["pivot"]))
+    assert objs["rim"].data.shadow_soft_size == pytest.approx(0.1 * rim, rel=1e-5)
+    spec = classic.SPECS[name]
+    assert objs["back"].data.shadow_soft_size == pytest.approx(0.1 * math.hypot(spec.back[0], spec.back[2]), rel=1e-5)
 
 
 def test_the_back_light_stands_behind_the_thin_parts(built):

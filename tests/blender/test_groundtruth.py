@@ -113,6 +113,32 @@ def _mean_and_error(values):
     return values.mean(axis=0), values.std(axis=0, ddof=1) / math.sqrt(len(values))
 
 
+def test_the_plain_reference_is_plain_path_tracing(tmp_path):
+    """The reference method "plain" (the classic scenes' default,
+    job.scene_reference): the same image, seed for seed, as the shadow-ray
+    reference turned into plain path tracing (worker.plain_path_tracing,
+    the (a) and (c) checks' plain path tracing), and not the shadow-ray one."""
+    import oss
+    scene, mat = _sphere_scene(world=0.0, eta=1.3)
+    sphere = next(o for o in scene.objects if o.type == "MESH")
+    key = next(o for o in scene.objects if o.type == "LIGHT")
+    path = lambda name: os.path.join(str(tmp_path), name + ".exr")  # noqa: E731
+    worker._render(scene, path("shadow-rays"))
+    worker.plain_path_tracing(scene, mat)
+    worker._render(scene, path("converted"))
+    mats = worker.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None, reference="plain")
+    mats.optics = sphere_optics(1.3)
+    sphere.data.materials[0] = mats.get("groundtruth")
+    su.compat.set_lights_visible_to_transmission(scene, False)  # _configure must set it
+    worker._configure(scene, su.compat.CYCLES, "groundtruth",
+                      {"groundtruth_samples": SPP, "samples": 1, "reference": "plain"})
+    assert key.visible_transmission
+    worker._render(scene, path("plain"))
+    shadow_rays, converted, plain = (_read(path(n))[..., :3] for n in ("shadow-rays", "converted", "plain"))
+    assert np.array_equal(plain, converted)
+    assert abs(plain.mean() / shadow_rays.mean() - 1.0) > 1e-3  # the two methods differ (noise, bias)
+
+
 def test_the_reference_renders_with_no_clamp_and_refuses_one():
     scene, _ = _sphere_scene(world=0.0)
     c = scene.cycles
