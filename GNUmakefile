@@ -2,6 +2,7 @@
 #   make deps   install the Debian packages the project needs (apt-get only)
 #   make        configure and build into build/
 #   make test   deps + build + every test (CTest: GoogleTest and pytest), then (root) test-blenders
+#   make check  deps + build + the unit tier only (ctest -L '^unit$': no Blender, browser, EGL or Mitsuba)
 #   make demo   deps + build + the main job: the bunny and the head with the fit, small
 #   make demo-full  the classic scenes at publication quality, and the character (close-up, full body)
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
@@ -34,7 +35,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
 
-.PHONY: all deps build test demo demo-full bench addon docs-images readme test-blenders clean assets screenshots
+.PHONY: all deps build check test demo demo-full bench addon docs-images readme test-blenders clean assets screenshots
 
 all: build
 
@@ -97,12 +98,19 @@ else
 	  "(debootstrap, chroot, mount); run 'sudo make test-blenders'"
 endif
 
+# The unit tier (docs/development.md, "Test tiers"): the tests labelled unit,
+# which start no Blender, browser, EGL context or Mitsuba and take seconds each.
+check: build
+	cd $(BUILD_DIR) && ctest -L '^unit$$' --output-on-failure -j $(JOBS)
+
 # The main job: where OSS wins, on the classic subsurface scenes. The bunny
 # (marble) and the head (Skin1), each against its path-traced ground truth
 # (kept in out/reference-cache: the first run renders it), EEVEE: the
 # scene-lit models, the paper's OSS (oss-exact) and Principled with
 # subsurface, with --fit on frames 1, 41 and 81 and frames 21, 61 (back-lit)
-# and 101 held out, small (192x108, references at 128 samples). Writes
+# and 101 held out, small (192x108, references at 128 samples, plain path
+# tracing: job.scene_reference), and the reference of back-lit frame 41
+# cross-checked with Mitsuba 3 (--mitsuba-frame: 96x54, oss_compare.crosscheck). Writes
 # docs/fit_bunny.png and docs/fit_head.png (the held-out back-lit frames) and
 # docs/fidelity_bunny.png, docs/fidelity_head.png (object error against EEVEE
 # frame time relative to Principled-SSS). Prints the reports' paths, the
@@ -111,7 +119,8 @@ DEMO_ARGS ?=
 DEMO_SCENES := bunny head
 DEMO_MODELS := --models brdf,bssrdf,oss,oss-exact,principled-sss,groundtruth --engines eevee \
                --fit --fit-frames 1,41,81 --frames 1-120:20
-DEMO_SMALL := --resolution 192x108 --samples 16 --groundtruth-samples 128 --reference-cache out/reference-cache
+DEMO_SMALL := --resolution 192x108 --samples 16 --groundtruth-samples 128 --reference-cache out/reference-cache \
+              --mitsuba-frame 41
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
 	@for s in $(DEMO_SCENES); do \
@@ -125,7 +134,8 @@ demo: build
 # references (hours on 2 cores), then the character: its close-up with the
 # fit on frames 1 and 61 (frames 31 and 91 back-lit, held out;
 # docs/fit_closeup.png) and the full body in EEVEE and Cycles, every model.
-DEMO_FULL := --resolution 960x540 --samples 16 --groundtruth-samples 1024 --reference-cache out/reference-cache
+DEMO_FULL := --resolution 960x540 --samples 16 --groundtruth-samples 1024 --reference-cache out/reference-cache \
+             --mitsuba-frame 41 --mitsuba-samples 1024
 DEMO_REFERENCE := --resolution 480x270 --samples 16 --groundtruth-samples 1024 --reference-cache out/reference-cache
 demo-full: build
 	@for s in bunny dragon head; do \
