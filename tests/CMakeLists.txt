@@ -1,3 +1,7 @@
+# Every test carries one tier label (docs/development.md, "Test tiers";
+# tests/batch/test_test_labels.py fails on a test without one): `unit`, no
+# Blender, browser, EGL context or Mitsuba and seconds each (`make check`);
+# `integration`, the rest (`make test` runs both).
 add_subdirectory(core)
 add_subdirectory(glsl)
 add_subdirectory(blender)
@@ -9,5 +13,6 @@ if(OSS_BUILD_PYTHON)
   add_test(NAME python.module
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.module PROPERTIES
-                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                       LABELS unit)
 endif()

@@ -33,32 +33,46 @@ add_test(NAME batch.hardening_inputs
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck batch.hardening_cache
                      batch.hardening_inputs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
 set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIMEOUT 600)
+# The tiers (docs/development.md, "Test tiers"): no renderer and seconds each is
+# unit; batch.hardening_cache runs no render either, but over a minute of
+# oss-compare runs (67 s alone on 2 cores), so it is integration.
+set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck
+                     batch.hardening_inputs PROPERTIES LABELS unit)
+set_tests_properties(batch.hardening_cache PROPERTIES LABELS integration)
+# Every CTest test has exactly one tier label: the build folder's own list
+# (ctest -N --show-only=json-v1), read by pure Python.
+add_test(NAME batch.test_labels
+         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_test_labels.py)
+set_tests_properties(batch.test_labels PROPERTIES
+                     ENVIRONMENT "OSS_BUILD_DIR=${PROJECT_BINARY_DIR};OSS_CTEST=${CMAKE_CTEST_COMMAND}"
+                     LABELS unit TIMEOUT 120)
 # oss-compare installed with `cmake --install` (the component oss-compare) into
 # a temporary prefix, moved, and run from there (a tiny render where Blender is).
 add_test(NAME batch.install
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_install.py)
-set_tests_properties(batch.install PROPERTIES ENVIRONMENT "OSS_BUILD_DIR=${PROJECT_BINARY_DIR}" TIMEOUT 600)
+set_tests_properties(batch.install PROPERTIES ENVIRONMENT "OSS_BUILD_DIR=${PROJECT_BINARY_DIR}" TIMEOUT 600
+                     LABELS integration)
 if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.compare
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
   set_tests_properties(batch.compare PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 1200 RUN_SERIAL TRUE)
+                       TIMEOUT 1200 RUN_SERIAL TRUE LABELS integration)
   # The classic scenes (scenes/classic.py): a 64x36 bunny run, the names in validation and help.
   add_test(NAME batch.classic
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_classic_compare.py)
   set_tests_properties(batch.classic PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 600 RUN_SERIAL TRUE)
+                       TIMEOUT 600 RUN_SERIAL TRUE LABELS integration)
   # --fit and oss-fit: captures, preset files, fitted rows, held-out frames, regions.
   add_test(NAME batch.fit
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_compare.py)
   set_tests_properties(batch.fit PROPERTIES
                        ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
-                       TIMEOUT 900 RUN_SERIAL TRUE)
+                       TIMEOUT 900 RUN_SERIAL TRUE LABELS integration)
   # kill -9, bad inputs, a .blend of random bytes, a full disk (simulated with /dev/full).
   add_test(NAME batch.hardening
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py)
   set_tests_properties(batch.hardening PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 600 RUN_SERIAL TRUE)
+                       TIMEOUT 600 RUN_SERIAL TRUE LABELS integration)
   # oss-compare --scheduler (Dask): a LocalCluster of 2 against one process,
   # killed Blenders and Dask workers, SIGTERM, a separate `dask scheduler` and
   # `dask worker` (PYTHONPATH: the project, for that worker) with --scratch.
@@ -66,14 +80,14 @@ if(OSS_BLENDER AND TARGET oss_python)
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dask.py)
   set_tests_properties(batch.dask PROPERTIES
                        ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
-                       TIMEOUT 900 RUN_SERIAL TRUE)
+                       TIMEOUT 900 RUN_SERIAL TRUE LABELS integration)
   # The Cycles reference against Mitsuba 3 (volpath), installed into .venv by make deps.
   add_test(NAME batch.mitsuba
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_mitsuba_crosscheck.py)
   set_tests_properties(batch.mitsuba PROPERTIES
                        ENVIRONMENT "OSS_BLENDER=${OSS_BLENDER};OSS_MODULE_DIR=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv;OSS_BUILD_DIR=${PROJECT_BINARY_DIR}"
-                       TIMEOUT 900)
+                       TIMEOUT 900 LABELS integration)
 else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
-  set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:" LABELS integration)
 endif()

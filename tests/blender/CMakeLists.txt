@@ -111,3 +111,9 @@ else()
            COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender or xvfb-run not found (run make deps)")
   set_tests_properties(blender.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
+
+# Every test here starts Blender (or stands in for those that would): the whole
+# folder is the integration tier (docs/development.md, "Test tiers"). Set per
+# test: CTest 3.25 drops a folder's LABELS on tests with a WORKING_DIRECTORY.
+get_property(blender_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${blender_tests} PROPERTIES LABELS integration)

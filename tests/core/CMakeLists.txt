@@ -1,12 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test executable per file; each GoogleTest case becomes a CTest test.
+# One test executable per file; each GoogleTest case becomes a CTest test of
+# the unit tier (no renderer, milliseconds to seconds each).
 function(oss_core_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE oss::core GTest::gtest_main)
   oss_warnings(${name})
-  gtest_discover_tests(${name} TEST_PREFIX "core.")
+  gtest_discover_tests(${name} TEST_PREFIX "core." PROPERTIES LABELS unit)
 endfunction()
 
 oss_core_test(test_fresnel_phase)

@@ -1,7 +1,10 @@
 # GLSL tests: the execution parity harness (GoogleTest on surfaceless EGL) of
 # the exact and the scene-lit modes, the validation of every generated
 # combination (pytest driving glslangValidator and spirv-val), and the Python
-# binding of the generator.
+# binding of the generator. The tiers (docs/development.md, "Test tiers"): the
+# GoogleTest executables draw on EGL (integration, with the few plain cases they
+# hold); the pytest files run oss-glsl and glslangValidator, unit where they
+# take seconds, integration where they take over 20 s.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(PkgConfig REQUIRED)
@@ -15,12 +18,13 @@ oss_warnings(oss_egl)
 add_executable(test_gles_parity test_gles_parity.cpp test_gles_lit_parity.cpp parity_harness.cpp)
 target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl PkgConfig::OCIO GTest::gtest_main)
 oss_warnings(test_gles_parity)
-gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 
 add_executable(test_gles_ranges test_gles_ranges.cpp parity_harness.cpp)
 target_link_libraries(test_gles_ranges PRIVATE oss::glsl oss_egl GTest::gtest_main)
 oss_warnings(test_gles_ranges)
-gtest_discover_tests(test_gles_ranges TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(test_gles_ranges TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 LABELS integration)
 
 # The shader library of many materials (issue 11 item 3): twelve mixed
 # materials in one shader (library12.txt), run on EGL against the core.
@@ -30,7 +34,7 @@ target_include_directories(test_gles_library PRIVATE ${PROJECT_SOURCE_DIR}/glsl/
 target_compile_definitions(test_gles_library PRIVATE OSS_LIBRARY12="${CMAKE_CURRENT_SOURCE_DIR}/library12.txt")
 target_link_libraries(test_gles_library PRIVATE oss::glsl oss_egl GTest::gtest_main)
 oss_warnings(test_gles_library)
-gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 
 # Half precision (issue 11 item 4): the fp16 emulation of the mediump shaders
 # (mediump_emulation.h, GCC's _Float16), its parity with the generated
@@ -39,33 +43,37 @@ gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60)
 add_executable(test_mediump test_mediump.cpp parity_harness.cpp)
 target_link_libraries(test_mediump PRIVATE oss::glsl oss_egl GTest::gtest_main)
 oss_warnings(test_mediump)
-gtest_discover_tests(test_mediump TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(test_mediump TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 LABELS integration)
 
 add_test(NAME glsl.library
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_library.py)
-set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)
 
+# Every generated combination (272 cases) and, below, every OCIO view on every
+# target (77): glslangValidator only, but 39 s and 30 s alone on 2 cores.
 add_test(NAME glsl.generated
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
-set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS integration)
 
 add_test(NAME glsl.ocio_views
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_ocio_views.py)
-set_tests_properties(glsl.ocio_views PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+set_tests_properties(glsl.ocio_views PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS integration)
 
 add_test(NAME glsl.output_files
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py)
-set_tests_properties(glsl.output_files PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" TIMEOUT 300)
+set_tests_properties(glsl.output_files PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" TIMEOUT 300
+                     LABELS unit)
 
 # What oss-glsl refuses, with one line (issue 25): bounded input, empty
 # values, colours, OCIO options, escaped messages, snippets sharing a shader.
 add_test(NAME glsl.cli_hardening
          COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_hardening.py)
-set_tests_properties(glsl.cli_hardening PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>")
+set_tests_properties(glsl.cli_hardening PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)
 
 if(TARGET oss_python)
   add_test(NAME glsl.python
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)
   set_tests_properties(glsl.python PROPERTIES ENVIRONMENT
-                       "OSS_GLSL=$<TARGET_FILE:oss-glsl>;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+                       "OSS_GLSL=$<TARGET_FILE:oss-glsl>;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>" LABELS unit)
 endif()

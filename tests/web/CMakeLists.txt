@@ -9,5 +9,5 @@ if(OSS_BUILD_PYTHON)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/threejs --screenshot ${CMAKE_CURRENT_BINARY_DIR}/threejs.png)
   set_tests_properties(web.threejs_parity PROPERTIES
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
-                       SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS web)
+                       SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "integration;web")
 endif()
