@@ -311,8 +311,7 @@ def _from_values(values):
     job.reference = scene_reference(scene)
     if "reference" in values:
         if values["reference"] not in REFERENCES:
-            raise JobError(f"unknown reference {json.dumps(values['reference'], default=str)}: expected one of "
-                           f"{', '.join(REFERENCES)}")
+            raise JobError(f"unknown reference '{values['reference']}': expected one of {', '.join(REFERENCES)}")
         job.reference = values["reference"]
     if "models" in values:
         job.models = _names(values["models"], MODELS, "models")

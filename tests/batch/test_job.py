@@ -156,5 +156,5 @@ def test_the_reference_method_is_the_scenes_unless_given(tmp_path):
     assert jobs.from_values({"scene": "bunny", "reference": "shadow-rays"}).reference == "shadow-rays"
     job = jobs.from_values({"scene": "character", "reference": "plain"})
     assert job.reference == "plain" and job.to_dict()["reference"] == "plain"
-    with pytest.raises(jobs.JobError, match=r'^unknown reference "nee": expected one of plain, shadow-rays$'):
+    with pytest.raises(jobs.JobError, match=r"^unknown reference 'nee': expected one of plain, shadow-rays$"):
         jobs.from_values({"scene": "bunny", "reference": "nee"})
