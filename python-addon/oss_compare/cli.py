@@ -669,6 +669,7 @@ def _cross_check(job, args):
         os.remove(failed)
     for line in crosscheck.lines(result):
         print(f"oss-compare: {line}")
+    print(f"oss-compare: the Mitsuba cross-check: {result['verdict']}", flush=True)
 
 
 def _run(job, args):

@@ -42,6 +42,7 @@ SEEDS = 4
 CYCLES_SAMPLES = 256  # per seed: a plain reference needs about 4x the samples of a shadow-ray one
 MAX_WIDTH = 96        # the frame is scaled down to this width at most
 TOLERANCE = 0.05      # |ratio - 1| within this, plus 3 sigma, on the object
+NOISY = 0.05          # a ratio's error above this makes the verdict "inconclusive"
 REGIONS = ("object", "left half", "right half")
 BLENDER_ERROR = "oss-crosscheck: error:"  # crosscheck_blender.ERROR
 NAMES = {"cycles": "Cycles reference", "mitsuba": "Mitsuba", "plain": "Cycles plain path tracing"}
@@ -117,6 +118,16 @@ def agrees(result):
     return abs(obj["ratio"] - 1.0) <= TOLERANCE + 3.0 * obj["ratio_error"]
 
 
+def verdict(result):
+    """"agrees" (agrees()), "disagrees", or "inconclusive" where the ratio's
+    error exceeds NOISY (3 sigma could not tell a 20% error: an object the
+    lights hardly reach, too few samples) or Mitsuba found no light at all."""
+    obj = result["regions"]["object"]
+    if not obj["mitsuba"][0] > 0.0 or not obj["ratio_error"] <= NOISY:
+        return "inconclusive"
+    return "agrees" if agrees(result) else "disagrees"
+
+
 def lines(result):
     """The printed lines of a result, one per region and pair."""
     out = []
@@ -187,7 +198,8 @@ def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=
                                             "integrator": "volpathmis", "samples": mitsuba_samples},
               "cycles_samples": cycles_samples, "plain_samples": plain_samples, "seeds": seeds,
               "tolerance": TOLERANCE, "regions": compare(renders)}
-    result["agrees"] = bool(agrees(result))
+    result["verdict"] = verdict(result)
+    result["agrees"] = result["verdict"] == "agrees"
     diff = np.mean(renders["mitsuba"], axis=0) - np.mean(renders["cycles"], axis=0)
     images.write_png(os.path.join(out, "difference.png"), np.clip(0.5 + 4.0 * diff[..., :3], 0.0, 1.0))
     images.write_text(os.path.join(out, "crosscheck.json"), json.dumps(result, indent=1))

@@ -216,6 +216,15 @@ def _bakes_html(bakes):
     return parts
 
 
+def _verdict_html(record):
+    verdict = record.get("verdict", "agrees" if record["agrees"] else "disagrees")
+    if verdict == "inconclusive":
+        return ("<b>Inconclusive</b>: too noisy to tell (the ratio's error is "
+                f"{record['regions']['object']['ratio_error']:.3f}); raise --mitsuba-samples, or light the object.")
+    return (f"<b>{'Agrees' if verdict == 'agrees' else 'Does not agree'}</b> within {record['tolerance']:.0%} "
+            f"plus 3 sigma on the object.")
+
+
 def crosscheck_html(record):
     """The Mitsuba cross-check (oss_compare.crosscheck.report_record): its
     table, verdict and difference image, or why it is missing."""
@@ -233,8 +242,7 @@ def crosscheck_html(record):
                    f"{record['seeds']} seeds of {record['cycles_samples']}) from the same "
                    f"description, the point lights as spheres of radius {lights} in both. Region means over "
                    f"the object (the reference's alpha 1) and its halves, mean &plusmn; the error of the mean "
-                   f"over the seeds. <b>{'Agrees' if record['agrees'] else 'Does not agree'}</b> within "
-                   f"{record['tolerance']:.0%} plus 3 sigma on the object.</p>",
+                   f"over the seeds. {_verdict_html(record)}</p>",
              "<table><tr><th>region</th><th>Cycles reference</th><th>Mitsuba</th><th>Mitsuba / Cycles</th></tr>"]
     for name, r in record["regions"].items():
         (mc, ec), (mm, em) = r["cycles"], r["mitsuba"]

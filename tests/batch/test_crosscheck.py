@@ -54,6 +54,16 @@ def test_the_verdict_is_5_percent_plus_3_sigma_on_the_object():
     assert not crosscheck.agrees(result(0.90, 0.01))
 
 
+def test_a_noisy_or_dark_cross_check_is_inconclusive():
+    def result(ratio, error, mitsuba=0.04):
+        return {"regions": {"object": {"ratio": ratio, "ratio_error": error, "mitsuba": [mitsuba, 0.0]}}}
+    assert crosscheck.verdict(result(1.01, 0.01)) == "agrees"
+    assert crosscheck.verdict(result(1.20, 0.01)) == "disagrees"
+    assert crosscheck.verdict(result(1.01, 0.08)) == "inconclusive"   # 3 sigma: 24%
+    assert crosscheck.verdict(result(0.0, 0.0, mitsuba=0.0)) == "inconclusive"   # no light found
+    assert crosscheck.verdict(result(float("nan"), float("nan"))) == "inconclusive"
+
+
 def test_a_frame_without_an_object_is_an_error():
     rng = np.random.default_rng(2)
     empty = [np.zeros((6, 6, 4), np.float32) for _ in range(3)]
@@ -75,7 +85,8 @@ def _result(tmp_path):
                                                                          "integrator": "volpathmis", "samples": 256},
               "cycles_samples": 64, "plain_samples": 0, "seeds": 4, "tolerance": crosscheck.TOLERANCE,
               "regions": regions}
-    result["agrees"] = crosscheck.agrees(result)
+    result["verdict"] = crosscheck.verdict(result)
+    result["agrees"] = result["verdict"] == "agrees"
     base = crosscheck.folder(str(tmp_path))
     os.makedirs(base)
     with open(os.path.join(base, "crosscheck.json"), "w") as f:
@@ -93,6 +104,8 @@ def test_the_report_shows_the_table_the_version_and_the_difference_image(tmp_pat
     assert "mitsuba/difference.png" in text
     ratio = result["regions"]["object"]["ratio"]
     assert f"{ratio:.4f}" in text and 0.98 < ratio < 1.0
+    noisy = record | {"verdict": "inconclusive"}
+    assert "<b>Inconclusive</b>: too noisy to tell" in "\n".join(page.crosscheck_html(noisy))
 
 
 def test_a_failed_cross_check_is_said_in_the_report(tmp_path):
