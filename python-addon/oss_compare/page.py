@@ -219,8 +219,10 @@ def _bakes_html(bakes):
 def _verdict_html(record):
     verdict = record.get("verdict", "agrees" if record["agrees"] else "disagrees")
     if verdict == "inconclusive":
-        return ("<b>Inconclusive</b>: too noisy to tell (the ratio's error is "
-                f"{record['regions']['object']['ratio_error']:.3f}); raise --mitsuba-samples, or light the object.")
+        obj = record["regions"]["object"]
+        why = ("Mitsuba found no light on the object" if not obj["mitsuba"][0] > 0.0
+               else f"too noisy to tell (the ratio's error is {obj['ratio_error']:.3f})")
+        return f"<b>Inconclusive</b>: {why}; raise --mitsuba-samples, or light the object."
     return (f"<b>{'Agrees' if verdict == 'agrees' else 'Does not agree'}</b> within {record['tolerance']:.0%} "
             f"plus 3 sigma on the object.")
 

@@ -105,7 +105,10 @@ def test_the_report_shows_the_table_the_version_and_the_difference_image(tmp_pat
     ratio = result["regions"]["object"]["ratio"]
     assert f"{ratio:.4f}" in text and 0.98 < ratio < 1.0
     noisy = record | {"verdict": "inconclusive"}
-    assert "<b>Inconclusive</b>: too noisy to tell" in "\n".join(page.crosscheck_html(noisy))
+    assert "<b>Inconclusive</b>: too noisy to tell (the ratio's error is" in "\n".join(page.crosscheck_html(noisy))
+    dark = json.loads(json.dumps(noisy))
+    dark["regions"]["object"]["mitsuba"] = [0.0, 0.0]
+    assert "<b>Inconclusive</b>: Mitsuba found no light on the object" in "\n".join(page.crosscheck_html(dark))
 
 
 def test_a_failed_cross_check_is_said_in_the_report(tmp_path):
