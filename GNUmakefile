@@ -108,8 +108,7 @@ check: build
 # (kept in out/reference-cache: the first run renders it), EEVEE: the
 # scene-lit models, the paper's OSS (oss-exact) and Principled with
 # subsurface, with --fit on frames 1, 41 and 81 and frames 21, 61 (back-lit)
-# and 101 held out, small (192x108, references at 128 samples, plain path
-# tracing: job.scene_reference), and the reference of back-lit frame 41
+# and 101 held out, small (192x108, references at 128 samples), and the reference of back-lit frame 41
 # cross-checked with Mitsuba 3 (--mitsuba-frame: 96x54, oss_compare.crosscheck). Writes
 # docs/fit_bunny.png and docs/fit_head.png (the held-out back-lit frames) and
 # docs/fidelity_bunny.png, docs/fidelity_head.png (object error against EEVEE

@@ -46,7 +46,7 @@ def main():
     ap.add_argument("--plain-samples", type=int, default=0,
                     help="also Cycles' plain path tracing of the medium, these samples per seed (0: none)")
     ap.add_argument("--reference", choices=("plain", "shadow-rays"),
-                    help="the Cycles reference's method (default: the scene's, oss_compare.job.scene_reference)")
+                    help="the Cycles reference's method (default shadow-rays, oss_compare.job.REFERENCES)")
     ap.add_argument("--blender", default="blender")
     ap.add_argument("--out")
     args = ap.parse_args()

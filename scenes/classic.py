@@ -160,8 +160,8 @@ def _key_angle(frame, frames):
 
 
 # Every light's radius (Blender's soft size), relative to its distance from
-# what it lights: a tenth, so that the plain path-traced reference (the
-# classic scenes' default, docs/reference.md) finds the lights by the paths
+# what it lights: a tenth, so that the plain path-traced reference
+# (--reference plain, docs/reference.md) and Mitsuba find the lights by the paths
 # that leave the medium (at 2%, 25 times fewer of them hit a light: the
 # bunny's reference mean wandered by 5% over 4 seeds of 64 samples, where
 # at a tenth it held 0.9%), while shadows stay soft-edged, not washed out.

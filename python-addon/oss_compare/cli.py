@@ -118,10 +118,10 @@ def parser():
                          "resolution, samples, material and Blender, with its files' sizes and SHA-256, and "
                          "reuse it in later runs once verified (an entry that fails is discarded and rendered "
                          "again); DIR must be a writable folder (created if missing)")
-    ap.add_argument("--reference", help="how the ground truth traces the medium: plain (unbiased; the classic "
-                                        "scenes' default) or shadow-rays (next-event estimation through the "
-                                        "boundary: converges with small lights, biased by the bending at entry; "
-                                        "the character's and a .blend's default); docs/reference.md")
+    ap.add_argument("--reference", help="how the ground truth traces the medium: shadow-rays (default: "
+                                        "next-event estimation through the boundary, biased by the bending "
+                                        "at entry) or plain (plain path tracing: unbiased, needs lights of "
+                                        "some size and many samples); docs/reference.md")
     ap.add_argument("--mitsuba-frame", dest="mitsuba_frame", metavar="FRAME",
                     help="cross-check the ground truth of this frame (one of --frames) with Mitsuba 3, an "
                          "independent path tracer (make deps installs it into .venv; $OSS_MITSUBA_PYTHON names "

@@ -28,12 +28,13 @@ KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "sa
         "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames", "mitsuba_frame",
         "mitsuba_samples", "reference"}
 # How the ground truth path traces the medium (oss_compare.worker; docs/reference.md):
-# "plain", the light found only by paths that leave the medium and hit it
-# (unbiased; it needs lights of some size: the classic scenes' are 10% of their
-# distance); "shadow-rays", shadow rays through the boundary (next-event
-# estimation, converges with small lights, but they ignore the bending at entry:
-# measured 0.86x to 1.05x of plain path tracing on the classic scenes and the
-# test sphere). The default is the scene's (scene_reference).
+# "shadow-rays" (the default), shadow rays through the boundary (next-event
+# estimation: every scattering event sees the lights; the straight shadow
+# rays ignore the bending at entry: measured 0.86x to 1.0x of plain path
+# tracing on the classic scenes' back-lit frame); "plain", the light found
+# only by the paths that leave the medium and hit a light (unbiased, but at
+# make demo's 128 samples its noise alone was as large as the models' errors:
+# the bunny's half-against-half object SSIM 0.41, where shadow rays gave 0.72).
 REFERENCES = ("plain", "shadow-rays")
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
@@ -101,7 +102,7 @@ class Job:
     # (oss_compare.crosscheck; 0: none), at these samples per seed.
     mitsuba_frame: int = 0
     mitsuba_samples: int = 256
-    reference: str = "shadow-rays"    # the ground truth's method (REFERENCES; scene_reference by default)
+    reference: str = "shadow-rays"    # the ground truth's method (REFERENCES)
     extra: dict = field(default_factory=dict)
 
     def fitted_models(self):
@@ -159,13 +160,6 @@ MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned
 def scene_preset(scene):
     """The default preset of a scene (a .blend's is Skin1, as the worker's)."""
     return SCENE_PRESETS.get(scene, "skin1")
-
-
-def scene_reference(scene):
-    """The ground truth's default method for a scene: plain path tracing for
-    the classic scenes (lights of 10% of their distance), shadow rays for
-    the character (its key light is 3% of its orbit) and a user's .blend."""
-    return "plain" if scene in CLASSIC_SCENES else "shadow-rays"
 
 
 def parse_frames(text, scene):
@@ -308,7 +302,6 @@ def _from_values(values):
             raise JobError(f"unknown scene '{scene}': no such .blend file")
         scene = os.path.abspath(scene)
     job.scene = scene
-    job.reference = scene_reference(scene)
     if "reference" in values:
         if values["reference"] not in REFERENCES:
             raise JobError(f"unknown reference '{values['reference']}': expected one of {', '.join(REFERENCES)}")

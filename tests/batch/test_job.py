@@ -144,17 +144,11 @@ def test_json_infinity(tmp_path):
         jobs.from_values(jobs.load_job_file(str(j)))
 
 
-def test_the_reference_method_is_the_scenes_unless_given(tmp_path):
-    """Plain path tracing for the classic scenes (their lights are a tenth of
-    their distance), shadow rays for the character and a .blend; either on
+def test_the_reference_method_is_shadow_rays_unless_given():
+    """Shadow rays by default, on every scene; plain path tracing on
     request; anything else is a one-line error."""
-    assert [jobs.from_values({"scene": s}).reference for s in ("bunny", "dragon", "head")] == ["plain"] * 3
-    assert jobs.from_values({"scene": "character"}).reference == "shadow-rays"
-    blend = tmp_path / "x.blend"
-    blend.write_bytes(b"BLENDER")
-    assert jobs.from_values({"scene": str(blend)}).reference == "shadow-rays"
-    assert jobs.from_values({"scene": "bunny", "reference": "shadow-rays"}).reference == "shadow-rays"
-    job = jobs.from_values({"scene": "character", "reference": "plain"})
+    assert [jobs.from_values({"scene": s}).reference for s in ("bunny", "head", "character")] == ["shadow-rays"] * 3
+    job = jobs.from_values({"scene": "bunny", "reference": "plain"})
     assert job.reference == "plain" and job.to_dict()["reference"] == "plain"
     with pytest.raises(jobs.JobError, match=r"^unknown reference 'nee': expected one of plain, shadow-rays$"):
         jobs.from_values({"scene": "bunny", "reference": "nee"})

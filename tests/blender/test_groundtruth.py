@@ -114,8 +114,7 @@ def _mean_and_error(values):
 
 
 def test_the_plain_reference_is_plain_path_tracing(tmp_path):
-    """The reference method "plain" (the classic scenes' default,
-    job.scene_reference): the same image, seed for seed, as the shadow-ray
+    """The reference method "plain" (--reference plain): the same image, seed for seed, as the shadow-ray
     reference turned into plain path tracing (worker.plain_path_tracing,
     the (a) and (c) checks' plain path tracing), and not the shadow-ray one."""
     import oss
