@@ -658,7 +658,8 @@ def _cross_check(job, args):
     failed = os.path.join(folder, "failed.txt")
     try:
         result = crosscheck.run(plan, args.blender or "blender", job.mitsuba_frame, folder, job.mitsuba_samples)
-    except (crosscheck.CrossCheckError, OSError) as exc:
+    except (crosscheck.CrossCheckError, OSError, RuntimeError, ValueError) as exc:  # one line; the run goes on
+        exc = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         print(f"oss-compare: the Mitsuba cross-check failed: {exc}", file=sys.stderr, flush=True)
         from .images import write_text
         with contextlib.suppress(OSError):  # a result of other settings is no longer this run's

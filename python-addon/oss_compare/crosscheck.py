@@ -153,7 +153,9 @@ def _run(cmd, what, env=None):
 def signature(plan, frame, mitsuba_samples):
     """What a cross-check's images depend on in the job: a result whose
     "job" is this one is kept by a rerun."""
-    return {"scene": plan["scene"], "preset": plan["preset"], "camera": plan["camera"], "frame": frame,
+    from .refcache import scene_digest
+    return {"scene": plan["scene"], "scene_digest": scene_digest(plan["scene"], plan["scenes_dir"]),
+            "preset": plan["preset"], "camera": plan["camera"], "frame": frame,
             "resolution": list(size(plan["resolution"])), "mitsuba_samples": mitsuba_samples,
             "reference": plan.get("reference", "shadow-rays")}
 
@@ -181,8 +183,11 @@ def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=
                                                        os.path.dirname(os.path.abspath(native().__file__)),
                                                        os.environ.get("PYTHONPATH")])))
     env = dict(os.environ, PYTHONPATH=path)
-    _run([blender, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
-          "--python", os.path.join(HERE, "crosscheck_blender.py"), "--", spec_path], "Blender's half", env)
+    try:
+        _run([blender, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
+              "--python", os.path.join(HERE, "crosscheck_blender.py"), "--", spec_path], "Blender's half", env)
+    finally:
+        os.remove(spec_path)
     python = python or mitsuba_python()
     version = _run([python, "-m", "oss_compare.mitsuba_render", out, str(mitsuba_samples), str(seeds)],
                    f"Mitsuba ({python})", env).strip().splitlines()[-1].split()
@@ -203,7 +208,6 @@ def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=
     diff = np.mean(renders["mitsuba"], axis=0) - np.mean(renders["cycles"], axis=0)
     images.write_png(os.path.join(out, "difference.png"), np.clip(0.5 + 4.0 * diff[..., :3], 0.0, 1.0))
     images.write_text(os.path.join(out, "crosscheck.json"), json.dumps(result, indent=1))
-    os.remove(spec_path)
     return result
 
 

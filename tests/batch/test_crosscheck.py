@@ -138,3 +138,24 @@ def test_the_job_keys():
         jobs.from_values({"scene": "bunny", "mitsuba_samples": 0})
     with pytest.raises(jobs.JobError, match="^mitsuba_frame '': expected one of the job's frames"):
         jobs.from_values({"scene": "bunny", "mitsuba_frame": ""})
+
+
+def test_a_failing_blender_is_one_line_and_leaves_no_plan(tmp_path):
+    from oss_compare import cli
+    plan = jobs.from_values({"scene": "bunny", "frames": [41]}).to_dict() | {"addon_dir": cli.ADDON_DIR,
+                                                                            "scenes_dir": cli.SCENES_DIR}
+    out = str(tmp_path / "mitsuba")
+    with pytest.raises(crosscheck.CrossCheckError, match=r"^Blender's half failed \(exit 1\): no output$"):
+        crosscheck.run(plan, "false", 41, out, 16)
+    assert os.listdir(out) == []
+
+
+def test_the_signature_follows_the_scene_and_the_settings():
+    from oss_compare import cli
+    plan = jobs.from_values({"scene": "bunny", "frames": [41]}).to_dict() | {"addon_dir": cli.ADDON_DIR,
+                                                                            "scenes_dir": cli.SCENES_DIR}
+    a = crosscheck.signature(plan, 41, 256)
+    assert a == crosscheck.signature(dict(plan), 41, 256)
+    assert a["scene_digest"].startswith("bunny:")
+    assert a != crosscheck.signature(plan, 41, 512) and a != crosscheck.signature(plan | {"preset": "skin1"}, 41, 256)
+    assert a != crosscheck.signature(plan | {"reference": "plain"}, 41, 256)
