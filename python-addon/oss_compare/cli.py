@@ -643,36 +643,6 @@ def _check_fit(job, args, images, progress, failures, timing_log):
                               log=lambda line: print(line, flush=True))
 
 
-def _cross_check(job, args):
-    """The Mitsuba cross-check of job.mitsuba_frame (oss_compare.crosscheck),
-    kept while its settings are the job's; a failure is a printed line and
-    the report says so (OUT/mitsuba/failed.txt), the run goes on."""
-    from . import crosscheck
-    folder = crosscheck.folder(job.out)
-    plan = job.to_dict() | {"addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}
-    done = crosscheck.load(folder)
-    if done and done.get("job") == crosscheck.signature(plan, job.mitsuba_frame, job.mitsuba_samples):
-        return
-    print(f"oss-compare: the Mitsuba cross-check of frame {job.mitsuba_frame} ({crosscheck.SEEDS} seeds of "
-          f"{job.mitsuba_samples} samples)", flush=True)
-    failed = os.path.join(folder, "failed.txt")
-    try:
-        result = crosscheck.run(plan, args.blender or "blender", job.mitsuba_frame, folder, job.mitsuba_samples)
-    except (crosscheck.CrossCheckError, OSError, RuntimeError, ValueError) as exc:  # one line; the run goes on
-        exc = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"oss-compare: the Mitsuba cross-check failed: {exc}", file=sys.stderr, flush=True)
-        from .images import write_text
-        with contextlib.suppress(OSError):  # a result of other settings is no longer this run's
-            os.remove(os.path.join(folder, "crosscheck.json"))
-        write_text(failed, f"{exc}\n")
-        return
-    if os.path.exists(failed):
-        os.remove(failed)
-    for line in crosscheck.lines(result):
-        print(f"oss-compare: {line}")
-    print(f"oss-compare: the Mitsuba cross-check: {result['verdict']}", flush=True)
-
-
 def _run(job, args):
     removed = clean_stale(job.out)
     if removed:
@@ -704,7 +674,8 @@ def _run(job, args):
     if code is not None:
         return code
     if job.mitsuba_frame:
-        _cross_check(job, args)
+        from . import crosscheck
+        crosscheck.for_job(job, args.blender or "blender", ADDON_DIR, SCENES_DIR)
     if failures:
         print(f"oss-compare: {len(failures)} image(s) failed:", file=sys.stderr)
         for rec in failures:

@@ -22,6 +22,7 @@ renderers (a light of 2% takes more samples than a report affords).
   OUT/mitsuba/difference.png             0.5 + 4 (Mitsuba - Cycles), per channel
 """
 
+import contextlib
 import json
 import math
 import os
@@ -234,3 +235,33 @@ def report_record(out):
             return {"failed": f.read(4096).strip() or "no reason recorded"}
     except OSError:
         return {"failed": "no result in " + base}
+
+
+def for_job(job, blender, addon_dir, scenes_dir):
+    """oss-compare's cross-check of job.mitsuba_frame into OUT/mitsuba, kept
+    while its signature is the job's; prints its lines and verdict. A
+    failure is one printed line, written to OUT/mitsuba/failed.txt for the
+    report (report_record); the run goes on."""
+    base = folder(job.out)
+    plan = job.to_dict() | {"addon_dir": addon_dir, "scenes_dir": scenes_dir}
+    done = load(base)
+    if done and done.get("job") == signature(plan, job.mitsuba_frame, job.mitsuba_samples):
+        return done
+    print(f"oss-compare: the Mitsuba cross-check of frame {job.mitsuba_frame} ({SEEDS} seeds of "
+          f"{job.mitsuba_samples} samples)", flush=True)
+    failed = os.path.join(base, "failed.txt")
+    try:
+        result = run(plan, blender, job.mitsuba_frame, base, job.mitsuba_samples)
+    except (CrossCheckError, OSError, RuntimeError, ValueError) as exc:
+        why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"oss-compare: the Mitsuba cross-check failed: {why}", file=sys.stderr, flush=True)
+        with contextlib.suppress(OSError):  # a result of other settings is no longer this run's
+            os.remove(os.path.join(base, "crosscheck.json"))
+        images.write_text(failed, f"{why}\n")
+        return None
+    with contextlib.suppress(FileNotFoundError):
+        os.remove(failed)
+    for line in lines(result):
+        print(f"oss-compare: {line}")
+    print(f"oss-compare: the Mitsuba cross-check: {result['verdict']}", flush=True)
+    return result
