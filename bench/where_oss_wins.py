@@ -6,7 +6,10 @@ comparison answers:
 - is its object SSIM at least Principled-SSS's?
 - does every fitted row render at least as well as its unfitted self?
 
-  python3 bench/where_oss_wins.py out/demo-bunny out/demo-head [--frames 21,61] [--engine eevee]
+  python3 bench/where_oss_wins.py out/demo-bunny out/demo-head [--frames 21,61] [--engine eevee] [--markdown]
+
+--markdown prints only one table: a row per model, the object RMSE and
+SSIM of each report side by side (docs/where-oss-wins.md).
 
 RMSE pools as the root of the mean of squares over frames (each frame the
 same pixel count), SSIM as the mean."""
@@ -81,13 +84,39 @@ def verdict(rows):
     return out
 
 
+def markdown(folders, engine, frames):
+    """One Markdown table: a row per model (ordered by the first report's
+    RMSE), the object display RMSE and SSIM of each report, the best of each
+    column in bold."""
+    tables = []
+    for folder in folders:
+        with open(os.path.join(folder, "metrics.json")) as f:
+            tables.append(pooled(json.load(f), engine, frames))
+    names = [os.path.basename(os.path.normpath(f)) for f in folders]
+    models = sorted(tables[0], key=lambda m: tables[0][m][0])
+    best = [(min(t[m][0] for m in t), max(t[m][1] for m in t if t[m][1] is not None)) for t in tables]
+    print("| model | " + " | ".join(f"{n} RMSE | {n} SSIM" for n in names) + " |")
+    print("|---|" + "---|---|" * len(names))
+    for model in models:
+        cells = []
+        for t, (r_best, s_best) in zip(tables, best):
+            rmse, ssim = t.get(model, (None, None))
+            cells.append("-" if rmse is None else (f"**{rmse:.4f}**" if rmse == r_best else f"{rmse:.4f}"))
+            cells.append("-" if ssim is None else (f"**{ssim:.3f}**" if ssim == s_best else f"{ssim:.3f}"))
+        print(f"| {model} | " + " | ".join(cells) + " |")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("reports", nargs="+", help="oss-compare --fit output folders")
     ap.add_argument("--frames", default="21,61", help="held-out frames to pool (default the demo's back-lit 21, 61)")
     ap.add_argument("--engine", default="eevee")
+    ap.add_argument("--markdown", action="store_true", help="one table of every report's rows, in Markdown")
     args = ap.parse_args(argv)
     frames = {int(f) for f in args.frames.split(",")}
+    if args.markdown:
+        return markdown(args.reports, args.engine, frames)
     failed = 0
     for folder in args.reports:
         with open(os.path.join(folder, "metrics.json")) as f:
