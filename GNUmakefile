@@ -179,7 +179,7 @@ bench: build
 # The README's picture: the character close up, scene-lit OSS, oss-exact,
 # Principled with subsurface and the ground truth side by side (a few minutes).
 docs-images: build
-	PYTHONPATH=python-addon $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
+	PYTHONPATH=python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) tests/web/test_threejs.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl \
 	  --work $(BUILD_DIR)/docs-threejs --screenshot docs/threejs.png

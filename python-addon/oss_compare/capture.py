@@ -16,10 +16,13 @@ of 16 scene units, 4.8e-7 for unit vectors), in every engine and version.
 Emission stays positive (Cycles skips negative emission).
 """
 
+import io
 import json
 import math
 import os
 import zipfile
+
+from . import files
 
 try:
     import bpy  # Blender side; load() is bpy-free (the driver reads the files)
@@ -278,11 +281,10 @@ def capture(scene, objects, lights, path, folder, frame, region_spheres=(), regi
         kw = oss_lights.light_kwargs(obj)
         meta["key_light"] = {"name": obj.name, "position": kw["position"], "color": kw["color"],
                              "power": kw["power"], "L_per_W": per_w, "L": kw["power"] * per_w}
-    tmp = os.path.join(os.path.dirname(path), f".{os.path.basename(path)}.tmp-{os.getpid()}")
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, P=P, N=N, T=T, V=V, thickness=thickness, visibility=vis, index=index,
-                            region=region, meta=np.array(json.dumps(meta)))
-    os.replace(tmp, path)
+    npz = io.BytesIO()
+    np.savez_compressed(npz, P=P, N=N, T=T, V=V, thickness=thickness, visibility=vis, index=index,
+                        region=region, meta=np.array(json.dumps(meta)))
+    files.write(path, npz.getvalue())
     return {"pixels": int(len(index)), "visible": float(vis.mean()) if vis.size else 0.0}
 
 

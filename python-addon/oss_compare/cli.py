@@ -40,6 +40,7 @@ import subprocess
 import sys
 import time
 
+from . import files
 from . import job as jobs
 from . import options
 
@@ -55,9 +56,9 @@ SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
 DEFAULT_RETRIES = 2  # --retries: attempts on other Dask workers after the first
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
-# Temporaries: '.NAME.tmp-PID' (and '.NAME.tmp-PIDEXT' from the report), never
-# ending in '.exr', so that nothing that lists exr/*.exr can take one for an
-# image; 'NAME.tmpPID.EXT' is the form of earlier versions. The plan of a
+# Temporaries: '.NAME.tmp-PID' (files.staged_name), never ending in '.exr', so
+# that nothing that lists exr/*.exr can take one for an image; '.NAME.tmp-PIDEXT'
+# and 'NAME.tmpPID.EXT' are the forms of earlier versions. The plan of a
 # Blender worker: '.plan-PID-N.json' in the output folder.
 STALE = (re.compile(r"^\..+\.tmp-(\d+)(\.\w+)?$"), re.compile(r"^.+\.tmp(\d+)\.\w+$"),
          re.compile(r"^\.plan-(\d+)-\d+\.json$"))
@@ -216,23 +217,13 @@ def bake_line(rec):
             f"{rec['seconds']:.3f} s, {stats}")
 
 
-def _pid_alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
-
-
 def clean_stale(out):
     """Removes the temporaries and plans that runs killed before they could
     rename or delete them left in the output folder; those of a live process
     (a concurrent run) are kept. Returns the paths removed."""
     removed = []
     for path, pid in list(temporaries(out)):
-        if pid != os.getpid() and not _pid_alive(pid):
+        if pid != os.getpid() and not files.pid_alive(pid):
             with contextlib.suppress(FileNotFoundError):
                 os.remove(path)
                 removed.append(path)
@@ -475,6 +466,9 @@ def main(argv=None):
         return 2
     try:
         return _run(job, args)
+    except files.FileTooLarge as exc:  # timings.jsonl over the metadata limit
+        print(f"oss-compare: error: {exc}", file=sys.stderr)
+        return 2
     except OSError as exc:  # a full disk, a folder removed under the run: one line; timings.jsonl is only appended to
         where = f"'{exc.filename}'" if exc.filename else f"in '{job.out}'"
         print(f"oss-compare: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)

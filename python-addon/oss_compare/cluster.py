@@ -63,6 +63,7 @@ import time
 import uuid
 
 from . import cli
+from . import files
 from . import job as jobs
 
 import distributed  # noqa: E402  (python3-distributed; cli imports this module only with --scheduler)
@@ -589,25 +590,19 @@ class ClusterRun:
         return {"tasks": n, "dispatch_s": sum(dispatch) / n, "return_s": sum(back) / n,
                 "task_s": sum(e - st for _, st, e, _, _ in self.timeline) / n}
 
-    def _write_back(self, files):
-        """The images of a --scratch task, written into --out atomically
-        (halves before their mean: a complete mean has its halves)."""
+    def _write_back(self, sent):
+        """The images of a --scratch task, written into --out through the
+        core's writer, all or nothing (halves before their mean: a complete
+        mean has its halves)."""
         out = os.path.realpath(self.job.out)
-        for rel, data in files:
+        pairs = []
+        for rel, data in sent:
             path = os.path.realpath(os.path.join(out, rel))
             if not path.startswith(out + os.sep):
                 raise RuntimeError(f"a worker sent a file outside the output folder: {rel}")
-            folder, name = os.path.split(path)
-            os.makedirs(folder, exist_ok=True)
-            tmp = os.path.join(folder, f".{name}.tmp-{os.getpid()}")
-            try:
-                with open(tmp, "wb") as f:
-                    f.write(data)
-                os.replace(tmp, path)
-            except BaseException:
-                with contextlib.suppress(OSError):
-                    os.remove(tmp)
-                raise
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            pairs.append((path, data))
+        files.write_set(pairs)
 
     def cancel(self, timeout=30.0):
         """Cancels every task of the run and waits until each execution that

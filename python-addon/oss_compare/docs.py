@@ -4,15 +4,18 @@ subsurface and the path-traced ground truth, and this writes the labelled
 side-by-side sheet of one frame, docs/scene_lit_character.png, from the
 report's display PNGs (each tile at its rendered size, no resampling).
 
-    PYTHONPATH=python-addon /usr/bin/python3 -m oss_compare.docs \\
+    PYTHONPATH=python-addon:build/plugin /usr/bin/python3 -m oss_compare.docs \\
         [--oss-compare build/bin/oss-compare] [--out out/docs] [--png docs/scene_lit_character.png]
 """
 
 import argparse
+import io
 import json
 import os
 import subprocess
 import sys
+
+from . import files
 
 MODELS = ("oss", "oss-exact", "principled-sss", "groundtruth")
 LABELS = {"oss": "OSS, scene-lit ({engine})", "oss-exact": "OSS exact, the paper's form ({engine})",
@@ -70,10 +73,10 @@ def write_grid(rows, caption, path, min_tile=0):
                      va="bottom", fontsize=9)
     fig.text(0.5, 4 / height, caption, ha="center", va="bottom", fontsize=8, color="#333333", linespacing=1.2)
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    tmp = f"{path}.tmp{os.getpid()}.png"
-    fig.savefig(tmp, dpi=dpi, facecolor="white")
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=dpi, facecolor="white")
     plt.close(fig)
-    os.replace(tmp, path)
+    files.write(path, png.getvalue())
 
 
 FIT_LABELS = {"oss": "OSS, unfitted", "oss-fitted": "OSS, fitted", "oss-exact-fitted": "OSS exact, fitted",

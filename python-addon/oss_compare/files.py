@@ -1,7 +1,12 @@
-"""The files and folders oss-compare and oss-fit read and write, checked
-before use: bounded reads (a size limit, with a one-line message naming the
-file and the limit, so that an endless file such as /dev/zero or a huge one
-is refused instead of read) and folders that must be writable. bpy-free."""
+"""The files and folders oss-compare and oss-fit read and write: bounded
+reads (a size limit, with a one-line message naming the file and the limit,
+so that an endless file such as /dev/zero or a huge one is refused instead of
+read), folders checked to be writable, and every file written through the
+core's one writer (oss.write_file_atomic, core/include/oss/output_files.h):
+a regular file replaced atomically, a symlink written through, a character
+device or FIFO written into, a socket or block device refused, a new file's
+mode from the umask, and a failed write an OSError with the real errno that
+keeps the earlier file. bpy-free."""
 
 import os
 import tempfile
@@ -66,3 +71,56 @@ def check_folder(path, what):
         os.remove(probe)
     except OSError as exc:
         raise ValueError(f"{what} '{path}' cannot be written: {exc.strerror or exc}") from None
+
+
+def write(path, data):
+    """data (bytes, or str as UTF-8) at path, through the core's writer;
+    OSError (errno and filename set) keeps the earlier file."""
+    from oss_material.native import load  # the add-on's guarded import of the native module
+    load().write_file_atomic(path, data)
+
+
+def write_set(pairs):
+    """[(path, data), ...] all or nothing (oss.write_file_set: renamed in
+    this order; a failure leaves every earlier file as it was)."""
+    from oss_material.native import load
+    load().write_file_set(list(pairs))
+
+
+def staged_name(path):
+    """'.NAME.tmp-PID' beside path: hidden, never ending in an image's
+    extension, and removed by a rerun after a killed run (cli.STALE)."""
+    folder, name = os.path.split(path)
+    return os.path.join(folder, f".{name}.tmp-{os.getpid()}")
+
+
+def publish(path, make):
+    """A file that another library writes to a path of its own (OpenImageIO,
+    Blender's render): make(tmp) writes it at staged_name(path), whose bytes
+    then go through write(). The temporary is removed whatever happens; a
+    make() that writes nothing is a RuntimeError naming path."""
+    tmp = staged_name(path)
+    try:
+        make(tmp)
+        try:
+            with open(tmp, "rb") as f:
+                data = f.read()
+        except FileNotFoundError:
+            raise RuntimeError(f"nothing was written for '{path}'") from None
+        write(path, data)
+    finally:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+
+
+def pid_alive(pid):
+    """Whether the process pid runs (someone else's counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True

@@ -1,8 +1,10 @@
-"""The report's matplotlib figures (Agg, PNG, written under a temporary name
-and renamed): the frame time per model, the labelled sheet of a frame, and
+"""The report's matplotlib figures (Agg, PNG, through the core's writer:
+oss_compare.files): the frame time per model, the labelled sheet of a frame, and
 fidelity against cost per engine. bpy-free."""
 
-from .images import atomic
+import io
+
+from . import files
 
 ENGINE_NAMES = {"eevee": "EEVEE", "cycles": "Cycles"}
 
@@ -15,8 +17,10 @@ def _pyplot():
 
 
 def _save(fig, path, dpi):
-    atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi))
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=dpi)
     _pyplot().close(fig)
+    files.write(path, png.getvalue())
 
 
 def frame_time(job, rows, path):

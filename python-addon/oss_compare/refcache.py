@@ -14,7 +14,11 @@ A restore verifies every byte it copies against entry.json; an entry that
 fails (a truncated or changed file, an entry.json that is not JSON, too
 large or of the wrong shape, an entry of an earlier version without
 checksums) is discarded (BrokenEntry says why) and the reference rendered
-again. Entries are written under a temporary name and renamed. bpy-free.
+again. An entry is written as a folder KEY.tmp-PID (entry.json through the
+core's writer, oss_compare.files), renamed when complete; one left by a store
+that was killed (its process gone) is removed, with a printed line, by the
+next store or restore of the cache. A restore writes the verified files into
+place through the core's writer, all or nothing. bpy-free.
 """
 
 import hashlib
@@ -40,6 +44,8 @@ META = "entry.json"
 # An entry's files; a restore renames them into place in this order, the reference last.
 FILES = ("halves/a.exr", "halves/b.exr", "reference.exr")
 _SHA256 = re.compile(r"[0-9a-f]{64}")
+# The folder of a store in progress: KEY.tmp-PID (KEY: key()'s 32 hex digits).
+_STORING = re.compile(r"([0-9a-f]{32})\.tmp-(\d+)")
 _blender_versions = {}
 
 
@@ -163,12 +169,12 @@ def _read_meta(entry, frame):
     return meta
 
 
-def _copy(src, dst, limit=None):
-    """Copies src to dst (at most limit + 1 bytes when limit is given);
+def _copy(src, dst):
+    """Copies src to dst (a new file in a store's own KEY.tmp-PID folder);
     returns the size and SHA-256 of the bytes copied."""
     h, n = hashlib.sha256(), 0
     with open(src, "rb") as fin, open(dst, "wb") as fout:
-        while limit is None or n <= limit:
+        while True:
             block = fin.read(1 << 20)
             if not block:
                 break
@@ -191,33 +197,52 @@ def _discard(entry):
 
 
 def _restore_files(entry, meta, targets):
-    """Copies the entry's files to temporaries beside their targets, each
-    verified against its size and SHA-256, then renames them into place
+    """Reads the entry's files, each verified against its size and SHA-256,
+    and writes them into place through the core's writer, all or nothing
     (halves first, the reference last). BrokenEntry if one fails, OSError
     if a target cannot be written; no target is touched then."""
-    tmps = []
-    try:
-        for name, dst in zip(FILES, targets):
-            src, want = os.path.join(entry, name), meta["files"][name]
-            try:
-                size = os.stat(src).st_size
-            except OSError as exc:
-                raise BrokenEntry(f"{name} cannot be read: {exc.strerror or exc}") from None
+    verified = []
+    for name, dst in zip(FILES, targets):
+        src, want = os.path.join(entry, name), meta["files"][name]
+        try:
+            size = os.stat(src).st_size
             if size != want["size"]:
                 raise BrokenEntry(f"{name} is {size} bytes, expected {want['size']} (truncated or changed)")
-            os.makedirs(os.path.dirname(dst), exist_ok=True)
-            tmps.append(os.path.join(os.path.dirname(dst), f".{os.path.basename(dst)}.tmp-{os.getpid()}"))
-            if _copy(src, tmps[-1], want["size"]) != (want["size"], want["sha256"]):
-                raise BrokenEntry(f"{name} does not match its SHA-256 (changed)")
-        for tmp, dst in zip(tmps, targets):
-            os.replace(tmp, dst)
-        tmps = []
-    finally:
-        for tmp in tmps:
-            try:
-                os.remove(tmp)
-            except OSError:
-                pass
+            data = files.read_bounded(src, want["size"], "cached file")
+        except files.FileTooLarge:
+            raise BrokenEntry(f"{name} is over {want['size']} bytes, expected {want['size']} (changed)") from None
+        except OSError as exc:
+            raise BrokenEntry(f"{name} cannot be read: {exc.strerror or exc}") from None
+        if len(data) != want["size"] or hashlib.sha256(data).hexdigest() != want["sha256"]:
+            raise BrokenEntry(f"{name} does not match its SHA-256 (changed)")
+        verified.append((dst, data))
+    for dst, _ in verified:
+        os.makedirs(os.path.dirname(dst), exist_ok=True)
+    files.write_set(verified)
+
+
+def clean_stale(base):
+    """Removes the KEY.tmp-PID folders that stores killed before their
+    rename left in the cache (their process gone; those of a live process,
+    a concurrent run's store, are kept), each with a printed line. Returns
+    the paths removed."""
+    removed = []
+    try:
+        names = sorted(os.listdir(base))
+    except OSError:
+        return removed
+    for name in names:
+        m = _STORING.fullmatch(name)
+        pid = int(m.group(2)) if m else None
+        if pid is None or pid == os.getpid() or files.pid_alive(pid):
+            continue
+        path = os.path.join(base, name)
+        problem = _discard(path)
+        print("oss-compare: reference cache: " + (f"'{path}' remains{problem}" if problem else f"removed '{path}'")
+              + f", the unfinished entry of a store that was killed (pid {pid})", flush=True)
+        if not problem:
+            removed.append(path)
+    return removed
 
 
 def restore(base, k, frame, path, halves, log_path):
@@ -227,6 +252,7 @@ def restore(base, k, frame, path, halves, log_path):
     the entry discarded, if it fails verification."""
     if k is None or base is None:
         return False
+    clean_stale(base)
     entry = os.path.join(base, k)
     if not os.path.lexists(entry):
         return False
@@ -247,6 +273,7 @@ def store(base, k, path, halves, rec):
     be written (a full disk): that is not an error of the run."""
     if k is None or base is None or not all(os.path.isfile(p) for p in (path, *halves)):
         return False
+    clean_stale(base)
     entry = os.path.join(base, k)
     if os.path.isfile(os.path.join(entry, META)):
         return True
@@ -259,8 +286,7 @@ def store(base, k, path, halves, rec):
             sums[name] = {"size": size, "sha256": digest}
         meta = {"format": FORMAT, "version": FORMAT_VERSION, "files": sums,
                 "timing": {k2: v for k2, v in rec.items() if k2 != "cached"}}
-        with open(os.path.join(tmp, META), "w") as f:
-            json.dump(meta, f, indent=1)
+        files.write(os.path.join(tmp, META), json.dumps(meta, indent=1))
         if os.path.lexists(entry):
             _discard(entry)  # an entry of an earlier format, or a broken one
         os.replace(tmp, entry)

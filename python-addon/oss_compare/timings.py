@@ -7,13 +7,18 @@ import json
 import os
 import statistics
 
+from . import files
+
 
 def log(job):
-    """The records of the run's timings.jsonl, oldest first ([] without one)."""
+    """The records of the run's timings.jsonl, oldest first ([] without one),
+    read as other metadata is (files.read_bounded, files.METADATA_LIMIT:
+    files.FileTooLarge names the file and the limit)."""
     path = os.path.join(job.out, "timings.jsonl")
     if not os.path.exists(path):
         return []
-    return [json.loads(line) for line in open(path) if line.strip()]
+    text = files.read_bounded(path, files.METADATA_LIMIT, "timings log").decode()
+    return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
 def setup_record(job):

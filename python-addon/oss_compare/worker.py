@@ -1,7 +1,8 @@
 """The Blender side of oss-compare: builds the scene once and renders a list
-of (engine, model, frame) images, each to a temporary file renamed when
-complete. Protocol on stdout, one line each: `OSS_BAKE {...}` per mesh when
-the thickness is baked (or kept), before the first image; `OSS_START {...}`
+of (engine, model, frame) images, each to a temporary file whose bytes go
+through the core's writer when complete (oss_compare.files.publish).
+Protocol on stdout, one line each: `OSS_BAKE {...}` per mesh when the
+thickness is baked (or kept), before the first image; `OSS_START {...}`
 before an image and `OSS_IMAGE {...}` after it (seconds, peak memory, status).
 
   blender -b --factory-startup --python-exit-code 1 --python worker.py -- PLAN.json
@@ -56,12 +57,6 @@ def _watchdog():
         if os.getppid() != int(parent):
             os._exit(137)
         threading.Thread(target=watch_pid, daemon=True, name="oss-watch-pid").start()
-
-
-def _tmp_name(path):
-    """'.NAME.tmp-PID' beside path: never ends in .exr (cli.clean_stale removes it after a killed run)."""
-    folder, name = os.path.split(path)
-    return os.path.join(folder, f".{name}.tmp-{os.getpid()}")
 
 
 def _peak_rss_mb():
@@ -323,16 +318,23 @@ def reference_problems(scene):
 
 
 def _render(scene, path):
-    tmp = _tmp_name(path)  # use_file_extension False: Blender writes the file format of image_settings
-    scene.render.filepath = tmp
-    scene.render.use_file_extension = False
-    t0 = time.perf_counter()
-    bpy.ops.render.render(write_still=True)
-    seconds = time.perf_counter() - t0
-    if not os.path.exists(tmp):
-        raise RuntimeError(f"Blender wrote no image for {path}")
-    os.replace(tmp, path)
-    return seconds
+    """Renders the image at path: Blender writes it to the staged temporary
+    '.NAME.tmp-PID' (use_file_extension off: the file format of
+    image_settings; never ending in .exr, and removed by cli.clean_stale
+    after a killed run), whose bytes go through the core's writer."""
+    from oss_compare import files
+    seconds = []
+
+    def render(tmp):
+        scene.render.filepath = tmp
+        scene.render.use_file_extension = False
+        t0 = time.perf_counter()
+        bpy.ops.render.render(write_still=True)
+        seconds.append(time.perf_counter() - t0)
+        if not os.path.exists(tmp):
+            raise RuntimeError(f"Blender wrote no image for {path}")
+    files.publish(path, render)
+    return seconds[0]
 
 
 def _render_groundtruth(scene, path, samples):
@@ -340,6 +342,7 @@ def _render_groundtruth(scene, path, samples):
     beside it so that the report can measure the residual noise."""
     import numpy as np
     import OpenImageIO as oiio
+    from oss_compare import files
     from oss_compare.job import halves_paths
     problems = reference_problems(scene)
     if problems:
@@ -358,12 +361,11 @@ def _render_groundtruth(scene, path, samples):
     spec.attribute("compression", "zip")
     buf = oiio.ImageBuf(spec)
     buf.set_pixels(oiio.ROI(), mean.astype(np.float32))
-    tmp = _tmp_name(path)
-    if not buf.write(tmp, fileformat="openexr"):
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise RuntimeError(f"cannot write {path}: {buf.geterror()}")
-    os.replace(tmp, path)
+
+    def write(tmp):
+        if not buf.write(tmp, fileformat="openexr"):
+            raise RuntimeError(f"cannot write {path}: {buf.geterror()}")
+    files.publish(path, write)
     return seconds
 
 

@@ -89,6 +89,10 @@ BUILTIN_NAMES = frozenset(("position", "normal", "id", "material_index", "sharp_
 TRANSFER_TAG = "oss_thickness_transfer"
 BAKED_NODE = "OSS baked thickness"
 TRANSFER_GROUP = "OSS Thickness Transfer"
+# The mesh's record of the attributes bakes wrote (an ID property group of
+# their names), by which a later bake knows an attribute of that name is its
+# own to replace (check_attribute).
+BAKED_TAG = "oss_thickness_attributes"
 
 
 @dataclass(frozen=True)
@@ -128,6 +132,36 @@ def _check_options(native, cone_angle, rays, attribute, seed):
         raise OssError(f"attribute '{attribute}' is one of Blender's built-in attributes: pick another name")
     if len(attribute.encode("utf-8")) > MAX_NAME_BYTES:
         raise OssError(f"attribute '{attribute}' is too long: expected at most {MAX_NAME_BYTES} bytes")
+
+
+def _bake_wrote(mesh, attr):
+    """Whether the attribute `attr` is one a bake wrote: a FLOAT_COLOR point
+    attribute in the mesh's record (BAKED_TAG), or a float attribute of the
+    default name (bakes before the record)."""
+    if attr.name in mesh.get(BAKED_TAG, {}):
+        return (attr.data_type, attr.domain) == ("FLOAT_COLOR", "POINT")
+    return attr.name == DEFAULT_ATTRIBUTE and attr.data_type in ("FLOAT", "FLOAT_COLOR")
+
+
+def check_attribute(obj, attribute):
+    """Raises OssError (one line) when something a bake must not replace
+    holds the name `attribute` on mesh object `obj`: a UV map, a vertex
+    group, or an attribute no bake wrote (Blender would name the new
+    attribute 'NAME.001', or the bake would replace the user's data). An
+    attribute a bake wrote is replaced."""
+    mesh = obj.data
+    holder = None
+    if mesh.uv_layers.get(attribute) is not None:
+        holder = f"a UV map of mesh '{mesh.name}'"
+    elif obj.vertex_groups.get(attribute) is not None:
+        holder = f"a vertex group of '{obj.name}'"
+    else:
+        attr = mesh.attributes.get(attribute)
+        if attr is not None and not _bake_wrote(mesh, attr):
+            holder = f"a {attr.data_type} {attr.domain.lower()} attribute of mesh '{mesh.name}' that no bake wrote"
+    if holder is not None:
+        raise OssError(f"attribute '{attribute}' is the name of {holder}: pick another name (the bake replaces "
+                       f"only attributes it wrote)")
 
 
 def _check_object(obj):
@@ -267,9 +301,18 @@ def _write_attribute(mesh, name, thickness):
             attributes.remove(attributes[temp])
             raise OssError(f"attribute '{name}' is one of Blender's built-in attributes: pick another name") from None
     # Removing a layer may move the others: look the new one up again.
+    others = {a.name for a in attributes} - {temp}
     attributes[temp].name = name
+    got = next((a.name for a in attributes if a.name not in others), name)
+    if got != name:  # Blender made the name unique: something check_attribute does not know holds it
+        attributes.remove(attributes[got])
+        raise OssError(f"attribute '{name}' is taken on mesh '{mesh.name}' (Blender named the new attribute "
+                       f"'{got}'): pick another name")
     if was_active:  # the replaced attribute was the active colour: the new one is
         colors.active_color = attributes[name]
+    if BAKED_TAG not in mesh:
+        mesh[BAKED_TAG] = {}
+    mesh[BAKED_TAG][name] = 1
     mesh.update()
 
 
@@ -424,13 +467,15 @@ def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFA
     vertices into the FLOAT_COLOR point attribute `attribute` (t, t, t, 1),
     t in scene units, of the surface that renders (see the module's
     docstring for where the values go). Returns a ThicknessResult. Raises
-    OssError (one line) for a non-mesh, a mesh without faces, or options out
-    of range; the user's modifiers are always restored and an existing
-    attribute is replaced only after the bake succeeded."""
+    OssError (one line) for a non-mesh, a mesh without faces, options out
+    of range, or a name that something other than a bake holds
+    (check_attribute); the user's modifiers are always restored and an
+    attribute a bake wrote is replaced only after the bake succeeded."""
     start = time.perf_counter()
     native = load()
     _check_object(obj)
     _check_options(native, cone_angle, rays, attribute, seed)
+    check_attribute(obj, attribute)
     if depsgraph is None:
         depsgraph = bpy.context.evaluated_depsgraph_get()
     with _render_stack(obj, depsgraph, use_render_levels):
@@ -475,6 +520,9 @@ class OSS_OT_bake_thickness(bpy.types.Operator):
             objects = [context.active_object]  # a non-mesh active object gets its clear error
         if not objects:
             raise OssError("no mesh selected: select the meshes to bake (or make one active)")
+        for o in objects:  # every name checked before any mesh is written
+            if o.type == "MESH":
+                check_attribute(o, self.attribute)
         depsgraph = context.evaluated_depsgraph_get()
         results = [bake_thickness(o, depsgraph, cone_angle=self.cone_angle, rays=self.rays,
                                   attribute=self.attribute) for o in objects]

@@ -29,15 +29,21 @@ add_test(NAME batch.hardening_cache
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening_cache.py)
 add_test(NAME batch.hardening_inputs
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening_inputs.py)
+# Issue 25, class 1: every file oss-compare writes goes through the core's
+# writer (oss.write_file_atomic): a report's text and PNGs through a symlink,
+# into a FIFO and private null and full devices, a failed write (a file size
+# limit) keeping the earlier file; no other writer in oss_compare.
+add_test(NAME batch.writer
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_writer_compare.py)
 # The job reads the core's model list and OCIO config from the native module.
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck batch.hardening_cache
-                     batch.hardening_inputs PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
+                     batch.hardening_inputs batch.writer PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
 set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIMEOUT 600)
 # The tiers (docs/development.md, "Test tiers"): no renderer and seconds each is
 # unit; batch.hardening_cache runs no render either, but over a minute of
 # oss-compare runs (67 s alone on 2 cores), so it is integration.
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck
-                     batch.hardening_inputs PROPERTIES LABELS unit)
+                     batch.hardening_inputs batch.writer PROPERTIES LABELS unit)
 set_tests_properties(batch.hardening_cache PROPERTIES LABELS integration)
 # Every CTest test has exactly one tier label: the build folder's own list
 # (ctest -N --show-only=json-v1), read by pure Python.

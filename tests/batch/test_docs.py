@@ -76,3 +76,22 @@ def test_every_picture_in_docs_is_shown_by_a_page():
     pictures = {os.path.join("docs", f) for f in os.listdir(os.path.join(ROOT, "docs")) if f.endswith(".png")}
     assert os.path.join("docs", "scene_lit_character.png") in shown  # this sheet, make docs-images'
     assert not pictures - shown, f"pictures no page shows: {sorted(pictures - shown)}"
+
+
+def test_glsl_md_sends_many_materials_to_library_and_names_the_snippet_guards():
+    """docs/glsl.md (issue 25, class 7): its --name row says --library is the
+    way for many materials (it said 'several materials can share one
+    shader'), and 'Snippets in one shader' names each guard the generator
+    writes at the top of a snippet (oss.generate_glsl, named and unnamed)."""
+    import oss
+    text = _read(os.path.join("docs", "glsl.md"))
+    row = next(line for line in text.splitlines() if line.startswith("| `--name NAME` |"))
+    assert "`--library`" in row and "several materials can share one shader" not in row, row
+    section = text.split("### Snippets in one shader\n", 1)[1].split("\n## ", 1)[0]
+    for name, own in (("", "OSS_SNIPPET_UNNAMED"), ("a", "OSS_SNIPPET_a")):
+        frag = oss.generate_glsl("oss", oss.Material("skin1"), snippet=True, name=name)["fragment"]
+        assert re.findall(r"^#define (OSS_SNIPPET_\w+)", frag, re.M) == ["OSS_SNIPPET_SHARED", own]
+        assert len(re.findall(r"^#error ", frag, re.M)) == 2
+    for needed in ("`OSS_SNIPPET_SHARED`", "`OSS_SNIPPET_<id>`", "`OSS_SNIPPET_UNNAMED`", "`#error`", "`--library`",
+                   "target", "precision", "lighting"):
+        assert needed in section, needed

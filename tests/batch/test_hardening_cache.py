@@ -5,7 +5,8 @@ fails (a truncated or changed file, metadata that is not JSON, is [] or of
 the wrong shape, is too large, or an entry of the earlier format without
 checksums) is discarded with one printed line and rendered again, never a
 traceback; a cache folder that cannot be used is a one-line error, exit 2,
-before any render."""
+before any render; the KEY.tmp-PID folder of a store that was killed is
+removed, with a printed line, by the next store or restore."""
 
 import json
 import os
@@ -180,3 +181,55 @@ def test_a_cache_without_groundtruth_says_so(tmp_path):
             "16x9", "--no-report", "--blender", fake_blender(str(tmp_path)), "--out", str(tmp_path / "a"),
             "--reference-cache", str(tmp_path / "cache"))
     assert p.returncode == 0 and "the job renders no groundtruth, so nothing is cached" in p.stdout, p.stderr
+
+
+# ----------------------------------------------------------------------------
+# The folder of a store that was killed: KEY.tmp-PID
+
+def _dead_pid():
+    """The pid of a process that has ended (and been reaped)."""
+    import subprocess
+    import sys
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def _unfinished(cache, key, pid):
+    folder = os.path.join(cache, f"{key}.tmp-{pid}")
+    os.makedirs(os.path.join(folder, "halves"))
+    open(os.path.join(folder, "halves", "a.exr"), "wb").write(b"half of a copy")
+    return folder
+
+
+@pytest.mark.parametrize("step", ["store", "restore"])
+def test_a_killed_stores_folder_is_removed_by_the_next_store_or_restore(tmp_path, capsys, step):
+    from oss_compare import refcache
+    cache, dead = str(tmp_path / "cache"), _dead_pid()
+    os.mkdir(cache)
+    stale = _unfinished(cache, "a" * 32, dead)
+    live = _unfinished(cache, "b" * 32, os.getppid())  # a concurrent run's store: its process lives
+    other = _unfinished(cache, "c" * 31, dead)  # not the name of a key: not the cache's
+    images = [str(tmp_path / n) for n in ("reference.exr", "a.exr", "b.exr")]
+    for path in images:
+        open(path, "wb").write(b"pixels")
+    timing = {"engine": "cycles", "model": "groundtruth", "frame": 1, "seconds": 0.5}
+    if step == "store":
+        assert refcache.store(cache, "d" * 32, images[0], images[1:], timing)
+    else:
+        assert not refcache.restore(cache, "d" * 32, 1, images[0], images[1:], str(tmp_path / "timings.jsonl"))
+    assert not os.path.lexists(stale) and os.path.isdir(live) and os.path.isdir(other)
+    assert capsys.readouterr().out == (f"oss-compare: reference cache: removed '{stale}', the unfinished entry of "
+                                       f"a store that was killed (pid {dead})\n")
+
+
+def test_a_run_removes_a_killed_stores_folder(tmp_path):
+    folder, cache = str(tmp_path), str(tmp_path / "cache")
+    os.mkdir(cache)
+    dead = _dead_pid()
+    stale = _unfinished(cache, "e" * 32, dead)
+    p = compare(folder, "a", cache)
+    assert p.returncode == 0 and f"removed '{stale}', the unfinished entry of a store that was killed (pid {dead})" \
+        in p.stdout, p.stdout + p.stderr
+    assert not os.path.lexists(stale)
+    assert_verified(the_entry(cache))

@@ -195,3 +195,32 @@ def test_a_preset_file_over_the_limit_is_one_line(tmp_path):
         f.truncate(65 << 20)
     p = run("cli", "--models", "oss", "--preset-file", str(big), "--out", str(tmp_path / "cmp"))
     assert one_line_error(p, "oss-compare", str(big)), (p.returncode, p.stderr)
+
+
+def _big_timings_log(out):
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, "timings.jsonl")
+    with open(path, "wb") as f:
+        f.truncate(65 << 20)  # sparse: 65 MiB of NUL bytes
+    return path
+
+
+def test_a_timings_log_over_the_limit_is_refused(tmp_path):
+    """timings.jsonl is read as other metadata is (files.read_bounded, 64 MiB);
+    it used to be read whole (here: one line of NUL bytes, a JSON traceback)."""
+    import types
+    from oss_compare import files, timings
+    path = _big_timings_log(str(tmp_path / "cmp"))
+    with pytest.raises(files.FileTooLarge, match=f"^timings log '{path}' is larger than 64 MiB: expected at most "
+                                                 f"64 MiB$"):
+        timings.log(types.SimpleNamespace(out=str(tmp_path / "cmp")))
+
+
+def test_a_timings_log_over_the_limit_is_one_line(tmp_path):
+    """oss-compare renders (a stand-in Blender), then reads its log: one line, exit 2."""
+    out = str(tmp_path / "cmp")
+    path = _big_timings_log(out)
+    p = run("cli", "--scene", "character", "--models", "groundtruth", "--engines", "cycles", "--frames", "1",
+            "--resolution", "16x9", "--groundtruth-samples", "2", "--no-report", "--blender",
+            fake_blender(str(tmp_path)), "--out", out)
+    assert one_line_error(p, "oss-compare", f"timings log '{path}' is larger than 64 MiB"), (p.returncode, p.stderr)

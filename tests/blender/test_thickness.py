@@ -1,8 +1,9 @@
 """The thickness bake inside Blender: world-space thickness of a scaled sphere
 and a thin slab against their analytic values, render subdivision levels
 (and the user's modifiers restored), the attribute and a render that reads
-it, the errors, and a failed bake that keeps the existing attribute. The
-bake at the evaluated surface: a mesh without modifiers baked as itself; a
+it, the errors, a failed bake that keeps the existing attribute, and a name
+that a UV map, a vertex group or another attribute holds, refused. The bake
+at the evaluated surface: a mesh without modifiers baked as itself; a
 solidified shell whose renders (Cycles, EEVEE, and a saved .blend rendered
 without the add-on) read its thickness; a subdivided low-poly blob against
 brute-force ray casts; the transfer modifier kept last and removed when no
@@ -226,6 +227,51 @@ def test_failed_bake_keeps_the_existing_attribute(th):
         assert "built-in" in _one_line_error(th, sphere, attribute=name)
     assert sorted(a.name for a in sphere.data.attributes) == names
     assert np.array_equal(_values(sphere), before)
+
+
+def test_a_name_that_a_bake_did_not_write_is_refused(th):
+    """Where a UV map holds the name, Blender names the new attribute
+    'UVMap.001' (and the bake reported success): a name held by a UV map, a
+    vertex group or an attribute no bake wrote is refused in one line,
+    nothing touched; an attribute a bake wrote is replaced. The operator
+    checks every selected mesh before it bakes any."""
+    sphere = _uv_sphere("Sphere", 1.0, 16, 8)
+    mesh = sphere.data
+    mesh.name = "Ball"
+    sphere.vertex_groups.new(name="Group")
+    mesh.attributes.new("Paint", "FLOAT_COLOR", "POINT")
+    mesh.attributes.new("Weights", "FLOAT", "POINT")
+    names, uvs = sorted(a.name for a in mesh.attributes), [u.name for u in mesh.uv_layers]
+    assert uvs == ["UVMap"]
+    assert _one_line_error(th, sphere, attribute="UVMap") == (
+        "attribute 'UVMap' is the name of a UV map of mesh 'Ball': pick another name (the bake replaces only "
+        "attributes it wrote)")
+    assert "is the name of a vertex group of 'Sphere': " in _one_line_error(th, sphere, attribute="Group")
+    for name, kind in (("Paint", "FLOAT_COLOR"), ("Weights", "FLOAT")):
+        message = _one_line_error(th, sphere, attribute=name)
+        assert f"'{name}' is the name of a {kind} point attribute of mesh 'Ball' that no bake wrote" in message
+    assert sorted(a.name for a in mesh.attributes) == names and [u.name for u in mesh.uv_layers] == uvs
+    # A bake's own attribute: baked again, replaced.
+    th.bake_thickness(sphere, rays=4, attribute="T", seed=1)
+    r = th.bake_thickness(sphere, rays=8, attribute="T", seed=2)
+    assert sorted(a.name for a in mesh.attributes) == sorted(names + ["T"])
+    assert _values(sphere, "T")[:, 0].max() == pytest.approx(r.max)
+
+    other = _uv_sphere("Other", 0.5, 16, 8)
+    before = sorted(a.name for a in other.data.attributes)
+    bpy.utils.register_class(th.OSS_OT_bake_thickness)
+    try:
+        for first in (sphere, other):  # whichever the selection lists first
+            bpy.ops.object.select_all(action="DESELECT")
+            sphere.select_set(True)
+            other.select_set(True)
+            bpy.context.view_layer.objects.active = first
+            with pytest.raises(RuntimeError, match="Bake OSS Thickness: attribute 'Group' is the name of a vertex "
+                                                   "group of 'Sphere'"):
+                bpy.ops.oss.bake_thickness(rays=4, attribute="Group")
+            assert sorted(a.name for a in other.data.attributes) == before
+    finally:
+        bpy.utils.unregister_class(th.OSS_OT_bake_thickness)
 
 
 # ------------------------------------------------- the bake at the evaluated surface
