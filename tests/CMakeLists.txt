@@ -16,3 +16,12 @@ if(OSS_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                        LABELS unit)
 endif()
+
+if(OSS_BUILD_PYTHON)
+  # The writer suites again as the user nobody (setpriv), from a private copy.
+  add_test(NAME python.writers_unprivileged
+           COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_writers_unprivileged.py)
+  set_tests_properties(python.writers_unprivileged PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_GLSL=$<TARGET_FILE:oss-glsl>"
+                       TIMEOUT 600 LABELS unit)
+endif()

@@ -1,7 +1,8 @@
 """Export GLSL follows the material's mode: a scene-lit material exports the
 light loop (lights=N), an exact-mode one the single key light shader; the
 unit scale and the OCIO view reach the export; a failed export leaves the
-earlier files intact. And the exact mode's driven key light: a negative or
+earlier files intact; Export GLSL and Save Preset File write into a FIFO or
+a character device and through a symlink, never replacing them. And the exact mode's driven key light: a negative or
 NaN power or a NaN colour renders as 0 (never NaN or negative) in EEVEE and
 Cycles, and Check names the light."""
 
@@ -11,13 +12,18 @@ import os
 import re
 import resource
 import signal
+import stat
 import subprocess
+import sys
 
 import bpy
 import numpy as np
 import pytest
 
 import scene_util as su
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
+from special_files import fifo_with_reader, private_device, symlink_to_file  # noqa: E402  (tests/special_files.py)
 
 MODELS = ["brdf", "bssrdf", "oss"]
 TARGETS = ["gles300", "gles100", "vk450"]
@@ -264,6 +270,40 @@ def test_failed_export_leaves_earlier_files_intact(addon, tmp_path, failure):
         undo()
     after = {name: _read(str(tmp_path / name)) for name in os.listdir(tmp_path) if (tmp_path / name).is_file()}
     assert after == before  # the earlier files, byte for byte, and no temporary or new file
+
+
+# -- the operators' files go through the core's writer (issue 25, class 1) ----------
+
+# Each operator writing one file at path: Export GLSL's snippet is one file.
+OPERATORS = {
+    "export_glsl": (lambda path: bpy.ops.oss.export_glsl(filepath=path, snippet=True), b"node_oss"),
+    "save_preset_file": (lambda path: bpy.ops.oss.save_preset_file(filepath=path), b'"format": "oss-preset"'),
+}
+
+
+@pytest.mark.parametrize("operator", sorted(OPERATORS))
+@pytest.mark.parametrize("kind", ["fifo", "null device", "symlink"])
+def test_the_operators_write_into_what_stands_at_the_path(addon, tmp_path, operator, kind):
+    _assign(addon, model="oss", preset="skin1")
+    run, content = OPERATORS[operator]
+    if kind == "fifo":
+        path = tmp_path / "pipe"
+        received = fifo_with_reader(path)
+    elif kind == "null device":
+        path = private_device(tmp_path, "null", 3)
+    else:
+        path, target = symlink_to_file(tmp_path, "link")
+    assert run(str(path)) == {"FINISHED"}
+    if kind == "fifo":
+        assert content in received() and stat.S_ISFIFO(os.lstat(path).st_mode)
+    elif kind == "null device":
+        assert stat.S_ISCHR(os.lstat(path).st_mode)
+    else:
+        assert path.is_symlink() and os.readlink(path) == os.path.join("real", "link")
+        assert content in target.read_bytes()
+        assert sorted(p.name for p in (tmp_path / "real").iterdir()) == ["link"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == {"fifo": ["pipe"], "null device": ["null"],
+                                                          "symlink": ["link", "real"]}[kind]
 
 
 # -- the exact mode's key light: bad values render as 0 ------------------------------

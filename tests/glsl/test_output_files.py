@@ -9,10 +9,14 @@ import os
 import re
 import stat
 import subprocess
+import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
+from special_files import private_device  # noqa: E402  (tests/special_files.py)
 
 OSS_GLSL = os.environ.get("OSS_GLSL", "oss-glsl")
 
@@ -27,21 +31,6 @@ def snapshot(folder):
 
 def version(path):
     return re.match(r"#version (\d+)", path.read_text()).group(1)
-
-
-def private_device(tmp_path, name, minor):
-    """A character device of our own, the kernel's null (1, 3) or full (1, 7):
-    the same device as /dev/null or /dev/full, but a regression replaces this
-    node, not the system's (an old oss-glsl replaced /dev/null, as root)."""
-    if os.geteuid() != 0:
-        pytest.skip("making a character device needs root; the device test runs as root")
-    dev = tmp_path / name
-    try:
-        os.mknod(dev, 0o666 | stat.S_IFCHR, os.makedev(1, minor))
-        open(dev, "wb").close()
-    except OSError as e:
-        pytest.skip(f"no character device can be made and opened in {tmp_path}: {e}")
-    return dev
 
 
 def test_a_null_device_stays_a_character_device(tmp_path):

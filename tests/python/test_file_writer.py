@@ -13,9 +13,12 @@ import errno
 import os
 import socket
 import stat
-import threading
+import sys
 
 import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
+from special_files import fifo_with_reader, private_device, symlink_to_file  # noqa: E402  (tests/special_files.py)
 
 import oss
 
@@ -39,17 +42,8 @@ FAILURE = {"write_file_atomic": OSError, "write_file_set": OSError, "save_preset
 writers = pytest.mark.parametrize("writer", sorted(WRITERS))
 
 
-def private_device(tmp_path, name, minor):
-    """A character device of our own: the kernel's null (1, 3) or full (1, 7)."""
-    if os.geteuid() != 0:
-        pytest.skip("making a character device needs root; the device tests run as root")
-    dev = tmp_path / name
-    try:
-        os.mknod(dev, 0o666 | stat.S_IFCHR, os.makedev(1, minor))
-        open(dev, "wb").close()
-    except OSError as e:
-        pytest.skip(f"no character device can be made and opened in {tmp_path}: {e}")
-    return dev
+def names(folder):
+    return sorted(p.name for p in folder.iterdir())
 
 
 @writers
@@ -74,31 +68,23 @@ def test_a_full_device_fails_with_its_errno_and_stays(tmp_path, writer):
 @writers
 def test_a_fifo_is_written_into(tmp_path, writer):
     fifo = tmp_path / "pipe"
-    os.mkfifo(fifo)
-    got = []
-    reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()), daemon=True)
-    reader.start()
+    received = fifo_with_reader(fifo)
     WRITERS[writer](fifo, b"through the pipe\n")
-    reader.join(30)
-    assert not reader.is_alive()
+    got = received()
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
     if writer == "save_preset_file":
-        assert got[0].startswith(b'{\n  "format": "oss-preset"')
+        assert got.startswith(b'{\n  "format": "oss-preset"')
     else:
-        assert got == [b"through the pipe\n"]
+        assert got == b"through the pipe\n"
 
 
 @writers
 def test_a_symlink_stays_a_link_and_its_target_is_written(tmp_path, writer):
-    (tmp_path / "real").mkdir()
-    target = tmp_path / "real" / "file"
-    target.write_bytes(b"old")
-    link = tmp_path / "link"
-    link.symlink_to(os.path.join("real", "file"))
+    link, target = symlink_to_file(tmp_path, "file")
     WRITERS[writer](link, b"new")
     assert link.is_symlink() and os.readlink(link) == os.path.join("real", "file")
     assert target.read_bytes() != b"old"
-    assert sorted(p.name for p in (tmp_path / "real").iterdir()) == ["file"]
+    assert names(tmp_path / "real") == ["file"]
 
 
 @writers
@@ -168,3 +154,23 @@ def test_a_set_checks_its_items(tmp_path):
 def test_str_is_written_as_utf8(tmp_path):
     oss.write_file_atomic(tmp_path / "t", "caf\u00e9")  # an os.PathLike path too
     assert (tmp_path / "t").read_bytes() == "caf\u00e9".encode()
+
+
+@writers
+def test_a_folder_without_write_permission_keeps_the_file_and_says_eacces(tmp_path, writer):
+    # Root passes every permission check, so this case runs in the
+    # unprivileged pass (test_writers_unprivileged.py).
+    if os.geteuid() == 0:
+        pytest.skip("root passes permission checks: this case runs in the unprivileged pass")
+    path = tmp_path / "kept"
+    path.write_bytes(b"earlier")
+    os.chmod(tmp_path, 0o555)
+    try:
+        with pytest.raises(FAILURE[writer]) as info:
+            WRITERS[writer](path, b"new")
+    finally:
+        os.chmod(tmp_path, 0o755)
+    if writer != "save_preset_file":
+        assert info.value.errno == errno.EACCES, info.value
+    assert os.strerror(errno.EACCES) in str(info.value)
+    assert path.read_bytes() == b"earlier" and names(tmp_path) == ["kept"]
