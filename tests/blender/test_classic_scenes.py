@@ -100,6 +100,30 @@ def _scale_offset(name, objs):
     return scale, co[i] - scale * src[i]
 
 
+def test_closed_manifolds_as_rendered(built):
+    # The evaluated mesh (after the bunny's subdivision) as the renderer gets
+    # it: every edge of exactly two faces for the bunny and the dragon
+    # (remeshed closed, classic_meshes); the head closed, with at most the
+    # 24 non-manifold edges its hole caps leave (test_classic_meshes).
+    name, objs = built
+    obj = objs["meshes"][0]
+    ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = ev.to_mesh()
+    try:
+        mesh.calc_loop_triangles()
+        tri = np.empty(3 * len(mesh.loop_triangles), dtype=np.int64)
+        mesh.loop_triangles.foreach_get("vertices", tri)
+    finally:
+        ev.to_mesh_clear()
+    t = tri.reshape(-1, 3)
+    key = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    counts = np.unique(key, axis=0, return_counts=True)[1]
+    if name == "head":
+        assert (counts >= 2).all() and (counts > 2).sum() <= 24
+    else:
+        assert (counts == 2).all(), f"{name}: edges of {sorted(set(counts.tolist()))} triangles"
+
+
 def test_smooth_shading(built):
     _, objs = built
     mesh = objs["meshes"][0].data
