@@ -64,7 +64,7 @@ deps:
 	  echo "make deps: web/node_modules up to date"; \
 	fi
 
-# The virtual environment .venv (tools/venv-requirements.txt: iadpython, mitsuba),
+# The virtual environment .venv (tools/venv-requirements.txt: iadpython, mitsuba, ruff),
 # made from Debian's Python with its site packages; remade when the list changes.
 # Without PyPI it is a printed skip of the tests that need it, not a failed make deps.
 	@if [ ! -f .venv/.installed ] || [ tools/venv-requirements.txt -nt .venv/.installed ]; then \
@@ -73,7 +73,7 @@ deps:
 	     .venv/bin/pip install -q --disable-pip-version-check -r tools/venv-requirements.txt; then \
 	    touch .venv/.installed; \
 	  else \
-	    echo "make deps: pip install into .venv failed (no PyPI?): the slab and Mitsuba checks will be skipped"; \
+	    echo "make deps: pip install into .venv failed (no PyPI?): the slab, Mitsuba and lint checks will be skipped"; \
 	  fi; \
 	else \
 	  echo "make deps: .venv up to date"; \

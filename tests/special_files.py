@@ -1,7 +1,8 @@
 """What the writer tests write into (issue 25, class 1): a FIFO with its
 reader, a symlink to a file, and private character devices: the kernel's
-null (1, 3) and full (1, 7) devices as nodes in the test's own folder, never the system's /dev/null (an old writer replaced the node it was
-given, and as root that destroys /dev/null).
+null (1, 3) and full (1, 7) devices as nodes in the test's own folder,
+never the system's /dev/null (an old writer replaced the node it was given,
+and as root that destroys /dev/null).
 
 As root the node is made with mknod. The unprivileged pass
 (tests/python/test_writers_unprivileged.py) cannot make nodes: root makes

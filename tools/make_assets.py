@@ -27,7 +27,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python-addon"))
 
 import oss_material  # noqa: E402
-from oss_material import assets, compat, material as materials, operators, params, thickness  # noqa: E402
+from oss_material import assets, compat, material as materials, operators, thickness  # noqa: E402
 from oss_material.native import load  # noqa: E402
 from oss_material.nodes import group as groups  # noqa: E402
 

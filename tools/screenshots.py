@@ -151,7 +151,7 @@ def panel_shot():
 
 @step
 def node():
-    window, big = STATE["window"], STATE["big"]
+    big = STATE["big"]
     mat = STATE["ball"].active_material
     node = materials.find_node(mat)
     for n in mat.node_tree.nodes:

@@ -155,9 +155,9 @@ def fingerprint():
     the protocol, the materials): the client and every worker must agree."""
     h = hashlib.sha256()
     for top in (cli.HERE, os.path.join(cli.ADDON_DIR, "oss_material")):
-        for folder, dirs, files in os.walk(top):
+        for folder, dirs, names in os.walk(top):
             dirs[:] = sorted(d for d in dirs if d != "__pycache__")
-            for name in sorted(f for f in files if f.endswith(".py")):
+            for name in sorted(f for f in names if f.endswith(".py")):
                 path = os.path.join(folder, name)
                 h.update(os.path.relpath(path, cli.ADDON_DIR).encode() + b"\0")
                 with open(path, "rb") as f:

@@ -98,7 +98,8 @@ def main(argv=None):
         for item in args.free:
             model, _, names = item.partition("=")
             if model not in models or not names:
-                raise fitting.FitError(f"--free '{item}': expected MODEL=NAME,... with MODEL one of {', '.join(models)}")
+                raise fitting.FitError(
+                    f"--free '{item}': expected MODEL=NAME,... with MODEL one of {', '.join(models)}")
             free[model] = [n.strip() for n in names.split(",") if n.strip()]
         if args.max_points < 1:
             raise fitting.FitError(f"--max-points {args.max_points}: expected a count >= 1")

@@ -162,8 +162,9 @@ def exact_arguments(frames):
                            f"it is the same")
     origin = np.asarray(ref["position"], dtype=np.float64)
     moved = [f["P"] + (origin - np.asarray(k["position"], dtype=np.float64)) for f, k in zip(frames, keys)]
-    return dict(P=np.concatenate(moved), **{k: np.concatenate([f[k] for f in frames]) for k in ("N", "T", "V", "target")},
-                mode="exact", light_position=tuple(origin), light_color=tuple(ref["color"]), L=ref["L"])
+    stacked = {k: np.concatenate([f[k] for f in frames]) for k in ("N", "T", "V", "target")}
+    return dict(P=np.concatenate(moved), **stacked, mode="exact", light_position=tuple(origin),
+                light_color=tuple(ref["color"]), L=ref["L"])
 
 
 def arguments(native, mode, frames):

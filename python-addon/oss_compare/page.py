@@ -143,7 +143,8 @@ def _intro(job, setup, noise, noise_object):
              f"<p>{job.resolution[0]}x{job.resolution[1]}, frames {', '.join(map(str, job.frames))}, camera "
              f"{e(job.camera)}; models at {job.samples} samples, ground truth: Cycles path tracing of the exact "
              f"medium at {job.groundtruth_samples} samples. Images: linear EXR in <code>exr/</code>, display PNGs "
-             f"({DISPLAY}, {e(job.view)}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in <code>diff/</code>.</p>"]
+             f"({DISPLAY}, {e(job.view)}) in <code>png/</code>, |image - truth| x {DIFF_GAIN:g} in "
+             "<code>diff/</code>.</p>"]
     if setup:
         parts.append(f"<p>Rendered by {e(setup['blender'])}; reference materials: " +
                      "; ".join(f"{e(k)}: {e(v)}" for k, v in setup["settings"].items()) + ".</p>")

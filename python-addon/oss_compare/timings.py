@@ -82,7 +82,8 @@ def timing_rows(job):
                          "median": statistics.median(t), "min": min(t), "max": max(t),
                          "every30": statistics.mean(every30) if every30 else None,
                          "compile": max(compile_s) if compile_s else None,
-                         "peak_mb": max(r.get("peak_mb", 0.0) for r in recs), "series": [(r["frame"], r["seconds"]) for r in recs]})
+                         "peak_mb": max(r.get("peak_mb", 0.0) for r in recs),
+                         "series": [(r["frame"], r["seconds"]) for r in recs]})
     return rows
 
 
@@ -95,7 +96,8 @@ def timing_text(job):
     for r in rows:
         fmt = lambda v: f"{v:.3f}" if v is not None else "-"
         lines.append(f"{r['model']:{w}s} {r['engine']:7s} {r['frames']:6d} {r['mean']:8.3f} {r['median']:8.3f} "
-                     f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} {r['peak_mb']:8.1f}")
+                     f"{r['min']:7.3f} {r['max']:7.3f} {fmt(r['every30']):>9s} {fmt(r['compile']):>9s} "
+                     f"{r['peak_mb']:8.1f}")
     missing = missing_timings(job)
     if missing:
         lines.append("missing timings (image present, no timing line: rendered by a killed run): "

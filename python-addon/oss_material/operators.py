@@ -14,7 +14,8 @@ from .nodes import group as groups
 # exactly the core's models, oss.MODELS, is tests/python/test_addon_params.py:
 # the menu is made at import, before the native module may be loaded).
 MODEL_ITEMS = [(model, title, groups.DESCRIPTIONS[model]) for model, title in groups.TITLES.items()]
-MODE_ITEMS = [("scene", "Scene Lights", "Every light of the scene, with shadows and the world, in Blender's light loop"),
+MODE_ITEMS = [("scene", "Scene Lights",
+               "Every light of the scene, with shadows and the world, in Blender's light loop"),
               ("exact", "Exact (Key Light)", "The paper's equations to the letter for one key point light, "
                                              "without shadows (for comparisons)")]
 

@@ -500,7 +500,7 @@ def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFA
 
 
 class OSS_OT_bake_thickness(bpy.types.Operator):
-    """Bake the local thickness (scene units, through the body against the normal) of the selected meshes into a colour attribute, for the translucency of the OSS models"""
+    """Bake the local thickness (scene units, through the body against the normal) of the selected meshes into a colour attribute, for the translucency of the OSS models"""  # noqa: E501 (the tooltip: one line)
     bl_idname = "oss.bake_thickness"
     bl_label = "Bake OSS Thickness"
     bl_options = {"REGISTER", "UNDO"}

@@ -5,8 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -138,7 +136,8 @@ def _blend(path, *steps):
     """A .blend made by Blender: a sphere, then `steps` (Python statements)."""
     code = "; ".join(["import bpy", "bpy.ops.wm.read_factory_settings(use_empty=True)",
                       "bpy.ops.mesh.primitive_uv_sphere_add()", *steps,
-                      "bpy.context.scene.camera = next((o for o in bpy.context.scene.objects if o.type == 'CAMERA'), None)",
+                      "bpy.context.scene.camera = next((o for o in bpy.context.scene.objects"
+                      " if o.type == 'CAMERA'), None)",
                       f"bpy.ops.wm.save_as_mainfile(filepath={path!r})"])
     subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python-expr", code],
                    check=True, capture_output=True, timeout=120)

@@ -20,7 +20,8 @@ def test_the_sheet_has_the_four_tiles_at_their_size_in_order(tmp_path):
     assert [os.path.basename(p) for _, p in tiles] == ["oss_eevee_0061.png", "oss-exact_eevee_0061.png",
                                                        "principled-sss_eevee_0061.png", "groundtruth_cycles_0061.png"]
     assert [label for label, _ in tiles] == ["OSS, scene-lit (EEVEE)", "OSS exact, the paper's form (EEVEE)",
-                                             "Principled BSDF + subsurface (EEVEE)", "ground truth (Cycles path tracing)"]
+                                             "Principled BSDF + subsurface (EEVEE)",
+                                             "ground truth (Cycles path tracing)"]
     colours = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0)]
     for (_, path), c in zip(tiles, colours):
         plt.imsave(path, np.tile(np.array(c, dtype=float), (27, 48, 1)))

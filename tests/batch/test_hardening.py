@@ -120,7 +120,8 @@ def test_kill_9_of_oss_compare_kills_its_blender_and_the_rerun_cleans_up(tmp_pat
     # principled image first): a Blender that oss-compare left behind would be
     # alive all that time, and then write that image.
     env = dict(os.environ, OSS_COMPARE_SLOW_IN="oss-exact:cycles:*:30")
-    proc = subprocess.Popen([OSS_COMPARE, *args, "--no-report", "--jobs", jobs], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    proc = subprocess.Popen([OSS_COMPARE, *args, "--no-report", "--jobs", jobs],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True, env=env)
     blender = []
     for line in proc.stdout:

@@ -13,7 +13,7 @@ import os
 
 import pytest
 
-from hardening_util import fake_blender, one_line_error, run, shared, unprivileged_user  # noqa: F401
+from hardening_util import fake_blender, one_line_error, run, shared, unprivileged_user  # noqa: F401 (fixtures)
 
 BASE = ["--scene", "character", "--models", "groundtruth", "--engines", "cycles", "--frames", "1",
         "--resolution", "16x9", "--groundtruth-samples", "2", "--no-report"]

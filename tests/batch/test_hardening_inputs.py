@@ -10,7 +10,7 @@ import os
 
 import pytest
 
-from hardening_util import fake_blender, fake_fit_run, one_line_error, run, shared, unprivileged_user  # noqa: F401
+from hardening_util import fake_blender, fake_fit_run, one_line_error, run, shared, unprivileged_user  # noqa: F401 (fixtures)
 
 
 def fitted_files(folder):

@@ -22,7 +22,8 @@ def test_default_models_compare_scene_lit_exact_oss_principled_and_truth():
     assert set(job.models) <= set(jobs.MODELS) and set(jobs.EXACT_MODELS) <= set(jobs.MODELS)
 
 
-@pytest.mark.parametrize("models,refused", [("oss", "oss"), ("bssrdf,brdf", "bssrdf"), ("brdf,oss,bssrdf", "oss, bssrdf")])
+@pytest.mark.parametrize("models,refused",
+                         [("oss", "oss"), ("bssrdf,brdf", "bssrdf"), ("brdf,oss,bssrdf", "oss, bssrdf")])
 def test_grey_texture_is_refused_for_the_scene_lit_oss_and_bssrdf(models, refused):
     with pytest.raises(jobs.JobError) as err:
         jobs.from_values({"models": models, "texture": "grey"})

@@ -109,7 +109,8 @@ def render(installed, png):
     package = sys.modules[MODULE]
     assert package.__file__.startswith(installed), package.__file__
     native = importlib.import_module(MODULE + ".native").load()
-    assert native.__file__ == os.path.join(installed, NATIVE), f"native module not from the extension: {native.__file__}"
+    assert native.__file__ == os.path.join(installed, NATIVE), \
+        f"native module not from the extension: {native.__file__}"
     assert "oss" not in sys.modules, "a development module 'oss' was imported"
     bpy.ops.mesh.primitive_uv_sphere_add()
     light = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "POINT"))

@@ -95,7 +95,8 @@ def test_every_asset_renders_finite_without_the_add_on(tmp_path):
     blend = _blend()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     p = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
-                        "--python", os.path.join(HERE, "check_assets_render.py"), "--", blend, str(tmp_path), su.compat.EEVEE],
+                        "--python", os.path.join(HERE, "check_assets_render.py"), "--", blend, str(tmp_path),
+                        su.compat.EEVEE],
                        capture_output=True, text=True, env=env, timeout=900)
     lines = [line for line in p.stdout.splitlines() if line.startswith(("asset ", "rendered ", "failed"))]
     print("\n".join(lines[-3:]))

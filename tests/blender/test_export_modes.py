@@ -206,7 +206,8 @@ def test_every_view_samples_what_its_manifest_describes(addon, tmp_path, target)
         declared = dict((name, kind) for kind, name in re.findall(r"\buniform\s+(sampler\w+)\s+(\w+)\s*;", text))
         want = _generated(mat, target=target, lights=2, ocio_view=view)
         _check_textures(path, want)
-        assert declared == {t["sampler"]: "sampler3D" if t["depth"] > 0 else "sampler2D" for t in want["textures"]}, view
+        samplers = {t["sampler"]: "sampler3D" if t["depth"] > 0 else "sampler2D" for t in want["textures"]}
+        assert declared == samplers, view
 
 
 def test_ocio_view_with_a_3d_lut_validates(addon, tmp_path):

@@ -103,5 +103,6 @@ def test_check_names_what_it_cannot_accept(world):
     mat, node = _assign(world, "bssrdf", "scene")
     su.oss_input(node, "sigma_a").default_value = (0.0, 0.0, 0.0)
     su.oss_input(node, "sigma_s").default_value = (0.0, 0.0, 0.0)
-    with pytest.raises(RuntimeError, match="sigma_a' \\+ 'sigma_s' = 0 in channel R: expected sigma_a \\+ sigma_s >= 0.001"):
+    with pytest.raises(RuntimeError,
+                       match="sigma_a' \\+ 'sigma_s' = 0 in channel R: expected sigma_a \\+ sigma_s >= 0.001"):
         bpy.ops.oss.check_material()

@@ -73,7 +73,8 @@ def _compare(world, engine, model, preset, tag):
     assert hit.sum() > 1000 and cond.sum() > 900
     rel_tol = max(REL_TOL, 4.0 * su.compat.film_rounding(engine))
     bad = err > rel_tol * np.abs(want[cond]) + ABS_TOL
-    assert not bad.any(), (f"{model} {engine} {preset}: {int(bad.any(axis=1).sum())} pixels off; max rel {rel:.2e} (tolerance {rel_tol:.2e}); "
+    assert not bad.any(), (f"{model} {engine} {preset}: {int(bad.any(axis=1).sum())} pixels off; "
+                           f"max rel {rel:.2e} (tolerance {rel_tol:.2e}); "
                            f"first: got {got[cond][bad.any(axis=1)][0]}, core {want[cond][bad.any(axis=1)][0]}")
     return got
 

@@ -7,7 +7,6 @@ errors."""
 import itertools
 import os
 import re
-import shutil
 import subprocess
 
 import pytest

@@ -172,7 +172,8 @@ CALLS = {
     "f_d": Call(lambda **k: oss.f_d(**k), dict(sigma_a=0.1, sigma_s=1.0, g=0.2, d=0.5, eta_t=1.3, eta_b=1.4),
                 dict(sigma_a=COLOUR, sigma_s=COLOUR, g=FINITE + [1.0000001], d=FINITE + [-1.0], eta_t=FINITE,
                      eta_b=FINITE)),
-    "f_d_exact": Call(lambda **k: oss.f_d_exact(**k), dict(sigma_a=0.1, sigma_s=1.0, g=0.2, d=0.5, eta_t=1.3, eta_b=1.4),
+    "f_d_exact": Call(lambda **k: oss.f_d_exact(**k),
+                      dict(sigma_a=0.1, sigma_s=1.0, g=0.2, d=0.5, eta_t=1.3, eta_b=1.4),
                       dict(sigma_a=COLOUR, sigma_s=COLOUR, g=FINITE, d=FINITE + [-1.0], eta_t=FINITE,
                            eta_b=FINITE)),
     "translucency": Call(lambda **k: oss.translucency(**k), dict(dL=1.0, rho_ts=0.01, dL_min=0.5),
@@ -249,7 +250,8 @@ for _cls in ("BrdfModel", "BssrdfModel", "OssModel"):
                        dict(material=MATERIAL))
     CALLS[_cls + ".radiance"] = Call(
         lambda _n=_name, **k: _model(_n).radiance(**k),
-        dict(POINT_ARGS, light_position=(0.3, 0.2, 1.5), light_color=(1.0, 0.9, 0.8), L=2.0, thickness=np.full(4, 1e-3)),
+        dict(POINT_ARGS, light_position=(0.3, 0.2, 1.5), light_color=(1.0, 0.9, 0.8), L=2.0,
+             thickness=np.full(4, 1e-3)),
         dict(P=FINITE_POINTS, N=DIRECTION_POINTS, T=FINITE_POINTS, V=DIRECTION_POINTS,
              light_position=FINITE_VECTOR, light_color=FINITE_VECTOR + [[1, -1, 1]], L=FINITE + [-1.0],
              thickness=THICKNESS),

@@ -159,7 +159,8 @@ def f_d_channel(g, sigma_a, sigma_s, P, d, Fdr_t, Fdr_b):
     """OSS eq. (5), reading A, with the core's safeguards (MODELS.md)."""
     thick = g.gt(g.mul(sigma_a, d), 1.0)
     dc = g.select(thick, g.div(1.0, g.max(sigma_a, 1e-30)), d)
-    single = g.prod(sigma_s, P, g.add(g.sub(dc, g.prod(sigma_a, dc, dc)), g.div(g.prod(sigma_a, sigma_a, dc, dc, dc), 3.0)))
+    single = g.prod(sigma_s, P, g.add(g.sub(dc, g.prod(sigma_a, dc, dc)),
+                                      g.div(g.prod(sigma_a, sigma_a, dc, dc, dc), 3.0)))
     t = g.max(g.sub(g.sub(1.0, g.mul(sigma_a, d)), g.prod(sigma_s, P, d)), 0.0)
     return g.mul(g.sub(1.0, Fdr_t), g.add(single, g.prod(Fdr_b, t, t)))
 
