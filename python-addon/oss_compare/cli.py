@@ -38,11 +38,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 from . import files
 from . import job as jobs
 from . import options
+from .progress import Progress
 
 # The same layout in the source tree and installed (cmake --install):
 # <root>/python-addon/{oss_compare,oss_material} and <root>/scenes, or
@@ -191,19 +191,6 @@ def is_complete(path):
     return True
 
 
-class Progress:
-    def __init__(self, total, done):
-        self.total, self.done, self.start = total, done, time.monotonic()
-        self.rendered = 0
-
-    def line(self, msg):
-        self.done += 1
-        self.rendered += 1
-        elapsed = time.monotonic() - self.start
-        left = elapsed / self.rendered * (self.total - self.done)
-        print(f"[{self.done}/{self.total}] {msg}  (elapsed {elapsed:.0f} s, ~{left:.0f} s left)", flush=True)
-
-
 def bake_line(rec):
     """The progress line of one mesh's thickness bake (OSS_BAKE)."""
     head = f"thickness bake ({rec['engine']}) '{rec['object']}'"
@@ -281,10 +268,11 @@ class LocalEvents:
     def image(self, rec):
         if rec["status"] == "ok":
             _append(self.timing_log, rec)
-            self.progress.line(image_line(rec))
+            self.progress.line(image_line(rec), (rec["engine"], rec["model"]), rec.get("seconds"))
         else:
             self.failures.append(rec)
-            self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}")
+            self.progress.line(f"FAILED {rec['model']} {rec['engine']} frame {rec['frame']}: {rec['error']}",
+                               (rec["engine"], rec["model"]))
 
     def crashed(self, current, code):
         """Blender died inside this image: reported failed here (the chunk's
@@ -292,7 +280,8 @@ class LocalEvents:
         another worker instead."""
         error = f"Blender exited with status {code}"
         self.failures.append(current | {"status": "failed", "error": error})
-        self.progress.line(f"FAILED {current['model']} {current['engine']} frame {current['frame']}: {error}")
+        self.progress.line(f"FAILED {current['model']} {current['engine']} frame {current['frame']}: {error}",
+                           (current["engine"], current["model"]))
 
 
 def image_line(rec):
@@ -630,7 +619,7 @@ def _check_fit(job, args, images, progress, failures, timing_log):
 
     def render(todo, again=False):
         if again:  # a step back renders images a second time: count them
-            progress.total += len(todo)
+            progress.add((e, m) for e, m, f, p in todo)
         return _render(job, args, todo, progress, failures, timing_log)
     rows = {row: job.preset_file_materials[row] for row in map(fitted_row, job.fitted_models())}
     return render_check.check(job, rows, job.preset or jobs.scene_preset(job.scene), render, is_complete,
@@ -645,7 +634,7 @@ def _run(job, args):
     references = _cached_references(job, args, images)
     todo = [i for i in images if not is_complete(i[3])]
     print(f"oss-compare: {len(images)} images in {job.out} ({len(images) - len(todo)} already complete)", flush=True)
-    progress = Progress(len(images), len(images) - len(todo))
+    progress = Progress(len(images), len(images) - len(todo), [(e, m) for e, m, f, p in todo])
     failures = []
     timing_log = os.path.join(job.out, "timings.jsonl")
     fitted = [i for i in todo if i[1].endswith(jobs.FITTED)]
@@ -663,7 +652,7 @@ def _run(job, args):
             fitted = [i for i in images if i[1].endswith(jobs.FITTED) and not is_complete(i[3])]
             # A new fit removed the fitted images of an earlier one: count them again
             # (the failed images of the first pass stay counted).
-            progress.done = len(images) - len([i for i in images if not is_complete(i[3])]) + len(failures)
+            progress.expect((e, m) for e, m, f, p in fitted)
             code = _render(job, args, fitted, progress, failures, timing_log)
     if code is not None:
         return code

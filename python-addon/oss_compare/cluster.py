@@ -429,7 +429,7 @@ class ClusterRun:
                 if data["status"] == "ok":
                     if not self.scratch:  # the image is in --out: its timing now, as a local run logs it
                         self._log(data)
-                    self._count(key, cli.image_line(data))
+                    self._count(key, cli.image_line(data), data.get("seconds"))
                 else:
                     self._count(key, f"FAILED {data['model']} {data['engine']} frame {data['frame']}: "
                                      f"{data['error']}")
@@ -444,11 +444,12 @@ class ClusterRun:
         self.logged.add(rec["_id"])
         cli._append(self.timing_log, {k: v for k, v in rec.items() if k != "_id"})
 
-    def _count(self, key, text):
-        """A progress line counted once per image (caller holds the lock)."""
+    def _count(self, key, text, seconds=None):
+        """A progress line counted once per image (caller holds the lock);
+        key (engine, model, frame)."""
         if key not in self.shown:
             self.shown.add(key)
-            self.progress.line(text)
+            self.progress.line(text, key[:2], seconds)
         elif text.startswith("FAILED"):
             print(f"        {text}", flush=True)
 
@@ -498,8 +499,8 @@ class ClusterRun:
             running = min(len(self.running), len(self.tasks))
         queued = len(self.tasks) - running
         p = self.progress
-        elapsed = time.monotonic() - p.start
-        eta = f"~{elapsed / p.rendered * (p.total - p.done):.0f} s left" if p.rendered else "time left unknown"
+        elapsed = p.clock() - p.start
+        eta = p.eta()
         frames = sorted({i[2] for i in info["images"]})
         print(f"[task {self.finished_tasks}/{self.finished_tasks + len(self.tasks)}] {info['engine']} frames "
               f"{','.join(map(str, frames))} ended; {running} running, {queued} queued "
@@ -518,7 +519,7 @@ class ClusterRun:
                 self._log(rec)
             for rec in result["records"]:
                 if "kind" not in rec:
-                    self._count((rec["engine"], rec["model"], rec["frame"]), cli.image_line(rec))
+                    self._count((rec["engine"], rec["model"], rec["frame"]), cli.image_line(rec), rec.get("seconds"))
             for rec in result["failed"]:
                 key = (rec["engine"], rec["model"], rec["frame"])
                 self.failures.append(rec | {"attempts": self.attempts.get(key, 0) + 1,
