@@ -3,7 +3,7 @@
 distributed.LocalCluster of N worker processes, one thread each).
 
 Each Dask task is one Blender process over a chunk of one engine's images
-(some of its frames, every model), run by cli.run_chunk, the per-chunk
+(some of its frames, every model), run by runner.run_chunk, the per-chunk
 runner of --jobs: the same plan, worker protocol (worker.py) and atomic
 files. The images go to the shared --out (the same path on every machine),
 or, with --scratch, to a fresh folder under SCRATCH on the worker, and come
@@ -34,7 +34,7 @@ thread kills its Blender as soon as the worker has released the task's key:
 cancelled, or its client gone (the scheduler releases a lost client's keys,
 so kill -9 of oss-compare stops a remote cluster's Blenders too), or the
 worker closing. Blender also dies with the worker process that started it
-(cli._die_with_parent: PR_SET_PDEATHSIG and the watchdog pipe), so a killed
+(runner._die_with_parent: PR_SET_PDEATHSIG and the watchdog pipe), so a killed
 Dask worker leaves none; and a LocalCluster's workers exit with oss-compare.
 
 Determinism: every seed comes from the plan's code, not from the process
@@ -62,7 +62,7 @@ import threading
 import time
 import uuid
 
-from . import cli
+from . import runner
 from . import files
 from . import job as jobs
 
@@ -116,7 +116,7 @@ def check_args(args, job):
     (args.cluster, ints); the output folder becomes absolute: the shared
     folder must have the same path on every machine."""
     args.cluster = parse_scheduler(args.scheduler)
-    args.retries = (cli.DEFAULT_RETRIES if args.retries is None
+    args.retries = (runner.DEFAULT_RETRIES if args.retries is None
                     else jobs._positive_int(args.retries, "--retries", 0, 100))
     if args.task_frames is not None:
         args.task_frames = jobs._positive_int(args.task_frames, "--task-frames", 1, 1 << 20)
@@ -154,12 +154,12 @@ def fingerprint():
     """sha256 of the Python files of oss_compare and oss_material (the plan,
     the protocol, the materials): the client and every worker must agree."""
     h = hashlib.sha256()
-    for top in (cli.HERE, os.path.join(cli.ADDON_DIR, "oss_material")):
+    for top in (runner.HERE, os.path.join(runner.ADDON_DIR, "oss_material")):
         for folder, dirs, names in os.walk(top):
             dirs[:] = sorted(d for d in dirs if d != "__pycache__")
             for name in sorted(f for f in names if f.endswith(".py")):
                 path = os.path.join(folder, name)
-                h.update(os.path.relpath(path, cli.ADDON_DIR).encode() + b"\0")
+                h.update(os.path.relpath(path, runner.ADDON_DIR).encode() + b"\0")
                 with open(path, "rb") as f:
                     h.update(f.read() + b"\0")
     return h.hexdigest()[:16]
@@ -193,7 +193,7 @@ def worker_info(blender, probe, token, scratch):
 
 
 class TaskEvents:
-    """cli.run_chunk's events inside a Dask task: kept for the task's result
+    """runner.run_chunk's events inside a Dask task: kept for the task's result
     and sent to the client as they happen (Worker.log_event on the run's
     topic). Each timings.jsonl record carries an id (this execution and a
     sequence number): the client logs it once, from the event or the result,
@@ -235,7 +235,7 @@ class TaskEvents:
 
 
 def _watch_cancel(worker, key, stop, done):
-    """Sets `stop` (cli.Worker then kills Blender) once the worker has
+    """Sets `stop` (runner.Worker then kills Blender) once the worker has
     released this task's key (cancelled, or its client gone) or is closing."""
     from distributed.core import Status
     closing = {Status.closing, Status.closed, Status.failed, Status.stopping, Status.stopped}
@@ -264,7 +264,7 @@ def _scratch_files(folder):
 
 def render_task(job, blender, images, scratch, attempt, topic):
     """One Dask task: Blender over `images` ((engine, model, frame) of one
-    engine) through cli.run_chunk. Returns what happened to each image (and,
+    engine) through runner.run_chunk. Returns what happened to each image (and,
     with scratch, the files); raises for the client to retry elsewhere."""
     from distributed import get_worker
     from distributed.worker import thread_state
@@ -292,11 +292,11 @@ def render_task(job, blender, images, scratch, attempt, topic):
         todo = [[e, m, f, job.image_path(e, m, f)] for e, m, f in images]
         skipped = []
         if not scratch:  # another execution of this task may have finished some
-            skipped = [i[:3] for i in todo if cli.is_complete(i[3])]
+            skipped = [i[:3] for i in todo if runner.is_complete(i[3])]
             todo = [i for i in todo if i[:3] not in skipped]
         if todo:
             try:
-                cli.run_chunk(job, path, todo, events, stop=stop, plan_dir=folder)
+                runner.run_chunk(job, path, todo, events, stop=stop, plan_dir=folder)
             except RuntimeError as exc:
                 raise RuntimeError(f"on {where['host']} ({worker.address}): {exc}") from None
         result = where | {"attempt": attempt, "run": events.run, "seconds": time.monotonic() - t0,
@@ -421,7 +421,7 @@ class ClusterRun:
                 if not self.scratch:
                     self._log(data)
             elif kind == "bake":
-                print(cli.bake_line(data), flush=True)
+                print(runner.bake_line(data), flush=True)
                 if not self.scratch and "_id" in data:
                     self._log(data)
             elif kind == "image":
@@ -429,7 +429,7 @@ class ClusterRun:
                 if data["status"] == "ok":
                     if not self.scratch:  # the image is in --out: its timing now, as a local run logs it
                         self._log(data)
-                    self._count(key, cli.image_line(data), data.get("seconds"))
+                    self._count(key, runner.image_line(data), data.get("seconds"))
                 else:
                     self._count(key, f"FAILED {data['model']} {data['engine']} frame {data['frame']}: "
                                      f"{data['error']}")
@@ -442,7 +442,7 @@ class ClusterRun:
         if rec["_id"] in self.logged:
             return
         self.logged.add(rec["_id"])
-        cli._append(self.timing_log, {k: v for k, v in rec.items() if k != "_id"})
+        runner._append(self.timing_log, {k: v for k, v in rec.items() if k != "_id"})
 
     def _count(self, key, text, seconds=None):
         """A progress line counted once per image (caller holds the lock);
@@ -483,7 +483,7 @@ class ClusterRun:
                     exc = fut.exception()
                 except distributed.CancelledError as cancelled:  # cancelled by someone else
                     exc = cancelled
-                if isinstance(exc, cli.SceneFailure):
+                if isinstance(exc, runner.SceneFailure):
                     raise exc
                 self._lost(info, exc)
             fut.release()
@@ -519,7 +519,7 @@ class ClusterRun:
                 self._log(rec)
             for rec in result["records"]:
                 if "kind" not in rec:
-                    self._count((rec["engine"], rec["model"], rec["frame"]), cli.image_line(rec), rec.get("seconds"))
+                    self._count((rec["engine"], rec["model"], rec["frame"]), runner.image_line(rec), rec.get("seconds"))
             for rec in result["failed"]:
                 key = (rec["engine"], rec["model"], rec["frame"])
                 self.failures.append(rec | {"attempts": self.attempts.get(key, 0) + 1,
@@ -538,12 +538,12 @@ class ClusterRun:
         worker = self.worker_of.get(info["attempt"], "?")
         if isinstance(exc, distributed.KilledWorker):
             why = f"its Dask worker {worker} died"
-        elif isinstance(exc, (cli.Cancelled, distributed.CancelledError)):
+        elif isinstance(exc, (runner.Cancelled, distributed.CancelledError)):
             why = f"its task was cancelled on {worker}"
         else:
             why = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"
         lost = [i for i in info["images"]
-                if self.scratch or not cli.is_complete(self.job.image_path(*i))]
+                if self.scratch or not runner.is_complete(self.job.image_path(*i))]
         if lost:
             print(f"oss-compare: task {info['attempt']} ({info['engine']}, {len(lost)} image(s) left) failed: {why}",
                   flush=True)
@@ -628,7 +628,7 @@ def _preflight(client, job, args, token):
     writable --scratch). Raises JobError naming what is wrong."""
     probe = None
     if not args.scratch:
-        probe = os.path.join(job.out, f".plan-{os.getpid()}-{next(cli._plans)}.json")  # clean_stale's pattern
+        probe = os.path.join(job.out, f".plan-{os.getpid()}-{next(runner._plans)}.json")  # clean_stale's pattern
         with open(probe, "w") as f:
             f.write(token)
     try:
@@ -689,7 +689,7 @@ def render(job, args, todo, progress, failures, timing_log):
                                              if live else "every Blender of the run has stopped")
                       + "; a rerun resumes", file=sys.stderr, flush=True)
                 return 143 if isinstance(exc, Terminated) else 130
-            except cli.SceneFailure as exc:
+            except runner.SceneFailure as exc:
                 run.cancel()
                 print(f"oss-compare: error: {exc}", file=sys.stderr)
                 return 2
@@ -711,7 +711,7 @@ def render(job, args, todo, progress, failures, timing_log):
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGINT, old_int)
     # The temporaries of Blenders killed on this machine (with a Dask worker killed mid-image).
-    removed = cli.clean_stale(job.out)
+    removed = runner.clean_stale(job.out)
     if removed:
         print(f"oss-compare: removed {len(removed)} temporary file(s) of killed Blender processes", flush=True)
     if len(run.blenders) > 1:

@@ -89,7 +89,7 @@ def write_set(pairs):
 
 def staged_name(path):
     """'.NAME.tmp-PID' beside path: hidden, never ending in an image's
-    extension, and removed by a rerun after a killed run (cli.STALE)."""
+    extension, and removed by a rerun after a killed run (runner.STALE)."""
     folder, name = os.path.split(path)
     return os.path.join(folder, f".{name}.tmp-{os.getpid()}")
 

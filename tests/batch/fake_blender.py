@@ -1,6 +1,6 @@
 """A stand-in for Blender in oss-compare's tests that need no render: it
 answers `--version` and, given a worker plan (the last argument, as
-cli.Worker passes it), writes each planned image (a constant RGBA EXR of
+runner.Worker passes it), writes each planned image (a constant RGBA EXR of
 the job's resolution; a ground truth's two halves too) and reports it with
 the worker protocol's OSS_START and OSS_IMAGE lines (worker.py). Each image
 it renders is appended to $FAKE_BLENDER_LOG as 'ENGINE MODEL FRAME'."""
