@@ -20,7 +20,7 @@ temporary name and renamed, so a killed run leaves no truncated image; a
 failed image is reported and the rest go on.
 
 The Blender workers and their protocol are runner.py's; a rerun removes the
-temporaries of dead runs (runner.clean_stale).
+temporaries of dead runs (files.clean_stale).
 
 --scheduler tcp://HOST:PORT or local:N renders on a Dask cluster instead
 (cluster.py): each task is one chunk through runner.run_chunk, the runner
@@ -37,7 +37,7 @@ from . import files
 from . import job as jobs
 from . import options
 from .progress import Progress
-from .runner import (ADDON_DIR, DEFAULT_RETRIES, SCENES_DIR, SceneFailure, clean_stale, is_complete,
+from .runner import (ADDON_DIR, DEFAULT_RETRIES, SCENES_DIR, SceneFailure, is_complete,
                      run_worker)
 
 # The same layout in the source tree and installed (cmake --install):
@@ -358,7 +358,7 @@ def _check_fit(job, args, images, progress, failures, timing_log):
 
 
 def _run(job, args):
-    removed = clean_stale(job.out)
+    removed = files.clean_stale(job.out)
     if removed:
         print(f"oss-compare: removed {len(removed)} temporary file(s) of an earlier, killed run", flush=True)
     images = [(e, m, f, job.image_path(e, m, f)) for e, m, f in job.images()]

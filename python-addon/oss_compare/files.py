@@ -6,9 +6,14 @@ core's one writer (oss.write_file_atomic, core/include/oss/output_files.h):
 a regular file replaced atomically, a symlink written through, a character
 device or FIFO written into, a socket or block device refused, a new file's
 mode from the umask, and a failed write an OSError with the real errno that
-keeps the earlier file. bpy-free."""
+keeps the earlier file. And the run's temporaries: their names (staged_name,
+STALE) and the clean-up of a killed run's (clean_stale); timings.jsonl's
+lines are appended (append_record). bpy-free."""
 
+import contextlib
+import json
 import os
+import re
 import tempfile
 
 MiB = 1 << 20
@@ -89,7 +94,7 @@ def write_set(pairs):
 
 def staged_name(path):
     """'.NAME.tmp-PID' beside path: hidden, never ending in an image's
-    extension, and removed by a rerun after a killed run (runner.STALE)."""
+    extension, and removed by a rerun after a killed run (STALE)."""
     folder, name = os.path.split(path)
     return os.path.join(folder, f".{name}.tmp-{os.getpid()}")
 
@@ -124,3 +129,48 @@ def pid_alive(pid):
     except PermissionError:  # someone else's process
         return True
     return True
+
+
+# Temporaries: '.NAME.tmp-PID' (files.staged_name), never ending in '.exr', so
+# that nothing that lists exr/*.exr can take one for an image; '.NAME.tmp-PIDEXT'
+# and 'NAME.tmpPID.EXT' are the forms of earlier versions. The plan of a
+# Blender worker: '.plan-PID-N.json' in the output folder.
+STALE = (re.compile(r"^\..+\.tmp-(\d+)(\.\w+)?$"), re.compile(r"^.+\.tmp(\d+)\.\w+$"),
+         re.compile(r"^\.plan-(\d+)-\d+\.json$"))
+
+
+def temporaries(out):
+    """(path, pid) of every temporary and plan in the output folder (STALE)."""
+    for folder in (out, *(os.path.join(out, sub) for sub in ("exr", os.path.join("exr", "halves"), "png", "diff",
+                                                              "sheets"))):
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for name in names:
+            m = next((m for m in (r.match(name) for r in STALE) if m), None)
+            if m:
+                yield os.path.join(folder, name), int(m.group(1))
+
+
+def clean_stale(out):
+    """Removes the temporaries and plans that runs killed before they could
+    rename or delete them left in the output folder; those of a live process
+    (a concurrent run) are kept. Returns the paths removed."""
+    removed = []
+    for path, pid in list(temporaries(out)):
+        if pid != os.getpid() and not pid_alive(pid):
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(path)
+                removed.append(path)
+    return removed
+
+
+def append_record(path, rec):
+    """One line of timings.jsonl, appended (earlier lines are never rewritten);
+    an OSError (a full disk) reaches main(), which reports it in one line."""
+    try:
+        with open(path, "a") as log_file:
+            log_file.write(json.dumps(rec) + "\n")
+    except OSError as exc:  # the error of a failed flush on close names no file
+        raise OSError(exc.errno, exc.strerror, path) from None

@@ -1,19 +1,18 @@
 """The local runner of oss-compare: Blender worker processes over a chunk of
 images (Worker, run_chunk), the protocol's events of a local run
 (LocalEvents: timings.jsonl, the progress line, the failed images), and the
-output folder's bookkeeping (is_complete, clean_stale of a killed run's
-temporaries). cli.py (--jobs) and cluster.py (each Dask task is one chunk)
+output folder's completed images (is_complete; the temporaries' rule and
+their clean-up are files.py's). cli.py (--jobs) and cluster.py (each Dask task is one chunk)
 both run their chunks through run_chunk.
 
 Blender workers die with oss-compare (_die_with_parent and the worker's
-watchdog); a rerun removes the temporaries of dead runs (clean_stale).
+watchdog); a rerun removes the temporaries of dead runs (files.clean_stale).
 """
 
 import contextlib
 import itertools
 import json
 import os
-import re
 import signal
 import subprocess
 
@@ -26,12 +25,6 @@ SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
 DEFAULT_RETRIES = 2  # --retries: attempts on other Dask workers after the first
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
-# Temporaries: '.NAME.tmp-PID' (files.staged_name), never ending in '.exr', so
-# that nothing that lists exr/*.exr can take one for an image; '.NAME.tmp-PIDEXT'
-# and 'NAME.tmpPID.EXT' are the forms of earlier versions. The plan of a
-# Blender worker: '.plan-PID-N.json' in the output folder.
-STALE = (re.compile(r"^\..+\.tmp-(\d+)(\.\w+)?$"), re.compile(r"^.+\.tmp(\d+)\.\w+$"),
-         re.compile(r"^\.plan-(\d+)-\d+\.json$"))
 _plans = itertools.count()
 
 
@@ -68,19 +61,6 @@ def bake_line(rec):
             f"{rec['seconds']:.3f} s, {stats}")
 
 
-def clean_stale(out):
-    """Removes the temporaries and plans that runs killed before they could
-    rename or delete them left in the output folder; those of a live process
-    (a concurrent run) are kept. Returns the paths removed."""
-    removed = []
-    for path, pid in list(temporaries(out)):
-        if pid != os.getpid() and not files.pid_alive(pid):
-            with contextlib.suppress(FileNotFoundError):
-                os.remove(path)
-                removed.append(path)
-    return removed
-
-
 def _die_with_parent(parent):
     """In the Blender child, between fork and exec (Linux): SIGKILL when
     oss-compare dies, even by kill -9. PR_SET_PDEATHSIG fires when the thread
@@ -97,16 +77,6 @@ def _die_with_parent(parent):
     return preexec
 
 
-def _append(path, rec):
-    """One line of timings.jsonl, appended (earlier lines are never rewritten);
-    an OSError (a full disk) reaches main(), which reports it in one line."""
-    try:
-        with open(path, "a") as log_file:
-            log_file.write(json.dumps(rec) + "\n")
-    except OSError as exc:  # the error of a failed flush on close names no file
-        raise OSError(exc.errno, exc.strerror, path) from None
-
-
 class Cancelled(Exception):
     """The run was cancelled (a Dask task's key released): its Blender was killed."""
 
@@ -116,22 +86,22 @@ class LocalEvents:
     per setup, bake and finished image (appended at once, so that a killed run
     keeps the timings of its finished images), a progress line per image and
     the failed images. A Dask task sends the same calls to the client instead
-    (cluster.TaskEvents)."""
+    (dask_task.TaskEvents)."""
 
     def __init__(self, progress, failures, timing_log):
         self.progress, self.failures, self.timing_log = progress, failures, timing_log
 
     def setup(self, rec):
-        _append(self.timing_log, {"kind": "setup"} | rec)
+        files.append_record(self.timing_log, {"kind": "setup"} | rec)
 
     def bake(self, rec):
         print(bake_line(rec), flush=True)
         if rec["status"] != "failed":
-            _append(self.timing_log, {"kind": "thickness_bake"} | rec)
+            files.append_record(self.timing_log, {"kind": "thickness_bake"} | rec)
 
     def image(self, rec):
         if rec["status"] == "ok":
-            _append(self.timing_log, rec)
+            files.append_record(self.timing_log, rec)
             self.progress.line(image_line(rec), (rec["engine"], rec["model"]), rec.get("seconds"))
         else:
             self.failures.append(rec)
@@ -152,20 +122,6 @@ def image_line(rec):
     return f"{rec['model']:14s} {rec['engine']:6s} frame {rec['frame']:4d}: {rec['seconds']:.2f} s"
 
 
-def temporaries(out):
-    """(path, pid) of every temporary and plan in the output folder (STALE)."""
-    for folder in (out, *(os.path.join(out, sub) for sub in ("exr", os.path.join("exr", "halves"), "png", "diff",
-                                                              "sheets"))):
-        try:
-            names = os.listdir(folder)
-        except OSError:
-            continue
-        for name in names:
-            m = next((m for m in (r.match(name) for r in STALE) if m), None)
-            if m:
-                yield os.path.join(folder, name), int(m.group(1))
-
-
 class Worker:
     """One Blender process over a list of images, read line by line. `stop`
     (a threading.Event, or None): when set, Blender is killed and run()
@@ -177,7 +133,7 @@ class Worker:
         self.events, self.stop, self.out = events, stop, job.out
         # The plan lies in the output folder (its path is on Blender's command
         # line, which names the run); it is deleted when the worker ends, and
-        # by clean_stale() after a run that was killed.
+        # by files.clean_stale() after a run that was killed.
         self.plan = os.path.join(plan_dir or job.out, f".plan-{os.getpid()}-{next(_plans)}.json")
         with open(self.plan, "w") as f:
             json.dump(job.to_dict() | {"images": self.pending, "addon_dir": ADDON_DIR, "scenes_dir": SCENES_DIR}, f)
@@ -226,7 +182,7 @@ class Worker:
             if proc.returncode != 0:
                 # A Blender that died (a crash, kill, cancellation) may have left
                 # the temporary of the image it was writing: its pid names it.
-                for path, pid in temporaries(self.out):
+                for path, pid in files.temporaries(self.out):
                     if pid == proc.pid:
                         with contextlib.suppress(OSError):
                             os.remove(path)

@@ -320,7 +320,7 @@ def reference_problems(scene):
 def _render(scene, path):
     """Renders the image at path: Blender writes it to the staged temporary
     '.NAME.tmp-PID' (use_file_extension off: the file format of
-    image_settings; never ending in .exr, and removed by runner.clean_stale
+    image_settings; never ending in .exr, and removed by files.clean_stale
     after a killed run), whose bytes go through the core's writer."""
     from oss_compare import files
     seconds = []

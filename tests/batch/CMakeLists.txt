@@ -38,6 +38,9 @@ add_test(NAME batch.writer
 # The progress line's time left, weighed by each image's kind (issue 24, step 6).
 add_test(NAME batch.progress
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_progress.py)
+# oss_compare's modules import one another without a cycle (issue 24, step 2).
+add_test(NAME batch.import_graph
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_import_graph.py)
 # The job reads the core's model list and OCIO config from the native module.
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck batch.hardening_cache
                      batch.hardening_inputs batch.writer PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>")
@@ -46,7 +49,7 @@ set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIM
 # unit; batch.hardening_cache runs no render either, but over a minute of
 # oss-compare runs (67 s alone on 2 cores), so it is integration.
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck
-                     batch.hardening_inputs batch.writer batch.progress PROPERTIES LABELS unit)
+                     batch.hardening_inputs batch.writer batch.progress batch.import_graph PROPERTIES LABELS unit)
 set_tests_properties(batch.hardening_cache PROPERTIES LABELS integration)
 # Every CTest test has exactly one tier label: the build folder's own list
 # (ctest -N --show-only=json-v1), read by pure Python.

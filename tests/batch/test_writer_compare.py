@@ -147,7 +147,7 @@ def test_a_failed_publish_keeps_the_earlier_file_and_no_temporary(tmp_path):
     path.write_bytes(b"earlier")
 
     def make(tmp):
-        assert os.path.basename(tmp) == f".reference.exr.tmp-{os.getpid()}"  # runner.STALE's first form
+        assert os.path.basename(tmp) == f".reference.exr.tmp-{os.getpid()}"  # files.STALE's first form
         open(tmp, "wb").write(b"half")
         raise RuntimeError("the renderer failed")
     with pytest.raises(RuntimeError, match="the renderer failed"):
@@ -162,13 +162,12 @@ def test_a_publish_that_writes_nothing_is_an_error(tmp_path):
 
 
 def test_the_staged_temporary_is_one_the_clean_up_knows():
-    from oss_compare import runner
-    assert runner.STALE[0].match(f".reference.exr.tmp-{os.getpid()}")
+    assert files.STALE[0].match(f".reference.exr.tmp-{os.getpid()}")
 
 
 # Where oss_compare still writes a file itself (os.replace, open for writing),
 # and why each is not a file of the run's results: timings.jsonl is appended
-# to, never rewritten (runner._append, refcache.restore's timing line); a worker's
+# to, never rewritten (files.append_record, refcache.restore's timing line); a worker's
 # plan and the Dask preflight's probe are private scratch files, deleted after
 # use (clean_stale's '.plan-PID-N.json'); refcache.store copies an entry's
 # files into its own fresh KEY.tmp-PID folder, renamed as a whole; the
@@ -179,11 +178,12 @@ def test_the_staged_temporary_is_one_the_clean_up_knows():
 ALLOWED = {
     "cluster.py": 1,         # the preflight's probe
     "crosscheck.py": 1,      # crosscheck-plan.json
+    "files.py": 1,           # timings.jsonl (open "a", append_record)
     "job.py": 1,             # the probe of a writable output folder, removed at once
     "mitsuba_export.py": 2,  # meshes, scene.json
     "mitsuba_render.py": 1,  # os.replace of Mitsuba's render
     "refcache.py": 3,        # _copy (open "wb"), the folder's os.replace, restore's timing line (open "a")
-    "runner.py": 2,          # the plan (open "w"), timings.jsonl (open "a")
+    "runner.py": 1,          # the plan (open "w")
 }
 
 
