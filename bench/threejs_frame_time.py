@@ -1,12 +1,15 @@
-"""Frame time of each model in three.js, in Debian's Chromium headless (WebGL 2
-on ANGLE over SwiftShader, the CPU), at 1920x1080 with a 102,400-triangle
-sphere covering two thirds of the frame (as bench/gles_frame_time.cpp on EGL):
-each model's `oss-glsl --target threejs` material in the exact mode (one
-PointLight, the key light) and scene-lit with one PointLight and with four
-lights (two PointLights, a SpotLight, a DirectionalLight), all in one run,
+"""Frame time of each model in three.js against three.js's own materials, in
+Debian's Chromium headless (WebGL 2 on ANGLE over SwiftShader, the CPU), at
+1280x720 with a 102,400-triangle sphere covering two thirds of the frame:
+each model's `oss-glsl --target threejs` material scene-lit (exported with
+`--lights 8`, as the README suggests) with 1, 2, 4 and 8 PointLights, and in
+the exact mode (one PointLight, the key light), beside MeshStandardMaterial
+and MeshLambertMaterial with the same lights; all cases in one page run,
 frames interleaved between the cases; a 1-pixel readPixels ends each frame so
 the GPU's (SwiftShader's) work is inside it. Prints the median and the
-fastest frame per case.
+fastest frame per case, each scene-lit model's ratio to MeshStandardMaterial
+at every light count, and the cost of each extra light (the least-squares
+slope of the median over the light counts).
 
     /usr/bin/python3 bench/threejs_frame_time.py [--oss-glsl build/glsl/oss-glsl] [--frames 10]
 """
@@ -22,20 +25,35 @@ import tempfile
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 MODELS = ["brdf", "bssrdf", "oss"]
-KEY = {"type": "point", "color": [1.0, 0.95, 0.9], "intensity": 4.0, "position": [1.5, 1.5, 0.5]}
-FOUR = [KEY,
-        {"type": "point", "color": [0.4, 0.6, 1.0], "intensity": 2.0, "position": [-1.0, 0.5, -4.5]},
-        {"type": "spot", "color": [1.0, 1.0, 0.9], "intensity": 6.0, "position": [0.0, 2.5, -1.0],
-         "target": [0.0, 0.0, -2.2], "angle": 0.7, "penumbra": 0.4},
-        {"type": "directional", "color": [0.9, 0.95, 1.0], "intensity": 0.8, "position": [0.5, 1.0, 1.0]}]
+BUILTINS = ["standard", "lambert"]
+COUNTS = [1, 2, 4, 8]
+# The sphere (radius 1) is at (0, 0, -2.086); the lights around it, two of them behind it
+# (the far side's translucency), in three.js's units (candela).
+POINTS = [((1.5, 1.5, 0.5), (1.0, 0.95, 0.9), 4.0), ((-1.0, 0.5, -4.5), (0.4, 0.6, 1.0), 2.0),
+          ((-1.8, -0.6, 0.2), (1.0, 0.8, 0.7), 3.0), ((0.3, -1.8, -0.5), (0.8, 0.9, 1.0), 2.0),
+          ((0.0, 2.5, -1.5), (1.0, 1.0, 0.9), 3.0), ((2.2, -0.3, -3.0), (0.9, 0.7, 0.6), 2.0),
+          ((-2.0, 1.5, -2.5), (0.7, 0.8, 1.0), 2.0), ((0.5, 0.4, 1.0), (1.0, 1.0, 1.0), 1.5)]
+LIGHTS = {f"n{n}": [{"type": "point", "color": list(c), "intensity": i, "position": list(p)} for p, c, i in POINTS[:n]]
+          for n in COUNTS}
+
+
+def slope(xs, ys):
+    """The least-squares slope of ys over xs: the cost of one more light."""
+    mx, my = statistics.mean(xs), statistics.mean(ys)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--oss-glsl", default=os.path.join(ROOT, "build", "glsl", "oss-glsl"))
     ap.add_argument("--frames", type=int, default=10)
+    ap.add_argument("--width", type=int, default=1280)
+    ap.add_argument("--height", type=int, default=720)
+    ap.add_argument("--models", default=",".join(MODELS), help="comma-separated models (default: all three)")
     ap.add_argument("--chromium", default="/usr/bin/chromium")
+    ap.add_argument("--json", help="also write the medians to this file")
     args = ap.parse_args()
+    models = [m for m in args.models.split(",") if m]
     web = os.path.join(ROOT, "web")
     load = os.getloadavg()[0]
     missing = [p for p in ("three", "puppeteer-core") if not os.path.isdir(os.path.join(web, "node_modules", p))]
@@ -46,26 +64,28 @@ def main():
     with tempfile.TemporaryDirectory() as work:
         os.makedirs(os.path.join(work, "modules"))
         cases = []
-        for model in MODELS:
-            for mode, opts, lights in (("exact", [], "key"), ("scene", ["--lights", "1"], "key"),
-                                       ("scene", ["--lights", "4"], "four")):
-                cid = f"{model}_{mode}_{lights}"
+        for model in models:
+            for mode, opts in (("exact", []), ("scene", ["--lights", "8"])):
+                cid = f"{model}_{mode}"
                 subprocess.run([args.oss_glsl, "--target", "threejs", "--model", model, "--preset", "skin1", *opts,
                                 "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
-                cases.append({"id": cid, "module": f"/work/modules/{cid}.js", "mode": lights})
+                for n in ([1] if mode == "exact" else COUNTS):
+                    cases.append({"id": f"{cid}_{n}", "module": f"/work/modules/{cid}.js", "mode": f"n{n}",
+                                  "kind": model, "lighting": mode, "lights": n})
         # three.js's own MeshStandardMaterial (GGX) and MeshLambertMaterial, for comparison.
-        for builtin in ("standard", "lambert"):
-            for mode, lights in (("scene", "key"), ("scene", "four")):
-                cases.append({"id": f"{builtin}_{mode}_{lights}", "builtin": builtin, "mode": lights})
+        for builtin in BUILTINS:
+            for n in COUNTS:
+                cases.append({"id": f"{builtin}_{n}", "builtin": builtin, "mode": f"n{n}", "kind": builtin,
+                              "lighting": "scene", "lights": n})
         # Vertical field of view 45 degrees; a unit sphere 2.086 away, cut by the frame's top and
         # bottom, covers 66% of a 16:9 frame (the page counts it).
-        config = {"cases": cases, "meshes": [], "lights": {"key": [KEY], "four": FOUR},
-                  "bench": {"width": 1920, "height": 1080, "fov": 45, "distance": 2.086, "segments": [320, 161],
-                            "frames": args.frames, "warmup": 2}}
+        config = {"cases": cases, "meshes": [], "lights": LIGHTS,
+                  "bench": {"width": args.width, "height": args.height, "fov": 45, "distance": 2.086,
+                            "segments": [320, 161], "frames": args.frames, "warmup": 2}}
         with open(os.path.join(work, "config.json"), "w") as f:
             json.dump(config, f)
         r = subprocess.run(["node", os.path.join(web, "run_page.mjs"), "--work", work, "--chromium", args.chromium,
-                            "--width", "1920", "--height", "1080", "--timeout", "900"])
+                            "--width", str(args.width), "--height", str(args.height), "--timeout", "900"])
         if r.returncode == 77:
             print("threejs_frame_time: skipped: Chromium could not start (reason above)")
             return 0
@@ -76,21 +96,33 @@ def main():
             report = json.load(f)
     b = report["bench"]
     print(f"three.js r{report['three']} in {report['browser']}, {report['unmasked_renderer']}")
-    print(f"load average before the run {load:.1f}; {b['width']}x{b['height']}, sphere of {b['triangles']:.0f} triangles covering {100 * b['coverage']:.0f}% "
-          f"of the frame, {args.frames} frames per case interleaved")
-    base = {}
-    print(f"{'model':8s} {'mode':36s} {'median ms':>10s} {'fastest ms':>10s} {'/ BRDF':>7s}")
+    print(f"load average before the run {load:.1f}; {b['width']}x{b['height']}, sphere of {b['triangles']:.0f} "
+          f"triangles covering {100 * b['coverage']:.0f}% of the frame, {args.frames} frames per case interleaved")
+    med = {c["id"]: statistics.median(b["frames"][c["id"]]) for c in cases}
+    fast = {c["id"]: min(b["frames"][c["id"]]) for c in cases}
     for c in cases:
-        t = b["frames"][c["id"]]
-        model, mode, lights = c["id"].split("_")
-        med = statistics.median(t)
-        if model == "brdf":
-            base[(mode, lights)] = med
-        label = {"exact": "exact (1 PointLight)", "scene": "scene-lit"}[mode] + \
-                ("" if mode == "exact" else " (1 PointLight)" if lights == "key" else " (4 lights)")
-        if "builtin" in c:
-            model, label = f"three.js {model}", label.replace("scene-lit", "Mesh" + model.capitalize() + "Material")
-        print(f"{model:8s} {label:36s} {med:10.1f} {min(t):10.1f} {med / base[(mode, lights)]:6.2f}x")
+        if c["lighting"] == "exact":
+            print(f"{c['kind']:8s} exact mode, 1 PointLight: median {med[c['id']]:.1f} ms, "
+                  f"fastest {fast[c['id']]:.1f} ms")
+    head = "".join(f" {n} light{'s' if n > 1 else ' '}".rjust(18) for n in COUNTS)
+    print(f"\nscene-lit, median ms (ratio to MeshStandardMaterial){'':4s}")
+    print(f"{'material':10s}{head} {'per extra light':>16s}")
+    rows = [*(m for m in models), *BUILTINS]
+    ids_of = {kind: [f"{kind}_scene_{n}" if kind in MODELS else f"{kind}_{n}" for n in COUNTS] for kind in rows}
+    per = {kind: slope(COUNTS, [med[i] for i in ids_of[kind]]) for kind in rows}
+    for kind in rows:
+        ids = ids_of[kind]
+        cells = ""
+        for n, i in zip(COUNTS, ids):
+            ratio = med[i] / med[f"standard_{n}"]
+            cells += f"{med[i]:9.1f} ({ratio:4.2f}x)".rjust(18)
+        print(f"{kind:10s}{cells} {per[kind]:9.1f} ms" +
+              (f" ({per[kind] / per['standard']:.2f}x)" if kind != "standard" else ""))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"median_ms": med, "fastest_ms": fast, "per_extra_light_ms": per, "load": load,
+                       "width": b["width"], "height": b["height"], "coverage": b["coverage"],
+                       "browser": report["browser"], "three": report["three"]}, f, indent=1)
     return 0
 
 

@@ -2,22 +2,38 @@
 // loop; core BrdfModel::radiance_lit:
 //   radiance = sum_j vis_j E_j f(L_j),  f = NoL+ (albedo/pi + f_ward).
 // thickness is not read (the signature of every model's lit node).
+
+// Once per shading point: the normal, view vector, Ward frame and front =
+// albedo / pi (no far side: back = 0).
+void node_oss_brdf_lit_point(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                             out OssLitPoint point) {
+  point.N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  point.V = oss_safe_normalize(V, point.N);
+  oss_ward_frame(point.N, T, point.T, point.B);  // once per point, for every light
+  point.front = oss_albedo * OSS_INV_PI;
+  point.back = vec3(0.0);
+}
+
+// One light, already evaluated by the engine: L the unit vector toward it, E
+// its irradiance on a surface facing it (shadow, falloff and cone included),
+// added to radiance. Branch-free (ward.glsl, oss_ward_visible): the Ward term
+// is 0 and the cosine clamped to 0 where NoL <= 0.
+void node_oss_brdf_light(OssLitPoint point, vec3 L, vec3 E, inout vec3 radiance) {
+  float NoL = dot(point.N, L);
+  float fw = oss_ward_term_in_frame(point.N, point.T, point.B, L, point.V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+  OSS_ACCUMULATE(radiance, OSS_MUL(E, max(NoL, 0.0) * (point.front + fw)));  // both terms carry NoL; capped in mediump
+}
+
+// The engine's light arrays (scene_light.glsl), up to oss_light_count.
 void node_oss_brdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
                        out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
-  vec3 Tw, Bw;
-  oss_ward_frame(N, T, Tw, Bw);  // once per point, for every light
-  vec3 diffuse = oss_albedo * OSS_INV_PI;
+  OssLitPoint point;
+  node_oss_brdf_lit_point(P, N, T, V, thickness, point);
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;
     vec3 L;
-    vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
-    float NoL = dot(N, L);
-    if (NoL > 0.0) {  // both terms carry the cosine NoL
-      float fw = oss_ward_term_in_frame(N, Tw, Bw, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
-      OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL * (diffuse + fw)));  // capped in mediump
-    }
+    vec3 E = OSS_SCENE_LIGHT(j, P, point.N, L);
+    node_oss_brdf_light(point, L, E, radiance);
   }
 }

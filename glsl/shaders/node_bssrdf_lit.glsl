@@ -5,12 +5,17 @@
 //   f = (1 - Fdr) Ft(NoV) R_d / pi * ( NoL+ + R_d(t_mm)/R_d(0) (-NoL)+ ),
 // Ft(|NoL|) replaced by its cosine-weighted mean 1 - Fdr(eta). oss_Fdr_eta,
 // oss_R_d_total and oss_R_d_0 come from the CPU.
-void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
-                         out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
-  vec3 front = ((1.0 - oss_Fdr_eta) * oss_fresnel_transmittance(dot(N, V), oss_eta) * OSS_INV_PI) *
-               oss_R_d_total;
+
+// Once per shading point: the normal and the two per-light factors, front and
+// back (no Ward term: T, B and V unused by the light).
+void node_oss_bssrdf_lit_point(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                               out OssLitPoint point) {
+  point.N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  point.V = oss_safe_normalize(V, point.N);
+  point.T = vec3(0.0);
+  point.B = vec3(0.0);
+  point.front = ((1.0 - oss_Fdr_eta) * oss_fresnel_transmittance(dot(point.N, point.V), oss_eta) * OSS_INV_PI) *
+                oss_R_d_total;
   // A negative or NaN thickness (a broken bake) counts as 0, as in the core.
   // In highp, and capped at OSS_R_D_MAX_R (as oss_R_d caps r) before it becomes
   // oss_R_d's mediump argument: thickness * mm_per_unit may pass 65504.
@@ -18,13 +23,27 @@ void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickne
   t_mm = min(t_mm * oss_mm_per_unit, OSS_R_D_MAX_R);
   // The falloff R_d(t_mm)/R_d(0), alpha' cancelled (core R_d_falloff): oss_R_d_0
   // is the profile at 0 for alpha' = 1, > 0 since sigma_t' >= 1e-3 (the core).
-  vec3 back = front * oss_R_d(vec3(1.0), oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;
+  point.back = point.front * oss_R_d(vec3(1.0), oss_sigma_tr, oss_z_r, oss_z_v, t_mm) / oss_R_d_0;
+}
+
+// One light, already evaluated by the engine: L the unit vector toward it, E
+// its irradiance on a surface facing it (shadow, falloff and cone included),
+// added to radiance.
+void node_oss_bssrdf_light(OssLitPoint point, vec3 L, vec3 E, inout vec3 radiance) {
+  float NoL = dot(point.N, L);
+  OSS_ACCUMULATE(radiance, E * (NoL > 0.0 ? NoL * point.front : -NoL * point.back));  // front, back <= 1
+}
+
+// The engine's light arrays (scene_light.glsl), up to oss_light_count.
+void node_oss_bssrdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                         out vec3 radiance) {
+  OssLitPoint point;
+  node_oss_bssrdf_lit_point(P, N, T, V, thickness, point);
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;
     vec3 L;
-    vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
-    float NoL = dot(N, L);
-    OSS_ACCUMULATE(radiance, E * (NoL > 0.0 ? NoL * front : -NoL * back));  // front, back <= 1
+    vec3 E = OSS_SCENE_LIGHT(j, P, point.N, L);
+    node_oss_bssrdf_light(point, L, E, radiance);
   }
 }

@@ -6,30 +6,45 @@
 //       + f_s f_ward NoL+,
 // radiance = sum_j vis_j E_j f(L_j). The 1/dL^2.5 of eq. (6) becomes the
 // light's own 1/d^2 inside E; dL_min and L_all have no role here.
-void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
-                      out vec3 radiance) {
-  N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
-  V = oss_safe_normalize(V, N);
-  vec3 Tw, Bw;
-  oss_ward_frame(N, T, Tw, Bw);  // once per point, for every light
+
+// Once per shading point: the normal, view vector, Ward frame, and the
+// per-light factors front = f_d rho_d / pi and back = the translucency.
+void node_oss_oss_lit_point(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                            out OssLitPoint point) {
+  point.N = oss_safe_normalize(N, vec3(0.0, 0.0, 1.0));
+  point.V = oss_safe_normalize(V, point.N);
+  oss_ward_frame(point.N, T, point.T, point.B);  // once per point, for every light
   // Capped products (OSS_MUL, OSS_ACCUMULATE): plain in highp, within fp16's
   // range in mediump (f_d up to 65504 times rho_d up to 10 would not be).
-  vec3 diffuse = OSS_MUL(oss_f_d, oss_rho_d * OSS_INV_PI);
+  point.front = OSS_MUL(oss_f_d, oss_rho_d * OSS_INV_PI);
   OSS_HIGHP float t_mm = thickness;  // highp: thickness * mm_per_unit may pass 65504
   t_mm *= oss_mm_per_unit;
-  vec3 translucent = OSS_MUL(OSS_MUL(oss_f_d, 20.0 * oss_rho_ts * OSS_INV_PI),
-                             oss_thickness_transmittance(oss_sigma_tr, t_mm));
+  point.back = OSS_MUL(OSS_MUL(oss_f_d, 20.0 * oss_rho_ts * OSS_INV_PI),
+                       oss_thickness_transmittance(oss_sigma_tr, t_mm));
+}
+
+// One light, already evaluated by the engine: L the unit vector toward it, E
+// its irradiance on a surface facing it (shadow, falloff and cone included),
+// added to radiance. Branch-free (ward.glsl, oss_ward_visible): both sides are
+// computed and one is kept; the Ward term is 0 on the far side.
+void node_oss_oss_light(OssLitPoint point, vec3 L, vec3 E, inout vec3 radiance) {
+  float NoL = dot(point.N, L);
+  float fw = oss_ward_term_in_frame(point.N, point.T, point.B, L, point.V, oss_alpha_x, oss_alpha_y, oss_rho_s);
+  vec3 lit = NoL * (point.front + OSS_MUL(oss_f_s, fw));
+  vec3 far = -NoL * point.back;  // the far side, no Ward lobe
+  OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL > 0.0 ? lit : far));
+}
+
+// The engine's light arrays (scene_light.glsl), up to oss_light_count.
+void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
+                      out vec3 radiance) {
+  OssLitPoint point;
+  node_oss_oss_lit_point(P, N, T, V, thickness, point);
   radiance = vec3(0.0);
   for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
     if (j >= oss_light_count) break;
     vec3 L;
-    vec3 E = OSS_SCENE_LIGHT(j, P, N, L);
-    float NoL = dot(N, L);
-    if (NoL > 0.0) {
-      float fw = oss_ward_term_in_frame(N, Tw, Bw, L, V, oss_alpha_x, oss_alpha_y, oss_rho_s);
-      OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL * (diffuse + OSS_MUL(oss_f_s, fw))));
-    } else {
-      OSS_ACCUMULATE(radiance, OSS_MUL(E, -NoL * translucent));  // the far side, no Ward lobe
-    }
+    vec3 E = OSS_SCENE_LIGHT(j, P, point.N, L);
+    node_oss_oss_light(point, L, E, radiance);
   }
 }

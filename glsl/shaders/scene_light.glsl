@@ -8,6 +8,21 @@
 #ifndef OSS_SCENE_LIGHT_GLSL
 #define OSS_SCENE_LIGHT_GLSL
 
+// One shading point of the scene-lit mode, computed once per point by the
+// model's node_oss_<model>_lit_point and read for every light by its per-light
+// entry node_oss_<model>_light(point, L, E, radiance): the core's radiance_lit
+// computes the same per-point factors before its light loop (core
+// src/models.cpp). An engine with its own light loop (three.js's RE_Direct)
+// calls the per-light entry with its own L and E.
+struct OssLitPoint {
+  vec3 N;      // the unit normal
+  vec3 V;      // the unit view vector
+  vec3 T;      // Ward's tangent frame (unused where isotropic, and by the BSSRDF)
+  vec3 B;
+  vec3 front;  // the lit side's f / NoL without the Ward lobe (NoL > 0)
+  vec3 back;   // the far side's f / -NoL (NoL <= 0; the BRDF: 0)
+};
+
 #define OSS_LIGHT_POINT 0
 #define OSS_LIGHT_SPOT 1
 #define OSS_LIGHT_SUN 2

@@ -45,12 +45,13 @@ float oss_ward_normalization(float NoL, float NoV, float hoN, float hoh, float a
   return min(f, OSS_WARD_MAX);
 #else
 #if OSS_WARD_VARIANT == OSS_WARD_VARIANT_DUER
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * NoL * NoV);
+  // The constant factor grouped, so that baked inputs fold into one constant.
+  float f = (rho_s / (4.0 * OSS_PI * ax_ay)) / (NoL * NoV);
 #elif OSS_WARD_VARIANT == OSS_WARD_VARIANT_BALANCED
   float hoN2 = hoN * hoN;
-  float f = rho_s * hoh / (OSS_PI * ax_ay * hoN2 * hoN2);
+  float f = (rho_s / (OSS_PI * ax_ay)) * hoh / (hoN2 * hoN2);
 #else
-  float f = rho_s / (4.0 * OSS_PI * ax_ay * sqrt(NoL * NoV));
+  float f = (rho_s / (4.0 * OSS_PI * ax_ay)) * inversesqrt(NoL * NoV);
 #endif
   return f;
 #endif
@@ -68,15 +69,28 @@ float oss_ward_exponent(float s, float hoN) {
 #endif
 }
 
+// Below OSS_WARD_MIN_COS the light or view is grazing and f is 0 (symmetric
+// in L and V). Branch-free: f is computed on the cosines clamped at the cut
+// (and h.N at twice the cut, their sum's bound), where 1/sqrt(NoL NoV), 1/(h.n)^4
+// and, in mediump, every bound below stay finite, then multiplied by 0 or 1
+// (oss_ward_visible). Where both cosines pass the cut the clamps change
+// nothing. A branch costs a GPU both sides where its lanes disagree (SwiftShader
+// on every branch: measured, 1.7x three.js's per-light cost with the branch,
+// 1.2x without; docs/threejs.md "Cost").
+float oss_ward_visible(float NoL, float NoV) {
+  return NoL > OSS_WARD_MIN_COS && NoV > OSS_WARD_MIN_COS ? 1.0 : 0.0;
+}
+
 // The Ward BRDF value f (sr^-1) without the cosine factor; the exponent in
 // the angle-free form -((h.T/ax)^2 + (h.B/ay)^2) / (h.N)^2 with h = L + V.
-// Below OSS_WARD_MIN_COS the light or view is grazing and f is set to 0, so
-// that 1/sqrt(NoL NoV) and 1/(h.n)^4 stay finite (symmetric in L and V).
 float oss_f_ward(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float alpha_y,
                  float rho_s) {
   float NoL = dot(N, L);
   float NoV = dot(N, V);
-  if (NoL <= OSS_WARD_MIN_COS || NoV <= OSS_WARD_MIN_COS) return 0.0;
+  float visible = oss_ward_visible(NoL, NoV);
+  float hoN_h = NoL + NoV;  // h.N of h = L + V, without a third dot product
+  NoL = max(NoL, OSS_WARD_MIN_COS);
+  NoV = max(NoV, OSS_WARD_MIN_COS);
 #ifdef OSS_MEDIUMP
   // mediump: alpha^2 >= 1e-4 stays a normal fp16, (h.T/alpha)^2 <= 4e4 (a
   // lobe narrower than 0.01 is narrower than a pixel under a point light).
@@ -84,11 +98,11 @@ float oss_f_ward(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float al
   alpha_y = max(alpha_y, OSS_WARD_MIN_ALPHA);
 #endif
   vec3 h = L + V;
-  float hoN = dot(h, N);
+  float hoN = max(hoN_h, 2.0 * OSS_WARD_MIN_COS);  // clamped as NoL and NoV are
   float hoT = dot(h, T) / alpha_x;
   float hoB = dot(h, B) / alpha_y;
   float lobe = exp(-oss_ward_exponent(hoT * hoT + hoB * hoB, hoN));
-  return oss_ward_normalization(NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe;
+  return visible * (oss_ward_normalization(NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe);
 }
 
 // The isotropic case (alpha_x = alpha_y = alpha): (h.T)^2 + (h.B)^2 =
@@ -98,22 +112,25 @@ float oss_f_ward(vec3 N, vec3 T, vec3 B, vec3 L, vec3 V, float alpha_x, float al
 float oss_f_ward_isotropic(vec3 N, vec3 L, vec3 V, float alpha, float rho_s) {
   float NoL = dot(N, L);
   float NoV = dot(N, V);
-  if (NoL <= OSS_WARD_MIN_COS || NoV <= OSS_WARD_MIN_COS) return 0.0;
+  float visible = oss_ward_visible(NoL, NoV);  // branch-free, as in oss_f_ward
+  float hoN_h = NoL + NoV;  // h.N (unclamped: h's tangential part below is at most |h| <= 2)
+  NoL = max(NoL, OSS_WARD_MIN_COS);
+  NoV = max(NoV, OSS_WARD_MIN_COS);
   vec3 h = L + V;
-  float hoN = dot(h, N);
+  float hoN = max(hoN_h, 2.0 * OSS_WARD_MIN_COS);
   float hoh = dot(h, h);
 #ifdef OSS_MEDIUMP
   alpha = max(alpha, OSS_WARD_MIN_ALPHA);  // as in oss_f_ward
   // h.h - (h.N)^2 cancels near the peak, where fp16's rounding of h.h (about
   // 2e-3) would be most of it: the tangential part h - (h.N) N instead,
   // whose error shrinks with it.
-  vec3 h_t = h - N * hoN;
+  vec3 h_t = h - N * hoN_h;
   float lobe = exp(-oss_ward_exponent(dot(h_t, h_t) / (alpha * alpha), hoN));
 #else
   // max(.., 0): rounding may make h.h - (h.N)^2 slightly negative at h = N.
-  float lobe = exp(-max(hoh - hoN * hoN, 0.0) / (alpha * alpha * hoN * hoN));
+  float lobe = exp(-max(hoh - hoN_h * hoN_h, 0.0) / (alpha * alpha * hoN * hoN));
 #endif
-  return oss_ward_normalization(NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe;
+  return visible * (oss_ward_normalization(NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe);
 }
 
 // The tangent frame of the Ward term, built once per shading point (a light

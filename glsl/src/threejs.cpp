@@ -12,16 +12,24 @@
 // releases and carries a GGX lobe that the models do not have.
 //
 // How the lights reach the model: three.js calls RE_Direct(directLight, ...)
-// once per direct light, with directLight.color the irradiance that light
-// gives a surface facing it (colour x intensity x falloff x spot mask x
-// shadow) and directLight.direction the unit vector toward it. Each call
-// appends that light to the scene-lit library's light arrays (OSS_MAX_LIGHTS
-// = the export's --lights N) as a sun of strength 1 with that colour shining
-// along -directLight.direction, whose E = color x power (scene_light.glsl) is
-// then three.js's irradiance; after three.js's loop, one call of the node
-// function sums f(L_j, V) E_j over them, the model's radiance_lit form. The
-// arrays are plain globals (OSS_LIGHT_UNIFORMS, defined first, keeps the
-// library from declaring them as uniforms).
+// once per direct light (lights_fragment_begin's loops, unrolled to the
+// scene's NUM_POINT_LIGHTS, NUM_SPOT_LIGHTS and NUM_DIR_LIGHTS), with
+// directLight.color the irradiance that light gives a surface facing it
+// (colour x intensity x falloff x spot mask x shadow) and
+// directLight.direction the unit vector toward it. Each call is one call of
+// the model's per-light entry node_oss_<model>_light(point, L, E, radiance)
+// (the same function that the GLSL targets' light loops call after
+// scene_light.glsl has evaluated a light), on the shading point that
+// node_oss_<model>_lit_point computed once before three.js's loop (RE_Direct
+// is a macro, so the point stays a local of main()): the
+// model's radiance_lit form, summed over three.js's lights as it goes, with
+// no light arrays in between. At most OSS_MAX_LIGHTS (the export's --lights
+// N) lights are taken, three.js's order; the rest are dropped. The library's
+// own loop node_oss_<model>_lit is not called; its light arrays are plain
+// globals here (OSS_LIGHT_UNIFORMS, defined first, keeps the library from
+// declaring them as uniforms), and oss_light_count counts three.js's lights
+// where the scene has more than N (OSS_THREE_CAP; otherwise nothing is
+// counted: a branch per light costs SwiftShader both of its sides).
 #include "oss/threejs.h"
 
 #include <cstdio>
@@ -214,6 +222,10 @@ std::string threejs_module(const Options& options) {
   const std::string node = !scene && thickness
                                ? "node_oss_" + std::string(model_name(options.model)) + "_thickness" + (id.empty() ? "" : "_" + id)
                                : shader.node_function;
+  // Scene-lit: the per-point and per-light entries (scene_light.glsl, OssLitPoint).
+  const std::string suffix = id.empty() ? "" : "_" + id;
+  const std::string point_node = "node_oss_" + std::string(model_name(options.model)) + "_lit_point" + suffix;
+  const std::string light_node = "node_oss_" + std::string(model_name(options.model)) + "_light" + suffix;
   std::vector<Uniform> uniforms;
   if (options.uniforms)
     for (const auto& in : shader_inputs(options.model, options.material, options.isotropic, lighting))
@@ -229,8 +241,9 @@ std::string threejs_module(const Options& options) {
   if (thickness) f << "#define OSS_THICKNESS\n";
   if (scene) {
     const std::string n = "[" + std::to_string(options.lights) + "]";
-    f << "#define OSS_LIGHT_UNIFORMS  // the light arrays below are gathered from three.js's lights, not uniforms\n"
-         "int oss_light_count;\n"
+    f << "#define OSS_LIGHT_UNIFORMS  // no light uniforms: three.js's RE_Direct calls the per-light entry\n"
+         "int oss_light_count;  // three.js's lights taken so far (RE_Direct, where the scene has more than OSS_MAX_LIGHTS)\n"
+         "// Read only by the library's own light loop node_oss_<model>_lit, which is not called here.\n"
          "int oss_light_type" << n << ";\n"
          "highp vec3 oss_light_position" << n << ";\n"
          "highp vec3 oss_light_direction" << n << ";\n"
@@ -242,38 +255,51 @@ std::string threejs_module(const Options& options) {
   f << strip_preamble(shader.fragment);
   f << "#line 1 100  // three.js\n" << kFragmentPars;
   if (scene) {
-    f << "// One of three.js's direct lights (lights_fragment_begin calls it once per light):\n"
-         "// its irradiance directLight.color along -directLight.direction, as a sun of\n"
-         "// strength 1, appended to the light arrays (at most OSS_MAX_LIGHTS; the rest are dropped).\n"
-         "void oss_three_direct( const in IncidentLight directLight, const in vec3 geometryPosition,\n"
-         "                       const in vec3 geometryNormal, const in vec3 geometryViewDir,\n"
-         "                       const in vec3 geometryClearcoatNormal, const in int material,\n"
-         "                       inout ReflectedLight reflectedLight ) {\n"
-         "  if ( oss_light_count >= OSS_MAX_LIGHTS ) return;\n"
-         "  int j = oss_light_count;\n"
-         "  oss_light_type[j] = OSS_LIGHT_SUN;\n"
-         "  oss_light_position[j] = vec3( 0.0 );\n"
-         "  oss_light_direction[j] = - directLight.direction;\n"
-         "  oss_light_color[j] = directLight.color;\n"
-         "  oss_light_power[j] = 1.0;\n"
-         "  oss_light_spot[j] = vec2( 0.0 );\n"
-         "  oss_light_shadow[j] = 1.0;  // three.js's shadow is in directLight.color\n"
-         "  oss_light_count = j + 1;\n"
-         "}\n"
-         "#define RE_Direct oss_three_direct\n";
+    // three.js writes its light counts into the shader text (NUM_POINT_LIGHTS ... are
+    // numbers by then): the count and cap are compiled in only where the scene has more
+    // direct lights than the export takes.
+    f << "#if NUM_POINT_LIGHTS + NUM_SPOT_LIGHTS + NUM_SUN_LIGHTS + NUM_DIR_LIGHTS > OSS_MAX_LIGHTS\n"
+         "#define OSS_THREE_CAP  // more of three.js's direct lights than --lights: the rest are dropped\n"
+         "#endif\n"
+         "#ifdef OSS_LIGHT_E_MAX\n"
+         "#define OSS_THREE_E( E ) min( E, vec3( OSS_LIGHT_E_MAX ) )  // mediump: below fp16's 65504, as scene_light.glsl\n"
+         "#else\n"
+         "#define OSS_THREE_E( E ) ( E )\n"
+         "#endif\n"
+         "// One of three.js's direct lights (lights_fragment_begin calls it once per light, in\n"
+         "// main(), where oss_point is the shading point): the model's per-light entry with\n"
+         "// three.js's direction and irradiance. A macro, not a function: the point stays\n"
+         "// main()'s local (through a global, SwiftShader was slower per light).\n"
+         "#ifdef OSS_THREE_CAP\n"
+         "#define RE_Direct( directLight, geometryPosition, geometryNormal, geometryViewDir, geometryClearcoatNormal, "
+         "material, reflectedLight ) "
+         "  if ( oss_light_count < OSS_MAX_LIGHTS ) { "
+         "    oss_light_count += 1; "
+         "    "
+      << light_node << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse ); "
+         "  }\n"
+         "#else\n"
+         "#define RE_Direct( directLight, geometryPosition, geometryNormal, geometryViewDir, geometryClearcoatNormal, "
+         "material, reflectedLight ) "
+         "  "
+      << light_node << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse )\n"
+         "#endif\n";
   } else {
     f << "uniform float oss_light_L;  // the paper's light intensity L of the key light\n";
     if (directional) f << "uniform float oss_light_distance;  // the distance the model's 1/dL terms use, scene units\n";
   }
   f << kFragmentBegin;
   if (scene) {
+    // The shading point as lights_fragment_begin's geometryPosition, geometryNormal
+    // and geometryViewDir, which it declares only inside the chunk.
     f << "  oss_light_count = 0;\n"
-         "  int material = 0;  // RE_Direct's material argument, unused\n"
-         "  #include <lights_fragment_begin>\n"
-         "  vec3 radiance;\n"
+         "  OssLitPoint oss_point;\n"
          "  "
-      << node << "( geometryPosition, geometryNormal, oss_tangent, geometryViewDir, oss_thickness, radiance );\n"
-         "  reflectedLight.directDiffuse = radiance;\n";
+      << point_node
+      << "( - vViewPosition, normal, oss_tangent, isOrthographic ? vec3( 0.0, 0.0, 1.0 ) : normalize( vViewPosition ),\n"
+         "    oss_thickness, oss_point );\n"
+         "  int material = 0;  // RE_Direct's material argument, unused\n"
+         "  #include <lights_fragment_begin>  // RE_Direct adds each light to reflectedLight.directDiffuse\n";
   } else {
     // The key light, in view space as three.js's light uniforms are.
     const char* count = directional ? "NUM_DIR_LIGHTS" : "NUM_POINT_LIGHTS";

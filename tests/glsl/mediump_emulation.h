@@ -208,30 +208,41 @@ template <class M> M oss_ward_exponent(M s, M hoN) {
   return oss_mul_capped(oss_mul_capped(s, inv_hoN), inv_hoN);
 }
 
+// oss_ward_visible: branch-free, the lobe is computed on clamped cosines and multiplied by 0 or 1.
+template <class M> M oss_ward_visible(M NoL, M NoV) {
+  return NoL > m<M>(kWardMinCos) && NoV > m<M>(kWardMinCos) ? m<M>(1.0f) : m<M>(0.0f);
+}
+
 template <class M> M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, V3<M> L, V3<M> V, M alpha_x,
                                 M alpha_y, M rho_s) {
   M NoL = dot(N, L), NoV = dot(N, V);
-  if (NoL <= m<M>(kWardMinCos) || NoV <= m<M>(kWardMinCos)) return m<M>(0.0f);
+  M visible = oss_ward_visible(NoL, NoV);
+  M hoN_h = NoL + NoV;  // h.N
+  NoL = max_(NoL, m<M>(kWardMinCos));
+  NoV = max_(NoV, m<M>(kWardMinCos));
   alpha_x = max_(alpha_x, m<M>(kWardMinAlpha));
   alpha_y = max_(alpha_y, m<M>(kWardMinAlpha));
   V3<M> h = L + V;
-  M hoN = dot(h, N);
+  M hoN = max_(hoN_h, m<M>(2.0f) * m<M>(kWardMinCos));
   M hoT = dot(h, T) / alpha_x;
   M hoB = dot(h, B) / alpha_y;
   M lobe = exp_(-oss_ward_exponent(hoT * hoT + hoB * hoB, hoN));
-  return oss_ward_normalization(variant, NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe;
+  return visible * (oss_ward_normalization(variant, NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe);
 }
 
 template <class M> M oss_f_ward_isotropic(WardVariant variant, V3<M> N, V3<M> L, V3<M> V, M alpha, M rho_s) {
   M NoL = dot(N, L), NoV = dot(N, V);
-  if (NoL <= m<M>(kWardMinCos) || NoV <= m<M>(kWardMinCos)) return m<M>(0.0f);
+  M visible = oss_ward_visible(NoL, NoV);
+  M hoN_h = NoL + NoV;  // h.N
+  NoL = max_(NoL, m<M>(kWardMinCos));
+  NoV = max_(NoV, m<M>(kWardMinCos));
   V3<M> h = L + V;
-  M hoN = dot(h, N);
+  M hoN = max_(hoN_h, m<M>(2.0f) * m<M>(kWardMinCos));
   M hoh = dot(h, h);
   alpha = max_(alpha, m<M>(kWardMinAlpha));
-  V3<M> h_t = h - N * hoN;
+  V3<M> h_t = h - N * hoN_h;
   M lobe = exp_(-oss_ward_exponent(dot(h_t, h_t) / (alpha * alpha), hoN));
-  return oss_ward_normalization(variant, NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe;
+  return visible * (oss_ward_normalization(variant, NoL, NoV, hoN, hoh, alpha * alpha, rho_s) * lobe);
 }
 
 // The material as the shader sees it: shader_inputs' values rounded to fp16
@@ -397,60 +408,77 @@ template <class M> V3<M> oss_scene_light(const ScenePoint& l, V3<float> P, V3<M>
 
 template <class M> void oss_accumulate(V3<M>& sum, V3<M> x) { sum = min_(sum + x, splat(m<M>(kMediumpMax))); }
 
+// OssLitPoint (scene_light.glsl): one shading point, once per point.
+template <class M> struct LitPoint {
+  V3<M> N, V, T, B, front, back;
+};
+
+// node_<model>_lit_point: the point's normal, view vector, Ward frame and
+// per-light factors, thickness in scene units.
+template <class M>
+LitPoint<M> node_lit_point(const Inputs<M>& in, V3<float> N_in, V3<float> T_in, V3<float> V_in, float thickness) {
+  LitPoint<M> p;
+  const M zero = m<M>(0.0f), one = m<M>(1.0f);
+  p.N = oss_safe_normalize(to<M>(N_in), V3<M>{zero, zero, one});
+  p.V = oss_safe_normalize(to<M>(V_in), p.N);
+  p.T = p.B = splat(zero);
+  if (in.model != Model::bssrdf && !in.isotropic) oss_tangent_frame(p.N, to<M>(T_in), p.T, p.B);  // oss_ward_frame
+  const M th = M(thickness);  // the mediump thickness argument
+  switch (in.model) {
+    case Model::brdf:
+      p.front = in.albedo * m<M>(kInvPi);
+      p.back = splat(zero);
+      return p;
+    case Model::bssrdf: {
+      p.front = ((one - in.Fdr_eta) * oss_fresnel_transmittance(in.schlick, dot(p.N, p.V), in.eta) * m<M>(kInvPi)) *
+                in.R_d_total;
+      float t_mm = val(th) > 0.0f ? val(th) : 0.0f;
+      t_mm = std::min(t_mm * val(in.mm_per_unit), kRdMaxR);
+      p.back = p.front * oss_R_d(splat(one), in.sigma_tr, in.z_r, in.z_v, M(t_mm)) / in.R_d_0;
+      return p;
+    }
+    case Model::oss: break;
+  }
+  p.front = oss_mul_capped(in.f_d, in.rho_d * m<M>(kInvPi));
+  float t_mm = val(th);
+  t_mm *= val(in.mm_per_unit);
+  p.back = oss_mul_capped(oss_mul_capped(in.f_d, m<M>(20.0f) * in.rho_ts * m<M>(kInvPi)),
+                          oss_thickness_transmittance(in.sigma_tr, t_mm));
+  return p;
+}
+
+// node_<model>_light: one light of direction L and irradiance E added to radiance.
+template <class M> void node_light(const Inputs<M>& in, const LitPoint<M>& p, V3<M> L, V3<M> E, V3<M>& radiance) {
+  const M zero = m<M>(0.0f);
+  M NoL = dot(p.N, L);
+  auto ward = [&]() {  // oss_ward_term_in_frame
+    if (in.isotropic) return oss_f_ward_isotropic(in.variant, p.N, L, p.V, in.alpha_x, in.rho_s);
+    return oss_f_ward(in.variant, p.N, p.T, p.B, L, p.V, in.alpha_x, in.alpha_y, in.rho_s);
+  };
+  switch (in.model) {
+    case Model::brdf:  // branch-free: ward() is 0 where NoL <= 0
+      oss_accumulate(radiance, oss_mul_capped(E, max_(NoL, zero) * (p.front + ward())));
+      return;
+    case Model::bssrdf:
+      oss_accumulate(radiance, E * (NoL > zero ? p.front * NoL : p.back * (-NoL)));
+      return;
+    case Model::oss: break;
+  }
+  const V3<M> lit = NoL * (p.front + oss_mul_capped(in.f_s, ward()));  // branch-free: both sides, one kept
+  const V3<M> far = (-NoL) * p.back;
+  oss_accumulate(radiance, oss_mul_capped(E, NoL > zero ? lit : far));
+}
+
 // node_<model>_lit: radiance for the point lights, thickness in scene units.
 template <class M>
 V3<M> node_radiance_lit(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> T_in, V3<float> V_in,
                         const std::vector<ScenePoint>& lights, float thickness) {
-  V3<M> N = to<M>(N_in), T = to<M>(T_in), V = to<M>(V_in);
-  const M zero = m<M>(0.0f), one = m<M>(1.0f);
-  N = oss_safe_normalize(N, V3<M>{zero, zero, one});
-  V = oss_safe_normalize(V, N);
-  V3<M> radiance = splat(zero);
-  auto ward = [&](V3<M> L) {  // oss_ward_term_in_frame with the frame built once (the same operations)
-    if (in.isotropic) return oss_f_ward_isotropic(in.variant, N, L, V, in.alpha_x, in.rho_s);
-    V3<M> Tw, Bw;
-    oss_tangent_frame(N, T, Tw, Bw);
-    return oss_f_ward(in.variant, N, Tw, Bw, L, V, in.alpha_x, in.alpha_y, in.rho_s);
-  };
-  const M th = M(thickness);  // the mediump thickness argument
-  switch (in.model) {
-    case Model::brdf: {
-      V3<M> diffuse = in.albedo * m<M>(kInvPi);
-      for (const ScenePoint& l : lights) {
-        V3<M> L;
-        V3<M> E = oss_scene_light(l, P, N, L);
-        M NoL = dot(N, L);
-        if (NoL > zero) oss_accumulate(radiance, oss_mul_capped(E, NoL * (diffuse + ward(L))));
-      }
-      return radiance;
-    }
-    case Model::bssrdf: {
-      V3<M> front = ((one - in.Fdr_eta) * oss_fresnel_transmittance(in.schlick, dot(N, V), in.eta) * m<M>(kInvPi)) *
-                    in.R_d_total;
-      float t_mm = val(th) > 0.0f ? val(th) : 0.0f;
-      t_mm = std::min(t_mm * val(in.mm_per_unit), kRdMaxR);
-      V3<M> back = front * oss_R_d(splat(one), in.sigma_tr, in.z_r, in.z_v, M(t_mm)) / in.R_d_0;
-      for (const ScenePoint& l : lights) {
-        V3<M> L;
-        V3<M> E = oss_scene_light(l, P, N, L);
-        M NoL = dot(N, L);
-        oss_accumulate(radiance, E * (NoL > zero ? front * NoL : back * (-NoL)));
-      }
-      return radiance;
-    }
-    case Model::oss: break;
-  }
-  V3<M> diffuse = oss_mul_capped(in.f_d, in.rho_d * m<M>(kInvPi));
-  float t_mm = val(th);
-  t_mm *= val(in.mm_per_unit);
-  V3<M> translucent = oss_mul_capped(oss_mul_capped(in.f_d, m<M>(20.0f) * in.rho_ts * m<M>(kInvPi)),
-                                     oss_thickness_transmittance(in.sigma_tr, t_mm));
+  const LitPoint<M> p = node_lit_point(in, N_in, T_in, V_in, thickness);
+  V3<M> radiance = splat(m<M>(0.0f));
   for (const ScenePoint& l : lights) {
     V3<M> L;
-    V3<M> E = oss_scene_light(l, P, N, L);
-    M NoL = dot(N, L);
-    if (NoL > zero) oss_accumulate(radiance, oss_mul_capped(E, NoL * (diffuse + oss_mul_capped(in.f_s, ward(L)))));
-    else oss_accumulate(radiance, oss_mul_capped(E, (-NoL) * translucent));
+    V3<M> E = oss_scene_light(l, P, p.N, L);
+    node_light(in, p, L, E, radiance);
   }
   return radiance;
 }

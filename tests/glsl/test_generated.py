@@ -215,7 +215,8 @@ def test_material_name_makes_two_materials_coexist(tmp_path):
     a = run("--model", "oss", "--target", "gles300", "--snippet", "--preset", "skin1", "--name", "skin").stdout
     b = run("--model", "oss", "--target", "gles300", "--snippet", "--preset", "marble", "--name", "marble").stdout
     host = tmp_path / "two.frag"
-    call = "(vec3(0.0), vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0), vec3(0.0, 1.0, 1.0), vec3(1.0), 1.0, r)"
+    call = ("(vec3(0.0), vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0), vec3(0.0, 1.0, 1.0), "
+            "vec3(1.0), 1.0, r)")
     host.write_text("#version 300 es\nprecision highp float;\nout vec4 c;\n" + a + b +
                     f"void main() {{ vec3 r; node_oss_oss_skin{call}; vec3 s = r; node_oss_oss_marble{call}; "
                     "c = vec4(r + s, 1.0); }\n")
@@ -257,7 +258,8 @@ def test_ocio_view_transform_validates(tmp_path, target):
     (["--light", "spot"], "unknown light type 'spot'"),
     (["--precision", "lowp"], "unknown precision 'lowp'"),
     (["--frobnicate"], "unknown option '--frobnicate'"),
-    (["--ocio-config", "/nonexistent/config.ocio", "--ocio-view", "Standard"], "'/nonexistent/config.ocio' cannot be read"),
+    (["--ocio-config", "/nonexistent/config.ocio", "--ocio-view", "Standard"],
+     "'/nonexistent/config.ocio' cannot be read"),
     (["--ocio-view", "NoSuchView"], "has no view 'NoSuchView'"),
     (["--model"], "--model needs a value"),
     (["--uniforms", "--isotropic", "--param", "alpha_y=0.5"], "--isotropic needs alpha_x == alpha_y"),

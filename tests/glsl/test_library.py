@@ -55,7 +55,8 @@ def test_library_snippet_in_a_host_shader(tmp_path, target, lights):
     version = "#version 300 es\nprecision highp float;\n" if target == "gles300" else "#version 330 core\n"
     calls = "".join(
         f"  {n}(P, vec3(0.0, 0.0, 1.0), vec3(1.0, 0.0, 0.0), vec3(0.0, 0.0, 1.0), " +
-        ("0.1, c);\n" if lights != "0" else ("0.1, " if "thickness" in n else "") + "vec3(0.0, 1.0, 1.0), vec3(1.0), 1.0, c);\n") +
+        ("0.1, c);\n" if lights != "0" else
+         ("0.1, " if "thickness" in n else "") + "vec3(0.0, 1.0, 1.0), vec3(1.0), 1.0, c);\n") +
         "  sum += c;\n" for n in names)
     host = (version + snippet + "out vec4 color;\nvoid main() {\n  vec3 P = vec3(0.0);\n  vec3 c, sum = vec3(0.0);\n"
             + calls + "  color = vec4(sum, 1.0);\n}\n")

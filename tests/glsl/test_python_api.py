@@ -62,9 +62,11 @@ def test_generate_glsl_library_matches_the_tool(tmp_path):
     listing = tmp_path / "list.txt"
     listing.write_text("--name skin-1 --model oss --preset skin1\n"
                        "--name skin_1 --model oss --preset skin1 --param ward_variant=duer\n"
-                       "--name brushed --model brdf --preset marble --param alpha_x=0.1 --param alpha_y=0.4 --uniforms\n"
+                       "--name brushed --model brdf --preset marble --param alpha_x=0.1 --param alpha_y=0.4 "
+                       "--uniforms\n"
                        "--name \"skin 1\" --model bssrdf --preset skin2 --param fresnel=schlick\n"
-                       "--name k --model oss --preset ketchup --param alpha_x=0.2 --param alpha_y=0.2 --uniforms --isotropic\n")
+                       "--name k --model oss --preset ketchup --param alpha_x=0.2 --param alpha_y=0.2 --uniforms "
+                       "--isotropic\n")
     frag = tmp_path / "lib.frag"
     subprocess.run([OSS_GLSL, "--library", str(listing), "--target", "gles100", "--lights", "3", "-o", str(frag)],
                    check=True)

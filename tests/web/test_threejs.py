@@ -255,6 +255,22 @@ def main():
         subprocess.run([args.oss_glsl, "--target", "threejs", "--model", model, "--preset", PRESET, *opts,
                         "-o", os.path.join(work, "modules", f"{cid}.js")], check=True)
 
+    # Scene-lit: three.js's RE_Direct calls the model's per-light entry
+    # node_oss_<model>_light (issue 23: three.js evaluates each light once), and
+    # the library's own light loop node_oss_<model>_lit (the arrays) is not called.
+    for cid, model, _opts, mode, _o, _st in CASES:
+        if mode != "scene":
+            continue
+        with open(os.path.join(work, "modules", f"{cid}.js")) as f:
+            text = f.read()
+        at = text.index("#define RE_Direct(")
+        direct = text[at:text.index("void main()", at)]
+        body = text[text.index("void main()", at):]
+        if f"node_oss_{model}_light" not in direct or f"node_oss_{model}_lit(" in body or \
+                f"node_oss_{model}_lit_" not in body:
+            raise SystemExit(f"FAIL: {cid}: RE_Direct does not call node_oss_{model}_light, or main() calls the "
+                             "library's light loop")
+
     # What the three.js target refuses: one line on stderr, status 2.
     lib = os.path.join(work, "library.txt")
     with open(lib, "w") as f:
@@ -317,7 +333,8 @@ def main():
     cov = sp[:, 3] > 0.5
     analytic = unit(sp[cov, :3] - np.array(MESHES[0]["center"]))
     nerr = np.max(np.linalg.norm(sn[cov, :3] - analytic, axis=1))
-    print(f"sphere: {cov.sum()} pixels, interpolated normal vs analytic: largest |dN| {nerr:.2e} (limit {RASTER_NORMAL:g})")
+    print(f"sphere: {cov.sum()} pixels, interpolated normal vs analytic: largest |dN| {nerr:.2e} "
+          f"(limit {RASTER_NORMAL:g})")
     if not nerr <= RASTER_NORMAL:
         failures.append(f"sphere normals: {nerr:.2e} > {RASTER_NORMAL:g}")
 
