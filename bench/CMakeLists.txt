@@ -4,7 +4,7 @@ add_executable(oss_bench bench_models.cpp)
 target_link_libraries(oss_bench PRIVATE oss::core benchmark::benchmark_main)
 oss_warnings(oss_bench)
 
-# The fit's speed: 10^6 pixels, the OSS model's default free set (a plain
+# The fit's speed: 10^6 pixels, 10 free parameters of the OSS model (a plain
 # timed program; see fit_bench.cpp).
 add_executable(oss_fit_bench fit_bench.cpp)
 target_link_libraries(oss_fit_bench PRIVATE oss::fit)

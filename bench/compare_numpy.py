@@ -1,7 +1,10 @@
 """Batch evaluation: the C++ core (through the `oss` module) against a
 straightforward numpy implementation of the same formulas (numpy_models.py),
 timed in one process on the same inputs, one core each. Prints the ratio
-numpy time / C++ time per model; the target is at least 4x.
+numpy time / C++ time per model; the target is at least 10x for every model
+(issue 22; the core's batch loops are structure-of-arrays blocks with the
+exponentials through glibc's libmvec, core/src/models.cpp). The machine is
+often shared: run it two or three times and read each run's ratios.
 
     PYTHONPATH=build/plugin /usr/bin/python3 bench/compare_numpy.py [--n N] [--repeat R]
 """
@@ -18,7 +21,7 @@ import numpy_models  # noqa: E402
 
 import oss  # noqa: E402
 
-TARGET = 4.0
+TARGET = 10.0
 
 
 def best_time(fn, repeat):

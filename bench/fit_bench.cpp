@@ -6,12 +6,16 @@
 // three lights (point key, sun fill, spot behind) with random shadows and a
 // thickness; the target is the OSS model's own scene-lit radiance for known
 // coefficients, with 2% Gaussian noise per pixel channel (a reference is never
-// exact). The fit starts 20-30% off in every coefficient of the OSS model's
-// default free set (rho_d, rho_ts, rho_s, f_s, d, alpha_x, alpha_y: 8 scalar
-// unknowns, f_s's red channel held, oss/fit.h) and runs Levenberg-Marquardt
-// with the default options (Huber loss, blocks of 4096 pixels).
+// exact). The fit starts 20-30% off in every free coefficient and runs
+// Levenberg-Marquardt with the default options (Huber loss, blocks of 4096
+// pixels). The free set is the 10 scalar unknowns: the OSS model's
+// default set (rho_d, rho_ts, rho_s, f_s, d, alpha_x, alpha_y: 8 unknowns,
+// f_s's red channel held, oss/fit.h) plus mm_per_unit (the thickness's
+// attenuation of the translucent term) and eta_b (the bottom boundary's
+// Fdr in eq. (5)); --free takes another comma-separated set of these names
+// (--free default: the model's default set of 8).
 //
-//   oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both]
+//   oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both] [--free a,b,...|default]
 //
 // Prints the wall time (and the process's CPU time: on a shared machine the
 // wall time also counts the other processes' share of the cores), the
@@ -23,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <random>
 #include <string>
 #include <thread>
@@ -106,14 +111,18 @@ double value(const oss::ParamValue& v, int c) {
   return std::get<Vec3>(v)[c];
 }
 
-int run(std::size_t pixels, int threads, oss::FitMode mode) {
+// The 10 scalar unknowns (above).
+const std::vector<std::string> kTenUnknowns = {"rho_d", "rho_ts", "rho_s", "f_s", "d",
+                                               "alpha_x", "alpha_y", "mm_per_unit", "eta_b"};
+
+int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<std::string>& free) {
   const oss::Material truth = oss::make_material(
       "skin1", {{"rho_d", 0.9}, {"rho_ts", 0.04}, {"rho_s", 0.3}, {"f_s", Vec3(1.0, 0.85, 0.7)}, {"d", 0.4},
-                {"alpha_x", 0.2}, {"alpha_y", 0.35}});
+                {"alpha_x", 0.2}, {"alpha_y", 0.35}, {"mm_per_unit", 800.0}, {"eta_b", 1.45}});
   const oss::Material start = oss::make_material(
       "skin1", {{"rho_d", 0.9 * 1.25}, {"rho_ts", 0.04 * 0.75}, {"rho_s", 0.3 * 1.3},
                 {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)}, {"d", 0.4 * 1.3}, {"alpha_x", 0.2 * 1.25},
-                {"alpha_y", 0.35 * 0.75}});
+                {"alpha_y", 0.35 * 0.75}, {"mm_per_unit", 800.0 * 1.25}, {"eta_b", 1.45 * 0.8}});
   Data data(pixels, mode);
   {
     const oss::OssModel model(truth);
@@ -127,6 +136,7 @@ int run(std::size_t pixels, int threads, oss::FitMode mode) {
   }
   oss::FitOptions options;
   options.threads = threads;
+  options.free = free;  // empty: the model's default set
   const std::clock_t cpu0 = std::clock();
   const oss::FitResult r = oss::fit(oss::Model::oss, start, data.data(), options);
   const double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
@@ -153,7 +163,7 @@ int run(std::size_t pixels, int threads, oss::FitMode mode) {
     const bool colour = std::holds_alternative<Vec3>(want);
     for (int c = 0; c < (colour ? 3 : 1); ++c) {
       const double w = value(want, c), got = value(r.values[k].second, c), s = value(r.start[k].second, c);
-      std::printf("  %-8s%s  true %-8.4g start %-8.4g fitted %-10.6g (%+.2e)\n", name.c_str(),
+      std::printf("  %-11s%s  true %-8.4g start %-8.4g fitted %-10.6g (%+.2e)\n", name.c_str(),
                   colour ? (c == 0 ? ".r" : c == 1 ? ".g" : ".b") : "  ", w, s, got, (got - w) / w);
     }
   }
@@ -166,13 +176,23 @@ int main(int argc, char** argv) {
   std::size_t pixels = 1000000;
   int threads = 0;
   std::string mode = "scene";
+  std::vector<std::string> free = kTenUnknowns;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--pixels" && i + 1 < argc) pixels = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--mode" && i + 1 < argc) mode = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both]\n");
+    else if (a == "--free" && i + 1 < argc) {
+      free.clear();
+      const std::string list = argv[++i];
+      if (list != "default")
+        for (std::size_t b = 0, e; b <= list.size(); b = e + 1) {
+          e = std::min(list.find(',', b), list.size());
+          if (e > b) free.push_back(list.substr(b, e - b));
+        }
+    } else {
+      std::fprintf(stderr,
+                   "usage: oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both] [--free a,b,...|default]\n");
       return 2;
     }
   }
@@ -181,7 +201,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   int status = 0;
-  if (mode == "scene" || mode == "both") status |= run(pixels, threads, oss::FitMode::scene);
-  if (mode == "exact" || mode == "both") status |= run(pixels, threads, oss::FitMode::exact);
+  if (mode == "scene" || mode == "both") status |= run(pixels, threads, oss::FitMode::scene, free);
+  if (mode == "exact" || mode == "both") status |= run(pixels, threads, oss::FitMode::exact, free);
   return status;
 }

@@ -13,8 +13,41 @@ target_link_libraries(oss_core PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_j
 # -O3 lets GCC unroll and vectorise the batch loops; -fno-math-errno lets it
 # inline sqrt (nothing here reads errno). IEEE semantics are otherwise kept (no
 # -ffast-math): the models' NaN/Inf guarantees rely on them.
-target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
+# -fopenmp-simd: the `#pragma omp simd` of the batch loops (no OpenMP
+# runtime, no threads; the pragma only lets GCC vectorise them).
+target_compile_options(oss_core PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno -fopenmp-simd)
 oss_warnings(oss_core)
+# -fno-trapping-math for the models only: no code here enables FP traps or
+# reads the exception flags, and without it GCC keeps the batch loops'
+# selects (a zero-length vector's fallback, the Fresnel's total internal
+# reflection) as branches and vectorises none of them. It changes no value:
+# IEEE rounding, NaN and Inf are kept (tests/core: batch == scalar, bit for bit).
+set_source_files_properties(src/models.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The batch loops' exponentials two at a time through glibc's libmvec
+# (_ZGVbN2v_exp, part of glibc since 2.22 on x86-64), within 3 ulp of the
+# scalar exp (src/models.cpp, exp_in_place). OFF, or where it does not link,
+# they are std::exp one at a time.
+option(OSS_VECTOR_EXP "Batch exponentials through glibc's libmvec (x86-64)" ON)
+if(OSS_VECTOR_EXP)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_LIBRARIES mvec)
+  check_cxx_source_runs([=[
+#include <emmintrin.h>
+extern "C" __m128d _ZGVbN2v_exp(__m128d);
+int main() {
+  double r[2];
+  _mm_storeu_pd(r, _ZGVbN2v_exp(_mm_set_pd(0.0, 1.0)));
+  return r[1] == 1.0 && r[0] > 2.718281828 && r[0] < 2.718281829 ? 0 : 1;
+}]=] OSS_HAVE_LIBMVEC)
+  unset(CMAKE_REQUIRED_LIBRARIES)
+endif()
+if(OSS_VECTOR_EXP AND OSS_HAVE_LIBMVEC)
+  target_compile_definitions(oss_core PRIVATE OSS_VECTOR_EXP=1)
+  target_link_libraries(oss_core PRIVATE mvec)
+  message(STATUS "oss::core: batch exp through libmvec")
+else()
+  target_compile_definitions(oss_core PRIVATE OSS_VECTOR_EXP=0)
+endif()
 
 # The thickness bake (ray casting with Embree 3 on Debian 12, Embree 4 on 13 and
 # later; Debian's libembree-dev), a

@@ -133,6 +133,53 @@ void expect_batch_equals_scalar() {
   }
 }
 
+// The batch blocks (core/src/models.cpp: structure of arrays, the
+// exponentials through libmvec, within 3 ulp of std::exp) against the
+// scalar formulas of oss/dipole.h, oss/ward.h and oss/oss.h with std::exp:
+// 1e-13 relative (a few ulp of each exponential, through a few products).
+TEST(Models, BlocksAgreeWithTheScalarFormulas) {
+  test::Rng rng(11);
+  for (const char* preset : {"skin1", "marble", "ketchup"})
+    for (FresnelMode mode : {FresnelMode::exact, FresnelMode::schlick}) {
+      Material m = make_material(preset, {{"k", 3.0}});
+      m.fresnel = mode;
+      const BssrdfModel bssrdf(m);
+      const OssModel oss(m);
+      const BrdfModel brdf(m);
+      const DipoleConstants c = DipoleConstants::from(dipole_params(m));
+      for (int i = 0; i < 2000; ++i) {
+        ShadingPoint s;
+        s.P = Vec3(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 1.0;
+        s.N = rng.sphere();
+        s.V = rng.sphere();
+        s.T = rng.sphere();
+        s.thickness = i % 2 ? 0.0 : 0.01 * rng.uniform();
+        const PointLight light{Vec3(rng.uniform(), rng.uniform(), rng.uniform()) * 3.0, Vec3(1.0, 0.9, 0.8), 2.0};
+        // The models' own geometry (normalised again: near grazing, Fresnel
+        // turns an ulp of NoV into 1e-13).
+        const Vec3 to_light = light.position - s.P;
+        const double dist = std::sqrt(glm::dot(to_light, to_light));
+        s.N = safe_normalize(s.N, Vec3(0.0, 0.0, 1.0));
+        s.V = safe_normalize(s.V, s.N);
+        const Vec3 L = safe_normalize(to_light, s.N);
+        const double NoL = glm::dot(s.N, L), NoV = glm::dot(s.N, s.V);
+        const Vec3 want_bssrdf = light.color * light.L * S_d(c, m.k * dist, std::abs(NoL), NoV, mode);
+        const double fw = NoL > 0.0 ? f_ward(ward_params(m), s.N, make_tangent_frame(s.N, s.T), L, s.V) : 0.0;
+        const Vec3 want_oss =
+            oss_radiance(oss.f_d(), oss_shading(m), NoL, dist * m.mm_per_unit * 1e-3, fw, light.color, light.L,
+                         thickness_transmittance(sigma_tr_of(m.sigma_a, m.sigma_s), s.thickness * m.mm_per_unit));
+        const Vec3 want_brdf =
+            NoL > 0.0 ? light.color * (light.L * NoL) * (brdf.albedo() * kInvPi + fw) : Vec3(0.0);
+        const Vec3 got[3] = {bssrdf.radiance(s, light), oss.radiance(s, light), brdf.radiance(s, light)};
+        const Vec3 want[3] = {want_bssrdf, want_oss, want_brdf};
+        for (int k = 0; k < 3; ++k)
+          for (int ch = 0; ch < 3; ++ch)
+            ASSERT_NEAR(got[k][ch], want[k][ch], 1e-13 * std::abs(want[k][ch]))
+                << preset << " model " << k << " point " << i << " channel " << ch;
+      }
+    }
+}
+
 TEST(Models, BatchEqualsScalar) {
   expect_batch_equals_scalar<BrdfModel>();
   expect_batch_equals_scalar<BssrdfModel>();

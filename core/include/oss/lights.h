@@ -109,10 +109,8 @@ void validate_light(const Light& light, const std::string& name);
 
 // Cycles' spot attenuation, 3.x's or (spot_cosine false) 4.0's (see the top
 // of this file).
-inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
-  const Vec3 axis = safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
+inline double spot_attenuation(const Light& light, const Vec3& axis, double c0, const Vec3& L) noexcept {
   const double c = -glm::dot(L, axis);
-  const double c0 = std::cos(0.5 * light.spot_size);
   if (c <= c0) return 0.0;
   const double s = (1.0 - c0) * light.spot_blend;
   const double t = c - c0;
@@ -124,10 +122,37 @@ inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
   return cosine;
 }
 
+// axis: the spot's unit direction; c0 = cos(size/2), its cone's edge.
+inline Vec3 spot_axis(const Light& light) noexcept { return safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0)); }
+inline double spot_edge(const Light& light) noexcept { return std::cos(0.5 * light.spot_size); }
+
+inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
+  return spot_attenuation(light, spot_axis(light), spot_edge(light), L);
+}
+
+// A light with what sample_light() computes of it alone, once (a batch's
+// loop takes these, the same values as the plain Light's).
+struct PreparedLight {
+  const Light* light = nullptr;
+  bool usable = false;  // light_usable()
+  Vec3 axis{0.0, 0.0, -1.0};  // spot: spot_axis()
+  double c0 = 1.0;            // spot: spot_edge()
+  Vec3 sun_L{0.0, 0.0, 1.0};  // sun: the unit direction toward it
+  PreparedLight() = default;
+  explicit PreparedLight(const Light& l) noexcept : light(&l), usable(light_usable(l)) {
+    if (l.type == LightType::spot) {
+      axis = spot_axis(l);
+      c0 = spot_edge(l);
+    }
+    if (l.type == LightType::sun) sun_L = -safe_normalize(l.direction, Vec3(0.0, 0.0, -1.0));
+  }
+};
+
 // The light at point P; N is the fallback direction for a point light at P.
 // Distances below 1e-4 scene units are clamped there: 1/d^2 diverges at the
 // light, and a tenth of a millimetre is below any shading detail.
-inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N) noexcept {
+inline LightSample sample_light(const PreparedLight& prepared, const Vec3& P, const Vec3& N) noexcept {
+  const Light& light = *prepared.light;
   LightSample s;
   // E is capped at the largest double: a usable power or colour near 1e308
   // (up close: 1/d^2 up to 1e8) would overflow to Inf, and Inf times a zero
@@ -136,7 +161,7 @@ inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N
   // is finite or Inf, never NaN, so one cap after the product suffices.)
   constexpr double kMax = std::numeric_limits<double>::max();
   if (light.type == LightType::sun) {
-    s.L = -safe_normalize(light.direction, Vec3(0.0, 0.0, -1.0));
+    s.L = prepared.sun_L;
     s.E = glm::min(light.color * light.power, Vec3(kMax));
     return s;
   }
@@ -149,9 +174,13 @@ inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N
   s.L = scale > 0.0 ? half / half_len : N;
   const double d = std::max(s.dist, 1e-4);
   double falloff = std::min(light.power / (4.0 * kPi * d * d), kMax);
-  if (light.type == LightType::spot) falloff *= spot_attenuation(light, s.L);  // in [0, 1]
+  if (light.type == LightType::spot) falloff *= spot_attenuation(light, prepared.axis, prepared.c0, s.L);  // in [0, 1]
   s.E = glm::min(light.color * falloff, Vec3(kMax));
   return s;
+}
+
+inline LightSample sample_light(const Light& light, const Vec3& P, const Vec3& N) noexcept {
+  return sample_light(PreparedLight(light), P, N);
 }
 
 }  // namespace oss

@@ -79,6 +79,9 @@ struct SceneLights {
   const Light* lights = nullptr;
   std::size_t count = 0;
   const double* visibility = nullptr;
+  // Optional: lights[j] as PreparedLight (oss/lights.h), which the batch
+  // entry points fill once per batch; the same values as without.
+  const PreparedLight* prepared = nullptr;
 };
 
 // The scene-lit form of every model (README "The two modes"): a shading
