@@ -43,6 +43,25 @@ void require_extinction(const Material& m) {
 
 // Shading geometry common to all models: normalised N, V, the light direction
 // and distance (the blocks below compute the same, point by point).
+// The blocks' vector helpers, on one lane's scalars (the loops are
+// `omp simd`). glm::dot's order.
+[[gnu::always_inline]] inline double dot3(double ax, double ay, double az, double bx, double by,
+                                          double bz) noexcept {
+  return ax * bx + ay * by + az * bz;
+}
+
+// geometry()'s safe_normalize: (x, y, z) / its length, or the fallback
+// (fx, fy, fz) where its squared length is at most 1e-300. Divided
+// unconditionally and selected after: branch-free, so vectorised.
+[[gnu::always_inline]] inline void unit_or(double& x, double& y, double& z, double fx, double fy,
+                                           double fz) noexcept {
+  const double l2 = dot3(x, y, z, x, y, z);
+  const double l = std::sqrt(l2);
+  const bool ok = l2 > 1e-300;
+  const double qx = x / l, qy = y / l, qz = z / l;
+  x = ok ? qx : fx, y = ok ? qy : fy, z = ok ? qz : fz;
+}
+
 struct Geometry {
   Vec3 N, V, L;
   double dist;  // |x_light - x|, scene units
@@ -150,10 +169,6 @@ struct BssrdfBlock {
     return 1.0 - (sin2_t >= 1.0 ? 1.0 : fr);
   }
 
-  static double dot3(double ax, double ay, double az, double bx, double by, double bz) noexcept {
-    return ax * bx + ay * by + az * bz;  // glm::dot's order
-  }
-
   // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
@@ -200,18 +215,9 @@ struct BssrdfBlock {
     for (std::size_t i = 0; i < me; ++i) {
       // geometry(): safe_normalize of N (fallback +z) and V (fallback N).
       double nx = in[3][i], ny = in[4][i], nz = in[5][i];
-      const double n2 = dot3(nx, ny, nz, nx, ny, nz);
-      const double nl = std::sqrt(n2);
-      const bool n_ok = n2 > 1e-300;
-      // Divided unconditionally and selected after: branch-free, so vectorised.
-      const double qnx = nx / nl, qny = ny / nl, qnz = nz / nl;
-      nx = n_ok ? qnx : 0.0, ny = n_ok ? qny : 0.0, nz = n_ok ? qnz : 1.0;
+      unit_or(nx, ny, nz, 0.0, 0.0, 1.0);
       double vx = in[6][i], vy = in[7][i], vz = in[8][i];
-      const double v2 = dot3(vx, vy, vz, vx, vy, vz);
-      const double vl = std::sqrt(v2);
-      const bool v_ok = v2 > 1e-300;
-      const double qvx = vx / vl, qvy = vy / vl, qvz = vz / vl;
-      vx = v_ok ? qvx : nx, vy = v_ok ? qvy : ny, vz = v_ok ? qvz : nz;
+      unit_or(vx, vy, vz, nx, ny, nz);
       const double tx = lx - in[0][i], ty = ly - in[1][i], tz = lz - in[2][i];
       const double t2 = dot3(tx, ty, tz, tx, ty, tz);
       const double dist = std::sqrt(t2);
@@ -312,10 +318,6 @@ struct OssBlock {
   }
 #endif
 
-  static double dot3(double ax, double ay, double az, double bx, double by, double bz) noexcept {
-    return ax * bx + ay * by + az * bz;  // glm::dot's order
-  }
-
   template <WardVariant Variant, int W>
   [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m,
                                   const PointLight& light, double (*out)[kBlock]) const noexcept {
@@ -344,18 +346,9 @@ struct OssBlock {
     for (std::size_t i = 0; i < me; ++i) {
       // geometry(): safe_normalize of N (fallback +z) and V (fallback N).
       double nx = in[3][i], ny = in[4][i], nz = in[5][i];
-      const double n2 = dot3(nx, ny, nz, nx, ny, nz);
-      const double nl = std::sqrt(n2);
-      const bool n_ok = n2 > 1e-300;
-      // Divided unconditionally and selected after: branch-free, so vectorised.
-      const double qnx = nx / nl, qny = ny / nl, qnz = nz / nl;
-      nx = n_ok ? qnx : 0.0, ny = n_ok ? qny : 0.0, nz = n_ok ? qnz : 1.0;
+      unit_or(nx, ny, nz, 0.0, 0.0, 1.0);
       double vx = in[9][i], vy = in[10][i], vz = in[11][i];
-      const double v2 = dot3(vx, vy, vz, vx, vy, vz);
-      const double vl = std::sqrt(v2);
-      const bool v_ok = v2 > 1e-300;
-      const double qvx = vx / vl, qvy = vy / vl, qvz = vz / vl;
-      vx = v_ok ? qvx : nx, vy = v_ok ? qvy : ny, vz = v_ok ? qvz : nz;
+      unit_or(vx, vy, vz, nx, ny, nz);
       const double tx = lx - in[0][i], ty = ly - in[1][i], tz = lz - in[2][i];
       const double t2 = dot3(tx, ty, tz, tx, ty, tz);
       const double dist = std::sqrt(t2);
