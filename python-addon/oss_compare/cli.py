@@ -60,7 +60,8 @@ def parser():
     ap.add_argument("--out", help="output folder (default out/compare)")
     ap.add_argument("--jobs", help="Blender processes per engine (default 1)")
     ap.add_argument("--samples", help="Cycles samples (EEVEE: TAA samples) of the models (default 16)")
-    ap.add_argument("--groundtruth-samples", dest="groundtruth_samples", help="path-tracing samples (default 256)")
+    ap.add_argument("--groundtruth-samples", dest="groundtruth_samples",
+                    help="path-tracing samples (default 256; a plain reference's 2048)")
     ap.add_argument("--camera", help="full (default) or closeup")
     ap.add_argument("--preset", help="material preset (default: the scene's)")
     ap.add_argument("--texture", help="none (default) or grey: the paper's grey-level texture on the models")
@@ -95,10 +96,11 @@ def parser():
                          "resolution, samples, material and Blender, with its files' sizes and SHA-256, and "
                          "reuse it in later runs once verified (an entry that fails is discarded and rendered "
                          "again); DIR must be a writable folder (created if missing)")
-    ap.add_argument("--reference", help="how the ground truth traces the medium: shadow-rays (default: "
-                                        "next-event estimation through the boundary, biased by the bending "
-                                        "at entry) or plain (plain path tracing: unbiased, needs lights of "
-                                        "some size and many samples); docs/reference.md")
+    ap.add_argument("--reference", help="how the ground truth traces the medium: shadow-rays (next-event "
+                                        "estimation through the boundary, biased by the bending at entry) or "
+                                        "plain (plain path tracing: unbiased, needs lights of some size and "
+                                        "many samples); default: plain for the dragon, where the shadow rays' "
+                                        "bias was measured, shadow-rays elsewhere; docs/reference.md")
     ap.add_argument("--mitsuba-frame", dest="mitsuba_frame", metavar="FRAME",
                     help="cross-check the ground truth of this frame (one of --frames) with Mitsuba 3, an "
                          "independent path tracer (make deps installs it into .venv; $OSS_MITSUBA_PYTHON names "

@@ -36,6 +36,19 @@ KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "sa
 # make demo's 128 samples its noise alone was as large as the models' errors:
 # the bunny's half-against-half object SSIM 0.41, where shadow rays gave 0.72).
 REFERENCES = ("plain", "shadow-rays")
+# The method of a scene's ground truth unless the job names one: plain path
+# tracing where the Mitsuba cross-check measured the shadow rays' bias above
+# 5% (docs/reference.md, frame 41: the dragon's ketchup, Mitsuba / shadow rays
+# 1.167 +- 0.043, Mitsuba / plain 0.991 +- 0.029); shadow rays elsewhere
+# (bunny 0.980, head 1.043).
+SCENE_REFERENCES = {"dragon": "plain"}
+# A plain reference's default samples: this many times groundtruth_samples'
+# default (256 -> 2048). Measured on the dragon at 192x108, frame 41
+# (2026-12-24), half against half over the object: shadow rays at 128
+# samples gave a display RMSE of 0.052 (14.8 s); plain path tracing 0.086 at
+# 512 samples (14.3 s) and 0.055 at 2048, so plain needs about 16x the
+# samples to be as steady, at about a quarter of the cost per sample.
+PLAIN_SAMPLES_FACTOR = 8
 TEXTURES = ("none", "grey")
 CAMERAS = ("full", "closeup")
 # What each key expects, for the error of an empty value (an empty string
@@ -102,7 +115,7 @@ class Job:
     # (oss_compare.crosscheck; 0: none), at these samples per seed.
     mitsuba_frame: int = 0
     mitsuba_samples: int = 256
-    reference: str = "shadow-rays"    # the ground truth's method (REFERENCES)
+    reference: str = "shadow-rays"    # the ground truth's method (REFERENCES; default: scene_reference)
     extra: dict = field(default_factory=dict)
 
     def fitted_models(self):
@@ -155,6 +168,11 @@ def halves_paths(path):
 
 
 MAX_DIGITS = 9  # a frame number longer than this is refused before it is turned into a range
+
+
+def scene_reference(scene):
+    """The ground truth's method for a scene unless the job names one (SCENE_REFERENCES)."""
+    return SCENE_REFERENCES.get(scene, "shadow-rays")
 
 
 def scene_preset(scene):
@@ -306,6 +324,10 @@ def _from_values(values):
         if values["reference"] not in REFERENCES:
             raise JobError(f"unknown reference '{values['reference']}': expected one of {', '.join(REFERENCES)}")
         job.reference = values["reference"]
+    else:
+        job.reference = scene_reference(scene)
+    if job.reference == "plain":
+        job.groundtruth_samples *= PLAIN_SAMPLES_FACTOR  # the default; an explicit count replaces it below
     if "models" in values:
         job.models = _names(values["models"], MODELS, "models")
     if "engines" in values:

@@ -145,11 +145,21 @@ def test_json_infinity(tmp_path):
         jobs.from_values(jobs.load_job_file(str(j)))
 
 
-def test_the_reference_method_is_shadow_rays_unless_given():
-    """Shadow rays by default, on every scene; plain path tracing on
+def test_the_reference_method_is_the_scenes_unless_given():
+    """Shadow rays by default, plain path tracing on the dragon (where the
+    cross-check measured the shadow rays' bias), at PLAIN_SAMPLES_FACTOR
+    times the default samples unless the job gives a count; either on
     request; anything else is a one-line error."""
     assert [jobs.from_values({"scene": s}).reference for s in ("bunny", "head", "character")] == ["shadow-rays"] * 3
+    default = jobs.Job().groundtruth_samples
+    assert jobs.from_values({"scene": "bunny"}).groundtruth_samples == default
+    dragon = jobs.from_values({"scene": "dragon"})
+    assert dragon.reference == "plain" and dragon.groundtruth_samples == default * jobs.PLAIN_SAMPLES_FACTOR
+    assert jobs.from_values({"scene": "dragon", "groundtruth_samples": 300}).groundtruth_samples == 300
+    shadow = jobs.from_values({"scene": "dragon", "reference": "shadow-rays"})
+    assert shadow.reference == "shadow-rays" and shadow.groundtruth_samples == default
     job = jobs.from_values({"scene": "bunny", "reference": "plain"})
     assert job.reference == "plain" and job.to_dict()["reference"] == "plain"
+    assert job.groundtruth_samples == default * jobs.PLAIN_SAMPLES_FACTOR
     with pytest.raises(jobs.JobError, match=r"^unknown reference 'nee': expected one of plain, shadow-rays$"):
         jobs.from_values({"scene": "bunny", "reference": "nee"})
