@@ -29,13 +29,13 @@ struct Points {
       }
     }
   }
-  oss::Vec3View view(const std::vector<double>& a) const {
-    return {a.data(), 1, static_cast<std::ptrdiff_t>(n)};
-  }
+  oss::Vec3View view(const std::vector<double>& a) const { return {a.data(), 1, static_cast<std::ptrdiff_t>(n)}; }
   oss::ShadingBatch batch() const { return {n, view(P), view(N), view(T), view(V)}; }
   oss::ShadingPoint point(std::size_t i) const {
-    return {{P[i], P[n + i], P[2 * n + i]}, {N[i], N[n + i], N[2 * n + i]},
-            {T[i], T[n + i], T[2 * n + i]}, {V[i], V[n + i], V[2 * n + i]}};
+    return {{P[i], P[n + i], P[2 * n + i]},
+            {N[i], N[n + i], N[2 * n + i]},
+            {T[i], T[n + i], T[2 * n + i]},
+            {V[i], V[n + i], V[2 * n + i]}};
   }
   std::size_t n;
   std::vector<double> P, N, T, V, out;

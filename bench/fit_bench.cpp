@@ -21,13 +21,13 @@
 // wall time also counts the other processes' share of the cores), the
 // iterations, and the time of one evaluation of all residuals and of the
 // Jacobian (2 p + 1 residual evaluations), per pixel too.
+#include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <algorithm>
+#include <ctime>
 #include <random>
 #include <string>
 #include <thread>
@@ -112,24 +112,37 @@ double value(const oss::ParamValue& v, int c) {
 }
 
 // The 10 scalar unknowns (above).
-const std::vector<std::string> kTenUnknowns = {"rho_d", "rho_ts", "rho_s", "f_s", "d",
+const std::vector<std::string> kTenUnknowns = {"rho_d",   "rho_ts",  "rho_s",       "f_s",  "d",
                                                "alpha_x", "alpha_y", "mm_per_unit", "eta_b"};
 
 int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<std::string>& free) {
-  const oss::Material truth = oss::make_material(
-      "skin1", {{"rho_d", 0.9}, {"rho_ts", 0.04}, {"rho_s", 0.3}, {"f_s", Vec3(1.0, 0.85, 0.7)}, {"d", 0.4},
-                {"alpha_x", 0.2}, {"alpha_y", 0.35}, {"mm_per_unit", 800.0}, {"eta_b", 1.45}});
-  const oss::Material start = oss::make_material(
-      "skin1", {{"rho_d", 0.9 * 1.25}, {"rho_ts", 0.04 * 0.75}, {"rho_s", 0.3 * 1.3},
-                {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)}, {"d", 0.4 * 1.3}, {"alpha_x", 0.2 * 1.25},
-                {"alpha_y", 0.35 * 0.75}, {"mm_per_unit", 800.0 * 1.25}, {"eta_b", 1.45 * 0.8}});
+  const oss::Material truth = oss::make_material("skin1", {{"rho_d", 0.9},
+                                                           {"rho_ts", 0.04},
+                                                           {"rho_s", 0.3},
+                                                           {"f_s", Vec3(1.0, 0.85, 0.7)},
+                                                           {"d", 0.4},
+                                                           {"alpha_x", 0.2},
+                                                           {"alpha_y", 0.35},
+                                                           {"mm_per_unit", 800.0},
+                                                           {"eta_b", 1.45}});
+  const oss::Material start = oss::make_material("skin1", {{"rho_d", 0.9 * 1.25},
+                                                           {"rho_ts", 0.04 * 0.75},
+                                                           {"rho_s", 0.3 * 1.3},
+                                                           {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)},
+                                                           {"d", 0.4 * 1.3},
+                                                           {"alpha_x", 0.2 * 1.25},
+                                                           {"alpha_y", 0.35 * 0.75},
+                                                           {"mm_per_unit", 800.0 * 1.25},
+                                                           {"eta_b", 1.45 * 0.8}});
   Data data(pixels, mode);
   {
     const oss::OssModel model(truth);
     const oss::FitData d = data.data();
     const oss::Vec3OutView out{data.target.data(), 3, 1};
-    if (mode == oss::FitMode::exact) model.radiance(d.points, d.light, out);
-    else model.radiance_lit(d.points, d.lights, out);
+    if (mode == oss::FitMode::exact)
+      model.radiance(d.points, d.light, out);
+    else
+      model.radiance_lit(d.points, d.lights, out);
     std::mt19937_64 gen(2);
     std::normal_distribution<double> noise(0.0, 0.02);
     for (double& x : data.target) x *= 1.0 + noise(gen);
@@ -145,13 +158,12 @@ int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<st
   const double per_jacobian = r.jacobian_seconds / std::max(r.jacobian_evaluations, 1);
   std::printf("oss fit, %s mode: %zu pixels, %s, %d unknowns, %d threads, %zu residual blocks\n",
               std::string(oss::fit_mode_name(mode)).c_str(), pixels,
-              mode == oss::FitMode::scene ? "3 lights" : "one point light", r.unknowns, r.threads,
-              r.residual_blocks);
-  std::printf("  wall time %.2f s (CPU time %.2f s on all threads), %d iterations (%d accepted), %s: %s\n",
-              r.seconds, cpu, r.iterations, r.successful_steps, r.converged ? "converged" : "NOT converged",
+              mode == oss::FitMode::scene ? "3 lights" : "one point light", r.unknowns, r.threads, r.residual_blocks);
+  std::printf("  wall time %.2f s (CPU time %.2f s on all threads), %d iterations (%d accepted), %s: %s\n", r.seconds,
+              cpu, r.iterations, r.successful_steps, r.converged ? "converged" : "NOT converged",
               r.termination.c_str());
-  std::printf("  residuals: %d evaluations, %.3f s each (%.1f ns per pixel)\n", r.residual_evaluations,
-              per_residual, 1e9 * per_residual / double(pixels));
+  std::printf("  residuals: %d evaluations, %.3f s each (%.1f ns per pixel)\n", r.residual_evaluations, per_residual,
+              1e9 * per_residual / double(pixels));
   std::printf("  Jacobian:  %d evaluations, %.3f s each (%d residual evaluations: %.1f ns per pixel each)\n",
               r.jacobian_evaluations, per_jacobian, 2 * r.unknowns + 1,
               1e9 * per_jacobian / double(pixels) / double(2 * r.unknowns + 1));
@@ -164,7 +176,11 @@ int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<st
     for (int c = 0; c < (colour ? 3 : 1); ++c) {
       const double w = value(want, c), got = value(r.values[k].second, c), s = value(r.start[k].second, c);
       std::printf("  %-11s%s  true %-8.4g start %-8.4g fitted %-10.6g (%+.2e)\n", name.c_str(),
-                  colour ? (c == 0 ? ".r" : c == 1 ? ".g" : ".b") : "  ", w, s, got, (got - w) / w);
+                  colour ? (c == 0   ? ".r"
+                            : c == 1 ? ".g"
+                                     : ".b")
+                         : "  ",
+                  w, s, got, (got - w) / w);
     }
   }
   return r.converged ? 0 : 1;
@@ -179,9 +195,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> free = kTenUnknowns;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--pixels" && i + 1 < argc) pixels = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--mode" && i + 1 < argc) mode = argv[++i];
+    if (a == "--pixels" && i + 1 < argc)
+      pixels = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--mode" && i + 1 < argc)
+      mode = argv[++i];
     else if (a == "--free" && i + 1 < argc) {
       free.clear();
       const std::string list = argv[++i];
@@ -191,8 +210,9 @@ int main(int argc, char** argv) {
           if (e > b) free.push_back(list.substr(b, e - b));
         }
     } else {
-      std::fprintf(stderr,
-                   "usage: oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both] [--free a,b,...|default]\n");
+      std::fprintf(
+          stderr,
+          "usage: oss_fit_bench [--pixels N] [--threads T] [--mode scene|exact|both] [--free a,b,...|default]\n");
       return 2;
     }
   }

@@ -53,7 +53,8 @@ std::vector<float> view_projection(double aspect) {
   const double f = 1.0 / std::tan(0.5 * 0.72), n = 0.1, far = 10.0;
   // View: camera at (0,-3,0) looking along +y, up +z: x_v = x, y_v = z, z_v = -(y + 2.2).
   const double view[16] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, -2.2, 1};
-  const double proj[16] = {f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + n) / (n - far), -1, 0, 0, 2 * far * n / (n - far), 0};
+  const double proj[16] = {
+      f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + n) / (n - far), -1, 0, 0, 2 * far * n / (n - far), 0};
   std::vector<float> out(16);
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) {
@@ -103,12 +104,14 @@ int main(int argc, char** argv) {
   const int sizes[] = {3, 3, 4, 2};
   for (GLuint a = 0; a < 4; ++a) {
     glBindBuffer(GL_ARRAY_BUFFER, buffers[a]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(attribs[a]->size() * sizeof(float)), attribs[a]->data(), GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(attribs[a]->size() * sizeof(float)), attribs[a]->data(),
+                 GL_STATIC_DRAW);
     glEnableVertexAttribArray(a);
     glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
   }
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[4]);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.index.size() * sizeof(unsigned)), mesh.index.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.index.size() * sizeof(unsigned)),
+               mesh.index.data(), GL_STATIC_DRAW);
 
   const Model models[] = {Model::brdf, Model::bssrdf, Model::oss};
   GLuint programs[3];
@@ -121,7 +124,8 @@ int main(int argc, char** argv) {
     o.target = glsl::Target::gles300;
     o.material = make_material("skin1");
     const glsl::Shader s = glsl::generate(o);
-    programs[m] = gles::link_program(s.vertex, s.fragment, {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_uv"}});
+    programs[m] =
+        gles::link_program(s.vertex, s.fragment, {{0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_uv"}});
     glUseProgram(programs[m]);
     glUniformMatrix4fv(glGetUniformLocation(programs[m], "oss_model"), 1, GL_FALSE, identity4);
     glUniformMatrix4fv(glGetUniformLocation(programs[m], "oss_view_projection"), 1, GL_FALSE, vp.data());
@@ -156,7 +160,8 @@ int main(int argc, char** argv) {
         times[m].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       }
   std::printf("pixels covered: %.0f%%; %d timed frames per model (%d rounds x %d)\n",
-              100.0 * static_cast<double>(covered) / (static_cast<double>(width) * height), rounds * frames, rounds, frames);
+              100.0 * static_cast<double>(covered) / (static_cast<double>(width) * height), rounds * frames, rounds,
+              frames);
   double median[3];
   for (int m = 0; m < 3; ++m) {
     std::sort(times[m].begin(), times[m].end());

@@ -15,7 +15,8 @@ void bind_facts(py::module_& m) {
   m.attr("MIN_EXTINCTION") = kMinExtinction;
   m.attr("MAX_LIGHTS") = glsl::kMaxLights;
   m.attr("BLENDER_OCIO_CONFIG") = std::string(glsl::kBlenderOcioConfig);
-  def(m, "reads_thickness",
+  def(
+      m, "reads_thickness",
       [](const Text& model, const Text& mode) {
         const std::string mode_name = to_name("mode", mode);
         if (mode_name != "exact" && mode_name != "scene")

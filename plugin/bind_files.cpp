@@ -54,7 +54,8 @@ void write(const std::vector<std::pair<std::string, std::string>>& files) {
 
 void bind_files(py::module_& m) {
   using namespace pybind11::literals;
-  def(m, "write_file_atomic",
+  def(
+      m, "write_file_atomic",
       [](const py::object& path, const py::object& data) {
         const std::string file = file_path("path", path);
         write({{file, data_of("data", data)}});
@@ -64,7 +65,8 @@ void bind_files(py::module_& m) {
       "file (or none) through a temporary file beside it, flushed and renamed over it (its mode kept; a new "
       "file's 0666 less the umask); a symlink written through; a character device or FIFO written into; a "
       "socket or block device refused. A failure raises OSError and keeps the earlier file.");
-  def(m, "write_file_set",
+  def(
+      m, "write_file_set",
       [](const py::object& files) {
         if (!PyList_Check(files.ptr()) && !PyTuple_Check(files.ptr()))
           type_error("files", "a list of (path, data) pairs", files);

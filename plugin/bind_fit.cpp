@@ -84,16 +84,16 @@ struct Arrays {
     for (const PointArray& a : points) {
       if (a.single) continue;
       if (a.n != n)
-        throw py::value_error(a.what + " has " + std::to_string(a.n) + " points, but target has " +
-                              std::to_string(n) + ": expected the same number of rows, or (3,)");
+        throw py::value_error(a.what + " has " + std::to_string(a.n) + " points, but target has " + std::to_string(n) +
+                              ": expected the same number of rows, or (3,)");
       const std::size_t bad = a.first_bad(0, n);
       if (bad != n) a.raise_row(bad);
     }
     const double* t = target.data();
     for (std::size_t i = 0; i < n; ++i)
       if (!(t[3 * i] * 0.0 + t[3 * i + 1] * 0.0 + t[3 * i + 2] * 0.0 == 0.0))  // NaN or Inf
-        throw py::value_error("target[" + std::to_string(i) + "] = " +
-                              fmt_vec3({t[3 * i], t[3 * i + 1], t[3 * i + 2]}) + ": expected finite numbers");
+        throw py::value_error("target[" + std::to_string(i) +
+                              "] = " + fmt_vec3({t[3 * i], t[3 * i + 1], t[3 * i + 2]}) + ": expected finite numbers");
     data.points = ShadingBatch{n, points[0].view, points[1].view, points[2].view, points[3].view, nullptr};
     data.target = t;
     read_thickness(thickness_obj, n);
@@ -105,20 +105,18 @@ struct Arrays {
         throw py::value_error("visibility: not read in the exact mode (one point light, no shadows)");
       if (light_position.is_none())
         throw py::value_error("light_position: missing: the exact mode needs the key light's position");
-      data.light = PointLight{to_vec3("light_position", light_position), to_vec3("light_color", light_color),
-                              to_real("L", L)};
+      data.light =
+          PointLight{to_vec3("light_position", light_position), to_vec3("light_color", light_color), to_real("L", L)};
       const std::string problem = point_light_problem(data.light);
       if (!problem.empty()) throw py::value_error(problem);
       return;
     }
-    if (!light_position.is_none())
-      throw py::value_error("light_position: not read in the scene-lit mode (lights are)");
+    if (!light_position.is_none()) throw py::value_error("light_position: not read in the scene-lit mode (lights are)");
     if (!is_default_colour(light_color))
       throw py::value_error("light_color: not read in the scene-lit mode (each oss.Light has its colour)");
     if (!(is_real_number(L) && to_real("L", L) == 1.0))
       throw py::value_error("L: not read in the scene-lit mode (each oss.Light has its power)");
-    if (lights_obj.is_none())
-      throw py::value_error("lights: missing: the scene-lit mode needs a list of oss.Light");
+    if (lights_obj.is_none()) throw py::value_error("lights: missing: the scene-lit mode needs a list of oss.Light");
     lights = to_lights("lights", lights_obj);
     if (lights.empty()) throw py::value_error("lights: empty: the scene-lit mode needs at least one oss.Light");
     for (std::size_t j = 0; j < lights.size(); ++j) validate_light(lights[j], "lights[" + std::to_string(j) + "]");
@@ -158,11 +156,10 @@ struct Arrays {
   // None (all visible), (m,) for every point or (n, m), each in [0, 1].
   void read_visibility(const py::handle& obj, std::size_t n, std::size_t m) {
     if (obj.is_none()) return;
-    const std::string shapes =
-        "(" + std::to_string(n) + ", " + std::to_string(m) + ") or (" + std::to_string(m) + ",)";
+    const std::string shapes = "(" + std::to_string(n) + ", " + std::to_string(m) + ") or (" + std::to_string(m) + ",)";
     const DoubleArray a = to_real_array("visibility", obj, "an array of real numbers of shape " + shapes);
-    const bool per_point = a.ndim() == 2 && static_cast<std::size_t>(a.shape(0)) == n &&
-                           static_cast<std::size_t>(a.shape(1)) == m;
+    const bool per_point =
+        a.ndim() == 2 && static_cast<std::size_t>(a.shape(0)) == n && static_cast<std::size_t>(a.shape(1)) == m;
     if (!per_point && !(a.ndim() == 1 && static_cast<std::size_t>(a.shape(0)) == m))
       throw py::value_error("visibility: expected shape " + shapes + ", one value per point and light, got " +
                             shape_of(a));
@@ -307,10 +304,10 @@ void bind_fit(py::module_& m) {
   const auto white = py::make_tuple(1.0, 1.0, 1.0);
   def(m, "fit", &fit, "model"_a, "material"_a, "P"_a, "N"_a, "T"_a, "V"_a, "target"_a, "lights"_a = py::none(),
       "visibility"_a = py::none(), "thickness"_a = py::none(), "free"_a = py::none(), "mode"_a = "scene",
-      "light_position"_a = py::none(), "light_color"_a = white, "L"_a = 1.0, "loss"_a = "huber",
-      "loss_scale"_a = 0.05, "exposure"_a = 1.0, "gain"_a = 1.0, "max_iterations"_a = 100, "threads"_a = 0,
-      "block_size"_a = 4096, "function_tolerance"_a = 1e-8, "parameter_tolerance"_a = 1e-8,
-      "gradient_tolerance"_a = 1e-10, "verbose"_a = false,
+      "light_position"_a = py::none(), "light_color"_a = white, "L"_a = 1.0, "loss"_a = "huber", "loss_scale"_a = 0.05,
+      "exposure"_a = 1.0, "gain"_a = 1.0, "max_iterations"_a = 100, "threads"_a = 0, "block_size"_a = 4096,
+      "function_tolerance"_a = 1e-8, "parameter_tolerance"_a = 1e-8, "gradient_tolerance"_a = 1e-10,
+      "verbose"_a = false,
       "Fits a model's free coefficients to target radiance with Levenberg-Marquardt (Ceres Solver; "
       "core/include/oss/fit.h). model: 'oss', 'brdf' or 'bssrdf'; material: the start (oss.Material); P, N, T, "
       "V: the shading points, (n, 3) or (3,); target: (n, 3) linear RGB. mode 'scene': lights (list of "
@@ -328,7 +325,8 @@ void bind_fit(py::module_& m) {
       "The errors of a material against a target (held-out data), with the arguments of fit(): a dict of "
       "linear (RMSE of gain * radiance - target), display (RMSE after the sRGB curve of exposure * value, "
       "clamped) and pixels.");
-  def(m, "fit_parameters",
+  def(
+      m, "fit_parameters",
       [](const Text& model, const Text& mode) {
         const Model mdl = model_from_name(to_name("model", model));
         const FitMode fm = fit_mode_from_name(to_name("mode", mode));

@@ -76,9 +76,8 @@ void bind_glsl(py::module_& m) {
   def(
       m, "generate_glsl",
       [](const Text& model, const MaterialArg& material, const Text& target, const Flag& uniforms,
-         const Flag& isotropic, const Text& light, const Integer& lights, const Flag& thickness,
-         const Text& precision, const Flag& snippet, const Text& name,
-         const TextOrNone& ocio_view, const TextOrNone& ocio_config) {
+         const Flag& isotropic, const Text& light, const Integer& lights, const Flag& thickness, const Text& precision,
+         const Flag& snippet, const Text& name, const TextOrNone& ocio_view, const TextOrNone& ocio_config) {
         glsl::Options o;
         o.model = model_from_name(to_name("model", model));
         o.material = to_material("material", material);
@@ -92,9 +91,9 @@ void bind_glsl(py::module_& m) {
         o.snippet = to_bool("snippet", snippet);
         o.name = to_text("name", name);  // sanitised into identifiers by the generator
         if (!ocio_view.is_none())
-          o.ocio = glsl::OcioOptions{ocio_config.is_none() ? std::string(glsl::kBlenderOcioConfig)
-                                                           : to_plain_text("ocio_config", ocio_config),
-                                     to_plain_text("ocio_view", ocio_view), ""};
+          o.ocio = glsl::OcioOptions{
+              ocio_config.is_none() ? std::string(glsl::kBlenderOcioConfig) : to_plain_text("ocio_config", ocio_config),
+              to_plain_text("ocio_view", ocio_view), ""};
         else if (!ocio_config.is_none())
           to_plain_text("ocio_config", ocio_config);  // checked, though unused without a view
         const glsl::Shader s = without_gil([&] { return glsl::generate(o); });
@@ -116,10 +115,9 @@ void bind_glsl(py::module_& m) {
         d["textures"] = textures;
         return d;
       },
-      "model"_a, "material"_a, "target"_a = "gles300", "uniforms"_a = false, "isotropic"_a = false,
-      "light"_a = "point", "lights"_a = 0, "thickness"_a = true,
-      "precision"_a = "highp", "snippet"_a = false, "name"_a = "", "ocio_view"_a = py::none(),
-      "ocio_config"_a = py::none(),
+      "model"_a, "material"_a, "target"_a = "gles300", "uniforms"_a = false, "isotropic"_a = false, "light"_a = "point",
+      "lights"_a = 0, "thickness"_a = true, "precision"_a = "highp", "snippet"_a = false, "name"_a = "",
+      "ocio_view"_a = py::none(), "ocio_config"_a = py::none(),
       "GLSL for a model and material (see oss-glsl --help): a dict with 'vertex', 'fragment', "
       "'node_function', 'reads_thickness' (the a_thickness attribute) and the OCIO 'textures'. "
       "lights=0: the exact mode's one key light (`light`); lights=N (1..16): the scene-lit mode, "

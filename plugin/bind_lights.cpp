@@ -10,9 +10,12 @@ namespace {
 
 const char* light_type_name(LightType t) {
   switch (t) {
-    case LightType::spot: return "spot";
-    case LightType::sun: return "sun";
-    case LightType::point: break;
+    case LightType::spot:
+      return "spot";
+    case LightType::sun:
+      return "sun";
+    case LightType::point:
+      break;
   }
   return "point";
 }
@@ -32,12 +35,13 @@ void bind_lights(py::module_& m) {
   py::class_<Light> cls(m, "Light",
                         "A scene light with Blender's falloff: Light(type='point'|'spot'|'sun', position, "
                         "direction (the way it shines), color, power (W; sun: W/m^2), spot_size (rad), "
-                        "spot_blend, spot_cosine: the cone's mask times its cosine, as Cycles 3.x; False: Cycles 4.0+). Values are not checked here, only their types: problem() says what "
+                        "spot_blend, spot_cosine: the cone's mask times its cosine, as Cycles 3.x; False: Cycles "
+                        "4.0+). Values are not checked here, only their types: problem() says what "
                         "is wrong, and radiance_lit() raises or skips such lights.");
   def_init(
       cls,
-      [](const Text& type, const Vector& position, const Vector& direction, const Vector& color,
-         const Number& power, const Number& spot_size, const Number& spot_blend, const Flag& spot_cosine) {
+      [](const Text& type, const Vector& position, const Vector& direction, const Vector& color, const Number& power,
+         const Number& spot_size, const Number& spot_blend, const Flag& spot_cosine) {
         Light l;
         l.type = type_from(type);
         l.position = to_vec3("position", position);
@@ -49,9 +53,9 @@ void bind_lights(py::module_& m) {
         l.spot_cosine = to_bool("spot_cosine", spot_cosine);
         return l;
       },
-      "type"_a = "point", "position"_a = py::make_tuple(0.0, 0.0, 1.0),
-      "direction"_a = py::make_tuple(0.0, 0.0, -1.0), "color"_a = py::make_tuple(1.0, 1.0, 1.0),
-      "power"_a = 1000.0, "spot_size"_a = kPi / 4.0, "spot_blend"_a = 0.15, "spot_cosine"_a = true);
+      "type"_a = "point", "position"_a = py::make_tuple(0.0, 0.0, 1.0), "direction"_a = py::make_tuple(0.0, 0.0, -1.0),
+      "color"_a = py::make_tuple(1.0, 1.0, 1.0), "power"_a = 1000.0, "spot_size"_a = kPi / 4.0, "spot_blend"_a = 0.15,
+      "spot_cosine"_a = true);
   cls.def_property_readonly("type", [](const Light& l) { return light_type_name(l.type); })
       .def_property_readonly("position", [](const Light& l) { return to_tuple(l.position); })
       .def_property_readonly("direction", [](const Light& l) { return to_tuple(l.direction); })
@@ -60,10 +64,11 @@ void bind_lights(py::module_& m) {
       .def_readonly("spot_size", &Light::spot_size)
       .def_readonly("spot_blend", &Light::spot_blend)
       .def_readonly("spot_cosine", &Light::spot_cosine);
-  def(cls, "problem",
-      [](const Light& l, const Text& name) { return light_problem(l, escaped(to_text("name", name))); },
+  def(
+      cls, "problem", [](const Light& l, const Text& name) { return light_problem(l, escaped(to_text("name", name))); },
       "name"_a = "light", "Why the light cannot be used ('' when it can); `name` is shown escaped as repr() does.");
-  def(cls, "sample",
+  def(
+      cls, "sample",
       [](const Light& l, const Vector& P, const Vector& N) {
         const Vec3 p = to_finite_vec3("P", P), n = to_direction("N", N);
         const std::string problem = light_problem(l, "self");

@@ -23,14 +23,17 @@ py::dict info_dict(const ParamInfo& p) {
   d["name"] = std::string(p.name);
   d["type"] = kType[static_cast<int>(p.type)];
   d["unit"] = std::string(p.unit);
-  d["label"] = std::string(p.label);            // UTF-8, what the UI shows
-  d["unit_label"] = unit_label(p.unit);         // "mm⁻¹" for "mm^-1"
-  d["group"] = std::string(p.group);            // its panel (param_groups())
-  if (p.type == ParamType::Color) d["default"] = to_tuple(p.default_value);
+  d["label"] = std::string(p.label);     // UTF-8, what the UI shows
+  d["unit_label"] = unit_label(p.unit);  // "mm⁻¹" for "mm^-1"
+  d["group"] = std::string(p.group);     // its panel (param_groups())
+  if (p.type == ParamType::Color)
+    d["default"] = to_tuple(p.default_value);
   else if (p.type == ParamType::Enum)
     d["default"] = std::string(param_choices(p)[static_cast<std::size_t>(p.default_value.x)]);
-  else if (p.type == ParamType::Bool) d["default"] = p.default_value.x != 0.0;
-  else d["default"] = p.default_value.x;
+  else if (p.type == ParamType::Bool)
+    d["default"] = p.default_value.x != 0.0;
+  else
+    d["default"] = p.default_value.x;
   d["min"] = p.min;
   d["max"] = p.max;
   d["min_exclusive"] = p.min_exclusive;
@@ -112,8 +115,7 @@ struct Points {
     if (thickness_obj.is_none()) return;
     thickness = to_real_array("thickness", thickness_obj, "a number or an (n,) array of real numbers");
     if (thickness.ndim() > 1)
-      throw py::value_error("thickness: expected a number or an array of shape (n,), got shape " +
-                            shape_of(thickness));
+      throw py::value_error("thickness: expected a number or an array of shape (n,), got shape " + shape_of(thickness));
     const auto m = thickness.ndim() == 0 ? 1 : static_cast<std::size_t>(thickness.shape(0));
     if (m == n) {
       batch.thickness = thickness.data();
@@ -161,8 +163,7 @@ struct Points {
   }
 
   py::array_t<double> output() const {
-    return single ? py::array_t<double>(3)
-                  : py::array_t<double>({static_cast<py::ssize_t>(batch.n), py::ssize_t{3}});
+    return single ? py::array_t<double>(3) : py::array_t<double>({static_cast<py::ssize_t>(batch.n), py::ssize_t{3}});
   }
 };
 
@@ -260,15 +261,16 @@ template <class ModelT>
 py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc) {
   using namespace pybind11::literals;
   py::class_<ModelT> cls(m, name, doc);
-  def_init(cls, [](const MaterialArg& material) { return ModelT(to_material("material", material)); }, "material"_a);
+  def_init(
+      cls, [](const MaterialArg& material) { return ModelT(to_material("material", material)); }, "material"_a);
   def(cls, "radiance", &radiance<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "light_position"_a,
       "light_color"_a = py::make_tuple(1.0, 1.0, 1.0), "L"_a = 1.0, "thickness"_a = py::none(),
       "The exact mode: outgoing radiance for one point light at arrays of shading points "
       "(P in scene units; N, T, V of shape (n, 3) or (3,); thickness in scene units, (n,)). "
       "P, T finite; N, V non-zero directions; T may be zero or parallel to N (a frame around N is "
       "built then, oss/ward.h make_tangent_frame); thickness finite and >= 0. Returns (n, 3).");
-  def(cls, "radiance_lit", &radiance_lit<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "lights"_a,
-      "visibility"_a = py::none(), "thickness"_a = py::none(), "skip_invalid"_a = false,
+  def(cls, "radiance_lit", &radiance_lit<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "lights"_a, "visibility"_a = py::none(),
+      "thickness"_a = py::none(), "skip_invalid"_a = false,
       "The scene-lit mode: the sum over `lights` (oss.Light) of visibility * E * f. "
       "visibility: (n, lights) or (lights,) in [0, 1]; thickness: (n,) scene units, finite and >= 0. "
       "A NaN or negative light raises ValueError, or is skipped with skip_invalid=True.");
@@ -283,25 +285,30 @@ void bind_models(py::module_& m) {
   py::list groups;
   for (auto g : param_groups()) groups.append(std::string(g));
   m.attr("PARAM_GROUPS") = py::tuple(groups);  // the table's "group"s, in the order the UI shows them
-  def(m, "param_table", [] {
-    py::list out;
-    for (const auto& p : param_table()) out.append(info_dict(p));
-    return out;
-  }, "The parameter table: name, type, unit, default, min, max, choices, models, doc.");
-  def(m, "presets", [] {
-    py::list out;
-    for (const auto& p : presets()) {
-      py::dict d;
-      d["name"] = std::string(p.name);
-      d["description"] = std::string(p.description);
-      py::dict values;
-      for (const auto& [name, value] : p.values)
-        values[py::str(name)] = from_param_value(param_info(name), value);
-      d["values"] = values;
-      out.append(d);
-    }
-    return out;
-  }, "The measured presets: name, description and the values they set.");
+  def(
+      m, "param_table",
+      [] {
+        py::list out;
+        for (const auto& p : param_table()) out.append(info_dict(p));
+        return out;
+      },
+      "The parameter table: name, type, unit, default, min, max, choices, models, doc.");
+  def(
+      m, "presets",
+      [] {
+        py::list out;
+        for (const auto& p : presets()) {
+          py::dict d;
+          d["name"] = std::string(p.name);
+          d["description"] = std::string(p.description);
+          py::dict values;
+          for (const auto& [name, value] : p.values) values[py::str(name)] = from_param_value(param_info(name), value);
+          d["values"] = values;
+          out.append(d);
+        }
+        return out;
+      },
+      "The measured presets: name, description and the values they set.");
   py::list names;
   for (Model model : kModels) names.append(std::string(model_name(model)));
   m.attr("MODELS") = py::tuple(names);
@@ -309,25 +316,29 @@ void bind_models(py::module_& m) {
   py::class_<Material> mat(m, "Material",
                            "Material parameters, validated against the parameter table. "
                            "Material(preset=None, **params); preset: a preset name (see presets()).");
-  mat.def(py::init([](const TextOrNone& preset, const py::kwargs& kwargs) {
-            return material_from_kwargs(preset, kwargs);
-          }),
-          "preset"_a = py::none());
+  mat.def(
+      py::init([](const TextOrNone& preset, const py::kwargs& kwargs) { return material_from_kwargs(preset, kwargs); }),
+      "preset"_a = py::none());
   Signature init = signature_of("preset"_a = py::none());
   init.any_keywords = true;
   def_init_rejects(mat, init);
   def(mat, "to_dict", &material_dict);
-  def(mat, "get", [](const Material& self, const Text& name) {
-    const std::string param = to_name("name", name);
-    return from_param_value(param_info(param), get_param(self, param));
-  }, "name"_a);
-  def(mat, "set", [](Material& self, const Text& name, const ParamArg& value) {
-    const std::string param = to_name("name", name);
-    set_param(self, param, to_param_value(param, value));
-  }, "name"_a, "value"_a);
-  def(mat, "__repr__", [](const Material& self) {
-    return "oss.Material(**" + std::string(py::repr(material_dict(self))) + ")";
-  });
+  def(
+      mat, "get",
+      [](const Material& self, const Text& name) {
+        const std::string param = to_name("name", name);
+        return from_param_value(param_info(param), get_param(self, param));
+      },
+      "name"_a);
+  def(
+      mat, "set",
+      [](Material& self, const Text& name, const ParamArg& value) {
+        const std::string param = to_name("name", name);
+        set_param(self, param, to_param_value(param, value));
+      },
+      "name"_a, "value"_a);
+  def(mat, "__repr__",
+      [](const Material& self) { return "oss.Material(**" + std::string(py::repr(material_dict(self))) + ")"; });
   // One Python property per table row.
   for (const auto& p : param_table()) {
     const std::string name(p.name);
@@ -345,16 +356,22 @@ void bind_models(py::module_& m) {
   bind_model<OssModel>(m, "OssModel", "The OSS model, paper eqs. (5) and (6).")
       .def_property_readonly("f_d", [](const OssModel& s) { return to_tuple(s.f_d()); });
 
-  def(m, "make_model", [](const Text& model, const MaterialArg& material) -> py::object {
-    const std::string name = to_name("model", model);
-    const Material& optics = to_material("material", material);
-    switch (model_from_name(name)) {
-      case Model::brdf: return py::cast(BrdfModel(optics));
-      case Model::bssrdf: return py::cast(BssrdfModel(optics));
-      case Model::oss: break;
-    }
-    return py::cast(OssModel(optics));
-  }, "model"_a, "material"_a, "The model named 'brdf', 'bssrdf' or 'oss' for a material.");
+  def(
+      m, "make_model",
+      [](const Text& model, const MaterialArg& material) -> py::object {
+        const std::string name = to_name("model", model);
+        const Material& optics = to_material("material", material);
+        switch (model_from_name(name)) {
+          case Model::brdf:
+            return py::cast(BrdfModel(optics));
+          case Model::bssrdf:
+            return py::cast(BssrdfModel(optics));
+          case Model::oss:
+            break;
+        }
+        return py::cast(OssModel(optics));
+      },
+      "model"_a, "material"_a, "The model named 'brdf', 'bssrdf' or 'oss' for a material.");
 }
 
 }  // namespace oss::py_bind

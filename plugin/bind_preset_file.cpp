@@ -85,22 +85,23 @@ void bind_preset_file(py::module_& m) {
                              "(an oss.Material) and fit (the fitter's metadata, a dict, or None). "
                              "PresetFile(material, model, mode='scene', name='', base_preset=None, fit=None) "
                              "checks the values as save_preset_file() does.");
-  def_init(cls,
-           [](const MaterialArg& material, const Text& model, const Text& mode, const Text& name,
-              const TextOrNone& base_preset, const py::object& fit) {
-             return make_preset(material, model, mode, to_text("name", name), base_preset, fit);
-           },
-           "material"_a, "model"_a, "mode"_a = "scene", "name"_a = "", "base_preset"_a = py::none(),
-           "fit"_a = py::none());
+  def_init(
+      cls,
+      [](const MaterialArg& material, const Text& model, const Text& mode, const Text& name,
+         const TextOrNone& base_preset,
+         const py::object& fit) { return make_preset(material, model, mode, to_text("name", name), base_preset, fit); },
+      "material"_a, "model"_a, "mode"_a = "scene", "name"_a = "", "base_preset"_a = py::none(), "fit"_a = py::none());
   cls.def_property_readonly("name", [](const PresetFile& f) { return f.name; });
   cls.def_property_readonly("model", [](const PresetFile& f) { return std::string(model_name(f.model)); });
   cls.def_property_readonly("mode", [](const PresetFile& f) { return f.mode; });
   cls.def_property_readonly("base_preset", [](const PresetFile& f) { return text_or_none(f.base_preset); });
-  cls.def_property_readonly("material", [](const PresetFile& f) { return f.material; },
-                            "A copy of the file's material (the table's defaults, the base preset, the values).");
+  cls.def_property_readonly(
+      "material", [](const PresetFile& f) { return f.material; },
+      "A copy of the file's material (the table's defaults, the base preset, the values).");
   cls.def_property_readonly("fit", &fit_object, "The file's 'fit' object as a dict (a new one each time), or None.");
-  cls.def_property_readonly("fit_json", [](const PresetFile& f) { return text_or_none(f.fit_json); },
-                            "The 'fit' object as JSON text, or None.");
+  cls.def_property_readonly(
+      "fit_json", [](const PresetFile& f) { return text_or_none(f.fit_json); },
+      "The 'fit' object as JSON text, or None.");
   def(cls, "__repr__", [](const PresetFile& f) {
     return "<oss.PresetFile " + std::string(py::repr(py::str(f.name))) + ": model '" +
            std::string(model_name(f.model)) + "', mode '" + f.mode + "'" +
@@ -108,12 +109,13 @@ void bind_preset_file(py::module_& m) {
            (f.fit_json.empty() ? "" : ", with fit metadata") + ">";
   });
 
-  def(m, "load_preset_file", [](const py::object& path) { return read_preset_file(to_path("path", path)); },
-      "path"_a,
+  def(
+      m, "load_preset_file", [](const py::object& path) { return read_preset_file(to_path("path", path)); }, "path"_a,
       "Reads a fitted preset file (JSON, README 'Preset files') and returns an oss.PresetFile. A missing or "
       "bad file raises one-line ValueError naming the file and the key.");
 
-  def(m, "save_preset_file",
+  def(
+      m, "save_preset_file",
       [](const py::object& path, const MaterialArg& material, const Text& model, const Text& mode,
          const TextOrNone& name, const TextOrNone& base_preset, const py::object& fit) {
         const std::string file = to_path("path", path);
@@ -132,9 +134,12 @@ void bind_preset_file(py::module_& m) {
   m.attr("Material").attr("from_file") = py::staticmethod(py::cpp_function(
       [from_file_sig](const py::args& args, const py::kwargs& kwargs) {
         py::object path;
-        if (args.size() == 1 && kwargs.empty()) path = args[0];
-        else if (args.empty() && kwargs.size() == 1 && kwargs.contains("path")) path = kwargs["path"];
-        else raise_call_error("Material.from_file", from_file_sig, args, kwargs, {});
+        if (args.size() == 1 && kwargs.empty())
+          path = args[0];
+        else if (args.empty() && kwargs.size() == 1 && kwargs.contains("path"))
+          path = kwargs["path"];
+        else
+          raise_call_error("Material.from_file", from_file_sig, args, kwargs, {});
         return read_preset_file(to_path("path", path)).material;
       },
       py::name("from_file"),

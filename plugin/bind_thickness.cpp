@@ -43,8 +43,8 @@ std::vector<std::array<std::uint32_t, 3>> to_triangles(const py::handle& obj) {
     for (std::size_t k = 0; k < 3; ++k) {
       const std::int64_t v = p[3 * t + k];
       if (v < 0 || v > std::numeric_limits<std::uint32_t>::max())
-        throw py::value_error("triangles[" + std::to_string(t) + "][" + std::to_string(k) + "] = " +
-                              std::to_string(v) + " is out of range: expected 0 <= index < the number of vertices");
+        throw py::value_error("triangles[" + std::to_string(t) + "][" + std::to_string(k) + "] = " + std::to_string(v) +
+                              " is out of range: expected 0 <= index < the number of vertices");
       tris[t][k] = static_cast<std::uint32_t>(v);
     }
   return tris;
@@ -68,9 +68,8 @@ void bind_thickness(py::module_& m) {
   const ThicknessOptions defaults;
   def(
       m, "bake_thickness",
-      [](const ArrayLike& vertices, const ArrayLike& triangles, const ArrayLike& origins,
-         const ArrayLike& normals, const Number& cone_angle, const Integer& rays,
-         const Number& max_distance, const Integer& seed) {
+      [](const ArrayLike& vertices, const ArrayLike& triangles, const ArrayLike& origins, const ArrayLike& normals,
+         const Number& cone_angle, const Integer& rays, const Number& max_distance, const Integer& seed) {
         const ThicknessOptions o = options_of(cone_angle, rays, max_distance, seed);
         const auto v = to_rows("vertices", vertices);
         const auto t = to_triangles(triangles);
@@ -94,8 +93,9 @@ void bind_thickness(py::module_& m) {
       "Returns an (len(origins),) float64 array. Deterministic for a seed. See core/include/oss/thickness.h.");
   def(
       m, "validate_thickness_options",
-      [](const Number& cone_angle, const Integer& rays, const Number& max_distance,
-         const Integer& seed) { options_of(cone_angle, rays, max_distance, seed); },
+      [](const Number& cone_angle, const Integer& rays, const Number& max_distance, const Integer& seed) {
+        options_of(cone_angle, rays, max_distance, seed);
+      },
       "cone_angle"_a = defaults.cone_angle, "rays"_a = defaults.rays, "max_distance"_a = defaults.max_distance,
       "seed"_a = defaults.seed,
       "Raises ValueError (naming the option and its range) if bake_thickness would refuse these options.");

@@ -1,14 +1,13 @@
 // Conversions between Python objects and the core's types (see convert.h).
 #include "convert.h"
 
-#include "oss/format.h"
-
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
+#include "oss/format.h"
 #include "oss/presets.h"
 
 namespace oss::py_bind {
@@ -195,8 +194,8 @@ std::uint64_t to_uint64(std::string_view what, py::handle obj) {
   const unsigned long long v = PyLong_AsUnsignedLongLong(index.ptr());
   if (v == static_cast<unsigned long long>(-1) && PyErr_Occurred()) {  // negative or >= 2**64
     PyErr_Clear();
-    value_error(std::string(what) + " = " + shown(index) + " is out of range: expected an integer 0 <= " +
-                std::string(what) + " < 2**64");
+    value_error(std::string(what) + " = " + shown(index) +
+                " is out of range: expected an integer 0 <= " + std::string(what) + " < 2**64");
   }
   return v;
 }
@@ -262,10 +261,14 @@ ParamValue to_param_value(std::string_view name, const py::handle& obj) {
     return to_vec3(who, obj);
   }
   switch (info.type) {
-    case ParamType::Float: type_error(who, "a real number", obj);
-    case ParamType::Color: type_error(who, "a colour (r, g, b) or a real number", obj);
-    case ParamType::Enum: type_error(who, "a choice name (str) or index", obj);
-    case ParamType::Bool: break;
+    case ParamType::Float:
+      type_error(who, "a real number", obj);
+    case ParamType::Color:
+      type_error(who, "a colour (r, g, b) or a real number", obj);
+    case ParamType::Enum:
+      type_error(who, "a choice name (str) or index", obj);
+    case ParamType::Bool:
+      break;
   }
   type_error(who, "True or False", obj);
 }

@@ -45,25 +45,25 @@ namespace py = pybind11;
 // (handle_type_name below).
 inline bool any_object(PyObject*) { return true; }
 
-#define OSS_PY_ARGUMENT(Name)                      \
-  class Name : public py::object {                 \
-   public:                                         \
+#define OSS_PY_ARGUMENT(Name)                         \
+  class Name : public py::object {                    \
+   public:                                            \
     PYBIND11_OBJECT_DEFAULT(Name, object, any_object) \
   };
 
-OSS_PY_ARGUMENT(Number)       // float
-OSS_PY_ARGUMENT(Flag)         // bool
-OSS_PY_ARGUMENT(Integer)      // int
-OSS_PY_ARGUMENT(Text)         // str
-OSS_PY_ARGUMENT(TextOrNone)   // str | None
-OSS_PY_ARGUMENT(Vector)       // tuple[float, float, float]
-OSS_PY_ARGUMENT(Colour)       // a colour parameter: (r, g, b) or a grey number
-OSS_PY_ARGUMENT(ArrayLike)    // numpy.typing.ArrayLike
-OSS_PY_ARGUMENT(ArrayOrNone)  // numpy.typing.ArrayLike | None
+OSS_PY_ARGUMENT(Number)         // float
+OSS_PY_ARGUMENT(Flag)           // bool
+OSS_PY_ARGUMENT(Integer)        // int
+OSS_PY_ARGUMENT(Text)           // str
+OSS_PY_ARGUMENT(TextOrNone)     // str | None
+OSS_PY_ARGUMENT(Vector)         // tuple[float, float, float]
+OSS_PY_ARGUMENT(Colour)         // a colour parameter: (r, g, b) or a grey number
+OSS_PY_ARGUMENT(ArrayLike)      // numpy.typing.ArrayLike
+OSS_PY_ARGUMENT(ArrayOrNone)    // numpy.typing.ArrayLike | None
 OSS_PY_ARGUMENT(NumberOrArray)  // float | numpy.typing.ArrayLike
-OSS_PY_ARGUMENT(MaterialArg)  // oss.Material
-OSS_PY_ARGUMENT(LightList)    // list[oss.Light]
-OSS_PY_ARGUMENT(ParamArg)     // a value of a table parameter
+OSS_PY_ARGUMENT(MaterialArg)    // oss.Material
+OSS_PY_ARGUMENT(LightList)      // list[oss.Light]
+OSS_PY_ARGUMENT(ParamArg)       // a value of a table parameter
 
 #undef OSS_PY_ARGUMENT
 
@@ -220,8 +220,9 @@ void def(py::module_& m, const char* name, Func&& f, const Extra&... extra) {
   m.def(name, std::forward<Func>(f), extra...);
   const Signature s = signature_of(extra...);
   const std::string func(name);
-  m.def(name, [s, func](const py::args& args, const py::kwargs& kwargs) { raise_call_error(func, s, args, kwargs, {}); },
-        "Any other argument list raises a one-line TypeError naming the argument.");
+  m.def(
+      name, [s, func](const py::args& args, const py::kwargs& kwargs) { raise_call_error(func, s, args, kwargs, {}); },
+      "Any other argument list raises a one-line TypeError naming the argument.");
 }
 
 template <class T, class Func, class... Extra>
@@ -229,11 +230,12 @@ void def(py::class_<T>& cls, const char* name, Func&& f, const Extra&... extra) 
   cls.def(name, std::forward<Func>(f), extra...);
   const Signature s = signature_of(extra...);
   const std::string func = py::str(cls.attr("__name__")).cast<std::string>() + "." + name;
-  cls.def(name,
-          [s, func](const py::args& args, const py::kwargs& kwargs) {
-            raise_call_error(func, s, args, kwargs, py::type::of<T>());
-          },
-          "Any other argument list raises a one-line TypeError naming the argument.");
+  cls.def(
+      name,
+      [s, func](const py::args& args, const py::kwargs& kwargs) {
+        raise_call_error(func, s, args, kwargs, py::type::of<T>());
+      },
+      "Any other argument list raises a one-line TypeError naming the argument.");
 }
 
 // (A factory that takes **kwargs: set any_keywords with def_init_rejects().)
@@ -255,10 +257,10 @@ void def_init(py::class_<T>& cls, Factory&& f, const Extra&... extra) {
 }  // namespace oss::py_bind
 
 namespace pybind11::detail {
-#define OSS_PY_ARGUMENT_NAME(Name, text)                          \
-  template <>                                                     \
-  struct handle_type_name<oss::py_bind::Name> {                   \
-    static constexpr auto name = const_name(text);                \
+#define OSS_PY_ARGUMENT_NAME(Name, text)           \
+  template <>                                      \
+  struct handle_type_name<oss::py_bind::Name> {    \
+    static constexpr auto name = const_name(text); \
   };
 OSS_PY_ARGUMENT_NAME(Number, "float")
 OSS_PY_ARGUMENT_NAME(Flag, "bool")

@@ -6,7 +6,7 @@
 
 namespace oss::py_bind {
 void bind_preset_file(pybind11::module_& m);  // bind_preset_file.cpp: preset files (after bind_models: Material)
-void bind_fit(pybind11::module_& m);  // bind_fit.cpp: the fitting engine (after bind_models: Material)
+void bind_fit(pybind11::module_& m);          // bind_fit.cpp: the fitting engine (after bind_models: Material)
 }  // namespace oss::py_bind
 
 PYBIND11_MODULE(oss, m) {

@@ -2,7 +2,6 @@
 // over the models' batch evaluation. Without Ceres (OSS_HAVE_CERES 0) the
 // same file builds everything but the solver, and fit() says what is missing.
 #include "oss/fit.h"
-#include "oss/format.h"
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +14,8 @@
 #include <utility>
 #include <variant>
 
+#include "oss/format.h"
+
 #if OSS_HAVE_CERES
 #include <ceres/ceres.h>
 #endif
@@ -23,7 +24,6 @@ namespace oss {
 namespace {
 
 [[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
-
 
 unsigned mode_mask(FitMode m) noexcept { return m == FitMode::exact ? kModeExact : kModeScene; }
 std::string mode_text(FitMode m) { return m == FitMode::exact ? "the exact mode" : "the scene-lit mode"; }
@@ -72,8 +72,7 @@ ShadingBatch chunk_of(const ShadingBatch& b, std::size_t begin, std::size_t end)
 
 // The radiance of points [begin, end) of the data, into out[3 (i - begin) + c].
 template <class ModelT>
-void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, std::size_t end,
-                    double* out) noexcept {
+void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, std::size_t end, double* out) noexcept {
   const ShadingBatch c = chunk_of(d.points, begin, end);
   const Vec3OutView view{out, 3, 1};
   if (d.mode == FitMode::exact) {
@@ -90,9 +89,15 @@ void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, st
 template <class F>
 void with_model(Model model, const Material& m, const F& f) {
   switch (model) {
-    case Model::brdf: f(BrdfModel(m)); return;
-    case Model::bssrdf: f(BssrdfModel(m)); return;
-    case Model::oss: f(OssModel(m)); return;
+    case Model::brdf:
+      f(BrdfModel(m));
+      return;
+    case Model::bssrdf:
+      f(BssrdfModel(m));
+      return;
+    case Model::oss:
+      f(OssModel(m));
+      return;
   }
 }
 
@@ -121,14 +126,22 @@ struct FreeSet {
       double v = x[k];
       v = v >= u.lo ? std::min(v, u.hi) : u.lo;  // NaN goes to lo
       switch (u.kind) {
-        case Unknown::Kind::scalar: m.*u.scalar = v; break;
-        case Unknown::Kind::channel: (m.*u.color)[u.channel] = v; break;
-        case Unknown::Kind::alpha: m.alpha_x = m.alpha_y = v; break;
+        case Unknown::Kind::scalar:
+          m.*u.scalar = v;
+          break;
+        case Unknown::Kind::channel:
+          (m.*u.color)[u.channel] = v;
+          break;
+        case Unknown::Kind::alpha:
+          m.alpha_x = m.alpha_y = v;
+          break;
         case Unknown::Kind::texture_scale:
           // min(.., 1): s = 1/max may round the largest channel a hair above 1.
           m.texture_color = glm::min(texture_start * v, Vec3(1.0));
           break;
-        case Unknown::Kind::gain: gain = v; break;
+        case Unknown::Kind::gain:
+          gain = v;
+          break;
       }
     }
   }
@@ -239,8 +252,10 @@ FreeSet make_free_set(Model model, FitMode mode, const Material& start, double g
         for (int c = 1; c < 3; ++c)
           if (v[c] > v[held]) held = c;
         if (!(v[held] > 0.0))
-          fail("free parameters 'rho_s' and 'f_s': the data see only their product, so f_s's largest channel is "
-               "held, but the starting f_s is " + fmt(v) + "; start from a non-zero f_s");
+          fail(
+              "free parameters 'rho_s' and 'f_s': the data see only their product, so f_s's largest channel is "
+              "held, but the starting f_s is " +
+              fmt(v) + "; start from a non-zero f_s");
       }
       for (int c = 0; c < 3; ++c) {
         if (c == held) continue;
@@ -301,9 +316,9 @@ void check_data(const FitData& d) {
     if (!problem.empty()) fail(problem);
     return;
   }
-  if (d.lights.count == 0 || !d.lights.lights)
-    fail("lights: none given: the scene-lit mode needs at least one light");
-  for (std::size_t j = 0; j < d.lights.count; ++j) validate_light(d.lights.lights[j], "lights[" + std::to_string(j) + "]");
+  if (d.lights.count == 0 || !d.lights.lights) fail("lights: none given: the scene-lit mode needs at least one light");
+  for (std::size_t j = 0; j < d.lights.count; ++j)
+    validate_light(d.lights.lights[j], "lights[" + std::to_string(j) + "]");
 }
 
 // The model's own check of a material (the dipole's extinction, ...).
@@ -326,9 +341,12 @@ FitMode fit_mode_from_name(std::string_view name) {
 
 std::string_view fit_loss_name(FitLoss l) noexcept {
   switch (l) {
-    case FitLoss::huber: return "huber";
-    case FitLoss::cauchy: return "cauchy";
-    case FitLoss::none: return "none";
+    case FitLoss::huber:
+      return "huber";
+    case FitLoss::cauchy:
+      return "cauchy";
+    case FitLoss::none:
+      return "none";
   }
   return "huber";
 }
@@ -343,8 +361,10 @@ double display_curve(double x) noexcept { return srgb_encode(x); }
 
 std::vector<std::string> default_free(Model model, FitMode mode) {
   switch (model) {
-    case Model::oss: return {"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"};
-    case Model::brdf: return {"rho_s", "alpha", "texture_scale"};
+    case Model::oss:
+      return {"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"};
+    case Model::brdf:
+      return {"rho_s", "alpha", "texture_scale"};
     case Model::bssrdf:
       if (mode == FitMode::exact) return {"k", "gain"};
       return {"mm_per_unit", "gain"};
@@ -454,7 +474,7 @@ struct Context {
   FreeSet free;
   double gain0;
   double exposure;
-  std::vector<double> target_display;  // D(exposure * target), point-major
+  std::vector<double> target_display;         // D(exposure * target), point-major
   std::unique_ptr<ceres::LossFunction> loss;  // null: plain squares
 };
 
@@ -505,12 +525,19 @@ FitResult fit(Model model, const Material& start, const FitData& data, const Fit
          std::string(model_name(model)) + " model's radiance is linear in its own coefficients): expected 1");
   check_data(data);
 
-  Context ctx{model, start, &data, make_free_set(model, data.mode, start, options.gain, options.free),
-              options.gain, options.exposure, {}, nullptr};
+  Context ctx{model,        start,
+              &data,        make_free_set(model, data.mode, start, options.gain, options.free),
+              options.gain, options.exposure,
+              {},           nullptr};
   switch (options.loss) {
-    case FitLoss::huber: ctx.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale); break;
-    case FitLoss::cauchy: ctx.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale); break;
-    case FitLoss::none: break;
+    case FitLoss::huber:
+      ctx.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+      break;
+    case FitLoss::cauchy:
+      ctx.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+      break;
+    case FitLoss::none:
+      break;
   }
   const int threads = thread_count(options.threads);
   const std::size_t n = data.points.n;
@@ -527,13 +554,13 @@ FitResult fit(Model model, const Material& start, const FitData& data, const Fit
   std::vector<double> x(fs.unknowns.size());
   for (std::size_t k = 0; k < x.size(); ++k) x[k] = fs.unknowns[k].start;
 
-  ceres::Problem problem;  // owns the cost functions
+  ceres::Problem problem;                   // owns the cost functions
   const ceres::NumericDiffOptions numeric;  // relative step 1e-6
   std::size_t blocks = 0;
   for (std::size_t begin = 0; begin < n; begin += options.block_size, ++blocks) {
     const std::size_t end = std::min(n, begin + options.block_size);
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<BlockCost, ceres::CENTRAL>(
-        new BlockCost{&ctx, begin, end}, ceres::TAKE_OWNERSHIP, numeric);
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<BlockCost, ceres::CENTRAL>(new BlockCost{&ctx, begin, end},
+                                                                                      ceres::TAKE_OWNERSHIP, numeric);
     cost->AddParameterBlock(p);
     cost->SetNumResiduals(static_cast<int>(3 * (end - begin)));
     problem.AddResidualBlock(cost, nullptr, x.data());

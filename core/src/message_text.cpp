@@ -18,12 +18,16 @@ std::size_t utf8_sequence(std::string_view s, std::size_t i) noexcept {
     len = 2;
   } else if (b0 >= 0xe0 && b0 <= 0xef) {
     len = 3;
-    if (b0 == 0xe0) lo = 0xa0;       // no overlong forms
-    else if (b0 == 0xed) hi = 0x9f;  // no surrogates (U+D800..U+DFFF)
+    if (b0 == 0xe0)
+      lo = 0xa0;  // no overlong forms
+    else if (b0 == 0xed)
+      hi = 0x9f;  // no surrogates (U+D800..U+DFFF)
   } else if (b0 >= 0xf0 && b0 <= 0xf4) {
     len = 4;
-    if (b0 == 0xf0) lo = 0x90;       // no overlong forms
-    else if (b0 == 0xf4) hi = 0x8f;  // nothing past U+10FFFF
+    if (b0 == 0xf0)
+      lo = 0x90;  // no overlong forms
+    else if (b0 == 0xf4)
+      hi = 0x8f;  // nothing past U+10FFFF
   } else {
     return 0;  // a continuation byte, 0xc0, 0xc1 or 0xf5..0xff
   }

@@ -45,16 +45,14 @@ void require_extinction(const Material& m) {
 // and distance (the blocks below compute the same, point by point).
 // The blocks' vector helpers, on one lane's scalars (the loops are
 // `omp simd`). glm::dot's order.
-[[gnu::always_inline]] inline double dot3(double ax, double ay, double az, double bx, double by,
-                                          double bz) noexcept {
+[[gnu::always_inline]] inline double dot3(double ax, double ay, double az, double bx, double by, double bz) noexcept {
   return ax * bx + ay * by + az * bz;
 }
 
 // geometry()'s safe_normalize: (x, y, z) / its length, or the fallback
 // (fx, fy, fz) where its squared length is at most 1e-300. Divided
 // unconditionally and selected after: branch-free, so vectorised.
-[[gnu::always_inline]] inline void unit_or(double& x, double& y, double& z, double fx, double fy,
-                                           double fz) noexcept {
+[[gnu::always_inline]] inline void unit_or(double& x, double& y, double& z, double fx, double fy, double fz) noexcept {
   const double l2 = dot3(x, y, z, x, y, z);
   const double l = std::sqrt(l2);
   const bool ok = l2 > 1e-300;
@@ -105,8 +103,10 @@ inline int block_width() noexcept { return 2; }
 template <int W>
 [[gnu::always_inline]] inline void exp_in_place(double* x, std::size_t n) noexcept {
 #if OSS_VECTOR_EXP
-  if constexpr (W == 4) exp4_in_place(x, n);
-  else exp2_in_place(x, n);
+  if constexpr (W == 4)
+    exp4_in_place(x, n);
+  else
+    exp2_in_place(x, n);
 #else
   for (std::size_t i = 0; i < n; ++i) x[i] = std::exp(x[i]);
 #endif
@@ -117,8 +117,10 @@ template <int W>
 inline Vec3 thickness_transmittance_lanes(const Vec3& sigma_tr, double t_mm) noexcept {
   const double t = t_mm > 0.0 ? std::min(t_mm, std::numeric_limits<double>::max()) : 0.0;
   alignas(32) double x[4] = {-sigma_tr.x * t, -sigma_tr.y * t, -sigma_tr.z * t, 0.0};
-  if (block_width() == 4) exp_in_place<4>(x, 4);
-  else exp_in_place<2>(x, 4);
+  if (block_width() == 4)
+    exp_in_place<4>(x, 4);
+  else
+    exp_in_place<2>(x, 4);
   return {x[0], x[1], x[2]};
 }
 
@@ -133,8 +135,8 @@ struct BssrdfBlock {
   DipoleConstants c;
   double k;
   FresnelMode mode;
-  double eta2;                       // eta * eta (fresnel_dielectric's)
-  double f0;                         // Schlick's f0
+  double eta2;  // eta * eta (fresnel_dielectric's)
+  double f0;    // Schlick's f0
   double z_r[3], z_v[3], zr2[3], zv2[3], s_tr[3], a4pi[3];
 
   BssrdfBlock(const DipoleConstants& dc, double k_, FresnelMode m) noexcept : c(dc), k(k_), mode(m) {
@@ -172,22 +174,28 @@ struct BssrdfBlock {
   // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
-    if (block_width() == 4) run4(b, begin, m, light, out);
-    else run2(b, begin, m, light, out);
+    if (block_width() == 4)
+      run4(b, begin, m, light, out);
+    else
+      run2(b, begin, m, light, out);
   }
 
   // The block's code for W lanes: compiled for SSE2 (W = 2) and AVX2 (W = 4,
   // without FMA: no contraction, the same roundings).
   void run2(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
             double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick) run<FresnelMode::schlick, 2>(b, begin, m, light, out);
-    else run<FresnelMode::exact, 2>(b, begin, m, light, out);
+    if (mode == FresnelMode::schlick)
+      run<FresnelMode::schlick, 2>(b, begin, m, light, out);
+    else
+      run<FresnelMode::exact, 2>(b, begin, m, light, out);
   }
 #if OSS_VECTOR_EXP
-  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m,
-                                    const PointLight& light, double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick) run<FresnelMode::schlick, 4>(b, begin, m, light, out);
-    else run<FresnelMode::exact, 4>(b, begin, m, light, out);
+  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                    double (*out)[kBlock]) const noexcept {
+    if (mode == FresnelMode::schlick)
+      run<FresnelMode::schlick, 4>(b, begin, m, light, out);
+    else
+      run<FresnelMode::exact, 4>(b, begin, m, light, out);
   }
 #else
   void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
@@ -197,8 +205,8 @@ struct BssrdfBlock {
 #endif
 
   template <FresnelMode Mode, int W>
-  [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m,
-                                  const PointLight& light, double (*out)[kBlock]) const noexcept {
+  [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                  double (*out)[kBlock]) const noexcept {
     alignas(32) double in[12][kBlock];
     // Whole vectors: the lanes past m repeat the first point, and are dropped.
     const std::size_t me = (m + W - 1) / W * W;
@@ -254,7 +262,8 @@ struct BssrdfBlock {
       for (std::size_t i = 0; i < me; ++i) {
         const double inv_dr = in[2 * c3][i], inv_dv = in[2 * c3 + 1][i];
         const double real = z_r[c3] * (s_tr[c3] * d[2 * c3][i] + 1.0) * ex[2 * c3][i] * (inv_dr * inv_dr * inv_dr);
-        const double virt = z_v[c3] * (s_tr[c3] * d[2 * c3 + 1][i] + 1.0) * ex[2 * c3 + 1][i] * (inv_dv * inv_dv * inv_dv);
+        const double virt =
+            z_v[c3] * (s_tr[c3] * d[2 * c3 + 1][i] + 1.0) * ex[2 * c3 + 1][i] * (inv_dv * inv_dv * inv_dv);
         out[c3][i] = lc * (pre[i] * (a4pi[c3] * (real + virt)));
       }
     }
@@ -288,18 +297,23 @@ struct OssBlock {
 
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
-    if (block_width() == 4) run4(b, begin, m, light, out);
-    else run2(b, begin, m, light, out);
+    if (block_width() == 4)
+      run4(b, begin, m, light, out);
+    else
+      run2(b, begin, m, light, out);
   }
 
   template <int W>
   void variant(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                double (*out)[kBlock]) const noexcept {
     switch (ward.variant) {
-      case WardVariant::duer: return run<WardVariant::duer, W>(b, begin, m, light, out);
-      case WardVariant::balanced: return run<WardVariant::balanced, W>(b, begin, m, light, out);
+      case WardVariant::duer:
+        return run<WardVariant::duer, W>(b, begin, m, light, out);
+      case WardVariant::balanced:
+        return run<WardVariant::balanced, W>(b, begin, m, light, out);
       case WardVariant::original:
-      default: return run<WardVariant::original, W>(b, begin, m, light, out);
+      default:
+        return run<WardVariant::original, W>(b, begin, m, light, out);
     }
   }
   void run2(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
@@ -307,8 +321,8 @@ struct OssBlock {
     variant<2>(b, begin, m, light, out);
   }
 #if OSS_VECTOR_EXP
-  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m,
-                                    const PointLight& light, double (*out)[kBlock]) const noexcept {
+  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                    double (*out)[kBlock]) const noexcept {
     variant<4>(b, begin, m, light, out);
   }
 #else
@@ -319,8 +333,8 @@ struct OssBlock {
 #endif
 
   template <WardVariant Variant, int W>
-  [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m,
-                                  const PointLight& light, double (*out)[kBlock]) const noexcept {
+  [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                  double (*out)[kBlock]) const noexcept {
     alignas(32) double in[13][kBlock];
     // Whole vectors: the lanes past m repeat the first point, and are dropped.
     const std::size_t me = (m + W - 1) / W * W;
@@ -581,8 +595,7 @@ void for_each_block(const ShadingBatch& b, const PointLight& light, Vec3OutView 
 }
 
 template <class Kernel, class Split>
-Vec3 exact_radiance(const ShadingPoint& s, const PointLight& light, const Kernel& kernel,
-                    const Split& split) noexcept {
+Vec3 exact_radiance(const ShadingPoint& s, const PointLight& light, const Kernel& kernel, const Split& split) noexcept {
   return ExactLight<Kernel, Split>(light, kernel, split)(s);
 }
 
@@ -614,19 +627,13 @@ void for_each_point_lit(const Model& model, const ShadingBatch& b, const SceneLi
 
 }  // namespace
 
-WardParams ward_params(const Material& m) noexcept {
-  return {m.alpha_x, m.alpha_y, m.rho_s, m.ward_variant};
-}
+WardParams ward_params(const Material& m) noexcept { return {m.alpha_x, m.alpha_y, m.rho_s, m.ward_variant}; }
 
 DipoleParams dipole_params(const Material& m) noexcept { return {m.sigma_a, m.sigma_s, m.eta}; }
 
-OssLayer oss_layer(const Material& m) noexcept {
-  return {m.sigma_a, m.sigma_s, m.g, m.d, m.eta_t, m.eta_b};
-}
+OssLayer oss_layer(const Material& m) noexcept { return {m.sigma_a, m.sigma_s, m.g, m.d, m.eta_t, m.eta_b}; }
 
-OssShading oss_shading(const Material& m) noexcept {
-  return {m.rho_d, m.rho_ts, m.f_s, m.dL_min, m.L_all};
-}
+OssShading oss_shading(const Material& m) noexcept { return {m.rho_d, m.rho_ts, m.f_s, m.dL_min, m.L_all}; }
 
 BrdfModel::BrdfModel(const Material& m) {
   validate(m);
@@ -643,8 +650,7 @@ Vec3 BrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const n
   return exact_radiance(s, light, kernel, linear_in_L(kernel));
 }
 
-void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light,
-                         Vec3OutView out) const noexcept {
+void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
   const OssBlock block{ward_, {}, Vec3(0.0), Vec3(0.0), 0.0, &albedo_};
   const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
   for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
@@ -658,8 +664,7 @@ Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) c
   });
 }
 
-void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights,
-                             Vec3OutView out) const noexcept {
+void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
 }
 
@@ -681,8 +686,7 @@ Vec3 BssrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const
   return exact_radiance(s, light, kernel, linear_in_L(kernel));
 }
 
-void BssrdfModel::radiance(const ShadingBatch& b, const PointLight& light,
-                           Vec3OutView out) const noexcept {
+void BssrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
   const BssrdfBlock block(dipole_, k_, fresnel_);
   const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
   for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
@@ -692,8 +696,7 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
   const Vec3 N = safe_normalize(s.N, Vec3(0.0, 0.0, 1.0));
   const double NoV = glm::dot(N, safe_normalize(s.V, N));
   // Per point: the view-side Fresnel and the light-side mean 1 - Fdr.
-  const Vec3 front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) *
-                     R_d_total_ * kInvPi;
+  const Vec3 front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) * R_d_total_ * kInvPi;
   const double t_mm = s.thickness > 0.0 ? s.thickness * mm_per_unit_ : 0.0;
   const Vec3 back = front * R_d_falloff(dipole_, t_mm);
   return light_loop(s, lights, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
@@ -701,8 +704,7 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
   });
 }
 
-void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights,
-                               Vec3OutView out) const noexcept {
+void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
 }
 
@@ -720,8 +722,7 @@ Vec3 OssModel::radiance(const ShadingPoint& s, const PointLight& light) const no
   return exact_radiance(s, light, kernel, kernel.split());
 }
 
-void OssModel::radiance(const ShadingBatch& b, const PointLight& light,
-                        Vec3OutView out) const noexcept {
+void OssModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
   const OssExact kernel{{ward_, shading_, f_d_, sigma_tr_, mm_per_unit_}};
   for_each_block(b, light, out, kernel.block, kernel, kernel.split());
 }
@@ -729,16 +730,15 @@ void OssModel::radiance(const ShadingBatch& b, const PointLight& light,
 Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
   const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
   const Vec3 diffuse = f_d_ * (shading_.rho_d * kInvPi);
-  const Vec3 translucent = f_d_ * (20.0 * shading_.rho_ts * kInvPi) *
-                           thickness_transmittance_lanes(sigma_tr_, s.thickness * mm_per_unit_);
+  const Vec3 translucent =
+      f_d_ * (20.0 * shading_.rho_ts * kInvPi) * thickness_transmittance_lanes(sigma_tr_, s.thickness * mm_per_unit_);
   return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
     if (NoL <= 0.0) return -NoL * translucent;
     return NoL * (diffuse + shading_.f_s * f_ward(ward_, N, tb, L, V));
   });
 }
 
-void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights,
-                            Vec3OutView out) const noexcept {
+void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
 }
 

@@ -63,7 +63,7 @@ struct Entry {
   std::string path;       // after following symlinks
   std::string_view bytes;
   Kind kind = Kind::replace;
-  bool existed = false;   // a file stood at path (kept under backup while committing)
+  bool existed = false;  // a file stood at path (kept under backup while committing)
   std::string temp, backup;
   bool renamed = false;
 };
@@ -180,12 +180,13 @@ void write_file_set(const std::vector<std::pair<std::string, std::string>>& file
     e.path = resolve(e.requested);
     struct stat st;
     if (::stat(e.path.c_str(), &st) == 0) {
-      if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) e.kind = Kind::direct;
+      if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode))
+        e.kind = Kind::direct;
       else if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode)) {
         const std::string kind = S_ISBLK(st.st_mode) ? "it is a block device" : "it is a socket";
-        throw OutputError(e.requested, kind, 0,
-                          "cannot write '" + e.requested + "': " + kind +
-                              ": expected a regular file, a character device or a FIFO");
+        throw OutputError(
+            e.requested, kind, 0,
+            "cannot write '" + e.requested + "': " + kind + ": expected a regular file, a character device or a FIFO");
       }
     }
     dirs.push_back(dir_of(e.path));

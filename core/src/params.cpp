@@ -1,6 +1,5 @@
 // The parameter table (see oss/params.h) and the checked setters built on it.
 #include "oss/params.h"
-#include "oss/format.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "oss/format.h"
 #include "oss/presets.h"
 
 namespace oss {
@@ -72,10 +72,8 @@ const std::vector<ParamInfo> kTable = {
 };
 // clang-format on
 
-
 std::string range_text(const ParamInfo& p) {
-  std::string s = fmt(p.min) + (p.min_exclusive ? " < " : " <= ") + std::string(p.name) +
-                  " <= " + fmt(p.max);
+  std::string s = fmt(p.min) + (p.min_exclusive ? " < " : " <= ") + std::string(p.name) + " <= " + fmt(p.max);
   if (!p.unit.empty()) s += " (" + std::string(p.unit) + ")";
   return s;
 }
@@ -90,16 +88,15 @@ bool in_range(const ParamInfo& p, double v) {
 
 void check_scalar(const ParamInfo& p, double v) {
   if (!in_range(p, v))
-    fail("parameter '" + std::string(p.name) + "' = " + fmt(v) +
-         " is out of range: expected " + range_text(p));
+    fail("parameter '" + std::string(p.name) + "' = " + fmt(v) + " is out of range: expected " + range_text(p));
 }
 
 void check_color(const ParamInfo& p, const Vec3& v) {
   static const char* kChannel[] = {"R", "G", "B"};
   for (int c = 0; c < 3; ++c)
     if (!in_range(p, v[c]))
-      fail("parameter '" + std::string(p.name) + "' = " + fmt(v) + " is out of range in channel " +
-           kChannel[c] + " (" + fmt(v[c]) + "): expected " + range_text(p) + " per channel");
+      fail("parameter '" + std::string(p.name) + "' = " + fmt(v) + " is out of range in channel " + kChannel[c] + " (" +
+           fmt(v[c]) + "): expected " + range_text(p) + " per channel");
 }
 
 std::string choices_text(const ParamInfo& p) {
@@ -114,18 +111,15 @@ int enum_index(const ParamInfo& p, const ParamValue& value) {
   if (auto* name = std::get_if<std::string>(&value)) {
     for (std::size_t i = 0; i < choices.size(); ++i)
       if (choices[i] == *name) return static_cast<int>(i);
-    fail("parameter '" + std::string(p.name) + "' = '" + *name + "' is not one of: " +
-         choices_text(p));
+    fail("parameter '" + std::string(p.name) + "' = '" + *name + "' is not one of: " + choices_text(p));
   }
   if (auto* num = std::get_if<double>(&value)) {
     if (*num >= 0 && *num < static_cast<double>(choices.size()) && *num == std::floor(*num))
       return static_cast<int>(*num);
-    fail("parameter '" + std::string(p.name) + "' = " + fmt(*num) +
-         " is not a choice index: expected 0.." + std::to_string(choices.size() - 1) + " or one of: " +
-         choices_text(p));
+    fail("parameter '" + std::string(p.name) + "' = " + fmt(*num) + " is not a choice index: expected 0.." +
+         std::to_string(choices.size() - 1) + " or one of: " + choices_text(p));
   }
-  fail("parameter '" + std::string(p.name) + "' expects one of: " + choices_text(p) +
-       ", not a colour");
+  fail("parameter '" + std::string(p.name) + "' expects one of: " + choices_text(p) + ", not a colour");
 }
 
 double scalar_value(const ParamInfo& p, const ParamValue& value, const char* expected) {
@@ -138,9 +132,12 @@ double scalar_value(const ParamInfo& p, const ParamValue& value, const char* exp
 
 std::string_view model_name(Model m) noexcept {
   switch (m) {
-    case Model::brdf: return "brdf";
-    case Model::bssrdf: return "bssrdf";
-    case Model::oss: return "oss";
+    case Model::brdf:
+      return "brdf";
+    case Model::bssrdf:
+      return "bssrdf";
+    case Model::oss:
+      return "oss";
   }
   return "oss";
 }
@@ -162,8 +159,8 @@ const ParamInfo& param_info(std::string_view name) {
 }
 
 const std::vector<std::string_view>& param_groups() {
-  static const std::vector<std::string_view> kGroups = {"Base", "Subsurface", "Specular", "Translucency",
-                                                         "Light", "Advanced"};
+  static const std::vector<std::string_view> kGroups = {"Base",         "Subsurface", "Specular",
+                                                        "Translucency", "Light",      "Advanced"};
   return kGroups;
 }
 
@@ -198,8 +195,10 @@ void set_param(Material& m, std::string_view name, const ParamValue& value) {
     }
     case ParamType::Color: {
       Vec3 v;
-      if (auto* c = std::get_if<Vec3>(&value)) v = *c;
-      else v = Vec3(scalar_value(p, value, "a colour (r, g, b) or a number"));
+      if (auto* c = std::get_if<Vec3>(&value))
+        v = *c;
+      else
+        v = Vec3(scalar_value(p, value, "a colour (r, g, b) or a number"));
       check_color(p, v);
       m.*std::get<Vec3 Material::*>(p.field) = v;
       break;
@@ -220,8 +219,10 @@ void set_param(Material& m, std::string_view name, const ParamValue& value) {
     }
     case ParamType::Enum: {
       const int i = enum_index(p, value);
-      if (auto* f = std::get_if<WardVariant Material::*>(&p.field)) m.**f = static_cast<WardVariant>(i);
-      else m.*std::get<FresnelMode Material::*>(p.field) = static_cast<FresnelMode>(i);
+      if (auto* f = std::get_if<WardVariant Material::*>(&p.field))
+        m.** f = static_cast<WardVariant>(i);
+      else
+        m.*std::get<FresnelMode Material::*>(p.field) = static_cast<FresnelMode>(i);
       break;
     }
   }
@@ -232,10 +233,14 @@ ParamValue get_param(const Material& m, std::string_view name) {
   return std::visit(
       [&](auto field) -> ParamValue {
         using T = std::decay_t<decltype(m.*field)>;
-        if constexpr (std::is_same_v<T, Vec3>) return m.*field;
-        else if constexpr (std::is_same_v<T, double>) return m.*field;
-        else if constexpr (std::is_same_v<T, bool>) return m.*field ? 1.0 : 0.0;
-        else return std::string(param_choices(p)[static_cast<std::size_t>(m.*field)]);
+        if constexpr (std::is_same_v<T, Vec3>)
+          return m.*field;
+        else if constexpr (std::is_same_v<T, double>)
+          return m.*field;
+        else if constexpr (std::is_same_v<T, bool>)
+          return m.*field ? 1.0 : 0.0;
+        else
+          return std::string(param_choices(p)[static_cast<std::size_t>(m.*field)]);
       },
       p.field);
 }
@@ -251,8 +256,10 @@ void validate(const Material& m) {
 Material make_material(std::string_view preset, const ParamList& overrides) {
   Material m;
   for (const auto& p : kTable) {
-    if (p.type == ParamType::Color) set_param(m, p.name, p.default_value);
-    else set_param(m, p.name, p.default_value.x);
+    if (p.type == ParamType::Color)
+      set_param(m, p.name, p.default_value);
+    else
+      set_param(m, p.name, p.default_value.x);
   }
   std::set<std::string_view> given;
   auto apply = [&](const ParamList& list) {

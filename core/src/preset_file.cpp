@@ -5,13 +5,12 @@
 
 #include <cstdio>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "oss/input_file.h"
 #include "oss/message_text.h"
@@ -75,9 +74,7 @@ class Reader {
  public:
   explicit Reader(std::string path) : path_(std::move(path)) {}
 
-  [[noreturn]] void fail(const std::string& msg) const {
-    throw std::invalid_argument(file_label(path_) + ": " + msg);
-  }
+  [[noreturn]] void fail(const std::string& msg) const { throw std::invalid_argument(file_label(path_) + ": " + msg); }
   [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
     fail("key '" + escaped(key) + "': " + msg);
   }
@@ -97,8 +94,12 @@ class Reader {
     auto callback = [&](int, Json::parse_event_t event, Json& parsed) {
       using E = Json::parse_event_t;
       switch (event) {
-        case E::object_start: stack.push_back({true, {}, {}}); break;
-        case E::array_start: stack.push_back({false, {}, {}}); break;
+        case E::object_start:
+          stack.push_back({true, {}, {}});
+          break;
+        case E::array_start:
+          stack.push_back({false, {}, {}});
+          break;
         case E::object_end:
         case E::array_end:
           if (!stack.empty()) stack.pop_back();
@@ -114,7 +115,8 @@ class Reader {
           }
           break;
         }
-        case E::value: break;
+        case E::value:
+          break;
       }
       return true;
     };
@@ -240,8 +242,8 @@ class Reader {
       for (const ParamInfo* p : preset_file_params(out.model)) in_file = in_file || p == row;
       if (!in_file)
         fail_key("values." + name, "parameter '" + name + "' is not read by model '" +
-                                       std::string(model_name(out.model)) + "': expected one of its parameters: " +
-                                       model_param_names(out.model));
+                                       std::string(model_name(out.model)) +
+                                       "': expected one of its parameters: " + model_param_names(out.model));
       list.emplace_back(name, value_of(*row, item.value()));
     }
     try {
@@ -253,9 +255,15 @@ class Reader {
     // row can see).
     try {
       switch (out.model) {
-        case Model::brdf: BrdfModel{out.material}; break;
-        case Model::bssrdf: BssrdfModel{out.material}; break;
-        case Model::oss: OssModel{out.material}; break;
+        case Model::brdf:
+          BrdfModel{out.material};
+          break;
+        case Model::bssrdf:
+          BssrdfModel{out.material};
+          break;
+        case Model::oss:
+          OssModel{out.material};
+          break;
       }
     } catch (const std::invalid_argument& e) {
       fail_key("values", e.what());
@@ -264,8 +272,7 @@ class Reader {
     if (doc.contains("fit")) {
       const Json& fit = doc["fit"];
       if (!fit.is_object())
-        fail_key("fit", "expected an object (the fit's reference, errors, free parameters, ...), got " +
-                            kind_of(fit));
+        fail_key("fit", "expected an object (the fit's reference, errors, free parameters, ...), got " + kind_of(fit));
       out.fit_json = fit.dump();
     }
     return out;
@@ -282,9 +289,12 @@ Json value_json(const ParamInfo& p, const Material& m) {
       const Vec3 c = std::get<Vec3>(v);
       return Json::array({c.x, c.y, c.z});  // written as [r, g, b] on one line (value_text)
     }
-    case ParamType::Enum: return std::get<std::string>(v);
-    case ParamType::Bool: return std::get<double>(v) != 0.0;
-    case ParamType::Float: break;
+    case ParamType::Enum:
+      return std::get<std::string>(v);
+    case ParamType::Bool:
+      return std::get<double>(v) != 0.0;
+    case ParamType::Float:
+      break;
   }
   return std::get<double>(v);
 }
@@ -316,8 +326,7 @@ std::vector<const ParamInfo*> preset_file_params(Model model) {
   std::vector<const ParamInfo*> out;
   for (const auto& p : param_table()) {
     bool wanted = model_reads(p, model);
-    for (const auto& q : param_table())
-      wanted = wanted || (q.follows == p.name && model_reads(q, model));
+    for (const auto& q : param_table()) wanted = wanted || (q.follows == p.name && model_reads(q, model));
     if (wanted) out.push_back(&p);
   }
   return out;
@@ -332,9 +341,15 @@ std::string preset_file_text(const PresetFile& preset) {
   if (!preset.base_preset.empty()) find_preset(preset.base_preset);  // throws, naming the known presets
   validate(preset.material);
   switch (preset.model) {
-    case Model::brdf: BrdfModel{preset.material}; break;
-    case Model::bssrdf: BssrdfModel{preset.material}; break;
-    case Model::oss: OssModel{preset.material}; break;
+    case Model::brdf:
+      BrdfModel{preset.material};
+      break;
+    case Model::bssrdf:
+      BssrdfModel{preset.material};
+      break;
+    case Model::oss:
+      OssModel{preset.material};
+      break;
   }
   Json fit;
   if (!preset.fit_json.empty()) {
@@ -383,8 +398,9 @@ void write_preset_file(const std::string& path, const PresetFile& preset) {
   try {
     write_file_atomic(path, text);
   } catch (const OutputError& e) {
-    if (e.err == 0) throw std::runtime_error(file_label(path) + ": cannot be written: " + escaped(e.step) +
-                                             ": expected a regular file, a character device or a FIFO");
+    if (e.err == 0)
+      throw std::runtime_error(file_label(path) + ": cannot be written: " + escaped(e.step) +
+                               ": expected a regular file, a character device or a FIFO");
     write_error(path, escaped(e.step), e.err);
   }
 }

@@ -10,9 +10,7 @@ namespace {
 // One row of Jensen et al. 2001, Figure 5: reduced sigma_s' and sigma_a in
 // mm^-1, measured at eta = 1.3.
 Preset jensen(std::string_view name, std::string_view label, Vec3 sigma_s, Vec3 sigma_a) {
-  return {name,
-          label,
-          {{"sigma_s", sigma_s}, {"sigma_a", sigma_a}, {"eta", 1.3}}};
+  return {name, label, {{"sigma_s", sigma_s}, {"sigma_a", sigma_a}, {"eta", 1.3}}};
 }
 
 const std::vector<Preset> kPresets = {
@@ -34,8 +32,12 @@ const std::vector<Preset> kPresets = {
     {"paper_skin",
      "Skin1 optics with the paper's skin coefficients of eq. 6: rho_d = 1, rho_s = 0.2, rho_ts = 0.01 "
      "(Lee et al. 2014, Sec. 3.3)",
-     {{"sigma_s", Vec3(0.74, 0.88, 1.01)}, {"sigma_a", Vec3(0.032, 0.17, 0.48)}, {"eta", 1.3},
-      {"rho_d", 1.0}, {"rho_s", 0.2}, {"rho_ts", 0.01}}},
+     {{"sigma_s", Vec3(0.74, 0.88, 1.01)},
+      {"sigma_a", Vec3(0.032, 0.17, 0.48)},
+      {"eta", 1.3},
+      {"rho_d", 1.0},
+      {"rho_s", 0.2},
+      {"rho_ts", 0.01}}},
 };
 
 }  // namespace

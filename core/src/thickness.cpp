@@ -14,14 +14,13 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <glm/geometric.hpp>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <thread>
-
-#include <glm/geometric.hpp>
 
 #include "oss/common.h"
 
@@ -80,7 +79,8 @@ struct EmbreeError {
 void on_embree_error(void* user, RTCError code, const char* str_) {
   auto* e = static_cast<EmbreeError*>(user);
   std::lock_guard<std::mutex> lock(e->mutex);
-  if (e->message.empty()) e->message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (str_ ? str_ : "");
+  if (e->message.empty())
+    e->message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (str_ ? str_ : "");
 }
 
 struct DeviceDeleter {
@@ -114,8 +114,8 @@ void validate(const ThicknessOptions& o) {
     throw std::invalid_argument("cone_angle = " + str(o.cone_angle) +
                                 " is out of range: expected 0 <= cone_angle <= 89 (degrees, the cone's half angle)");
   if (o.rays < 1 || o.rays > kThicknessMaxRays)
-    throw std::invalid_argument("rays = " + std::to_string(o.rays) + " is out of range: expected 1 <= rays <= " +
-                                std::to_string(kThicknessMaxRays));
+    throw std::invalid_argument("rays = " + std::to_string(o.rays) +
+                                " is out of range: expected 1 <= rays <= " + std::to_string(kThicknessMaxRays));
   if (!(o.max_distance >= 0.0 && std::isfinite(o.max_distance)))
     throw std::invalid_argument("max_distance = " + str(o.max_distance) +
                                 " is out of range: expected a finite max_distance >= 0 (0: the bounding-box diagonal)");
@@ -135,8 +135,8 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
   for (std::size_t t = 0; t < triangles.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (triangles[t][static_cast<std::size_t>(k)] >= vertices.size())
-        throw std::invalid_argument("triangles[" + std::to_string(t) + "][" + std::to_string(k) + "] = " +
-                                    std::to_string(triangles[t][static_cast<std::size_t>(k)]) +
+        throw std::invalid_argument("triangles[" + std::to_string(t) + "][" + std::to_string(k) +
+                                    "] = " + std::to_string(triangles[t][static_cast<std::size_t>(k)]) +
                                     " is out of range: expected an index < " + std::to_string(vertices.size()) +
                                     " (the number of vertices)");
   glm::dvec3 lo(INFINITY), hi(-INFINITY);
@@ -148,8 +148,8 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
     hi = glm::max(hi, vertices[i]);
   }
   if (origins.size() != normals.size())
-    throw std::invalid_argument("origins and normals differ in size: " + std::to_string(origins.size()) +
-                                " origins, " + std::to_string(normals.size()) + " normals (expected one normal per origin)");
+    throw std::invalid_argument("origins and normals differ in size: " + std::to_string(origins.size()) + " origins, " +
+                                std::to_string(normals.size()) + " normals (expected one normal per origin)");
   std::vector<glm::dvec3> axes(origins.size());  // -n, unit
   for (std::size_t i = 0; i < origins.size(); ++i) {
     if (!finite(origins[i]))
@@ -178,8 +178,9 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
 
   EmbreeError error;
   Device device(rtcNewDevice(nullptr));
-  if (!device) throw std::runtime_error("Embree: rtcNewDevice failed (error " +
-                                        std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  if (!device)
+    throw std::runtime_error("Embree: rtcNewDevice failed (error " +
+                             std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(device.get(), on_embree_error, &error);
   Scene scene(rtcNewScene(device.get()));
   // ROBUST: no traversal shortcuts that lose accuracy, so rays through shared
@@ -188,10 +189,10 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
 
   std::vector<glm::vec3> face_normals(triangles.size());
   RTCGeometry geom = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), vertices.size()));
+  auto* vb = static_cast<float*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices.size()));
   auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(unsigned), triangles.size()));
+                                                            3 * sizeof(unsigned), triangles.size()));
   if (!vb || !ib) {
     rtcReleaseGeometry(geom);
     throw std::runtime_error("Embree: cannot allocate the mesh buffers: " + error.message);
@@ -227,7 +228,7 @@ std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
     basis(axis, b1, b2);
     const std::uint64_t h = splitmix64(options.seed ^ splitmix64(static_cast<std::uint64_t>(i)));
     const double s1 = unit(h), s2 = unit(splitmix64(h));  // the Cranley-Patterson shift of this origin
-    const glm::dvec3 o = p + eps * axis;                 // p - eps * n
+    const glm::dvec3 o = p + eps * axis;                  // p - eps * n
     const glm::dvec3 of = o - centre;
     double sum = 0.0;
     int hits = 0;

@@ -59,7 +59,8 @@ std::vector<std::string_view> library_files(Model m, Lighting l) {
     case Model::bssrdf:
       if (exact) return {"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"};
       return {"common.glsl", "dipole.glsl", "scene_light.glsl", "node_bssrdf_lit.glsl"};
-    case Model::oss: break;
+    case Model::oss:
+      break;
   }
   if (exact) return {"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"};
   return {"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl"};

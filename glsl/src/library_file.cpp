@@ -79,21 +79,28 @@ std::vector<Options> read_library_file(const std::string& path, const Options& s
         return w[++i];
       };
       try {
-        if (a == "--name") o.name = value();
+        if (a == "--name")
+          o.name = value();
         else if (a == "--model") {
           o.model = model_from_name(value());
           model_given = true;
-        } else if (a == "--preset") preset = value();
-        else if (a == "--preset-file") preset_file = value();
+        } else if (a == "--preset")
+          preset = value();
+        else if (a == "--preset-file")
+          preset_file = value();
         else if (a == "--param") {
           const std::string kv = value();
           const auto eq = kv.find('=');
-          if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param " + kv + ": expected NAME=VALUE");
+          if (eq == std::string::npos || eq == 0)
+            throw std::invalid_argument("--param " + kv + ": expected NAME=VALUE");
           params.emplace_back(kv.substr(0, eq), parse_param_value(kv.substr(eq + 1), "--param " + kv));
-        } else if (a == "--uniforms") o.uniforms = true;
-        else if (a == "--isotropic") o.isotropic = true;
+        } else if (a == "--uniforms")
+          o.uniforms = true;
+        else if (a == "--isotropic")
+          o.isotropic = true;
         else
-          throw std::invalid_argument("'" + a + "' is not a material option (--name, --model, --preset, "
+          throw std::invalid_argument("'" + a +
+                                      "' is not a material option (--name, --model, --preset, "
                                       "--preset-file, --param, --uniforms, --isotropic); the library's "
                                       "target, precision, lights and thickness go on the command line");
       } catch (const std::invalid_argument& e) {

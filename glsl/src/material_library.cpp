@@ -122,9 +122,12 @@ std::string resolve_switches(std::string_view src, const SwitchValues& v, std::s
         continue;
       }
       bool value;
-      if (directive == "if") value = evaluate(line, rest);
-      else if (is_guard(name)) value = true;  // a guard: every material gets its own copy
-      else value = (v.values.count(name) > 0) == (directive == "ifdef");
+      if (directive == "if")
+        value = evaluate(line, rest);
+      else if (is_guard(name))
+        value = true;  // a guard: every material gets its own copy
+      else
+        value = (v.values.count(name) > 0) == (directive == "ifdef");
       const bool outer = emitting();
       stack.push_back({true, outer && value, value});
       if (!outer) stack.back().active = false;

@@ -150,14 +150,12 @@ enum class Base { void_, bool_, int_, float_, sampler };
 
 struct Type {
   Base base = Base::void_;
-  int n = 1;         // components of a scalar (1) or vector; a matrix's columns
-  int rows = 0;      // a matrix's rows; 0 for scalars and vectors
+  int n = 1;     // components of a scalar (1) or vector; a matrix's columns
+  int rows = 0;  // a matrix's rows; 0 for scalars and vectors
   bool array = false;
   bool numeric() const { return !array && (base == Base::int_ || base == Base::float_); }
   bool matrix() const { return rows > 0; }
-  bool operator==(const Type& o) const {
-    return base == o.base && n == o.n && rows == o.rows && array == o.array;
-  }
+  bool operator==(const Type& o) const { return base == o.base && n == o.n && rows == o.rows && array == o.array; }
 };
 
 // The type that a type keyword names; false when it names none.
@@ -191,8 +189,7 @@ inline bool type_keyword(const std::string& w, Type& t) {
     return true;
   }
   // Float samplers only: texture() of them gives a vec4.
-  if (w == "sampler2D" || w == "sampler3D" || w == "samplerCube" || w == "sampler1D" ||
-      w == "sampler2DArray") {
+  if (w == "sampler2D" || w == "sampler3D" || w == "samplerCube" || w == "sampler1D" || w == "sampler2DArray") {
     t.base = Base::sampler;
     return true;
   }
@@ -200,9 +197,9 @@ inline bool type_keyword(const std::string& w, Type& t) {
 }
 
 inline bool qualifier_keyword(const std::string& w) {
-  static const char* const q[] = {"const",  "uniform", "in",     "out",      "inout",     "highp",   "mediump",
-                                  "lowp",   "flat",    "smooth", "centroid", "invariant", "precise", "attribute",
-                                  "varying", "noperspective"};
+  static const char* const q[] = {"const",   "uniform",   "in",      "out",          "inout",    "highp",
+                                  "mediump", "lowp",      "flat",    "smooth",       "centroid", "invariant",
+                                  "precise", "attribute", "varying", "noperspective"};
   return std::find_if(std::begin(q), std::end(q), [&](const char* k) { return w == k; }) != std::end(q);
 }
 
@@ -369,8 +366,8 @@ class Analysis {
     }
     expect(")");
     auto& overloads = functions_[name];
-    if (std::find_if(overloads.begin(), overloads.end(),
-                     [&](const Signature& s) { return s.params == sig.params; }) == overloads.end())
+    if (std::find_if(overloads.begin(), overloads.end(), [&](const Signature& s) { return s.params == sig.params; }) ==
+        overloads.end())
       overloads.push_back(sig);
     if (at(";")) {  // a prototype
       ++p_;
@@ -559,8 +556,8 @@ class Analysis {
   // Binary operators by precedence, lowest first.
   Expr binary(int level) {
     static const std::vector<std::vector<const char*>> levels = {
-        {"||"}, {"^^"}, {"&&"}, {"|"}, {"^"}, {"&"}, {"==", "!="}, {"<", ">", "<=", ">="}, {"<<", ">>"},
-        {"+", "-"}, {"*", "/", "%"}};
+        {"||"},       {"^^"},     {"&&"},         {"|"}, {"^"}, {"&"}, {"==", "!="}, {"<", ">", "<=", ">="},
+        {"<<", ">>"}, {"+", "-"}, {"*", "/", "%"}};
     if (level == static_cast<int>(levels.size())) return unary();
     Expr a = binary(level + 1);
     while (true) {
@@ -646,10 +643,10 @@ class Analysis {
         if (e.type.array || e.type.matrix() || e.type.base == Base::sampler || e.type.base == Base::void_)
           fail("a member or length() of an array, matrix or sampler");
         const std::string sets[] = {"xyzw", "rgba", "stpq"};
-        const bool swizzle = s.size() <= 4 && std::any_of(std::begin(sets), std::end(sets), [&](const std::string& set) {
-                               return s.find_first_not_of(set.substr(0, static_cast<std::size_t>(e.type.n))) ==
-                                      std::string::npos;
-                             });
+        const bool swizzle =
+            s.size() <= 4 && std::any_of(std::begin(sets), std::end(sets), [&](const std::string& set) {
+              return s.find_first_not_of(set.substr(0, static_cast<std::size_t>(e.type.n))) == std::string::npos;
+            });
         if (!swizzle) fail("the member '." + s + "'");
         e.type.n = static_cast<int>(s.size());
       } else if (at("++") || at("--")) {
@@ -751,11 +748,11 @@ class Analysis {
       for (std::size_t i = 1; i < args.size(); ++i) to_float(args[i]);  // coordinates, bias, lod
       return Type{Base::float_, 4, 0, false};
     }
-    const bool float_only =
-        one_of({"radians", "degrees", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
-                "acosh", "atanh", "pow", "exp", "log", "exp2", "log2", "sqrt", "inversesqrt", "floor", "ceil",
-                "fract", "trunc", "round", "roundEven", "mod", "mix", "step", "smoothstep", "normalize",
-                "faceforward", "reflect", "refract", "length", "distance", "dot", "cross"});
+    const bool float_only = one_of(
+        {"radians",     "degrees",   "sin",         "cos",     "tan",     "asin",   "acos",      "atan", "sinh", "cosh",
+         "tanh",        "asinh",     "acosh",       "atanh",   "pow",     "exp",    "log",       "exp2", "log2", "sqrt",
+         "inversesqrt", "floor",     "ceil",        "fract",   "trunc",   "round",  "roundEven", "mod",  "mix",  "step",
+         "smoothstep",  "normalize", "faceforward", "reflect", "refract", "length", "distance",  "dot",  "cross"});
     const bool int_too = one_of({"abs", "sign", "min", "max", "clamp"});  // genIType overloads too
     const bool relational =
         one_of({"lessThan", "lessThanEqual", "greaterThan", "greaterThanEqual", "equal", "notEqual"});
@@ -788,10 +785,10 @@ class Analysis {
 };
 
 struct EsText {
-  std::string text;           // OCIO's text, with its implicit conversions written out
+  std::string text;  // OCIO's text, with its implicit conversions written out
   std::size_t conversions = 0;
-  bool followed = false;      // false: the analysis met something it does not follow; text unchanged
-  std::string not_followed;   // what, when !followed
+  bool followed = false;     // false: the analysis met something it does not follow; text unchanged
+  std::string not_followed;  // what, when !followed
   bool array_constructor = false;
 };
 

@@ -3,12 +3,12 @@
 // GPUProcessor::extractGpuShaderInfo(GpuShaderDesc)).
 #include "ocio_transform.h"
 
-#include "ocio_glsl_es.h"
-
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <fstream>
 #include <stdexcept>
+
+#include "ocio_glsl_es.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 
@@ -17,17 +17,19 @@ namespace {
 
 OCIO::GpuLanguage language(Target t) {
   switch (t) {
-    case Target::gles100: return OCIO::GPU_LANGUAGE_GLSL_ES_1_0;
-    case Target::gles300: return OCIO::GPU_LANGUAGE_GLSL_ES_3_0;
-    case Target::glsl330: return OCIO::GPU_LANGUAGE_GLSL_1_3;  // texture() and in/out, valid in 3.30
-    case Target::vk450: break;
+    case Target::gles100:
+      return OCIO::GPU_LANGUAGE_GLSL_ES_1_0;
+    case Target::gles300:
+      return OCIO::GPU_LANGUAGE_GLSL_ES_3_0;
+    case Target::glsl330:
+      return OCIO::GPU_LANGUAGE_GLSL_1_3;  // texture() and in/out, valid in 3.30
+    case Target::vk450:
+      break;
   }
   return OCIO::GPU_LANGUAGE_GLSL_4_0;
 }
 
-int channels(OCIO::GpuShaderDesc::TextureType t) {
-  return t == OCIO::GpuShaderDesc::TEXTURE_RED_CHANNEL ? 1 : 3;
-}
+int channels(OCIO::GpuShaderDesc::TextureType t) { return t == OCIO::GpuShaderDesc::TEXTURE_RED_CHANNEL ? 1 : 3; }
 
 // Vulkan GLSL needs explicit bindings on samplers: set 1, one binding each.
 std::string bind_samplers(std::string text) {
@@ -49,8 +51,7 @@ std::string bind_samplers(std::string text) {
 }  // namespace
 
 OcioShader ocio_shader(const OcioOptions& o, Target target) {
-  if (!std::ifstream(o.config_path))
-    throw std::runtime_error("OCIO config '" + o.config_path + "' cannot be read");
+  if (!std::ifstream(o.config_path)) throw std::runtime_error("OCIO config '" + o.config_path + "' cannot be read");
   OCIO::ConstConfigRcPtr config;
   try {
     config = OCIO::Config::CreateFromFile(o.config_path.c_str());
@@ -76,8 +77,8 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
     views += (views.empty() ? "" : ", ") + v;
   }
   if (!view_found)
-    throw std::runtime_error("OCIO display '" + display + "' of '" + o.config_path + "' has no view '" +
-                             o.view + "'; its views: " + views);
+    throw std::runtime_error("OCIO display '" + display + "' of '" + o.config_path + "' has no view '" + o.view +
+                             "'; its views: " + views);
 
   OcioShader out;
   try {
@@ -114,19 +115,20 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
                                  "OpenGL ES 1.00 (--target gles100) lacks; use gles300, glsl330 or vk450, or "
                                  "another view");
       if (!es.followed)
-        note = "// oss-glsl did not check this code for GLSL ES's lack of implicit conversions (" +
-               es.not_followed + ")\n";
+        note = "// oss-glsl did not check this code for GLSL ES's lack of implicit conversions (" + es.not_followed +
+               ")\n";
       else if (es.conversions > 0)
         note = "// oss-glsl: " + std::to_string(es.conversions) +
                " implicit int-to-float conversions of OCIO's code, which GLSL ES lacks, written out as float()\n";
       text = es.text;
     }
     out.function = "oss_ocio_display";
-    out.text = std::string("// OpenColorIO ") + OCIO::GetVersion() + ": display '" + display + "', view '" +
-               o.view + "' of " + o.config_path + "\n" + note + text;
+    out.text = std::string("// OpenColorIO ") + OCIO::GetVersion() + ": display '" + display + "', view '" + o.view +
+               "' of " + o.config_path + "\n" + note + text;
     if (target == Target::vk450) out.text = bind_samplers(out.text);
     if (desc->getNumUniforms() > 0)
-      throw std::runtime_error("OCIO view '" + o.view + "' has dynamic properties (uniforms), which the "
+      throw std::runtime_error("OCIO view '" + o.view +
+                               "' has dynamic properties (uniforms), which the "
                                "export does not carry");
     for (unsigned i = 0; i < desc->getNumTextures(); ++i) {
       const char *tex_name = nullptr, *sampler = nullptr;
@@ -139,7 +141,8 @@ OcioShader ocio_shader(const OcioOptions& o, Target target) {
       OCIO::GpuShaderDesc::TextureDimensions dimensions;
       desc->getTexture(i, tex_name, sampler, t.width, t.height, type, dimensions, interp);
       if (dimensions != OCIO::GpuShaderDesc::TEXTURE_2D)
-        throw std::runtime_error("OCIO view '" + o.view + "' gave a 1D lookup texture, which the export "
+        throw std::runtime_error("OCIO view '" + o.view +
+                                 "' gave a 1D lookup texture, which the export "
                                  "does not describe");
 #else
       desc->getTexture(i, tex_name, sampler, t.width, t.height, type, interp);

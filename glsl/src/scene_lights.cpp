@@ -11,8 +11,8 @@ namespace {
 struct LightArray {
   const char* type;
   const char* name;
-  bool highp;        // highp even in a mediump shader: positions (as the key light's), and
-                     // the spot cone's direction and cosine (its edge is a difference near 1)
+  bool highp;  // highp even in a mediump shader: positions (as the key light's), and
+               // the spot cone's direction and cosine (its edge is a difference near 1)
   const char* doc;
 };
 
@@ -65,8 +65,8 @@ std::string scene_light_uniforms(const Options& o) {
   } else {
     s << "uniform int oss_light_count;\n";
     for (const auto& a : light_arrays())
-      s << "uniform " << (a.highp ? "OSS_HIGHP " : "") << a.type << " " << a.name
-        << "[OSS_MAX_LIGHTS];  // " << a.doc << "\n";
+      s << "uniform " << (a.highp ? "OSS_HIGHP " : "") << a.type << " " << a.name << "[OSS_MAX_LIGHTS];  // " << a.doc
+        << "\n";
   }
   s << "#endif\n";
   return s.str();

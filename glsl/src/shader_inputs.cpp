@@ -35,8 +35,8 @@ std::string macro_name(std::string_view name) {
 ShaderInput from_table(const Material& m, std::string_view name) {
   const ParamInfo& p = param_info(name);
   const ParamValue v = get_param(m, name);
-  ShaderInput in{std::string(name), p.type == ParamType::Color ? 3 : 1, Vec3(0.0),
-                 std::string(p.unit), std::string(p.doc), false};
+  ShaderInput in{
+      std::string(name), p.type == ParamType::Color ? 3 : 1, Vec3(0.0), std::string(p.unit), std::string(p.doc), false};
   in.value = in.components == 3 ? std::get<Vec3>(v) : Vec3(std::get<double>(v), 0.0, 0.0);
   return in;
 }
@@ -57,29 +57,35 @@ std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isot
   switch (model) {
     case Model::brdf: {
       const BrdfModel b(m);  // validates
-      out.push_back(derived("albedo", b.albedo(), "", "Lambert albedo R_d(alpha') * texture_color (Jensen 2001, eq. 6)"));
+      out.push_back(
+          derived("albedo", b.albedo(), "", "Lambert albedo R_d(alpha') * texture_color (Jensen 2001, eq. 6)"));
       break;
     }
     case Model::bssrdf: {
       const BssrdfModel b(m);
       const DipoleConstants& c = b.constants();
       out.push_back(derived("alpha", c.alpha, "", "reduced albedo alpha' = sigma_s'/sigma_t' (paper eq. 3)"));
-      out.push_back(derived("sigma_tr", c.sigma_tr, "mm^-1", "effective transport coefficient sqrt(3 sigma_a sigma_t') (paper eq. 3)"));
+      out.push_back(derived("sigma_tr", c.sigma_tr, "mm^-1",
+                            "effective transport coefficient sqrt(3 sigma_a sigma_t') (paper eq. 3)"));
       out.push_back(derived("z_r", c.z_r, "mm", "real source depth 1/sigma_t' (paper eq. 4)"));
       out.push_back(derived("z_v", c.z_v, "mm", "virtual source height z_r + 4 A D (paper eq. 4)"));
       if (scene) {
-        out.push_back(derived("Fdr_eta", c.Fdr, "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"));
-        out.push_back(derived("R_d_total", R_d_total(c), "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"));
+        out.push_back(
+            derived("Fdr_eta", c.Fdr, "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"));
+        out.push_back(
+            derived("R_d_total", R_d_total(c), "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"));
         DipoleConstants unit = c;
         unit.alpha = Vec3(1.0);  // the falloff R_d(r)/R_d(0): alpha' cancels (core R_d_falloff)
-        out.push_back(derived("R_d_0", R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"));
+        out.push_back(
+            derived("R_d_0", R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"));
       }
       break;
     }
     case Model::oss: {
       const OssModel o(m);
       out.push_back(derived("f_d", o.f_d(), "", "subsurface colour f_d (paper eq. 5, reading A)"));
-      out.push_back(derived("sigma_tr", o.sigma_tr(), "mm^-1", "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"));
+      out.push_back(derived("sigma_tr", o.sigma_tr(), "mm^-1",
+                            "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"));
       break;
     }
   }

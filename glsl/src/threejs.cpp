@@ -53,12 +53,14 @@ std::string js_array(const Vec3& v) { return "[" + number(v.x) + ", " + number(v
 std::string js_string(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += static_cast<char>(c);
+    if (c == '"' || c == '\\')
+      out += '\\', out += static_cast<char>(c);
     else if (c < 0x20 || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
       out += buf;
-    } else out += static_cast<char>(c);  // UTF-8 passes through
+    } else
+      out += static_cast<char>(c);  // UTF-8 passes through
   }
   return out + "\"";
 }
@@ -70,8 +72,10 @@ std::string js_template(const std::string& glsl) {
   std::string out;
   for (std::size_t i = 0; i < glsl.size(); ++i) {
     const char c = glsl[i];
-    if (c == '`' || c == '\\') out += '\\';
-    else if (c == '$' && i + 1 < glsl.size() && glsl[i + 1] == '{') out += '\\';
+    if (c == '`' || c == '\\')
+      out += '\\';
+    else if (c == '$' && i + 1 < glsl.size() && glsl[i + 1] == '{')
+      out += '\\';
     out += c;
   }
   return out;
@@ -106,7 +110,12 @@ attribute vec4 tangent;  // a geometry without tangents reads (0, 0, 0, 1): the 
 #endif
 varying vec3 vOssTangent;  // view space
 #ifdef OSS_THICKNESS
-attribute float a_thickness;  // scene units (the thickness bake); absent: 0, the paper's form
+// The thickness bake, scene units, under either name: a_thickness (the GLSL
+// targets' name) or _thickness (GLTFLoader's name for a glTF's _THICKNESS,
+// the add-on's export). An absent one reads 0: give a mesh one of them;
+// neither: 0, the paper's form.
+attribute float a_thickness;
+attribute float _thickness;
 varying float vOssThickness;
 #endif
 void main() {
@@ -127,7 +136,7 @@ void main() {
   vViewPosition = - mvPosition.xyz;
   vOssTangent = ( modelViewMatrix * vec4( tangent.xyz, 0.0 ) ).xyz;
 #ifdef OSS_THICKNESS
-  vOssThickness = a_thickness;
+  vOssThickness = a_thickness + _thickness;
 #endif
   #include <worldpos_vertex>
   #include <shadowmap_vertex>
@@ -203,10 +212,12 @@ struct Uniform {
 std::string threejs_module(const Options& options) {
   if (options.target != Target::gles300)
     throw std::invalid_argument("the three.js target is GLSL ES 3.00 (WebGL 2): target must be gles300");
-  if (options.snippet) throw std::invalid_argument("--snippet does not apply to the three.js target (it writes a whole material)");
+  if (options.snippet)
+    throw std::invalid_argument("--snippet does not apply to the three.js target (it writes a whole material)");
   if (options.ocio)
-    throw std::invalid_argument("--ocio-view does not apply to the three.js target: three.js applies its renderer's "
-                                "tone mapping and output colour space");
+    throw std::invalid_argument(
+        "--ocio-view does not apply to the three.js target: three.js applies its renderer's "
+        "tone mapping and output colour space");
   const bool scene = options.lights > 0;
   const Lighting lighting = scene ? Lighting::scene : Lighting::exact;
   const bool thickness = options.thickness && reads_thickness(options.model, lighting);
@@ -219,9 +230,9 @@ std::string threejs_module(const Options& options) {
   const std::string id = options.name.empty() ? "" : sanitize_identifier(options.name);
   // The exact OSS with a thickness: node_oss_oss_thickness[_<id>] (README
   // "Exporting GLSL for an engine", --snippet), beside the snippet's node_oss_oss.
-  const std::string node = !scene && thickness
-                               ? "node_oss_" + std::string(model_name(options.model)) + "_thickness" + (id.empty() ? "" : "_" + id)
-                               : shader.node_function;
+  const std::string node = !scene && thickness ? "node_oss_" + std::string(model_name(options.model)) + "_thickness" +
+                                                     (id.empty() ? "" : "_" + id)
+                                               : shader.node_function;
   // Scene-lit: the per-point and per-light entries (scene_light.glsl, OssLitPoint).
   const std::string suffix = id.empty() ? "" : "_" + id;
   const std::string point_node = "node_oss_" + std::string(model_name(options.model)) + "_lit_point" + suffix;
@@ -234,23 +245,37 @@ std::string threejs_module(const Options& options) {
   // The fragment shader.
   std::ostringstream f;
   f << "// OSS Material, model " << model_name(options.model) << ", "
-    << (scene ? "scene-lit: each of three.js's direct lights through the model's radiance_lit form"
-              : directional ? "the exact mode: the scene's first DirectionalLight as the key light"
-                            : "the exact mode: the scene's first PointLight as the key light")
+    << (scene         ? "scene-lit: each of three.js's direct lights through the model's radiance_lit form"
+        : directional ? "the exact mode: the scene's first DirectionalLight as the key light"
+                      : "the exact mode: the scene's first PointLight as the key light")
     << ".\n";
   if (thickness) f << "#define OSS_THICKNESS\n";
   if (scene) {
     const std::string n = "[" + std::to_string(options.lights) + "]";
     f << "#define OSS_LIGHT_UNIFORMS  // no light uniforms: three.js's RE_Direct calls the per-light entry\n"
-         "int oss_light_count;  // three.js's lights taken so far (RE_Direct, where the scene has more than OSS_MAX_LIGHTS)\n"
+         "int oss_light_count;  // three.js's lights taken so far (RE_Direct, where the scene has more than "
+         "OSS_MAX_LIGHTS)\n"
          "// Read only by the library's own light loop node_oss_<model>_lit, which is not called here.\n"
-         "int oss_light_type" << n << ";\n"
-         "highp vec3 oss_light_position" << n << ";\n"
-         "highp vec3 oss_light_direction" << n << ";\n"
-         "vec3 oss_light_color" << n << ";\n"
-         "float oss_light_power" << n << ";\n"
-         "highp vec2 oss_light_spot" << n << ";\n"
-         "float oss_light_shadow" << n << ";\n";
+         "int oss_light_type"
+      << n
+      << ";\n"
+         "highp vec3 oss_light_position"
+      << n
+      << ";\n"
+         "highp vec3 oss_light_direction"
+      << n
+      << ";\n"
+         "vec3 oss_light_color"
+      << n
+      << ";\n"
+         "float oss_light_power"
+      << n
+      << ";\n"
+         "highp vec2 oss_light_spot"
+      << n
+      << ";\n"
+         "float oss_light_shadow"
+      << n << ";\n";
   }
   f << strip_preamble(shader.fragment);
   f << "#line 1 100  // three.js\n" << kFragmentPars;
@@ -262,7 +287,8 @@ std::string threejs_module(const Options& options) {
          "#define OSS_THREE_CAP  // more of three.js's direct lights than --lights: the rest are dropped\n"
          "#endif\n"
          "#ifdef OSS_LIGHT_E_MAX\n"
-         "#define OSS_THREE_E( E ) min( E, vec3( OSS_LIGHT_E_MAX ) )  // mediump: below fp16's 65504, as scene_light.glsl\n"
+         "#define OSS_THREE_E( E ) min( E, vec3( OSS_LIGHT_E_MAX ) )  // mediump: below fp16's 65504, as "
+         "scene_light.glsl\n"
          "#else\n"
          "#define OSS_THREE_E( E ) ( E )\n"
          "#endif\n"
@@ -276,17 +302,20 @@ std::string threejs_module(const Options& options) {
          "  if ( oss_light_count < OSS_MAX_LIGHTS ) { "
          "    oss_light_count += 1; "
          "    "
-      << light_node << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse ); "
+      << light_node
+      << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse ); "
          "  }\n"
          "#else\n"
          "#define RE_Direct( directLight, geometryPosition, geometryNormal, geometryViewDir, geometryClearcoatNormal, "
          "material, reflectedLight ) "
          "  "
-      << light_node << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse )\n"
+      << light_node
+      << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse )\n"
          "#endif\n";
   } else {
     f << "uniform float oss_light_L;  // the paper's light intensity L of the key light\n";
-    if (directional) f << "uniform float oss_light_distance;  // the distance the model's 1/dL terms use, scene units\n";
+    if (directional)
+      f << "uniform float oss_light_distance;  // the distance the model's 1/dL terms use, scene units\n";
   }
   f << kFragmentBegin;
   if (scene) {
@@ -296,7 +325,8 @@ std::string threejs_module(const Options& options) {
          "  OssLitPoint oss_point;\n"
          "  "
       << point_node
-      << "( - vViewPosition, normal, oss_tangent, isOrthographic ? vec3( 0.0, 0.0, 1.0 ) : normalize( vViewPosition ),\n"
+      << "( - vViewPosition, normal, oss_tangent, isOrthographic ? vec3( 0.0, 0.0, 1.0 ) : normalize( vViewPosition "
+         "),\n"
          "    oss_thickness, oss_point );\n"
          "  int material = 0;  // RE_Direct's material argument, unused\n"
          "  #include <lights_fragment_begin>  // RE_Direct adds each light to reflectedLight.directDiffuse\n";
@@ -335,13 +365,17 @@ std::string threejs_module(const Options& options) {
     if (!param_read(p, options.model, mode_bit)) continue;
     const ParamValue v = get_param(options.material, p.name);
     m << "  " << p.name << ": ";
-    if (const auto* c = std::get_if<Vec3>(&v)) m << js_array(*c);
-    else if (const auto* s = std::get_if<std::string>(&v)) m << js_string(*s);
-    else if (p.type == ParamType::Bool) m << (std::get<double>(v) != 0 ? "true" : "false");
+    if (const auto* c = std::get_if<Vec3>(&v))
+      m << js_array(*c);
+    else if (const auto* s = std::get_if<std::string>(&v))
+      m << js_string(*s);
+    else if (p.type == ParamType::Bool)
+      m << (std::get<double>(v) != 0 ? "true" : "false");
     else if (p.type == ParamType::Enum) {
       const auto choices = param_choices(p);
       m << js_string(std::string(choices.at(static_cast<std::size_t>(std::get<double>(v)))));
-    } else m << number(std::get<double>(v));
+    } else
+      m << number(std::get<double>(v));
     m << ",\n";
   }
   m << "});\n";
@@ -350,14 +384,15 @@ std::string threejs_module(const Options& options) {
   for (const auto& in : shader_inputs(options.model, options.material, options.isotropic && options.uniforms, lighting))
     m << "  " << in.name << ": " << (in.components == 1 ? number(in.value.x) : js_array(in.value)) << ",\n";
   m << "});\n\n";
-  m << "const vertexShader = `" << js_template((thickness ? std::string("#define OSS_THICKNESS\n") : std::string()) + kVertex)
-    << "`;\n\n";
+  m << "const vertexShader = `"
+    << js_template((thickness ? std::string("#define OSS_THICKNESS\n") : std::string()) + kVertex) << "`;\n\n";
   m << "const fragmentShader = `" << js_template(f.str()) << "`;\n\n";
   m << "// A THREE.ShaderMaterial lit by the scene's lights (lights: true). options:\n";
   if (!scene) {
     m << "//   light_L: the paper's light intensity L (default 1); the key light's colour is\n"
          "//     three.js's colour x intensity, without three.js's distance falloff (the model has its own)\n";
-    if (directional) m << "//   light_distance: the key light's distance for the model's 1/dL terms (default 1, scene units)\n";
+    if (directional)
+      m << "//   light_distance: the key light's distance for the model's 1/dL terms (default 1, scene units)\n";
   }
   m << "//   anything else: ShaderMaterial parameters (side, clipping, ...).\n";
   m << "// material.oss holds model, mode, parameters and inputs";
@@ -371,7 +406,8 @@ std::string threejs_module(const Options& options) {
     if (directional) m << "    oss_light_distance: { value: light_distance },\n";
   }
   for (const auto& u : uniforms)
-    m << "    " << u.glsl_name << ": { value: " << (u.components == 1 ? number(u.value.x) : js_array(u.value)) << " },\n";
+    m << "    " << u.glsl_name << ": { value: " << (u.components == 1 ? number(u.value.x) : js_array(u.value))
+      << " },\n";
   m << "  };\n";
   m << "  const material = new ShaderMaterial({\n"
        "    name: "
@@ -388,7 +424,7 @@ std::string threejs_module(const Options& options) {
        "  });\n";
   // Absent attributes read these, not a value another program left behind.
   m << "  material.defaultAttributeValues = { ...material.defaultAttributeValues, tangent: [0, 0, 0, 1]"
-    << (thickness ? ", a_thickness: [0]" : "") << " };\n";
+    << (thickness ? ", a_thickness: [0], _thickness: [0]" : "") << " };\n";
   m << "  const uniformOf = {";
   bool first = true;
   for (const auto& u : uniforms) {
@@ -402,7 +438,8 @@ std::string threejs_module(const Options& options) {
        "    // Sets a per-pixel table parameter that this export has as a uniform; the\n"
        "    // derived inputs (f_d, sigma_tr, ...) come from the core: export again for those.\n"
        "    set(key, value) {\n"
-       "      if (!(key in uniformOf)) throw new Error(`OSS material: '${key}' is not a uniform of this export (uniforms: ${Object.keys(uniformOf).join(', ') || 'none; export with --uniforms'})`);\n"
+       "      if (!(key in uniformOf)) throw new Error(`OSS material: '${key}' is not a uniform of this export "
+       "(uniforms: ${Object.keys(uniformOf).join(', ') || 'none; export with --uniforms'})`);\n"
        "      material.uniforms[uniformOf[key]].value = value;\n"
        "    },\n"
        "  };\n"

@@ -2,6 +2,8 @@
 //   oss-glsl --model oss --target gles300 --preset skin1 -o skin.frag
 // writes skin.frag and skin.vert (a forward pass with one light; with
 // --lights N, a light loop over up to N scene lights). See --help.
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -9,16 +11,15 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
+#include "library_file.h"
 #include "oss/glsl.h"
 #include "oss/message_text.h"
 #include "oss/output_files.h"
 #include "oss/preset_file.h"
-#include "oss/threejs.h"
 #include "oss/presets.h"
-#include "library_file.h"
+#include "oss/threejs.h"
 
 namespace {
 
@@ -32,7 +33,7 @@ Exports a reflectance model of OSS Material as GLSL.
   --model M          brdf | bssrdf | oss (default oss)
   --target T         gles100 | gles300 | glsl330 | vk450 (default gles300), or threejs:
                      an ES module whose createMaterial() returns a THREE.ShaderMaterial lit
-                     by three.js's own lights (README "Use in three.js"); -o PATH.js
+                     by three.js's own lights (docs/threejs.md); -o PATH.js or PATH.mjs
   --preset NAME      a measured material (see --list-presets); default: the table defaults
   --preset-file FILE a fitted preset file (JSON, README "Preset files"): its model and its
                      values; --model, if given, must be the file's model; --param sets
@@ -79,7 +80,8 @@ Exports a reflectance model of OSS Material as GLSL.
 
 // Flushes stdout; a failed write (a full disk, a closed pipe) is an error with its errno.
 int flush_stdout() {
-  if (std::fflush(stdout) != 0 || std::ferror(stdout)) fail(std::string("cannot write to stdout: ") + std::strerror(errno), 1);
+  if (std::fflush(stdout) != 0 || std::ferror(stdout))
+    fail(std::string("cannot write to stdout: ") + std::strerror(errno), 1);
   return 0;
 }
 
@@ -93,6 +95,10 @@ int parse_lights(const std::string& text) {
     fail("--lights " + text + ": expected a whole number of lights, 1.." + std::to_string(glsl::kMaxLights) +
          " (the size of the light arrays)");
   return static_cast<int>(n);
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() > tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
 std::string vertex_path(const std::string& frag) {
@@ -117,8 +123,10 @@ void list_uniforms(const glsl::Options& o) {
   const glsl::Lighting lighting = o.lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
   for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting)) {
     std::printf("%-24s %-5s", glsl::input_identifier(id, in.name).c_str(), in.components == 1 ? "float" : "vec3");
-    if (in.components == 1) std::printf(" %.9g", in.value.x);
-    else std::printf(" %.9g %.9g %.9g", in.value.x, in.value.y, in.value.z);
+    if (in.components == 1)
+      std::printf(" %.9g", in.value.x);
+    else
+      std::printf(" %.9g %.9g %.9g", in.value.x, in.value.y, in.value.z);
     std::printf("  # %s%s%s\n", in.derived ? "derived: " : "", in.doc.c_str(),
                 in.unit.empty() ? "" : (", " + in.unit).c_str());
   }
@@ -133,11 +141,13 @@ void add_texture_files(std::vector<std::pair<std::string, std::string>>& files, 
   for (std::size_t t = 0; t < textures.size(); ++t) {
     const auto& tex = textures[t];
     const std::string file = output + "." + tex.sampler + ".f32";
-    files.push_back({file, std::string(reinterpret_cast<const char*>(tex.values.data()), tex.values.size() * sizeof(float))});
+    files.push_back(
+        {file, std::string(reinterpret_cast<const char*>(tex.values.data()), tex.values.size() * sizeof(float))});
     manifest << "    {\"sampler\": \"" << json_escape(tex.sampler) << "\", \"width\": " << tex.width
              << ", \"height\": " << tex.height << ", \"depth\": " << tex.depth << ", \"channels\": " << tex.channels
              << ", \"interpolation\": \"" << (tex.linear ? "linear" : "nearest") << "\", \"file\": \""
-             << json_escape(file.substr(file.find_last_of('/') + 1)) << "\"}" << (t + 1 < textures.size() ? "," : "") << "\n";
+             << json_escape(file.substr(file.find_last_of('/') + 1)) << "\"}" << (t + 1 < textures.size() ? "," : "")
+             << "\n";
   }
   manifest << "  ]\n}\n";
   files.push_back({output + ".textures.json", manifest.str()});
@@ -164,8 +174,7 @@ int write_shaders(const std::string& output, bool snippet, const std::string& ve
 // oss-glsl --library FILE: one shader of every material of the list.
 int write_library(const glsl::Options& shared, const std::string& list, bool refuse, const std::string& output) {
   const std::vector<glsl::Options> materials = glsl::read_library_file(list, shared);
-  const glsl::Library lib =
-      glsl::generate_library(materials, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
+  const glsl::Library lib = glsl::generate_library(materials, refuse ? glsl::OnClash::refuse : glsl::OnClash::rename);
   return write_shaders(output, shared.snippet, lib.vertex, lib.fragment, lib.textures);
 }
 
@@ -195,43 +204,54 @@ int run(int argc, char** argv) {
     if (a == "--model") {
       o.model = model_from_name(value_of(i, "brdf, bssrdf or oss"));
       model_given = true;
-    }
-    else if (a == "--target") {
+    } else if (a == "--target") {
       const std::string t = value_of(i, "gles100, gles300, glsl330, vk450 or threejs");
       threejs = t == "threejs";  // GLSL ES 3.00 inside a three.js module
       o.target = threejs ? glsl::Target::gles300 : glsl::target_from_name(t);
-    }
-    else if (a == "--preset") preset = value_of(i, "a preset name (see --list-presets)");
-    else if (a == "--preset-file") preset_file = value_of(i, "the path of a preset file");
+    } else if (a == "--preset")
+      preset = value_of(i, "a preset name (see --list-presets)");
+    else if (a == "--preset-file")
+      preset_file = value_of(i, "the path of a preset file");
     else if (a == "--param") {
       const std::string kv = value_of(i, "NAME=VALUE");
       const auto eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) fail("--param " + kv + ": expected NAME=VALUE");
       const std::string name = kv.substr(0, eq);
       params.emplace_back(name, glsl::parse_param_value(kv.substr(eq + 1), "--param " + kv));  // main() reports a throw
-    }
-    else if (a == "--uniforms") o.uniforms = true;
-    else if (a == "--isotropic") o.isotropic = true;
+    } else if (a == "--uniforms")
+      o.uniforms = true;
+    else if (a == "--isotropic")
+      o.isotropic = true;
     else if (a == "--light") {
       o.light = glsl::light_from_name(value_of(i, "point or directional"));
       light_given = true;
-    }
-    else if (a == "--lights") o.lights = parse_lights(value_of(i, "a whole number of lights, 1..16"));
-    else if (a == "--no-thickness") o.thickness = false;
-    else if (a == "--precision") o.precision = glsl::precision_from_name(value_of(i, "highp or mediump"));
-    else if (a == "--snippet") o.snippet = true;
-    else if (a == "--name") o.name = value_of(i);
-    else if (a == "--ocio-config") ocio_config = value_of(i, "the path of an OCIO config");
-    else if (a == "--ocio-view") ocio_view = value_of(i, "a view of the OCIO config (e.g. Standard)");
-    else if (a == "--ocio-display") ocio_display = value_of(i, "a display of the OCIO config (e.g. sRGB)");
+    } else if (a == "--lights")
+      o.lights = parse_lights(value_of(i, "a whole number of lights, 1..16"));
+    else if (a == "--no-thickness")
+      o.thickness = false;
+    else if (a == "--precision")
+      o.precision = glsl::precision_from_name(value_of(i, "highp or mediump"));
+    else if (a == "--snippet")
+      o.snippet = true;
+    else if (a == "--name")
+      o.name = value_of(i);
+    else if (a == "--ocio-config")
+      ocio_config = value_of(i, "the path of an OCIO config");
+    else if (a == "--ocio-view")
+      ocio_view = value_of(i, "a view of the OCIO config (e.g. Standard)");
+    else if (a == "--ocio-display")
+      ocio_display = value_of(i, "a display of the OCIO config (e.g. sRGB)");
     else if (a == "-o" || a == "--output")
       output = value_of(i, "the path of the output file (leave -o out for stdout)");
-    else if (a == "--list-uniforms") want_uniform_list = true;
+    else if (a == "--list-uniforms")
+      want_uniform_list = true;
     else if (a == "--library")
       library = value_of(i, "the path of a list of materials, one per line");
-    else if (a == "--refuse-clashes") refuse_clashes = true;
+    else if (a == "--refuse-clashes")
+      refuse_clashes = true;
     else if (a == "--list-presets") {
-      for (const auto& p : presets()) std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
+      for (const auto& p : presets())
+        std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
       return 0;
     } else if (a == "--list-params") {
       for (const auto& p : param_table())
@@ -239,7 +259,8 @@ int run(int argc, char** argv) {
                     std::string(p.unit).c_str(), std::string(p.doc).c_str(), std::string(p.label).c_str(),
                     std::string(p.group).c_str());
       return 0;
-    } else fail("unknown option '" + a + "' (see --help)");
+    } else
+      fail("unknown option '" + a + "' (see --help)");
   }
   if (light_given && o.lights > 0)
     fail("--light chooses the exact mode's one key light; with --lights the engine's lights set their types");
@@ -251,6 +272,10 @@ int run(int argc, char** argv) {
     fail("--target threejs writes one material's module; --library is for the GLSL targets");
   if (threejs && want_uniform_list)
     fail("--list-uniforms lists the GLSL targets' inputs; a three.js module lists its own (material.oss.inputs)");
+  if (threejs && !output.empty() && !ends_with(output, ".js") && !ends_with(output, ".mjs"))
+    fail("-o '" + output +
+         "': --target threejs writes one ES module (JavaScript, no .vert beside it): expected a "
+         "path ending in .js or .mjs");
   if (!library.empty()) {
     if (!preset.empty() || !preset_file.empty() || !params.empty() || model_given || !o.name.empty())
       fail("--library FILE gives the materials: put --model, --preset, --preset-file, --param and --name in its lines");
@@ -278,8 +303,10 @@ int run(int argc, char** argv) {
   }
   if (threejs) {
     const std::string module = glsl::threejs_module(o);
-    if (output.empty()) write_all(STDOUT_FILENO, module, "stdout");
-    else write_file_set({{output, module}});
+    if (output.empty())
+      write_all(STDOUT_FILENO, module, "stdout");
+    else
+      write_file_set({{output, module}});
     return 0;
   }
   const glsl::Shader shader = glsl::generate(o);

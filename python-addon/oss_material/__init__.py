@@ -2,7 +2,7 @@
 Lee, Kim, Chin 2014 as a material node for EEVEE and Cycles.
 
 Registration only; the work is in material.py, nodes/, operators.py,
-thickness.py, lights.py and ui.py."""
+thickness.py, gltf.py, lights.py and ui.py."""
 
 # Read by Blender 3.4 (the legacy zip); Blender 4.2 and later read the
 # extension's blender_manifest.toml (python-addon/blender_manifest.toml.in)
@@ -45,8 +45,8 @@ def register():
     import bpy
     from .native import load
     load()  # one clear ImportError when the native module is missing
-    from . import assets, inputs, lights, operators, thickness, ui
-    for cls in operators.CLASSES + thickness.CLASSES + assets.CLASSES + ui.CLASSES:
+    from . import assets, gltf, inputs, lights, operators, thickness, ui
+    for cls in operators.CLASSES + thickness.CLASSES + gltf.CLASSES + assets.CLASSES + ui.CLASSES:
         bpy.utils.register_class(cls)
     lights.register()
     assets.register()  # binds materials dragged in from the asset library
@@ -63,13 +63,13 @@ def unregister():
     if not _registered:
         return
     import bpy
-    from . import assets, inputs, lights, operators, thickness, ui
+    from . import assets, gltf, inputs, lights, operators, thickness, ui
     for name in reversed(SCENE_PROPERTIES):
         delattr(bpy.types.Scene, name)
     inputs.unregister()
     assets.unregister()
     lights.unregister()
-    for cls in reversed(operators.CLASSES + thickness.CLASSES + assets.CLASSES + ui.CLASSES):
+    for cls in reversed(operators.CLASSES + thickness.CLASSES + gltf.CLASSES + assets.CLASSES + ui.CLASSES):
         bpy.utils.unregister_class(cls)
     _registered = False
 SCENE_PROPERTIES = ("oss_light", "oss_model", "oss_mode", "oss_preset")

@@ -62,6 +62,14 @@ def closure_colour_error(engine, colour_max):
     return 0.5 / 1023.0 * scale
 
 
+def gltf_attribute_name(gltf_name):
+    """The mesh attribute that Blender's glTF exporter (export_attributes)
+    writes as the custom attribute `gltf_name` ('_THICKNESS'): 3.4's writes
+    every attribute as '_' + its name in capitals, 3.5's and later only those
+    whose name starts with '_', as they are (glTF-Blender-IO #1829)."""
+    return gltf_name.lstrip("_") if VERSION < (3, 5, 0) else gltf_name
+
+
 def blender_name():
     """'Blender 4.3.2' (the report and the tests say which Blender rendered)."""
     return f"Blender {bpy.app.version_string}"

@@ -40,6 +40,7 @@ class OSS_PT_material(bpy.types.Panel):
         op = col.operator("oss.assign_preset_file", text="Assign from Preset File...", icon="FILE_FOLDER")
         op.light = scene.oss_light.name if scene.oss_light else ""
         col.operator("oss.bake_thickness", icon="MOD_THICKNESS")
+        col.operator("oss.export_gltf", text="Export glTF with Thickness...", icon="EXPORT")
         col.operator("oss.register_asset_library", icon="ASSET_MANAGER")
 
         obj = context.object

@@ -29,6 +29,13 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_thickness.py)
   set_tests_properties(blender.thickness PROPERTIES ENVIRONMENT "${module_env}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 600)
+  # The glTF export with the bake as _THICKNESS (oss_material.gltf): the scene left as it
+  # was, render levels, the operator, the errors. About 3 s.
+  add_test(NAME blender.gltf_export
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
+                   -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_gltf_export.py)
+  set_tests_properties(blender.gltf_export PROPERTIES ENVIRONMENT "${module_env}"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 300)
   add_test(NAME blender.groundtruth
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_groundtruth.py)

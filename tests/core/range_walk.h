@@ -4,9 +4,9 @@
 // the ends of its range and the float limits inside it; and a perturbed value.
 #pragma once
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -28,9 +28,9 @@ struct WalkedMaterial {
 inline std::vector<double> boundary_values(const ParamInfo& p) {
   const double lo = p.min_exclusive ? std::nextafter(p.min, p.max) : p.min;
   std::vector<double> v = {lo, std::nextafter(lo, p.max), p.max, std::nextafter(p.max, p.min)};
-  for (double limit : {static_cast<double>(FLT_TRUE_MIN), static_cast<double>(FLT_MIN),
-                       static_cast<double>(FLT_MIN) * 2.0, DBL_TRUE_MIN, DBL_MIN,
-                       1.0 - static_cast<double>(FLT_EPSILON), static_cast<double>(FLT_MAX)}) {
+  for (double limit :
+       {static_cast<double>(FLT_TRUE_MIN), static_cast<double>(FLT_MIN), static_cast<double>(FLT_MIN) * 2.0,
+        DBL_TRUE_MIN, DBL_MIN, 1.0 - static_cast<double>(FLT_EPSILON), static_cast<double>(FLT_MAX)}) {
     const bool inside = (p.min_exclusive ? limit > p.min : limit >= p.min) && limit <= p.max;
     if (inside) v.push_back(limit);
   }
@@ -115,9 +115,12 @@ inline ParamValue perturbed(const ParamInfo& p) {
       const auto choices = param_choices(p);
       return std::string(choices[(static_cast<std::size_t>(x.x) + 1) % choices.size()]);
     }
-    case ParamType::Bool: return x.x != 0.0 ? 0.0 : 1.0;
-    case ParamType::Color: return Vec3(perturbed_value(p, x.x), perturbed_value(p, x.y), perturbed_value(p, x.z));
-    case ParamType::Float: break;
+    case ParamType::Bool:
+      return x.x != 0.0 ? 0.0 : 1.0;
+    case ParamType::Color:
+      return Vec3(perturbed_value(p, x.x), perturbed_value(p, x.y), perturbed_value(p, x.z));
+    case ParamType::Float:
+      break;
   }
   return perturbed_value(p, x.x);
 }

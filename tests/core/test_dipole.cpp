@@ -16,8 +16,7 @@ DipoleConstants constants_of(const char* preset) {
 }
 
 void expect_rel(const Vec3& got, const Vec3& want, double rel, const char* what) {
-  for (int c = 0; c < 3; ++c)
-    EXPECT_NEAR(got[c], want[c], rel * std::abs(want[c])) << what << " channel " << c;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], rel * std::abs(want[c])) << what << " channel " << c;
 }
 
 TEST(Dipole, Skin1ReferenceValues) {
@@ -29,7 +28,10 @@ TEST(Dipole, Skin1ReferenceValues) {
 
 TEST(Dipole, TotalDiffuseReflectanceReferenceValues) {
   // MODELS.md, 4 decimals.
-  const struct { const char* preset; Vec3 want; } cases[] = {
+  const struct {
+    const char* preset;
+    Vec3 want;
+  } cases[] = {
       {"skin1", {0.4360, 0.2273, 0.1310}},
       {"marble", {0.8665, 0.8338, 0.8010}},
       {"ketchup", {0.1638, 0.0063, 0.0018}},
@@ -44,7 +46,7 @@ TEST(Dipole, TotalDiffuseReflectanceReferenceValues) {
 // which maps [0, inf) to [0, 1) and keeps the integrand finite at u -> 1 even
 // for sigma_a = 0 (where R_d falls off only as r^-3).
 Vec3 integrate_R_d(const DipoleConstants& c) {
-  const int n = 400000;  // even
+  const int n = 400000;      // even
   const double scale = 1.0;  // mm
   auto g = [&](double u) -> Vec3 {
     if (u >= 1.0) return Vec3(0.0);

@@ -110,8 +110,10 @@ struct Scene {
     const ModelT model(m);
     oss::FitData d = data();
     const oss::Vec3OutView out{target.data(), 3, 1};
-    if (mode == FitMode::exact) model.radiance(d.points, key, out);
-    else model.radiance_lit(d.points, d.lights, out);
+    if (mode == FitMode::exact)
+      model.radiance(d.points, key, out);
+    else
+      model.radiance_lit(d.points, d.lights, out);
     for (double& x : target) x *= gain;
   }
 
@@ -145,14 +147,14 @@ oss::ParamValue truth(const std::string& name, const oss::Material& m, double ga
 
 // Fits and checks every free value against the truth; prints the errors.
 oss::FitResult expect_recovery(oss::Model model, const oss::Material& start, const Scene& scene,
-                               const oss::Material& truth_material, double true_gain,
-                               const oss::FitOptions& options, double true_texture_scale = 1.0) {
+                               const oss::Material& truth_material, double true_gain, const oss::FitOptions& options,
+                               double true_texture_scale = 1.0) {
   const oss::FitResult r = oss::fit(model, start, scene.data(), options);
   EXPECT_TRUE(r.converged) << r.termination;
   EXPECT_LT(r.final_cost, 1e-12 * r.initial_cost + 1e-20) << r.termination;
   std::printf("  %s, %s mode, %zu points: %d iterations, %.3f s, train RMSE %.2e linear, %.2e display\n",
-              std::string(oss::model_name(model)).c_str(), std::string(oss::fit_mode_name(scene.mode)).c_str(),
-              scene.n, r.iterations, r.seconds, r.train.rmse_linear, r.train.rmse_display);
+              std::string(oss::model_name(model)).c_str(), std::string(oss::fit_mode_name(scene.mode)).c_str(), scene.n,
+              r.iterations, r.seconds, r.train.rmse_linear, r.train.rmse_display);
   for (std::size_t k = 0; k < r.values.size(); ++k) {
     const std::string& name = r.values[k].first;
     const oss::ParamValue want = truth(name, truth_material, true_gain, true_texture_scale);
@@ -170,17 +172,25 @@ oss::FitResult expect_recovery(oss::Model model, const oss::Material& start, con
 // --- recovery ---------------------------------------------------------------
 
 oss::Material oss_truth() {
-  return oss::make_material("skin1", {{"rho_d", 0.9}, {"rho_ts", 0.04}, {"rho_s", 0.3},
-                                      {"f_s", Vec3(1.0, 0.85, 0.7)}, {"d", 0.4},
-                                      {"alpha_x", 0.2}, {"alpha_y", 0.35}});
+  return oss::make_material("skin1", {{"rho_d", 0.9},
+                                      {"rho_ts", 0.04},
+                                      {"rho_s", 0.3},
+                                      {"f_s", Vec3(1.0, 0.85, 0.7)},
+                                      {"d", 0.4},
+                                      {"alpha_x", 0.2},
+                                      {"alpha_y", 0.35}});
 }
 
 // 20-30% off in every free coefficient; f_s's largest channel (red) stays,
 // the gauge of rho_s * f_s (oss/fit.h).
 oss::Material oss_start() {
-  return oss::make_material("skin1", {{"rho_d", 0.9 * 1.25}, {"rho_ts", 0.04 * 0.75}, {"rho_s", 0.3 * 1.3},
-                                      {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)}, {"d", 0.4 * 1.3},
-                                      {"alpha_x", 0.2 * 1.25}, {"alpha_y", 0.35 * 0.75}});
+  return oss::make_material("skin1", {{"rho_d", 0.9 * 1.25},
+                                      {"rho_ts", 0.04 * 0.75},
+                                      {"rho_s", 0.3 * 1.3},
+                                      {"f_s", Vec3(1.0, 0.85 * 0.8, 0.7 * 1.25)},
+                                      {"d", 0.4 * 1.3},
+                                      {"alpha_x", 0.2 * 1.25},
+                                      {"alpha_y", 0.35 * 0.75}});
 }
 
 TEST(Fit, OssSceneLitRecovery) {
@@ -204,13 +214,13 @@ TEST(Fit, OssExactRecovery) {
 
 TEST(Fit, BrdfIsotropicRecovery) {
   SKIP_WITHOUT_CERES();
-  const oss::Material truth_m =
-      oss::make_material("skin1", {{"rho_s", 0.25}, {"alpha_x", 0.28}, {"alpha_y", 0.28},
-                                   {"texture_color", Vec3(0.72, 0.64, 0.56)}});
+  const oss::Material truth_m = oss::make_material(
+      "skin1", {{"rho_s", 0.25}, {"alpha_x", 0.28}, {"alpha_y", 0.28}, {"texture_color", Vec3(0.72, 0.64, 0.56)}});
   // texture_scale scales the start's colour: 0.8 of it is the truth.
-  const oss::Material start = oss::make_material(
-      "skin1", {{"rho_s", 0.25 * 0.75}, {"alpha_x", 0.28 * 1.3}, {"alpha_y", 0.28 * 1.3},
-                {"texture_color", Vec3(0.9, 0.8, 0.7)}});
+  const oss::Material start = oss::make_material("skin1", {{"rho_s", 0.25 * 0.75},
+                                                           {"alpha_x", 0.28 * 1.3},
+                                                           {"alpha_y", 0.28 * 1.3},
+                                                           {"texture_color", Vec3(0.9, 0.8, 0.7)}});
   Scene scene(5000, FitMode::scene, 2);
   scene.render<oss::BrdfModel>(truth_m);
   EXPECT_LT(scene.clipped_fraction(), 0.05);
@@ -221,12 +231,16 @@ TEST(Fit, BrdfIsotropicRecovery) {
 
 TEST(Fit, BrdfAnisotropicExactRecovery) {
   SKIP_WITHOUT_CERES();
-  const oss::Material truth_m =
-      oss::make_material("marble", {{"rho_s", 0.3}, {"alpha_x", 0.15}, {"alpha_y", 0.4},
-                                    {"texture_color", Vec3(0.5, 0.45, 0.4)}, {"ward_variant", "balanced"}});
-  const oss::Material start =
-      oss::make_material("marble", {{"rho_s", 0.3 * 1.25}, {"alpha_x", 0.15 * 1.3}, {"alpha_y", 0.4 * 0.75},
-                                    {"texture_color", Vec3(0.5, 0.45, 0.4) * 0.8}, {"ward_variant", "balanced"}});
+  const oss::Material truth_m = oss::make_material("marble", {{"rho_s", 0.3},
+                                                              {"alpha_x", 0.15},
+                                                              {"alpha_y", 0.4},
+                                                              {"texture_color", Vec3(0.5, 0.45, 0.4)},
+                                                              {"ward_variant", "balanced"}});
+  const oss::Material start = oss::make_material("marble", {{"rho_s", 0.3 * 1.25},
+                                                            {"alpha_x", 0.15 * 1.3},
+                                                            {"alpha_y", 0.4 * 0.75},
+                                                            {"texture_color", Vec3(0.5, 0.45, 0.4) * 0.8},
+                                                            {"ward_variant", "balanced"}});
   Scene scene(5000, FitMode::exact, 3);
   scene.render<oss::BrdfModel>(truth_m);
   oss::FitOptions o;
@@ -414,9 +428,9 @@ TEST(Fit, BadDataAndOptionsAreNamed) {
   scene.key.L = -1.0;
   EXPECT_THROW(oss::fit(oss::Model::oss, oss::make_material(), scene.data(), {}), std::invalid_argument);
   // A start the model rejects: the dipole's extinction.
-  EXPECT_THROW(oss::fit(oss::Model::bssrdf, oss::make_material("skin1", {{"sigma_a", 0.0}, {"sigma_s", 0.0}}),
-                        scene.data(), {}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      oss::fit(oss::Model::bssrdf, oss::make_material("skin1", {{"sigma_a", 0.0}, {"sigma_s", 0.0}}), scene.data(), {}),
+      std::invalid_argument);
 }
 
 TEST(Fit, GaugeNeedsANonZeroSpecularColour) {

@@ -30,8 +30,7 @@ TEST(Phase, ReferenceValues) {
 }
 
 TEST(Phase, SymmetryAndSeriesBranch) {
-  for (double g : {1e-6, 5e-5, 0.01, 0.3, 0.77, 0.999, 1.0})
-    EXPECT_NEAR(P_hg(-g), 1.0 - P_hg(g), 1e-12) << "g = " << g;
+  for (double g : {1e-6, 5e-5, 0.01, 0.3, 0.77, 0.999, 1.0}) EXPECT_NEAR(P_hg(-g), 1.0 - P_hg(g), 1e-12) << "g = " << g;
   // The series used for |g| < 1e-4 meets the closed form at the threshold.
   const double below = P_hg(0.99999e-4), above = P_hg(1.00001e-4);
   EXPECT_NEAR(below, above, 1e-8);

@@ -53,14 +53,14 @@ TEST_F(InputFileTest, ALargerFileIsRefusedByItsSize) {
   // 64 MiB + 1, sparse: refused before a byte is read.
   const std::string big = (dir_ / "big").string();
   fs::resize_file(file("big", ""), kMaxInputFileBytes + 1);
-  EXPECT_EQ(error_of(big),
-            "list 'L': is 67108865 bytes: expected a list of at most 67108864 bytes (64 MiB)");
+  EXPECT_EQ(error_of(big), "list 'L': is 67108865 bytes: expected a list of at most 67108864 bytes (64 MiB)");
 }
 
 TEST_F(InputFileTest, AnEndlessFileIsRefusedAtTheLimit) {
   if (::access("/dev/zero", R_OK) != 0) GTEST_SKIP() << "no /dev/zero";
-  EXPECT_EQ(error_of("/dev/zero"), "list 'L': gives more than 67108864 bytes (64 MiB): expected a list of at most "
-                                   "67108864 bytes (64 MiB)");
+  EXPECT_EQ(error_of("/dev/zero"),
+            "list 'L': gives more than 67108864 bytes (64 MiB): expected a list of at most "
+            "67108864 bytes (64 MiB)");
   EXPECT_EQ(error_of("/dev/zero", 10), "list 'L': gives more than 10 bytes: expected a list of at most 10 bytes");
 }
 

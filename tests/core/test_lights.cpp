@@ -51,8 +51,8 @@ Light point_light(const Vec3& position, const Vec3& color, double power) {
   return l;
 }
 
-Light spot_light(const Vec3& position, const Vec3& direction, double size, double blend,
-                 const Vec3& color = Vec3(1.0), double power = 1000.0) {
+Light spot_light(const Vec3& position, const Vec3& direction, double size, double blend, const Vec3& color = Vec3(1.0),
+                 double power = 1000.0) {
   Light l;
   l.type = LightType::spot;
   l.position = position;
@@ -151,26 +151,26 @@ TEST(Lights, SpotBlendBandIsCyclesSmoothstepOf34And40) {
   const TangentFrame tb = make_tangent_frame(axis, Vec3(1, 0, 0));
   const double d = 1.7;
   for (bool cosine : {true, false})
-  for (double size : {kPi / 4.0, kPi / 2.0, kPi}) {
-    for (double blend : {0.15, 0.5, 1.0}) {
-      Light spot = spot_light(pos, axis, size, blend, Vec3(1.0, 0.5, 0.25), 600.0);
-      spot.spot_cosine = cosine;
-      for (int k = 0; k <= 200; ++k) {
-        const double a = 0.5 * size * k / 200.0;  // axis to edge, the band included
-        const Vec3 dir = std::cos(a) * axis + std::sin(a) * (0.6 * tb.T + 0.8 * tb.B);
-        const Vec3 P = pos + d * dir;
-        const LightSample s = sample_light(spot, P, Vec3(0, 0, 1));
-        // c from this test's own geometry: the angle between -L and the axis.
-        const double c = glm::dot(-glm::normalize(pos - P), axis);
-        const Vec3 point = point_E(Vec3(1.0, 0.5, 0.25), 600.0, d);
-        // Absolute in the mask (<= 1): the cubic's slope is at most 1.5 / s,
-        // s >= 0.011 here, so a 1e-16 error in c moves the mask by < 1e-13.
-        for (int ch = 0; ch < 3; ++ch)
-          ASSERT_NEAR(s.E[ch], point[ch] * cycles_spot_mask(c, size, blend, cosine), 1e-12 * point[ch])
-              << "size " << size << " blend " << blend << " angle " << a << " cosine " << cosine;
+    for (double size : {kPi / 4.0, kPi / 2.0, kPi}) {
+      for (double blend : {0.15, 0.5, 1.0}) {
+        Light spot = spot_light(pos, axis, size, blend, Vec3(1.0, 0.5, 0.25), 600.0);
+        spot.spot_cosine = cosine;
+        for (int k = 0; k <= 200; ++k) {
+          const double a = 0.5 * size * k / 200.0;  // axis to edge, the band included
+          const Vec3 dir = std::cos(a) * axis + std::sin(a) * (0.6 * tb.T + 0.8 * tb.B);
+          const Vec3 P = pos + d * dir;
+          const LightSample s = sample_light(spot, P, Vec3(0, 0, 1));
+          // c from this test's own geometry: the angle between -L and the axis.
+          const double c = glm::dot(-glm::normalize(pos - P), axis);
+          const Vec3 point = point_E(Vec3(1.0, 0.5, 0.25), 600.0, d);
+          // Absolute in the mask (<= 1): the cubic's slope is at most 1.5 / s,
+          // s >= 0.011 here, so a 1e-16 error in c moves the mask by < 1e-13.
+          for (int ch = 0; ch < 3; ++ch)
+            ASSERT_NEAR(s.E[ch], point[ch] * cycles_spot_mask(c, size, blend, cosine), 1e-12 * point[ch])
+                << "size " << size << " blend " << blend << " angle " << a << " cosine " << cosine;
+        }
       }
     }
-  }
 }
 
 TEST(Lights, SpotBlendZeroIsAHardEdge) {
@@ -259,11 +259,10 @@ TEST(Lights, ProblemNamesTheLightAndTheField) {
 }
 
 TEST(Lights, GoodLightsHaveNoProblem) {
-  std::vector<Light> good = {point_light(Vec3(0, 0, 1), Vec3(1.0), 100.0),
-                             point_light(Vec3(0.0), Vec3(0.0), 0.0),  // black and off: usable
-                             spot_light(Vec3(0, 0, 1), Vec3(0, 0, -1), kPi, 0.0),
-                             spot_light(Vec3(0, 0, 1), Vec3(0, 1, -1), 1e-6, 1.0),
-                             sun_light(Vec3(0, 0, -1), Vec3(0.5, 1.0, 2.0), 1e30)};
+  std::vector<Light> good = {
+      point_light(Vec3(0, 0, 1), Vec3(1.0), 100.0), point_light(Vec3(0.0), Vec3(0.0), 0.0),  // black and off: usable
+      spot_light(Vec3(0, 0, 1), Vec3(0, 0, -1), kPi, 0.0), spot_light(Vec3(0, 0, 1), Vec3(0, 1, -1), 1e-6, 1.0),
+      sun_light(Vec3(0, 0, -1), Vec3(0.5, 1.0, 2.0), 1e30)};
   Light point_zero_dir = point_light(Vec3(0, 0, 1), Vec3(1.0), 1.0);
   point_zero_dir.direction = Vec3(0.0);  // a point light has no direction to read
   point_zero_dir.spot_size = kNaN;       // nor a cone
@@ -663,8 +662,8 @@ TEST(LightsClosedForm, OssBackIsTranslucencyThroughTheThickness) {
       const double t_mm = thickness * mm_per_unit;
       const Vec3 want = fd * (20.0 * 0.05 / kPi) * glm::exp(-sigma_tr * t_mm) * f.E;
       const Vec3 got = model.radiance_lit(f.s, SceneLights{&f.light, 1, nullptr});
-      expect_rel(got, want, kRel, "oss back, mm_per_unit " + std::to_string(mm_per_unit) + ", thickness " +
-                                      std::to_string(thickness));
+      expect_rel(got, want, kRel,
+                 "oss back, mm_per_unit " + std::to_string(mm_per_unit) + ", thickness " + std::to_string(thickness));
     }
     // Thickness 0: no attenuation at all.
     const Frontal f0 = frontal(-1.0, 0.0);

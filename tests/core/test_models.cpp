@@ -82,10 +82,18 @@ void expect_finite_non_negative(const char* name) {
   const std::vector<Material> materials = {
       make_material("skin1"),
       make_material("spectralon"),
-      make_material("ketchup", {{"alpha_x", kWardMinAlpha}, {"alpha_y", 1.0}, {"rho_s", 1.0}, {"ward_variant", std::string("duer")}}),
+      make_material(
+          "ketchup",
+          {{"alpha_x", kWardMinAlpha}, {"alpha_y", 1.0}, {"rho_s", 1.0}, {"ward_variant", std::string("duer")}}),
       make_material({}, {{"sigma_a", Vec3(1e4)}, {"sigma_s", Vec3(1e-6)}, {"eta", 0.4}, {"k", 1e4}, {"d", 100.0}}),
-      make_material({}, {{"sigma_a", Vec3(0.0)}, {"sigma_s", Vec3(1e4)}, {"eta", 3.5}, {"k", 0.0}, {"d", 0.0},
-                         {"dL_min", 1e-3}, {"rho_ts", 10.0}, {"ward_variant", std::string("balanced")}}),
+      make_material({}, {{"sigma_a", Vec3(0.0)},
+                         {"sigma_s", Vec3(1e4)},
+                         {"eta", 3.5},
+                         {"k", 0.0},
+                         {"d", 0.0},
+                         {"dL_min", 1e-3},
+                         {"rho_ts", 10.0},
+                         {"ward_variant", std::string("balanced")}}),
   };
   std::vector<ModelT> models(materials.begin(), materials.end());
   const int n = 1000000;
@@ -94,8 +102,7 @@ void expect_finite_non_negative(const char* name) {
     const ShadingPoint s = random_point(rng, i, light);
     const Vec3 r = models[static_cast<std::size_t>(i) % models.size()].radiance(s, light);
     for (int c = 0; c < 3; ++c)
-      ASSERT_TRUE(std::isfinite(r[c]) && r[c] >= 0.0)
-          << name << " sample " << i << " channel " << c << " = " << r[c];
+      ASSERT_TRUE(std::isfinite(r[c]) && r[c] >= 0.0) << name << " sample " << i << " channel " << c << " = " << r[c];
   }
 }
 
@@ -122,9 +129,7 @@ void expect_batch_equals_scalar() {
       V[c * n + i] = points[i].V[c];
     }
   }
-  const auto soa = [n](const std::vector<double>& a) {
-    return Vec3View{a.data(), 1, static_cast<std::ptrdiff_t>(n)};
-  };
+  const auto soa = [n](const std::vector<double>& a) { return Vec3View{a.data(), 1, static_cast<std::ptrdiff_t>(n)}; };
   model.radiance(ShadingBatch{n, soa(P), soa(N), soa(T), soa(V)}, light,
                  Vec3OutView{out.data(), 1, static_cast<std::ptrdiff_t>(n)});
   for (std::size_t i = 0; i < n; ++i) {
@@ -168,8 +173,7 @@ TEST(Models, BlocksAgreeWithTheScalarFormulas) {
         const Vec3 want_oss =
             oss_radiance(oss.f_d(), oss_shading(m), NoL, dist * m.mm_per_unit * 1e-3, fw, light.color, light.L,
                          thickness_transmittance(sigma_tr_of(m.sigma_a, m.sigma_s), s.thickness * m.mm_per_unit));
-        const Vec3 want_brdf =
-            NoL > 0.0 ? light.color * (light.L * NoL) * (brdf.albedo() * kInvPi + fw) : Vec3(0.0);
+        const Vec3 want_brdf = NoL > 0.0 ? light.color * (light.L * NoL) * (brdf.albedo() * kInvPi + fw) : Vec3(0.0);
         const Vec3 got[3] = {bssrdf.radiance(s, light), oss.radiance(s, light), brdf.radiance(s, light)};
         const Vec3 want[3] = {want_bssrdf, want_oss, want_brdf};
         for (int k = 0; k < 3; ++k)

@@ -61,8 +61,8 @@ TEST(OssFd, SafeguardsKeepThickLayersFiniteAndNonNegative) {
       for (double d : {0.0, 0.01, 1.0, 10.0, 100.0})
         for (int i = 0; i < 200; ++i) {
           const double g = 2.0 * rng.uniform() - 1.0;
-          const OssLayer l{Vec3(sa), Vec3(ss), i == 0 ? 1.0 : g, d, 0.4 + 3.1 * rng.uniform(),
-                           0.4 + 3.1 * rng.uniform()};
+          const OssLayer l{
+              Vec3(sa), Vec3(ss), i == 0 ? 1.0 : g, d, 0.4 + 3.1 * rng.uniform(), 0.4 + 3.1 * rng.uniform()};
           for (const Vec3& f : {f_d(l), f_d_exact(l)}) {
             ASSERT_TRUE(std::isfinite(f.x) && f.x >= 0.0) << sa << " " << ss << " " << d;
             ++samples;
@@ -86,8 +86,7 @@ TEST(OssEq6, Composition) {
   const Vec3 color{1.0, 0.5, 2.0};
   // Front-lit: diffuse + translucency + specular (L on the specular only).
   const Vec3 r = oss_radiance(fd, s, 0.5, 1.0, 2.0, color, 3.0);
-  for (int c = 0; c < 3; ++c)
-    EXPECT_NEAR(r[c], color[c] * (fd[c] * (0.5 + 0.2) + 0.5 * 3.0 * 0.5 * 2.0), 1e-15);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r[c], color[c] * (fd[c] * (0.5 + 0.2) + 0.5 * 3.0 * 0.5 * 2.0), 1e-15);
   // Back-lit: only the translucency term remains (NoL clamped at 0).
   const Vec3 back = oss_radiance(fd, s, -0.7, 1.0, 0.0, color, 3.0);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(back[c], color[c] * fd[c] * 0.2, 1e-15);
@@ -95,8 +94,7 @@ TEST(OssEq6, Composition) {
   OssShading all = s;
   all.L_all = true;
   const Vec3 r_all = oss_radiance(fd, all, 0.5, 1.0, 2.0, color, 3.0);
-  for (int c = 0; c < 3; ++c)
-    EXPECT_NEAR(r_all[c], color[c] * 3.0 * (fd[c] * 0.7 + 0.5 * 0.5 * 2.0), 1e-14);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r_all[c], color[c] * 3.0 * (fd[c] * 0.7 + 0.5 * 0.5 * 2.0), 1e-14);
 }
 
 }  // namespace

@@ -72,7 +72,8 @@ TEST(Params, BoundaryIndicesFollowEtaUnlessGiven) {
 }
 
 TEST(Params, RejectsNegativeCoefficient) {
-  expect_rejected({{"sigma_a", Vec3(0.1, -0.5, 0.2)}}, {"'sigma_a'", "channel G", "-0.5", "0 <= sigma_a <= 10000", "mm^-1"});
+  expect_rejected({{"sigma_a", Vec3(0.1, -0.5, 0.2)}},
+                  {"'sigma_a'", "channel G", "-0.5", "0 <= sigma_a <= 10000", "mm^-1"});
   expect_rejected({{"sigma_s", -1.0}}, {"'sigma_s'", "-1", "0 <= sigma_s"});
 }
 
@@ -96,9 +97,7 @@ TEST(Params, RejectsAlphaBelowTheMinimum) {
   EXPECT_NO_THROW(make_material({}, {{"alpha_x", kWardMinAlpha}, {"alpha_y", kWardMinAlpha}}));
 }
 
-TEST(Params, RejectsNegativeDepth) {
-  expect_rejected({{"d", -0.5}}, {"'d'", "-0.5", "0 <= d <= 100", "mm"});
-}
+TEST(Params, RejectsNegativeDepth) { expect_rejected({{"d", -0.5}}, {"'d'", "-0.5", "0 <= d <= 100", "mm"}); }
 
 TEST(Params, RejectsUnknownNamesAndChoices) {
   expect_rejected({{"sigma_x", 1.0}}, {"unknown parameter 'sigma_x'", "sigma_a"});

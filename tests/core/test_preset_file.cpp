@@ -4,7 +4,6 @@
 // of bad file, and an atomic write that keeps the earlier file when writing
 // fails.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -93,13 +92,13 @@ TEST(PresetFileParams, EachModelHoldsWhatItReadsAndWhatThatFollows) {
     return out;
   };
   using V = std::vector<std::string>;
-  EXPECT_EQ(names(Model::brdf), (V{"sigma_a", "sigma_s", "eta", "alpha_x", "alpha_y", "rho_s", "ward_variant",
-                                   "texture_color"}));
+  EXPECT_EQ(names(Model::brdf),
+            (V{"sigma_a", "sigma_s", "eta", "alpha_x", "alpha_y", "rho_s", "ward_variant", "texture_color"}));
   EXPECT_EQ(names(Model::bssrdf), (V{"sigma_a", "sigma_s", "eta", "k", "fresnel", "mm_per_unit"}));
   // eta: OSS reads eta_t and eta_b, which follow it.
-  EXPECT_EQ(names(Model::oss), (V{"sigma_a", "sigma_s", "eta", "eta_t", "eta_b", "g", "d", "alpha_x", "alpha_y",
-                                  "rho_s", "ward_variant", "rho_d", "rho_ts", "f_s", "dL_min", "L_all",
-                                  "mm_per_unit"}));
+  EXPECT_EQ(names(Model::oss),
+            (V{"sigma_a", "sigma_s", "eta", "eta_t", "eta_b", "g", "d", "alpha_x", "alpha_y", "rho_s", "ward_variant",
+               "rho_d", "rho_ts", "f_s", "dL_min", "L_all", "mm_per_unit"}));
 }
 
 TEST_F(PresetFileTest, EveryBuiltInPresetRoundTripsBitExactForEveryModelAndMode) {
@@ -137,19 +136,24 @@ ParamValue random_value(const ParamInfo& p, std::mt19937_64& rng) {
   auto number = [&] {
     const double lo = p.min_exclusive ? std::nextafter(p.min, p.max) : p.min;
     switch (rng() % 8) {
-      case 0: return lo;
-      case 1: return p.max;
-      case 2: return std::nextafter(p.max, p.min);
+      case 0:
+        return lo;
+      case 1:
+        return p.max;
+      case 2:
+        return std::nextafter(p.max, p.min);
       case 3: {  // log-uniform over 12 decades: small values too
         if (lo < 0) return lo + (p.max - lo) * u(rng);
         const double a = std::max(lo, p.max * 1e-12);
         return std::min(p.max, std::max(lo, a * std::pow(p.max / a, u(rng))));
       }
-      default: return std::min(p.max, std::max(lo, lo + (p.max - lo) * u(rng)));
+      default:
+        return std::min(p.max, std::max(lo, lo + (p.max - lo) * u(rng)));
     }
   };
   switch (p.type) {
-    case ParamType::Float: return number();
+    case ParamType::Float:
+      return number();
     case ParamType::Color: {
       const double r = number(), g = number(), b = number();
       return Vec3(r, g, b);
@@ -158,7 +162,8 @@ ParamValue random_value(const ParamInfo& p, std::mt19937_64& rng) {
       const auto choices = param_choices(p);
       return std::string(choices[rng() % choices.size()]);
     }
-    case ParamType::Bool: return (rng() & 1) ? 1.0 : 0.0;
+    case ParamType::Bool:
+      return (rng() & 1) ? 1.0 : 0.0;
   }
   return 0.0;
 }
@@ -173,7 +178,11 @@ TEST_F(PresetFileTest, RandomInRangeMaterialsRoundTripBitExact) {
     if (model != Model::oss &&
         std::min({m.sigma_a.x + m.sigma_s.x, m.sigma_a.y + m.sigma_s.y, m.sigma_a.z + m.sigma_s.z}) < kMinExtinction)
       continue;  // the dipole refuses it (tested below)
-    PresetFile in{"random " + std::to_string(i), model, (i & 1) ? "exact" : "scene", "", m,
+    PresetFile in{"random " + std::to_string(i),
+                  model,
+                  (i & 1) ? "exact" : "scene",
+                  "",
+                  m,
                   R"({"reference":"random","train_error":0.125,"frames":[1,31]})"};
     const std::string p = path("random.json");
     write_preset_file(p, in);
@@ -321,8 +330,7 @@ TEST_F(PresetFileTest, EveryBadFileIsOneLineNamingTheFileAndTheKey) {
        "key 'version' is missing: expected 1 (this build reads version 1 of the format)"},
       {"a repeated key", edited(R"({"rho_d": 0.5})", R"({"rho_d": 0.5, "rho_d": 0.6})"),
        "key 'values.rho_d': appears twice in the same object: expected each key once"},
-      {"not an object", "[1, 2]",
-       "expected a JSON object (an OSS preset file) at the top level, got an array ([1,2])"},
+      {"not an object", "[1, 2]", "expected a JSON object (an OSS preset file) at the top level, got an array ([1,2])"},
       {"truncated", std::string(kGood).substr(0, 70),
        "is not valid JSON: parse error at line 1, column 71: syntax error while parsing object key - invalid string: "
        "missing closing quote; last read: '\"m'; expected string literal"},
@@ -362,16 +370,15 @@ TEST_F(PresetFileTest, AMissingFileAFolderAndABadNameAreOneLine) {
     read_preset_file(odd);
     ADD_FAILURE() << "read";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "preset file '" + dir_.string() + "/a\\x0ab.json': cannot be read: No such file "
-                                     "or directory");
+    EXPECT_EQ(std::string(e.what()), "preset file '" + dir_.string() +
+                                         "/a\\x0ab.json': cannot be read: No such file "
+                                         "or directory");
   }
 }
 
 // --- writing --------------------------------------------------------------
 
-PresetFile skin(const std::string& name) {
-  return {name, Model::oss, "scene", "skin1", make_material("skin1"), ""};
-}
+PresetFile skin(const std::string& name) { return {name, Model::oss, "scene", "skin1", make_material("skin1"), ""}; }
 
 TEST_F(PresetFileTest, TheWrittenTextHasOneValuePerLineAndShortestNumbers) {
   PresetFile in = skin("skin \"fitted\"");
@@ -379,13 +386,15 @@ TEST_F(PresetFileTest, TheWrittenTextHasOneValuePerLineAndShortestNumbers) {
   in.fit_json = R"({"reference":"gt","train_error":0.5})";
   const std::string text = preset_file_text(in);
   EXPECT_NE(text.find("\n  \"format\": \"oss-preset\",\n  \"version\": 1,\n  \"name\": \"skin \\\"fitted\\\"\",\n"),
-            std::string::npos) << text;
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("\n    \"sigma_a\": [0.032, 0.17, 0.48],\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n    \"rho_d\": 0.30000000000000004,\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n    \"ward_variant\": \"original\",\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n    \"L_all\": false,\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n  \"fit\": {\n    \"reference\": \"gt\",\n    \"train_error\": 0.5\n  }\n}\n"),
-            std::string::npos) << text;
+            std::string::npos)
+      << text;
 }
 
 TEST_F(PresetFileTest, WritingRefusesABadPresetBeforeTouchingTheFile) {

@@ -8,8 +8,8 @@
 // is, oss/dipole.h).
 #include <gtest/gtest.h>
 
-#include <cfloat>
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -23,7 +23,7 @@ namespace {
 
 struct Geometry {
   std::vector<ShadingPoint> points;
-  std::vector<PointLight> lights;         // the exact mode's key lights
+  std::vector<PointLight> lights;          // the exact mode's key lights
   std::vector<std::vector<Light>> scenes;  // the scene-lit mode's light sets
 };
 
@@ -34,14 +34,13 @@ Geometry geometry(bool full) {
       full ? std::vector<double>{0.0, 0.8, 1.5, grazing, kPi / 2, 2.0} : std::vector<double>{0.4, grazing};
   const std::vector<double> light_angles =
       full ? std::vector<double>{0.0, 0.5, 1.0, grazing, kPi / 2, 2.0, kPi} : std::vector<double>{0.0, grazing, kPi};
-  const std::vector<double> distances =
-      full ? std::vector<double>{0.0, 1e-9, 1e-3, 1.0, 1e3, 1e30, 1e200, DBL_MAX / 4}
-           : std::vector<double>{0.0, 1.0, 1e200};
+  const std::vector<double> distances = full ? std::vector<double>{0.0, 1e-9, 1e-3, 1.0, 1e3, 1e30, 1e200, DBL_MAX / 4}
+                                             : std::vector<double>{0.0, 1.0, 1e200};
   const std::vector<double> thickness =
       full ? std::vector<double>{0.0, 1e-3, 1.0, 1e30, std::numeric_limits<double>::infinity()}
            : std::vector<double>{0.0, 1.0};
-  const std::vector<Vec3> positions = full ? std::vector<Vec3>{Vec3(0.0), Vec3(FLT_MAX, 0.0, 0.0)}
-                                           : std::vector<Vec3>{Vec3(0.0)};
+  const std::vector<Vec3> positions =
+      full ? std::vector<Vec3>{Vec3(0.0), Vec3(FLT_MAX, 0.0, 0.0)} : std::vector<Vec3>{Vec3(0.0)};
   Geometry g;
   for (const Vec3& P : positions)
     for (double tv : view_angles)
@@ -81,25 +80,24 @@ bool good(const Vec3& v) {
 }
 
 template <class ModelT>
-void check_model(const char* model, const Material& m, const test::WalkedMaterial& w, const Geometry& g,
-                 Tally& tally) {
+void check_model(const char* model, const Material& m, const test::WalkedMaterial& w, const Geometry& g, Tally& tally) {
   const ModelT model_object(m);
   auto report = [&](const Vec3& v, std::size_t point, const char* where, std::size_t light) {
     ++tally.evaluated;
     if (good(v)) return;
     const std::string which = std::string(model) + ", " + w.what;
-    if (tally.bad_materials.size() < 12 &&
-        (tally.bad_materials.empty() || tally.bad_materials.back() != which))
+    if (tally.bad_materials.size() < 12 && (tally.bad_materials.empty() || tally.bad_materials.back() != which))
       tally.bad_materials.push_back(which);
     if (++tally.bad == 1) {
       char buf[400];
-      std::snprintf(buf, sizeof buf, "%s, %s: %s point %zu light %zu gave (%g, %g, %g)", model, w.what.c_str(),
-                    where, point, light, v.x, v.y, v.z);
+      std::snprintf(buf, sizeof buf, "%s, %s: %s point %zu light %zu gave (%g, %g, %g)", model, w.what.c_str(), where,
+                    point, light, v.x, v.y, v.z);
       tally.first_bad = buf;
     }
   };
   for (std::size_t i = 0; i < g.points.size(); ++i) {
-    for (std::size_t j = 0; j < g.lights.size(); ++j) report(model_object.radiance(g.points[i], g.lights[j]), i, "exact", j);
+    for (std::size_t j = 0; j < g.lights.size(); ++j)
+      report(model_object.radiance(g.points[i], g.lights[j]), i, "exact", j);
     for (std::size_t j = 0; j < g.scenes.size(); ++j)
       report(model_object.radiance_lit(g.points[i], SceneLights{g.scenes[j].data(), g.scenes[j].size(), nullptr}), i,
              "scene-lit", j);
@@ -152,9 +150,11 @@ TEST(Ranges, EveryRowAtItsBoundariesGivesFiniteNonNegativeRadiance) {
 TEST(Ranges, EveryPairOfRowsAtTheirBoundariesGivesFiniteNonNegativeRadiance) {
   const auto materials = test::pair_walk();
   const Tally t = walk(materials, geometry(false), true);
-  std::printf("pair walk: %zu materials (%ld rejected: sigma_a + sigma_s below kMinExtinction), %ld radiance values, %ld non-finite or "
-              "negative\n",
-              materials.size(), t.rejected, t.evaluated, t.bad);
+  std::printf(
+      "pair walk: %zu materials (%ld rejected: sigma_a + sigma_s below kMinExtinction), %ld radiance values, %ld "
+      "non-finite or "
+      "negative\n",
+      materials.size(), t.rejected, t.evaluated, t.bad);
   EXPECT_EQ(t.bad, 0) << listed(t);
   EXPECT_GT(t.evaluated, 1000000);
 }

@@ -27,10 +27,10 @@ Shading shading_setup() {
   Shading s;
   for (double view : {0.0, 0.7, 1.3})
     for (double thickness : {0.0, 0.004})
-      s.points.push_back({Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.3, 0.0), test::spherical(view, 0.4),
-                          thickness});
+      s.points.push_back({Vec3(0.0), Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.3, 0.0), test::spherical(view, 0.4), thickness});
   for (double angle : {0.2, 0.9, 2.4})
-    for (double dist : {0.3, 2.0}) s.key_lights.push_back({dist * test::spherical(angle, 1.1), Vec3(1.0, 0.9, 0.8), 2.0});
+    for (double dist : {0.3, 2.0})
+      s.key_lights.push_back({dist * test::spherical(angle, 1.1), Vec3(1.0, 0.9, 0.8), 2.0});
   Light front, back;
   front.position = 2.0 * test::spherical(0.5, 2.0);
   back.position = 2.0 * test::spherical(2.6, 0.3);

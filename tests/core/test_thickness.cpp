@@ -6,12 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
-
-#include <glm/geometric.hpp>
 
 #include "oss/thickness.h"
 
@@ -30,8 +29,7 @@ struct Mesh {
 // from outside.
 Mesh box(const glm::dvec3& lo, const glm::dvec3& hi) {
   Mesh m;
-  for (int i = 0; i < 8; ++i)
-    m.v.push_back({(i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z});
+  for (int i = 0; i < 8; ++i) m.v.push_back({(i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z});
   // Each face as a quad (a, b, c, d) counter-clockwise from outside.
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
@@ -46,11 +44,11 @@ Mesh box(const glm::dvec3& lo, const glm::dvec3& hi) {
 Mesh icosphere(double r, int levels) {
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
   Mesh m;
-  m.v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-         {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-  m.t = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  m.v = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+         {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
+  m.t = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (auto& p : m.v) p = glm::normalize(p);
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
@@ -252,8 +250,11 @@ TEST(Thickness, ValidationNamesTheParameter) {
   expect_rejected(with([&](ThicknessOptions& o) { o.max_distance = inf; }), {"max_distance = inf"});
   expect_rejected(with([](ThicknessOptions& o) { o.threads = -1; }), {"threads = -1"});
   expect_rejected([&] { bake_thickness({{1, 1, 1}}, {{0, 0, 0}}, p, n, {}); }, {"vertices span 0", "non-zero extent"});
-  expect_rejected([&] { bake_thickness({{0, 0, 0}, {1e35, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}, p, n, {}); },
-                  {"vertices span 1e+35", "below 1e30"});
+  expect_rejected(
+      [&] {
+        bake_thickness({{0, 0, 0}, {1e35, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}, p, n, {});
+      },
+      {"vertices span 1e+35", "below 1e30"});
   // The limits themselves are accepted.
   ThicknessOptions edge;
   edge.cone_angle = 89;

@@ -92,8 +92,7 @@ TEST(Ward, DirectionalAlbedoReferenceValues) {
   const char* names[] = {"original", "duer", "balanced"};
   for (int i = 0; i < 3; ++i) {
     const double a = albedo(kVariants[i], 0.3, 0.3, deg(85), 1200);
-    std::printf("Ward %s albedo at 85 deg, alpha 0.3: %.5f (reference %.4f)\n", names[i], a,
-                expected[i]);
+    std::printf("Ward %s albedo at 85 deg, alpha 0.3: %.5f (reference %.4f)\n", names[i], a, expected[i]);
     EXPECT_NEAR(a, expected[i], 1e-3) << names[i];
   }
 }
@@ -107,8 +106,8 @@ TEST(Ward, BalancedAlbedoNeverExceedsOne) {
       const double b = albedo(WardVariant::balanced, ax, ay, deg(theta), 600);
       const double o = albedo(WardVariant::original, ax, ay, deg(theta), 600);
       const double d = albedo(WardVariant::duer, ax, ay, deg(theta), 600);
-      std::printf("theta %4.0f ax %.1f ay %.1f: albedo original %.4f duer %.4f balanced %.4f\n",
-                  theta, ax, ay, o, d, b);
+      std::printf("theta %4.0f ax %.1f ay %.1f: albedo original %.4f duer %.4f balanced %.4f\n", theta, ax, ay, o, d,
+                  b);
       worst = std::max(worst, b);
       // 2e-3: the stratified estimate's error at 3.6e5 samples.
       EXPECT_LE(b, 1.0 + 2e-3) << "theta " << theta << " ax " << ax << " ay " << ay;

@@ -19,8 +19,8 @@ EglContext::EglContext() {
     error_ = "no surfaceless EGL display (Mesa's EGL_MESA_platform_surfaceless)";
     return;
   }
-  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE,
-                                   EGL_PBUFFER_BIT, EGL_NONE};
+  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
+                                   EGL_NONE};
   EGLConfig config;
   EGLint count = 0;
   if (!eglChooseConfig(display_, config_attribs, &config, 1, &count) || count == 0) {

@@ -58,9 +58,12 @@ struct Half {
 inline float val(float x) { return x; }
 inline float val(Half x) { return x.f(); }
 // A literal in a mediump expression (it takes the operation's precision).
-template <class M> M m(float x) {
-  if constexpr (std::is_same_v<M, Half>) return Half::literal(x);
-  else return x;
+template <class M>
+M m(float x) {
+  if constexpr (std::is_same_v<M, Half>)
+    return Half::literal(x);
+  else
+    return x;
 }
 
 // Mediump operations: fp16 in, fp16 out.
@@ -82,34 +85,90 @@ inline Half inversesqrt_(Half x) { return Half(1.0f / std::sqrt(x.f())); }
 inline float abs_(float x) { return std::fabs(x); }
 inline Half abs_(Half x) { return Half(std::fabs(x.f())); }
 // GLSL's min/max (no NaN rule): the second operand unless the first is smaller/larger.
-template <class S> S min_(S a, S b) { return val(b) < val(a) ? b : a; }
-template <class S> S max_(S a, S b) { return val(a) < val(b) ? b : a; }
-template <class S> S clamp_(S x, S lo, S hi) { return min_(max_(x, lo), hi); }
+template <class S>
+S min_(S a, S b) {
+  return val(b) < val(a) ? b : a;
+}
+template <class S>
+S max_(S a, S b) {
+  return val(a) < val(b) ? b : a;
+}
+template <class S>
+S clamp_(S x, S lo, S hi) {
+  return min_(max_(x, lo), hi);
+}
 
 template <class S>
 struct V3 {
   S x, y, z;
 };
-template <class S> V3<S> operator+(V3<S> a, V3<S> b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-template <class S> V3<S> operator-(V3<S> a, V3<S> b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-template <class S> V3<S> operator*(V3<S> a, V3<S> b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }
-template <class S> V3<S> operator/(V3<S> a, V3<S> b) { return {a.x / b.x, a.y / b.y, a.z / b.z}; }
-template <class S> V3<S> operator*(V3<S> a, S s) { return {a.x * s, a.y * s, a.z * s}; }
-template <class S> V3<S> operator*(S s, V3<S> a) { return {s * a.x, s * a.y, s * a.z}; }
-template <class S> V3<S> operator+(V3<S> a, S s) { return {a.x + s, a.y + s, a.z + s}; }
-template <class S> V3<S> operator-(V3<S> a) { return {-a.x, -a.y, -a.z}; }
-template <class S> S dot(V3<S> a, V3<S> b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class S> V3<S> splat(S s) { return {s, s, s}; }
-template <class S> V3<S> exp_(V3<S> a) { return {exp_(a.x), exp_(a.y), exp_(a.z)}; }
-template <class S> V3<S> inversesqrt_(V3<S> a) { return {inversesqrt_(a.x), inversesqrt_(a.y), inversesqrt_(a.z)}; }
-template <class S> V3<S> min_(V3<S> a, V3<S> b) { return {min_(a.x, b.x), min_(a.y, b.y), min_(a.z, b.z)}; }
-template <class S> V3<S> max_(V3<S> a, V3<S> b) { return {max_(a.x, b.x), max_(a.y, b.y), max_(a.z, b.z)}; }
-template <class S> V3<S> cross(V3<S> a, V3<S> b) {
+template <class S>
+V3<S> operator+(V3<S> a, V3<S> b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class S>
+V3<S> operator-(V3<S> a, V3<S> b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class S>
+V3<S> operator*(V3<S> a, V3<S> b) {
+  return {a.x * b.x, a.y * b.y, a.z * b.z};
+}
+template <class S>
+V3<S> operator/(V3<S> a, V3<S> b) {
+  return {a.x / b.x, a.y / b.y, a.z / b.z};
+}
+template <class S>
+V3<S> operator*(V3<S> a, S s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+template <class S>
+V3<S> operator*(S s, V3<S> a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+template <class S>
+V3<S> operator+(V3<S> a, S s) {
+  return {a.x + s, a.y + s, a.z + s};
+}
+template <class S>
+V3<S> operator-(V3<S> a) {
+  return {-a.x, -a.y, -a.z};
+}
+template <class S>
+S dot(V3<S> a, V3<S> b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class S>
+V3<S> splat(S s) {
+  return {s, s, s};
+}
+template <class S>
+V3<S> exp_(V3<S> a) {
+  return {exp_(a.x), exp_(a.y), exp_(a.z)};
+}
+template <class S>
+V3<S> inversesqrt_(V3<S> a) {
+  return {inversesqrt_(a.x), inversesqrt_(a.y), inversesqrt_(a.z)};
+}
+template <class S>
+V3<S> min_(V3<S> a, V3<S> b) {
+  return {min_(a.x, b.x), min_(a.y, b.y), min_(a.z, b.z)};
+}
+template <class S>
+V3<S> max_(V3<S> a, V3<S> b) {
+  return {max_(a.x, b.x), max_(a.y, b.y), max_(a.z, b.z)};
+}
+template <class S>
+V3<S> cross(V3<S> a, V3<S> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 // Rounds a highp (float) vector into a mediump one (a store).
-template <class M> V3<M> to(V3<float> v) { return {M(v.x), M(v.y), M(v.z)}; }
-template <class M> V3<M> to(const Vec3& v) {
+template <class M>
+V3<M> to(V3<float> v) {
+  return {M(v.x), M(v.y), M(v.z)};
+}
+template <class M>
+V3<M> to(const Vec3& v) {
   return {M(static_cast<float>(v.x)), M(static_cast<float>(v.y)), M(static_cast<float>(v.z))};
 }
 inline Vec3 to_double(V3<float> v) { return {v.x, v.y, v.z}; }
@@ -117,29 +176,34 @@ inline Vec3 to_double(V3<Half> v) { return {v.x.f(), v.y.f(), v.z.f()}; }
 
 // The prelude's mediump bounds (generator.cpp prelude_common).
 inline constexpr float kMediumpMax = 16384.0f, kMinLen = 1e-2f, kWardMinCos = 1e-3f, kWardMinAlpha = 1e-2f,
-                       kWardMax = 16384.0f, kExpArgMax = 17.0f, kInvDMax = 200.0f, kRdMaxR = 200.0f,
-                       kDlLow = 0.025f, kDlHigh = 50.0f, kTranslucencyMax = 16384.0f;
+                       kWardMax = 16384.0f, kExpArgMax = 17.0f, kInvDMax = 200.0f, kRdMaxR = 200.0f, kDlLow = 0.025f,
+                       kDlHigh = 50.0f, kTranslucencyMax = 16384.0f;
 inline constexpr float kPi = 3.14159265358979f, kInvPi = 0.318309886183791f;
 
 // common.glsl: oss_mul_capped, oss_safe_normalize, oss_fresnel_dielectric/_schlick.
-template <class M> M oss_mul_capped(M a, M b) {
+template <class M>
+M oss_mul_capped(M a, M b) {
   return min_(a, m<M>(kMediumpMax) / max_(b, m<M>(1.0f))) * b;
 }
-template <class M> V3<M> oss_mul_capped(V3<M> a, M b) {
+template <class M>
+V3<M> oss_mul_capped(V3<M> a, M b) {
   return min_(a, splat(m<M>(kMediumpMax) / max_(b, m<M>(1.0f)))) * b;
 }
-template <class M> V3<M> oss_mul_capped(V3<M> a, V3<M> b) {
+template <class M>
+V3<M> oss_mul_capped(V3<M> a, V3<M> b) {
   return min_(a, splat(m<M>(kMediumpMax)) / max_(b, splat(m<M>(1.0f)))) * b;
 }
 
-template <class M> V3<M> oss_safe_normalize(V3<M> v, V3<M> fallback) {
+template <class M>
+V3<M> oss_safe_normalize(V3<M> v, V3<M> fallback) {
   M mx = max_(max_(abs_(v.x), abs_(v.y)), abs_(v.z));
   if (!(mx > m<M>(kMinLen))) return fallback;
   v = v * (m<M>(1.0f) / mx);
   return v * inversesqrt_(dot(v, v));
 }
 
-template <class M> M oss_fresnel_dielectric(M cos_i, M eta) {
+template <class M>
+M oss_fresnel_dielectric(M cos_i, M eta) {
   const M one = m<M>(1.0f);
   cos_i = clamp_(cos_i, m<M>(0.0f), one);
   M sin2_t = (one - cos_i * cos_i) / (eta * eta);
@@ -150,7 +214,8 @@ template <class M> M oss_fresnel_dielectric(M cos_i, M eta) {
   return m<M>(0.5f) * (r_s * r_s + r_p * r_p);
 }
 
-template <class M> M oss_fresnel_schlick(M cos_i, M eta) {
+template <class M>
+M oss_fresnel_schlick(M cos_i, M eta) {
   const M one = m<M>(1.0f);
   cos_i = clamp_(cos_i, m<M>(0.0f), one);
   M f0 = (eta - one) / (eta + one);
@@ -160,8 +225,8 @@ template <class M> M oss_fresnel_schlick(M cos_i, M eta) {
 }
 
 // light.glsl, point light: L and dist from highp P and light position.
-template <class M> void oss_shading_frame(V3<float> P, V3<M>& N, V3<M>& V, V3<float> light_position, V3<M>& L,
-                                          float& dist) {
+template <class M>
+void oss_shading_frame(V3<float> P, V3<M>& N, V3<M>& V, V3<float> light_position, V3<M>& L, float& dist) {
   N = oss_safe_normalize(N, V3<M>{m<M>(0.0f), m<M>(0.0f), m<M>(1.0f)});
   V = oss_safe_normalize(V, N);
   V3<float> to_light = light_position - P;
@@ -171,7 +236,8 @@ template <class M> void oss_shading_frame(V3<float> P, V3<M>& N, V3<M>& V, V3<fl
 }
 
 // ward.glsl, mediump branches.
-template <class M> void oss_tangent_frame(V3<M> N, V3<M> T_hint, V3<M>& T, V3<M>& B) {
+template <class M>
+void oss_tangent_frame(V3<M> N, V3<M> T_hint, V3<M>& T, V3<M>& B) {
   V3<M> t = T_hint - N * dot(N, T_hint);
   M len2 = dot(t, t);
   if (val(len2) > 1e-12f) {
@@ -186,7 +252,8 @@ template <class M> void oss_tangent_frame(V3<M> N, V3<M> T_hint, V3<M>& T, V3<M>
   B = cross(N, T);
 }
 
-template <class M> M oss_ward_normalization(WardVariant variant, M NoL, M NoV, M hoN, M hoh, M ax_ay, M rho_s) {
+template <class M>
+M oss_ward_normalization(WardVariant variant, M NoL, M NoV, M hoN, M hoh, M ax_ay, M rho_s) {
   const M one = m<M>(1.0f);
   M f;
   if (variant == WardVariant::duer) {
@@ -197,24 +264,25 @@ template <class M> M oss_ward_normalization(WardVariant variant, M NoL, M NoV, M
         oss_mul_capped(oss_mul_capped(oss_mul_capped(rho_s / (m<M>(kPi) * ax_ay), hoh * inv_hoN), inv_hoN), inv_hoN),
         inv_hoN);
   } else {
-    f = oss_mul_capped(oss_mul_capped(rho_s / (m<M>(4.0f) * m<M>(kPi) * ax_ay), inversesqrt_(NoL)),
-                       inversesqrt_(NoV));
+    f = oss_mul_capped(oss_mul_capped(rho_s / (m<M>(4.0f) * m<M>(kPi) * ax_ay), inversesqrt_(NoL)), inversesqrt_(NoV));
   }
   return min_(f, m<M>(kWardMax));
 }
 
-template <class M> M oss_ward_exponent(M s, M hoN) {
+template <class M>
+M oss_ward_exponent(M s, M hoN) {
   M inv_hoN = m<M>(1.0f) / hoN;
   return oss_mul_capped(oss_mul_capped(s, inv_hoN), inv_hoN);
 }
 
 // oss_ward_visible: branch-free, the lobe is computed on clamped cosines and multiplied by 0 or 1.
-template <class M> M oss_ward_visible(M NoL, M NoV) {
+template <class M>
+M oss_ward_visible(M NoL, M NoV) {
   return NoL > m<M>(kWardMinCos) && NoV > m<M>(kWardMinCos) ? m<M>(1.0f) : m<M>(0.0f);
 }
 
-template <class M> M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, V3<M> L, V3<M> V, M alpha_x,
-                                M alpha_y, M rho_s) {
+template <class M>
+M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, V3<M> L, V3<M> V, M alpha_x, M alpha_y, M rho_s) {
   M NoL = dot(N, L), NoV = dot(N, V);
   M visible = oss_ward_visible(NoL, NoV);
   M hoN_h = NoL + NoV;  // h.N
@@ -230,7 +298,8 @@ template <class M> M oss_f_ward(WardVariant variant, V3<M> N, V3<M> T, V3<M> B, 
   return visible * (oss_ward_normalization(variant, NoL, NoV, hoN, dot(h, h), alpha_x * alpha_y, rho_s) * lobe);
 }
 
-template <class M> M oss_f_ward_isotropic(WardVariant variant, V3<M> N, V3<M> L, V3<M> V, M alpha, M rho_s) {
+template <class M>
+M oss_f_ward_isotropic(WardVariant variant, V3<M> N, V3<M> L, V3<M> V, M alpha, M rho_s) {
   M NoL = dot(N, L), NoV = dot(N, V);
   M visible = oss_ward_visible(NoL, NoV);
   M hoN_h = NoL + NoV;  // h.N
@@ -247,7 +316,8 @@ template <class M> M oss_f_ward_isotropic(WardVariant variant, V3<M> N, V3<M> L,
 
 // The material as the shader sees it: shader_inputs' values rounded to fp16
 // (baked mediump constants), and the switches.
-template <class M> struct Inputs {
+template <class M>
+struct Inputs {
   Model model;
   WardVariant variant = WardVariant::original;
   bool isotropic = false, L_all = false, schlick = false;
@@ -267,30 +337,50 @@ template <class M> struct Inputs {
       const std::string& n = in.name;
       const M s = M(static_cast<float>(in.value.x));
       const V3<M> v = to<M>(in.value);
-      if (n == "alpha_x") alpha_x = s;
-      else if (n == "alpha_y") alpha_y = s;
-      else if (n == "rho_s") rho_s = s;
-      else if (n == "rho_d") rho_d = s;
-      else if (n == "rho_ts") rho_ts = s;
-      else if (n == "dL_min") dL_min = s;
-      else if (n == "mm_per_unit") mm_per_unit = s;
-      else if (n == "k") k = s;
-      else if (n == "eta") eta = s;
-      else if (n == "f_d") f_d = v;
-      else if (n == "sigma_tr") sigma_tr = v;
-      else if (n == "f_s") f_s = v;
-      else if (n == "albedo") albedo = v;
-      else if (n == "alpha") alpha = v;
-      else if (n == "z_r") z_r = v;
-      else if (n == "z_v") z_v = v;
-      else if (n == "Fdr_eta") Fdr_eta = s;
-      else if (n == "R_d_total") R_d_total = v;
-      else if (n == "R_d_0") R_d_0 = v;
+      if (n == "alpha_x")
+        alpha_x = s;
+      else if (n == "alpha_y")
+        alpha_y = s;
+      else if (n == "rho_s")
+        rho_s = s;
+      else if (n == "rho_d")
+        rho_d = s;
+      else if (n == "rho_ts")
+        rho_ts = s;
+      else if (n == "dL_min")
+        dL_min = s;
+      else if (n == "mm_per_unit")
+        mm_per_unit = s;
+      else if (n == "k")
+        k = s;
+      else if (n == "eta")
+        eta = s;
+      else if (n == "f_d")
+        f_d = v;
+      else if (n == "sigma_tr")
+        sigma_tr = v;
+      else if (n == "f_s")
+        f_s = v;
+      else if (n == "albedo")
+        albedo = v;
+      else if (n == "alpha")
+        alpha = v;
+      else if (n == "z_r")
+        z_r = v;
+      else if (n == "z_v")
+        z_v = v;
+      else if (n == "Fdr_eta")
+        Fdr_eta = s;
+      else if (n == "R_d_total")
+        R_d_total = v;
+      else if (n == "R_d_0")
+        R_d_0 = v;
     }
   }
 };
 
-template <class M> M oss_ward_term(const Inputs<M>& in, V3<M> N, V3<M> T_hint, V3<M> L, V3<M> V) {
+template <class M>
+M oss_ward_term(const Inputs<M>& in, V3<M> N, V3<M> T_hint, V3<M> L, V3<M> V) {
   if (in.isotropic) return oss_f_ward_isotropic(in.variant, N, L, V, in.alpha_x, in.rho_s);
   V3<M> T, B;
   oss_tangent_frame(N, T_hint, T, B);
@@ -298,7 +388,8 @@ template <class M> M oss_ward_term(const Inputs<M>& in, V3<M> N, V3<M> T_hint, V
 }
 
 // dipole.glsl, mediump branch.
-template <class M> V3<M> oss_dipole_source(V3<M> sigma_tr, V3<M> z, M r) {
+template <class M>
+V3<M> oss_dipole_source(V3<M> sigma_tr, V3<M> z, M r) {
   V3<M> mx = max_(splat(r), z);
   V3<M> rm = splat(r) / mx, zm = z / mx;
   V3<M> inv_d = min_(inversesqrt_(rm * rm + zm * zm) / mx, splat(m<M>(kInvDMax)));
@@ -306,23 +397,28 @@ template <class M> V3<M> oss_dipole_source(V3<M> sigma_tr, V3<M> z, M r) {
   return ((x + m<M>(1.0f)) * exp_(-x)) * (z * inv_d) * (inv_d * inv_d);
 }
 
-template <class M> V3<M> oss_R_d(V3<M> alpha, V3<M> sigma_tr, V3<M> z_r, V3<M> z_v, M r) {
+template <class M>
+V3<M> oss_R_d(V3<M> alpha, V3<M> sigma_tr, V3<M> z_r, V3<M> z_v, M r) {
   r = min_(r, m<M>(kRdMaxR));
-  return alpha * (m<M>(0.25f) * m<M>(kInvPi)) * (oss_dipole_source(sigma_tr, z_r, r) + oss_dipole_source(sigma_tr, z_v, r));
+  return alpha * (m<M>(0.25f) * m<M>(kInvPi)) *
+         (oss_dipole_source(sigma_tr, z_r, r) + oss_dipole_source(sigma_tr, z_v, r));
 }
 
-template <class M> M oss_fresnel_transmittance(bool schlick, M cos_i, M eta) {
+template <class M>
+M oss_fresnel_transmittance(bool schlick, M cos_i, M eta) {
   return m<M>(1.0f) - (schlick ? oss_fresnel_schlick(cos_i, eta) : oss_fresnel_dielectric(cos_i, eta));
 }
 
 // oss.glsl, mediump branch.
-template <class M> M oss_translucency(M rho_ts, M dL, M dL_min) {
+template <class M>
+M oss_translucency(M rho_ts, M dL, M dL_min) {
   M dl = clamp_(dL, max_(dL_min, m<M>(kDlLow)), m<M>(kDlHigh));
   M c = m<M>(20.0f) * rho_ts;
   return c / max_(dl * dl * sqrt_(dl), c * (m<M>(1.0f) / m<M>(kTranslucencyMax)));
 }
 
-template <class M> V3<M> oss_thickness_transmittance(V3<M> sigma_tr, float t_mm) {
+template <class M>
+V3<M> oss_thickness_transmittance(V3<M> sigma_tr, float t_mm) {
   float t = t_mm > 0.0f ? t_mm : 0.0f;
   // highp t: sigma_tr * t, the min and exp are highp operations; the result
   // is rounded when the mediump vec3 is returned.
@@ -350,14 +446,15 @@ V3<M> node_radiance(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> 
       M fw = oss_ward_term(in, N, T, L, V);
       return oss_mul_capped(oss_mul_capped(in.albedo * m<M>(kInvPi) + fw, light_L * NoL), light_color);
     }
-    case Model::bssrdf: {  // node_bssrdf.glsl
+    case Model::bssrdf: {                            // node_bssrdf.glsl
       M r = M(std::min(val(in.k) * dist, kRdMaxR));  // highp product and min, then stored
       M ft = oss_fresnel_transmittance(in.schlick, abs_(NoL), in.eta) *
              oss_fresnel_transmittance(in.schlick, dot(N, V), in.eta);
       V3<M> S_d = (m<M>(kInvPi) * ft) * oss_R_d(in.alpha, in.sigma_tr, in.z_r, in.z_v, r);
       return oss_mul_capped(oss_mul_capped(S_d, light_L), light_color);
     }
-    case Model::oss: break;
+    case Model::oss:
+      break;
   }
   // node_oss.glsl: node_oss_oss_terms, then oss_radiance with the transmittance.
   M fw = zero;
@@ -368,7 +465,8 @@ V3<M> node_radiance(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> 
   t_mm *= val(in.mm_per_unit);
   V3<M> transmit = oss_thickness_transmittance(in.sigma_tr, t_mm);
   M cos_l = max_(NoL, zero);
-  V3<M> diffuse = oss_mul_capped(in.f_d, splat(in.rho_d * cos_l) + transmit * oss_translucency(in.rho_ts, dL, in.dL_min));
+  V3<M> diffuse =
+      oss_mul_capped(in.f_d, splat(in.rho_d * cos_l) + transmit * oss_translucency(in.rho_ts, dL, in.dL_min));
   if (in.L_all) diffuse = oss_mul_capped(diffuse, light_L);
   return oss_mul_capped(diffuse + oss_mul_capped(in.f_s, oss_mul_capped(cos_l * fw, light_L)), light_color);
 }
@@ -381,7 +479,8 @@ struct ScenePoint {
 };
 
 // oss_scene_light for a point light (OSS_LIGHT_POINT): its irradiance E and L.
-template <class M> V3<M> oss_scene_light(const ScenePoint& l, V3<float> P, V3<M> N, V3<M>& L) {
+template <class M>
+V3<M> oss_scene_light(const ScenePoint& l, V3<float> P, V3<M> N, V3<M>& L) {
   L = N;
   const M shadow = M(l.shadow), power = M(l.power), zero = m<M>(0.0f);  // mediump uniforms
   const V3<M> color = to<M>(l.color);
@@ -406,10 +505,14 @@ template <class M> V3<M> oss_scene_light(const ScenePoint& l, V3<float> P, V3<M>
   return E;
 }
 
-template <class M> void oss_accumulate(V3<M>& sum, V3<M> x) { sum = min_(sum + x, splat(m<M>(kMediumpMax))); }
+template <class M>
+void oss_accumulate(V3<M>& sum, V3<M> x) {
+  sum = min_(sum + x, splat(m<M>(kMediumpMax)));
+}
 
 // OssLitPoint (scene_light.glsl): one shading point, once per point.
-template <class M> struct LitPoint {
+template <class M>
+struct LitPoint {
   V3<M> N, V, T, B, front, back;
 };
 
@@ -437,7 +540,8 @@ LitPoint<M> node_lit_point(const Inputs<M>& in, V3<float> N_in, V3<float> T_in, 
       p.back = p.front * oss_R_d(splat(one), in.sigma_tr, in.z_r, in.z_v, M(t_mm)) / in.R_d_0;
       return p;
     }
-    case Model::oss: break;
+    case Model::oss:
+      break;
   }
   p.front = oss_mul_capped(in.f_d, in.rho_d * m<M>(kInvPi));
   float t_mm = val(th);
@@ -448,7 +552,8 @@ LitPoint<M> node_lit_point(const Inputs<M>& in, V3<float> N_in, V3<float> T_in, 
 }
 
 // node_<model>_light: one light of direction L and irradiance E added to radiance.
-template <class M> void node_light(const Inputs<M>& in, const LitPoint<M>& p, V3<M> L, V3<M> E, V3<M>& radiance) {
+template <class M>
+void node_light(const Inputs<M>& in, const LitPoint<M>& p, V3<M> L, V3<M> E, V3<M>& radiance) {
   const M zero = m<M>(0.0f);
   M NoL = dot(p.N, L);
   auto ward = [&]() {  // oss_ward_term_in_frame
@@ -462,7 +567,8 @@ template <class M> void node_light(const Inputs<M>& in, const LitPoint<M>& p, V3
     case Model::bssrdf:
       oss_accumulate(radiance, E * (NoL > zero ? p.front * NoL : p.back * (-NoL)));
       return;
-    case Model::oss: break;
+    case Model::oss:
+      break;
   }
   const V3<M> lit = NoL * (p.front + oss_mul_capped(in.f_s, ward()));  // branch-free: both sides, one kept
   const V3<M> far = (-NoL) * p.back;

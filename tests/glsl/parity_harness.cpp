@@ -20,10 +20,9 @@ std::string point_vertex_shader(glsl::Target t) {
   const bool es1 = t == glsl::Target::gles100;
   const std::string in = es1 ? "attribute" : "in", out = es1 ? "varying" : "out";
   return std::string(es1 ? "#version 100\n" : "#version 300 es\n") + "precision highp float;\n" + in +
-         " vec3 a_position;\n" + in + " vec3 a_normal;\n" + in + " vec3 a_tangent;\n" + in +
-         " vec2 a_pixel;\n" + in + " float a_thickness;\n" + out + " vec3 v_position;\n" + out +
-         " vec3 v_normal;\n" + out + " vec3 v_tangent;\n" + out + " vec2 v_uv;\n" + out +
-         " float v_thickness;\n" +
+         " vec3 a_position;\n" + in + " vec3 a_normal;\n" + in + " vec3 a_tangent;\n" + in + " vec2 a_pixel;\n" + in +
+         " float a_thickness;\n" + out + " vec3 v_position;\n" + out + " vec3 v_normal;\n" + out +
+         " vec3 v_tangent;\n" + out + " vec2 v_uv;\n" + out + " float v_thickness;\n" +
          "uniform vec2 u_viewport;\n"
          "void main() {\n"
          "  v_position = a_position; v_normal = a_normal; v_tangent = a_tangent; v_uv = vec2(0.0);\n"
@@ -90,8 +89,10 @@ void set_material_uniforms(GLuint program, const glsl::Options& o) {
   const glsl::Lighting lighting = o.lights > 0 ? glsl::Lighting::scene : glsl::Lighting::exact;
   for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting)) {
     const GLint loc = glGetUniformLocation(program, glsl::input_identifier("", in.name).c_str());
-    if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
-    else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
+    if (in.components == 1)
+      glUniform1f(loc, static_cast<float>(in.value.x));
+    else
+      glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
   }
 }
 
@@ -138,9 +139,12 @@ namespace {
 template <class F>
 auto with_model(Model model, const Material& material, const F& f) {
   switch (model) {
-    case Model::brdf: return f(BrdfModel(material));
-    case Model::bssrdf: return f(BssrdfModel(material));
-    case Model::oss: return f(OssModel(material));
+    case Model::brdf:
+      return f(BrdfModel(material));
+    case Model::bssrdf:
+      return f(BssrdfModel(material));
+    case Model::oss:
+      return f(OssModel(material));
   }
   throw std::invalid_argument("not a model");
 }

@@ -40,9 +40,9 @@ std::string point_vertex_shader(glsl::Target t);
 const std::vector<std::pair<GLuint, const char*>>& point_attributes();
 
 struct Points {
-  std::vector<float> P, N, T;     // xyz per point
-  std::vector<float> thickness;   // scene units
-  std::vector<float> pixel;       // xy per point
+  std::vector<float> P, N, T;    // xyz per point
+  std::vector<float> thickness;  // scene units
+  std::vector<float> pixel;      // xy per point
   Vec3 at(const std::vector<float>& a, int i) const { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
   ShadingPoint point(int i, const Vec3& camera) const;
 };

@@ -37,8 +37,10 @@ void set_uniforms(GLuint program, const glsl::Options& o, const std::string& id)
   for (const auto& in : glsl::shader_inputs(o.model, o.material, o.uniforms && o.isotropic, lighting)) {
     const GLint loc = glGetUniformLocation(program, glsl::input_identifier(id, in.name).c_str());
     if (loc < 0) continue;  // an input the mode does not read (the lit dipole's alpha'): optimised out
-    if (in.components == 1) glUniform1f(loc, static_cast<float>(in.value.x));
-    else glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
+    if (in.components == 1)
+      glUniform1f(loc, static_cast<float>(in.value.x));
+    else
+      glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
   }
 }
 
@@ -70,7 +72,8 @@ class GlesLibrary : public parity::GlesTest {};
 
 // Links the library, sets its uniform materials' inputs, and calls
 // shade(material index, program) per material.
-void run_library(const glsl::Options& shared, const std::function<Tally(std::size_t, GLuint, const glsl::Options&)>& shade) {
+void run_library(const glsl::Options& shared,
+                 const std::function<Tally(std::size_t, GLuint, const glsl::Options&)>& shade) {
   const std::vector<glsl::Options> mats = twelve(shared);
   ASSERT_EQ(mats.size(), 12u);
   const glsl::Library lib = glsl::generate_library(mats);
@@ -83,7 +86,8 @@ void run_library(const glsl::Options& shared, const std::function<Tally(std::siz
   for (std::size_t i = 0; i < mats.size(); ++i) {
     glUniform1i(glGetUniformLocation(program, "oss_material"), static_cast<GLint>(i));
     const Tally t = shade(i, program, mats[i]);
-    std::printf("%-8s %-12s %-40s max rel error %.2e over %ld points\n", std::string(glsl::target_name(shared.target)).c_str(),
+    std::printf("%-8s %-12s %-40s max rel error %.2e over %ld points\n",
+                std::string(glsl::target_name(shared.target)).c_str(),
                 shared.lights > 0 ? "scene-lit" : std::string(glsl::light_name(shared.light)).c_str(),
                 lib.materials[i].node_function.c_str(), t.max_rel, t.compared);
     EXPECT_EQ(t.failures, 0) << lib.materials[i].node_function << ": " << t.first_failure;
@@ -190,7 +194,8 @@ TEST(GlslLibrary, LookAlikeNamesAreNumberedOrRefused) {
                                            "skin2_schlick", "apple_2", "cream", "Paper_Skin", "lit_skin"}));
   EXPECT_EQ(lib.materials[1].node_function, "node_oss_oss_thickness_skin_1_2");
   // No global variant macro: the switches are resolved per material.
-  for (const char* macro : {"#define OSS_WARD_VARIANT", "#define OSS_L_ALL", "#define OSS_FRESNEL", "#define OSS_WARD_ISOTROPIC"})
+  for (const char* macro :
+       {"#define OSS_WARD_VARIANT", "#define OSS_L_ALL", "#define OSS_FRESNEL", "#define OSS_WARD_ISOTROPIC"})
     EXPECT_EQ(lib.fragment.find(macro), std::string::npos) << macro;
   try {
     glsl::generate_library(mats, glsl::OnClash::refuse);

@@ -131,8 +131,8 @@ struct LitCase {
 std::string describe(const LitCase& c) {
   std::string s = std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
                   (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
-                  (c.ten_of_twelve ? "10 of 12 lights " : "4 lights ") + std::string(glsl::precision_name(c.precision)) +
-                  " " + c.preset;
+                  (c.ten_of_twelve ? "10 of 12 lights " : "4 lights ") +
+                  std::string(glsl::precision_name(c.precision)) + " " + c.preset;
   if (!c.thickness) s += " --no-thickness";
   for (const auto& [name, value] : c.params)
     if (auto* v = std::get_if<double>(&value)) s += " " + name + "=" + std::to_string(*v).substr(0, 5);
@@ -251,14 +251,22 @@ TEST_F(GlesLitParity, EveryModelTargetAndModeMatchesRadianceLit) {
 TEST_F(GlesLitParity, PresetsVariantsAndUnits) {
   std::vector<LitCase> cases = {
       {Model::oss, glsl::Target::gles300, false, false, "marble"},
-      {Model::oss, glsl::Target::gles100, true, true, "ketchup",
+      {Model::oss,
+       glsl::Target::gles100,
+       true,
+       true,
+       "ketchup",
        {{"ward_variant", std::string("balanced")}, {"alpha_x", 0.1}, {"d", 2.0}}},
       // A scene in centimetres: thickness 0-2 units = 0-20 mm.
       {Model::oss, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
       {Model::bssrdf, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
       {Model::bssrdf, glsl::Target::gles100, false, true, "apple", {{"fresnel", std::string("schlick")}}},
       {Model::bssrdf, glsl::Target::gles300, false, false, "ketchup"},
-      {Model::brdf, glsl::Target::gles100, false, false, "white_coated",
+      {Model::brdf,
+       glsl::Target::gles100,
+       false,
+       false,
+       "white_coated",
        {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
   };
   LitCase iso{Model::oss, glsl::Target::gles300, true, true, "marble"};

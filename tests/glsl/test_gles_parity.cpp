@@ -5,6 +5,7 @@
 // evaluation of the same inputs. highp: 1e-4 relative plus a 1e-7 absolute
 // floor; mediump: the measured error is reported (llvmpipe's mediump outputs
 // are fp16-quantised).
+#include <OpenColorIO/OpenColorIO.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,8 +13,6 @@
 #include <functional>
 #include <memory>
 #include <random>
-
-#include <OpenColorIO/OpenColorIO.h>
 
 #include "egl_context.h"
 #include "oss/glsl.h"
@@ -40,8 +39,8 @@ struct Case {
   glsl::Precision precision = glsl::Precision::highp;
   const char* preset = "skin1";
   ParamList params = {};
-  bool ocio = false;  // append Blender's Standard view; compare with OCIO's CPU processor
-  bool isotropic = false;  // with uniforms: one roughness uniform
+  bool ocio = false;           // append Blender's Standard view; compare with OCIO's CPU processor
+  bool isotropic = false;      // with uniforms: one roughness uniform
   float thickness_max = 0.0f;  // random thickness in [0, thickness_max] scene units
   bool thickness = true;       // false: --no-thickness (the paper's form, no a_thickness)
 };
@@ -91,8 +90,8 @@ std::vector<GLuint> upload_textures(GLuint program, const std::vector<glsl::Ocio
 }
 
 struct Result {
-  double max_rel = 0.0;   // over well-conditioned points
-  std::string worst;      // where max_rel is reached
+  double max_rel = 0.0;  // over well-conditioned points
+  std::string worst;     // where max_rel is reached
   long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
   std::string first_failure;
 };
@@ -109,8 +108,8 @@ Result run_case(const Case& c) {
   o.material = make_material(c.preset, c.params);
   if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcioConfig, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
-  const GLuint program = gles::link_program(parity::point_vertex_shader(c.target), shader.fragment,
-                                            parity::point_attributes());
+  const GLuint program =
+      gles::link_program(parity::point_vertex_shader(c.target), shader.fragment, parity::point_attributes());
   glUseProgram(program);
   glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
   if (c.uniforms) parity::set_material_uniforms(program, o);
@@ -122,9 +121,15 @@ Result run_case(const Case& c) {
   const parity::Points pts = parity::random_points(11, c.thickness_max);
   std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
   switch (c.model) {
-    case Model::brdf: core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-    case Model::bssrdf: core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
-    case Model::oss: core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); }; break;
+    case Model::brdf:
+      core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
+      break;
+    case Model::bssrdf:
+      core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
+      break;
+    case Model::oss:
+      core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
+      break;
   }
   const parity::PointBuffers buffers(pts);
 
@@ -180,8 +185,8 @@ Result run_case(const Case& c) {
         if (rel > r.max_rel) {
           r.max_rel = rel;
           char buf[200];
-          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g; NoL %.4f NoV %.4f light %d",
-                        i, ch, got, want[ch], glm::dot(N, Ld), glm::dot(N, V), static_cast<int>(&lp - lights));
+          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g; NoL %.4f NoV %.4f light %d", i,
+                        ch, got, want[ch], glm::dot(N, Ld), glm::dot(N, V), static_cast<int>(&lp - lights));
           r.worst = buf;
         }
         const double tol = cpu ? kOcioAbsTol : kRelTol * std::abs(want[ch]) + kAbsTol;
@@ -216,9 +221,8 @@ std::unique_ptr<gles::EglContext> GlesParity::context_;
 std::string describe(const Case& c) {
   return std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
          (c.uniforms ? (c.isotropic ? " uniforms-isotropic " : " uniforms ") : " baked ") +
-         std::string(glsl::light_name(c.light)) + " " +
-         std::string(glsl::precision_name(c.precision)) + " " + c.preset +
-         (c.thickness_max > 0.0f ? " thickness" : "") + (c.thickness ? "" : " --no-thickness");
+         std::string(glsl::light_name(c.light)) + " " + std::string(glsl::precision_name(c.precision)) + " " +
+         c.preset + (c.thickness_max > 0.0f ? " thickness" : "") + (c.thickness ? "" : " --no-thickness");
 }
 
 TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
@@ -228,8 +232,8 @@ TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
         for (glsl::LightType l : {glsl::LightType::point, glsl::LightType::directional}) {
           const Case c{m, t, uniforms, l};
           const Result r = run_case(c);
-          std::printf("%-40s max rel error %.2e over %ld points (%ld near-grazing: finite only)\n",
-                      describe(c).c_str(), r.max_rel, r.compared, r.finite_only);
+          std::printf("%-40s max rel error %.2e over %ld points (%ld near-grazing: finite only)\n", describe(c).c_str(),
+                      r.max_rel, r.compared, r.finite_only);
           EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
           EXPECT_GT(r.compared, 10000);
         }
@@ -238,13 +242,33 @@ TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
 TEST_F(GlesParity, PresetsVariantsAndSwitches) {
   std::vector<Case> cases = {
       {Model::oss, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "marble"},
-      {Model::oss, glsl::Target::gles300, true, glsl::LightType::point, glsl::Precision::highp, "ketchup",
+      {Model::oss,
+       glsl::Target::gles300,
+       true,
+       glsl::LightType::point,
+       glsl::Precision::highp,
+       "ketchup",
        {{"ward_variant", std::string("balanced")}, {"L_all", 1.0}, {"alpha_x", 0.1}, {"d", 2.0}}},
-      {Model::brdf, glsl::Target::gles100, false, glsl::LightType::point, glsl::Precision::highp, "white_coated",
+      {Model::brdf,
+       glsl::Target::gles100,
+       false,
+       glsl::LightType::point,
+       glsl::Precision::highp,
+       "white_coated",
        {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
-      {Model::bssrdf, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "skin2",
+      {Model::bssrdf,
+       glsl::Target::gles300,
+       false,
+       glsl::LightType::point,
+       glsl::Precision::highp,
+       "skin2",
        {{"fresnel", std::string("schlick")}, {"k", 3.0}}},
-      {Model::bssrdf, glsl::Target::gles100, true, glsl::LightType::directional, glsl::Precision::highp, "apple",
+      {Model::bssrdf,
+       glsl::Target::gles100,
+       true,
+       glsl::LightType::directional,
+       glsl::Precision::highp,
+       "apple",
        {{"k", 0.5}}},
   };
   Case iso_oss{Model::oss, glsl::Target::gles300, true, glsl::LightType::point};
@@ -254,8 +278,8 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
   iso_brdf.preset = "marble";
   cases.push_back(iso_oss);
   cases.push_back(iso_brdf);
-  Case paper_form{Model::oss, glsl::Target::gles100, true, glsl::LightType::point, glsl::Precision::highp, "skin2",
-                  {{"mm_per_unit", 50.0}}};
+  Case paper_form{Model::oss, glsl::Target::gles100,  true, glsl::LightType::point, glsl::Precision::highp,
+                  "skin2",    {{"mm_per_unit", 50.0}}};
   paper_form.thickness = false;  // node_oss_oss: thickness 0
   cases.push_back(paper_form);
   for (const Case& c : cases) {
@@ -282,12 +306,17 @@ TEST_F(GlesParity, ExactModeWithMmPerUnitAndThicknessMatchesTheCore) {
         EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
         EXPECT_GT(r.compared, 10000);
       }
-  Case directional{Model::oss, glsl::Target::gles300, true, glsl::LightType::directional, glsl::Precision::highp,
-                    "marble", {{"mm_per_unit", 25.4}, {"dL_min", 0.01}}};
+  Case directional{Model::oss,
+                   glsl::Target::gles300,
+                   true,
+                   glsl::LightType::directional,
+                   glsl::Precision::highp,
+                   "marble",
+                   {{"mm_per_unit", 25.4}, {"dL_min", 0.01}}};
   directional.thickness_max = 1.0f;
   const Result r = run_case(directional);
-  std::printf("%-40s mm_per_unit 25.4: max rel error %.2e over %ld points\n", describe(directional).c_str(),
-              r.max_rel, r.compared);
+  std::printf("%-40s mm_per_unit 25.4: max rel error %.2e over %ld points\n", describe(directional).c_str(), r.max_rel,
+              r.compared);
   EXPECT_EQ(r.failures, 0) << describe(directional) << ": " << r.first_failure;
 }
 

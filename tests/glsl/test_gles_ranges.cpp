@@ -172,8 +172,7 @@ class GlesRanges : public ::testing::Test {
             try {
               const std::string fragment = glsl::generate(o).fragment;
               if (!compiled.insert(fragment).second) continue;
-              program = gles::link_program(parity::point_vertex_shader(o.target), fragment,
-                                           parity::point_attributes());
+              program = gles::link_program(parity::point_vertex_shader(o.target), fragment, parity::point_attributes());
             } catch (const std::exception& e) {
               ADD_FAILURE() << what << ": the generated shader does not build: " << e.what();
               continue;
@@ -202,8 +201,8 @@ std::unique_ptr<parity::PointBuffers> GlesRanges::buffers_;
 std::unique_ptr<gles::FloatTarget> GlesRanges::target_;
 
 void report(const char* walk, const Tally& t, long at_least = 500) {
-  std::printf("%s: %ld material-model-mode runs, %ld pixel channels, %ld non-finite or negative\n", walk,
-              t.materials, t.pixels, t.bad);
+  std::printf("%s: %ld material-model-mode runs, %ld pixel channels, %ld non-finite or negative\n", walk, t.materials,
+              t.pixels, t.bad);
   EXPECT_EQ(t.bad, 0) << t.first_bad;
   EXPECT_GT(t.materials, at_least);
 }
@@ -221,8 +220,8 @@ TEST_F(GlesRanges, EveryRowReachesTheShadersOfTheModelsThatReadIt) {
         bool reads = param_read(p, m, mode);
         for (const ParamInfo& q : param_table())
           if (q.follows == p.name) reads |= param_read(q, m, mode);
-        const std::string what = std::string(p.name) + " in " + std::string(model_name(m)) +
-                                 (scene ? " scene-lit" : " exact");
+        const std::string what =
+            std::string(p.name) + " in " + std::string(model_name(m)) + (scene ? " scene-lit" : " exact");
         const glsl::Options base = options(m, scene, false, make_material());
         const glsl::Options perturbed =
             options(m, scene, false, make_material({}, {{std::string(p.name), test::perturbed(p)}}));
@@ -234,8 +233,8 @@ TEST_F(GlesRanges, EveryRowReachesTheShadersOfTheModelsThatReadIt) {
         }
         std::vector<float> pixels[2];
         for (int i = 0; i < 2; ++i) {
-          const GLuint program =
-              gles::link_program(parity::point_vertex_shader(glsl::Target::gles300), i ? b : a, parity::point_attributes());
+          const GLuint program = gles::link_program(parity::point_vertex_shader(glsl::Target::gles300), i ? b : a,
+                                                    parity::point_attributes());
           Tally t;
           shade(program, scene, what, t, &pixels[i]);
           glDeleteProgram(program);
@@ -264,8 +263,9 @@ TEST_F(GlesRanges, EveryPairOfRowsAtTheEndsOfTheirRangesIsFiniteAndNonNegative) 
     for (const auto& [name, value] : w.overrides) {
       const ParamInfo& p = param_info(name);
       const double lo = p.min_exclusive ? std::nextafter(p.min, p.max) : p.min;
-      const double x = std::holds_alternative<Vec3>(value) ? std::get<Vec3>(value).x
-                       : std::holds_alternative<double>(value) ? std::get<double>(value) : lo;
+      const double x = std::holds_alternative<Vec3>(value)     ? std::get<Vec3>(value).x
+                       : std::holds_alternative<double>(value) ? std::get<double>(value)
+                                                               : lo;
       const bool all = !std::holds_alternative<Vec3>(value) || std::get<Vec3>(value) == Vec3(x);
       ends &= all && (p.type == ParamType::Enum || p.type == ParamType::Bool || x == lo || x == p.max);
     }

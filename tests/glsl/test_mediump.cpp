@@ -103,7 +103,11 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
       {Model::bssrdf, "ketchup", {{"fresnel", std::string("schlick")}, {"k", 3.0}}, glsl::Target::gles100},
       {Model::oss, "skin1", {}},
       {Model::oss, "paper_skin", {{"L_all", 1.0}, {"dL_min", 0.01}, {"ward_variant", std::string("balanced")}}},
-      {Model::oss, "marble", {{"alpha_x", 0.005}, {"alpha_y", 0.2}, {"mm_per_unit", 10.0}}, glsl::Target::gles100, 1e-3},
+      {Model::oss,
+       "marble",
+       {{"alpha_x", 0.005}, {"alpha_y", 0.2}, {"mm_per_unit", 10.0}},
+       glsl::Target::gles100,
+       1e-3},
       {Model::oss, "spectralon", {{"d", 2.0}, {"ward_variant", std::string("duer")}}},
       // dL = distance / 100 m below OSS_DL_LOW; dL past OSS_DL_HIGH and
       // thickness * mm_per_unit past 65504 (the highp t_mm).
@@ -139,8 +143,8 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
       for (int i = 0; i < kWidth * kHeight; ++i) {
         const V3<float> P = f3(pts.at(pts.P, i)), Nr = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
         const V3<float> V = camera - P;
-        const Vec3 want = mediump::to_double(
-            mediump::node_radiance(in, P, Nr, T, V, light, color, L, pts.thickness[i]));
+        const Vec3 want =
+            mediump::to_double(mediump::node_radiance(in, P, Nr, T, V, light, color, L, pts.thickness[i]));
         const Vec3 N = glm::normalize(pts.at(pts.N, i)), Vd = glm::normalize(mediump::to_double(V));
         const Vec3 Ld = glm::normalize(mediump::to_double(light - P));
         // Near-grazing points (a cosine in [0.004, 0.02)) to 1e-3: there the
@@ -163,7 +167,6 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
                           static_cast<int>(&lp - kKeyLights), got, want[ch]);
             first = buf;
           }
-
         }
       }
     }
@@ -174,7 +177,6 @@ TEST_F(Mediump, EmulationInFp32MatchesTheMediumpShaderAtHighp) {
     EXPECT_GT(compared, 10000);
   }
 }
-
 
 TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
   // The scene-lit mode (--lights 4) with three point lights (one fully in
@@ -215,8 +217,8 @@ TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
     o.lights = 4;
     o.precision = glsl::Precision::mediump;
     o.material = make_material(c.preset, c.params);
-    const GLuint program = gles::link_program(parity::point_vertex_shader(o.target), at_highp(glsl::generate(o).fragment),
-                                              parity::point_attributes());
+    const GLuint program = gles::link_program(parity::point_vertex_shader(o.target),
+                                              at_highp(glsl::generate(o).fragment), parity::point_attributes());
     use_program(program, camera);
     parity::set_light_uniforms(program, scene);
     const std::vector<float> px = parity::draw_points(target);
@@ -227,11 +229,12 @@ TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
     std::string first;
     for (int i = 0; i < kWidth * kHeight; ++i) {
       const V3<float> P = f3(pts.at(pts.P, i)), Nr = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
-      const Vec3 want = mediump::to_double(
-          mediump::node_radiance_lit(in, P, Nr, T, camera - P, points, pts.thickness[i]));
+      const Vec3 want =
+          mediump::to_double(mediump::node_radiance_lit(in, P, Nr, T, camera - P, points, pts.thickness[i]));
       const Vec3 N = glm::normalize(pts.at(pts.N, i)), Vd = glm::normalize(mediump::to_double(camera - P));
       bool good = std::abs(glm::dot(N, Vd)) > kMinCos;
-      for (const auto& l : points) good = good && std::abs(glm::dot(N, glm::normalize(mediump::to_double(l.position - P)))) > kMinCos;
+      for (const auto& l : points)
+        good = good && std::abs(glm::dot(N, glm::normalize(mediump::to_double(l.position - P)))) > kMinCos;
       if (!good) continue;
       ++compared;
       for (int ch = 0; ch < 3; ++ch) {
@@ -299,9 +302,11 @@ TEST_F(Mediump, Llvmpipe16BitMediumpAgainstTheEmulationIsReported) {
       }
     }
     glDeleteProgram(program);
-    std::printf("llvmpipe mediump %-7s: within 1 step of the fp16 emulation %.3f%% (worst %.2f), of the core "
-                "%.3f%% (worst %.2f)\n", std::string(model_name(model)).c_str(),
-                100.0 * near_emulation / samples, worst_emulation, 100.0 * near_core / samples, worst_core);
+    std::printf(
+        "llvmpipe mediump %-7s: within 1 step of the fp16 emulation %.3f%% (worst %.2f), of the core "
+        "%.3f%% (worst %.2f)\n",
+        std::string(model_name(model)).c_str(), 100.0 * near_emulation / samples, worst_emulation,
+        100.0 * near_core / samples, worst_core);
     EXPECT_EQ(bad, 0) << model_name(model);
     EXPECT_GE(static_cast<double>(near_emulation) / samples, 0.99) << model_name(model);
   }
@@ -386,8 +391,10 @@ SweepResult sweep(Model model, const Material& material, bool lit = false) {
 }
 
 void sweep_table(bool lit) {
-  std::printf("%s mode:\n| model | preset | within 1 step | worst (steps) | worst case (view, light: theta, phi deg) | "
-              "largest fp16 intermediate |\n|---|---|---|---|---|---|\n", lit ? "Scene-lit" : "Exact");
+  std::printf(
+      "%s mode:\n| model | preset | within 1 step | worst (steps) | worst case (view, light: theta, phi deg) | "
+      "largest fp16 intermediate |\n|---|---|---|---|---|---|\n",
+      lit ? "Scene-lit" : "Exact");
   for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
     for (const Preset& p : presets()) {
       const Material material = make_material(p.name);

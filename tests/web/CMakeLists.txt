@@ -11,3 +11,25 @@ if(OSS_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
                        SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "integration;web")
 endif()
+
+# Thickness in the browser (tests/web/test_gltf_thickness.py): Blender bakes a
+# sphere and a slab and exports them with the add-on (oss_material.gltf, the
+# bake as the vertex attribute _THICKNESS), the .glb's values against the
+# analytic thickness, then GLTFLoader and the generated material, back-lit,
+# against the core. Skipped (exit 77, the reason printed) without Blender,
+# Chromium or web/node_modules. About 10 s.
+find_program(OSS_BLENDER blender)
+set(web_blender blender)  # not found: the test says so and skips
+if(OSS_BLENDER)
+  set(web_blender ${OSS_BLENDER})
+endif()
+if(OSS_BUILD_PYTHON)
+  add_test(NAME web.gltf_thickness
+           COMMAND ${OSS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_gltf_thickness.py --oss-glsl $<TARGET_FILE:oss-glsl>
+                   --blender ${web_blender}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/gltf_thickness
+                   --screenshot ${CMAKE_CURRENT_BINARY_DIR}/gltf_thickness.png)
+  set_tests_properties(web.gltf_thickness PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
+                       SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "integration;web")
+endif()

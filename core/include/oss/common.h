@@ -17,7 +17,6 @@
 #pragma once
 
 #include <cmath>
-
 #include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>

@@ -15,8 +15,8 @@ namespace oss {
 // Optical parameters of a homogeneous medium, per RGB channel.
 struct DipoleParams {
   Vec3 sigma_a;  // absorption, mm^-1
-  Vec3 sigma_s;   // reduced scattering sigma_s', mm^-1
-  double eta;                 // relative index of refraction
+  Vec3 sigma_s;  // reduced scattering sigma_s', mm^-1
+  double eta;    // relative index of refraction
 };
 
 // The smallest reduced extinction sigma_t' = sigma_a + sigma_s' of a channel
@@ -35,8 +35,8 @@ struct DipoleConstants {
   Vec3 sigma_tr;  // effective transport s_tr = sqrt(3 s_a s_t')
   Vec3 z_r;       // real source depth   z_r = 1/s_t'
   Vec3 z_v;       // virtual source      z_v = z_r + 4 A D, D = 1/(3 s_t')
-  double Fdr;  // diffuse Fresnel reflectance, eq. (4)
-  double A;    // boundary term A = (1 + Fdr)/(1 - Fdr)
+  double Fdr;     // diffuse Fresnel reflectance, eq. (4)
+  double A;       // boundary term A = (1 + Fdr)/(1 - Fdr)
   double eta;
 
   static DipoleConstants from(const DipoleParams& p) noexcept {
@@ -87,8 +87,7 @@ inline DipoleParams coefficients_from_mean_free_path(const Vec3& l_d, const Vec3
 // The paper's printed stray 1/s_t on the virtual term is dimensionally wrong;
 // we use the symmetric z_r / z_v form (MODELS.md). d_r >= z_r > 0, so r = 0 is
 // finite.
-inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v,
-                          double r) noexcept {
+inline double R_d_channel(double alpha, double sigma_tr, double z_r, double z_v, double r) noexcept {
   // Past 1e100 mm R_d is 0 to double precision (it falls as 1/r^3 at least);
   // the cap keeps r^2 finite for a light at infinity or an infinite thickness.
   // A NaN r (no distance at all) is taken as infinitely far: R_d = 0.
@@ -133,8 +132,7 @@ inline Vec3 R_d_total(const DipoleConstants& c) noexcept {
 //   S_d = (1/pi) Ft(eta, cos_i) R_d(r) Ft(eta, cos_o),   in mm^-2 sr^-1.
 inline Vec3 S_d(const DipoleConstants& c, double r, double cos_i, double cos_o,
                 FresnelMode mode = FresnelMode::exact) noexcept {
-  const double ft = fresnel_transmittance(cos_i, c.eta, mode) *
-                    fresnel_transmittance(cos_o, c.eta, mode);
+  const double ft = fresnel_transmittance(cos_i, c.eta, mode) * fresnel_transmittance(cos_o, c.eta, mode);
   return kInvPi * ft * R_d(c, r);
 }
 

@@ -104,11 +104,11 @@ struct FitOptions {
   // The free parameters; empty: default_free(model, mode).
   std::vector<std::string> free;
   FitLoss loss = FitLoss::huber;
-  double loss_scale = 0.05;  // display units (the curve's range is [0, 1]); > 0
-  double exposure = 1.0;     // > 0: multiplies model and target before the curve
-  double gain = 1.0;         // > 0: the bssrdf's gain where fixed, its start where free; 1 for the others
-  int max_iterations = 100;  // Levenberg-Marquardt iterations, >= 0
-  int threads = 0;           // >= 0; 0: every hardware thread
+  double loss_scale = 0.05;       // display units (the curve's range is [0, 1]); > 0
+  double exposure = 1.0;          // > 0: multiplies model and target before the curve
+  double gain = 1.0;              // > 0: the bssrdf's gain where fixed, its start where free; 1 for the others
+  int max_iterations = 100;       // Levenberg-Marquardt iterations, >= 0
+  int threads = 0;                // >= 0; 0: every hardware thread
   std::size_t block_size = 4096;  // pixels per residual block, >= 1
   // Ceres' stopping rules: relative cost change, relative step, max gradient.
   double function_tolerance = 1e-8;
@@ -127,12 +127,12 @@ struct FitErrors {
 };
 
 struct FitResult {
-  Material material;  // the start with the fitted values
-  double gain = 1.0;  // the bssrdf's output scale (1 unless fitted or given)
+  Material material;              // the start with the fitted values
+  double gain = 1.0;              // the bssrdf's output scale (1 unless fitted or given)
   std::vector<std::string> free;  // the free names, in the order given
-  ParamList start;   // each free name's starting value (a number or a colour)
-  ParamList values;  // and its fitted value
-  double initial_cost = 0.0;  // 1/2 sum rho(e^2) at the start
+  ParamList start;                // each free name's starting value (a number or a colour)
+  ParamList values;               // and its fitted value
+  double initial_cost = 0.0;      // 1/2 sum rho(e^2) at the start
   double final_cost = 0.0;
   int iterations = 0;        // Levenberg-Marquardt steps tried
   int successful_steps = 0;  // of which accepted

@@ -35,10 +35,8 @@ inline double fresnel_schlick(double cos_i, double eta) noexcept {
 }
 
 // Fresnel transmittance Ft = 1 - Fr (Jensen et al. 2001, eq. 5).
-inline double fresnel_transmittance(double cos_i, double eta,
-                                    FresnelMode mode = FresnelMode::exact) noexcept {
-  return 1.0 - (mode == FresnelMode::exact ? fresnel_dielectric(cos_i, eta)
-                                           : fresnel_schlick(cos_i, eta));
+inline double fresnel_transmittance(double cos_i, double eta, FresnelMode mode = FresnelMode::exact) noexcept {
+  return 1.0 - (mode == FresnelMode::exact ? fresnel_dielectric(cos_i, eta) : fresnel_schlick(cos_i, eta));
 }
 
 // Diffuse Fresnel reflectance Fdr: the polynomial fits quoted by Jensen et al.

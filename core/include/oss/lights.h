@@ -21,10 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/common.hpp>
 #include <limits>
 #include <string>
-
-#include <glm/common.hpp>
 
 #include "oss/common.h"
 
@@ -34,9 +33,7 @@ enum class LightType { point, spot, sun };
 
 // An amount of light (a colour channel, a power, an intensity) that a light
 // may have: finite and >= 0. Written so that NaN fails.
-inline bool usable_amount(double v) noexcept {
-  return v >= 0.0 && v <= std::numeric_limits<double>::max();
-}
+inline bool usable_amount(double v) noexcept { return v >= 0.0 && v <= std::numeric_limits<double>::max(); }
 
 inline bool all_finite(const Vec3& v) noexcept {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -96,11 +93,9 @@ inline bool light_usable(const Light& light) noexcept {
   if (!(usable_amount(light.color.x) && usable_amount(light.color.y) && usable_amount(light.color.z) &&
         usable_amount(light.power) && all_finite(light.position) && all_finite(light.direction)))
     return false;
-  if (light.type != LightType::point && !(glm::dot(light.direction, light.direction) > 1e-300))
-    return false;
+  if (light.type != LightType::point && !(glm::dot(light.direction, light.direction) > 1e-300)) return false;
   if (light.type == LightType::spot)
-    return light.spot_size > 0.0 && light.spot_size <= kPi && light.spot_blend >= 0.0 &&
-           light.spot_blend <= 1.0;
+    return light.spot_size > 0.0 && light.spot_size <= kPi && light.spot_blend >= 0.0 && light.spot_blend <= 1.0;
   return true;
 }
 
@@ -134,7 +129,7 @@ inline double spot_attenuation(const Light& light, const Vec3& L) noexcept {
 // loop takes these, the same values as the plain Light's).
 struct PreparedLight {
   const Light* light = nullptr;
-  bool usable = false;  // light_usable()
+  bool usable = false;        // light_usable()
   Vec3 axis{0.0, 0.0, -1.0};  // spot: spot_axis()
   double c0 = 1.0;            // spot: spot_edge()
   Vec3 sun_L{0.0, 0.0, 1.0};  // sun: the unit direction toward it

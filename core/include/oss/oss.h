@@ -15,11 +15,11 @@ namespace oss {
 // The layer that eq. (5) reduces to a single subsurface colour f_d.
 struct OssLayer {
   Vec3 sigma_a;  // absorption, mm^-1
-  Vec3 sigma_s;   // reduced scattering, mm^-1
-  double g;                   // HG anisotropy (0 with reduced coefficients)
-  double d;                   // layer depth, mm
-  double eta_t;               // index at the top boundary
-  double eta_b;               // index at the bottom boundary
+  Vec3 sigma_s;  // reduced scattering, mm^-1
+  double g;      // HG anisotropy (0 with reduced coefficients)
+  double d;      // layer depth, mm
+  double eta_t;  // index at the top boundary
+  double eta_b;  // index at the bottom boundary
 };
 
 // One channel of eq. (5), reading A (MODELS.md):
@@ -30,8 +30,7 @@ struct OssLayer {
 // past z = 1/s_a, so d is clamped to 1/s_a inside it (there the cubic reaches
 // its maximum 1/(3 s_a)); and 1 - s_a d - s_s P d is clamped at 0 before
 // squaring, so an optically thick layer does not reflect more from its bottom.
-inline double f_d_channel(double sigma_a, double sigma_s, double P, double d,
-                          double Fdr_t, double Fdr_b) noexcept {
+inline double f_d_channel(double sigma_a, double sigma_s, double P, double d, double Fdr_t, double Fdr_b) noexcept {
   // sigma_a * d <= 1 <=> d <= 1/sigma_a, written without dividing by sigma_a = 0.
   const double dc = sigma_a * d > 1.0 ? 1.0 / sigma_a : d;
   const double single = sigma_s * P * (dc - sigma_a * dc * dc + sigma_a * sigma_a * dc * dc * dc / 3.0);
@@ -43,8 +42,7 @@ inline double f_d_channel(double sigma_a, double sigma_s, double P, double d,
 inline Vec3 f_d(const OssLayer& l) noexcept {
   const double P = P_hg(l.g);
   const double Ft = Fdr(l.eta_t), Fb = Fdr(l.eta_b);
-  return {f_d_channel(l.sigma_a.x, l.sigma_s.x, P, l.d, Ft, Fb),
-          f_d_channel(l.sigma_a.y, l.sigma_s.y, P, l.d, Ft, Fb),
+  return {f_d_channel(l.sigma_a.x, l.sigma_s.x, P, l.d, Ft, Fb), f_d_channel(l.sigma_a.y, l.sigma_s.y, P, l.d, Ft, Fb),
           f_d_channel(l.sigma_a.z, l.sigma_s.z, P, l.d, Ft, Fb)};
 }
 
@@ -59,17 +57,16 @@ inline Vec3 f_d_exact(const OssLayer& l) noexcept {
     const double single = sa > 0.0 ? -std::expm1(-2.0 * sa * l.d) / (2.0 * sa) : l.d;
     return (1.0 - Ft) * (ss * P * single + Fb * std::exp(-2.0 * (sa + ss * P) * l.d));
   };
-  return {channel(l.sigma_a.x, l.sigma_s.x), channel(l.sigma_a.y, l.sigma_s.y),
-          channel(l.sigma_a.z, l.sigma_s.z)};
+  return {channel(l.sigma_a.x, l.sigma_s.x), channel(l.sigma_a.y, l.sigma_s.y), channel(l.sigma_a.z, l.sigma_s.z)};
 }
 
 // The coefficients of eq. (6) (the paper's skin values are the table defaults).
 struct OssShading {
-  double rho_d;    // diffuse coefficient
+  double rho_d;   // diffuse coefficient
   double rho_ts;  // translucency coefficient
-  Vec3 f_s;         // specular colour
-  double dL_min;   // smallest light distance, m
-  bool L_all;    // apply L to every term, not only the specular one
+  Vec3 f_s;       // specular colour
+  double dL_min;  // smallest light distance, m
+  bool L_all;     // apply L to every term, not only the specular one
 };
 
 // The translucency term of eq. (6), 20 rho_ts / dL^2.5. dL is the distance to
@@ -105,9 +102,8 @@ inline Vec3 sigma_tr_of(const Vec3& sigma_a, const Vec3& sigma_s) noexcept {
 // The paper puts L on the specular term only (the default); L_all applies it
 // to every term. NoL is clamped at 0 in both places. transmit is the
 // thickness transmittance above (1: the paper's form).
-inline Vec3 oss_radiance(const Vec3& fd, const OssShading& s, double NoL, double dL,
-                         double f_ward_value, const Vec3& light_color, double L,
-                         const Vec3& transmit = Vec3(1.0)) noexcept {
+inline Vec3 oss_radiance(const Vec3& fd, const OssShading& s, double NoL, double dL, double f_ward_value,
+                         const Vec3& light_color, double L, const Vec3& transmit = Vec3(1.0)) noexcept {
   const double cos_l = std::max(NoL, 0.0);
   const double diffuse_scale = s.L_all ? L : 1.0;
   const Vec3 diffuse = fd * (s.rho_d * cos_l + oss_translucency(s.rho_ts, dL, s.dL_min) * transmit);

@@ -48,36 +48,36 @@ Model model_from_name(std::string_view name);
 // in the table (params.cpp) only: build a Material with make_material(), not
 // by hand (a value-initialised Material is all zeros and invalid).
 struct Material {
-  Vec3 sigma_a{0.0};      // mm^-1, absorption
-  Vec3 sigma_s{0.0};      // mm^-1, reduced scattering sigma_s'
-  double eta = 0;         // relative index of refraction (dipole)
-  double eta_t = 0;       // OSS top-boundary index (follows eta)
-  double eta_b = 0;       // OSS bottom-boundary index (follows eta)
-  double g = 0;           // Henyey-Greenstein anisotropy
-  double d = 0;           // mm, OSS layer depth
-  double alpha_x = 0;     // Ward roughness along T
-  double alpha_y = 0;     // Ward roughness along B
-  double rho_s = 0;       // Ward specular coefficient
+  Vec3 sigma_a{0.0};   // mm^-1, absorption
+  Vec3 sigma_s{0.0};   // mm^-1, reduced scattering sigma_s'
+  double eta = 0;      // relative index of refraction (dipole)
+  double eta_t = 0;    // OSS top-boundary index (follows eta)
+  double eta_b = 0;    // OSS bottom-boundary index (follows eta)
+  double g = 0;        // Henyey-Greenstein anisotropy
+  double d = 0;        // mm, OSS layer depth
+  double alpha_x = 0;  // Ward roughness along T
+  double alpha_y = 0;  // Ward roughness along B
+  double rho_s = 0;    // Ward specular coefficient
   WardVariant ward_variant = WardVariant::original;
-  double rho_d = 0;       // OSS diffuse coefficient
-  double rho_ts = 0;      // OSS translucency coefficient
-  Vec3 f_s{0.0};          // OSS specular colour
-  double dL_min = 0;      // m, OSS light-distance clamp
-  bool L_all = false;     // OSS: light intensity on every term
-  Vec3 texture_color{0.0};  // BRDF model: texture colour times albedo
-  double k = 0;           // mm per scene unit, scaled-dipole distance scale
+  double rho_d = 0;                          // OSS diffuse coefficient
+  double rho_ts = 0;                         // OSS translucency coefficient
+  Vec3 f_s{0.0};                             // OSS specular colour
+  double dL_min = 0;                         // m, OSS light-distance clamp
+  bool L_all = false;                        // OSS: light intensity on every term
+  Vec3 texture_color{0.0};                   // BRDF model: texture colour times albedo
+  double k = 0;                              // mm per scene unit, scaled-dipole distance scale
   FresnelMode fresnel = FresnelMode::exact;  // dipole Ft: exact or Schlick
-  double mm_per_unit = 0; // mm per scene unit: thickness to mm, OSS dL to m
+  double mm_per_unit = 0;                    // mm per scene unit: thickness to mm, OSS dL to m
 };
 
 enum class ParamType { Float, Color, Enum, Bool };
 
 // A pointer to the Material field a table row describes.
-using ParamField = std::variant<double Material::*, Vec3 Material::*, bool Material::*,
-                                WardVariant Material::*, FresnelMode Material::*>;
+using ParamField = std::variant<double Material::*, Vec3 Material::*, bool Material::*, WardVariant Material::*,
+                                FresnelMode Material::*>;
 
 struct ParamInfo {
-  std::string_view name;   // the identifier: C++, GLSL, Python, socket keys, files
+  std::string_view name;  // the identifier: C++, GLSL, Python, socket keys, files
   // What an artist reads (UTF-8): the node's socket, the panel's field, the
   // README; the symbol of the paper after the words ("Absorption σa").
   std::string_view label;
@@ -86,10 +86,10 @@ struct ParamInfo {
   // "Advanced" (param_groups(), in that order).
   std::string_view group;
   ParamType type;
-  std::string_view unit;   // "" for dimensionless
-  Vec3 default_value;      // a Float, Bool or Enum index uses .x
-  double min;              // inclusive unless min_exclusive
-  double max;              // inclusive
+  std::string_view unit;  // "" for dimensionless
+  Vec3 default_value;     // a Float, Bool or Enum index uses .x
+  double min;             // inclusive unless min_exclusive
+  double max;             // inclusive
   bool min_exclusive;
   std::string_view choices;  // Enum only: "a|b|c", in index order
   unsigned models;           // ModelMask

@@ -35,7 +35,7 @@ inline constexpr std::string_view kPresetFileFormat = "oss-preset";
 inline constexpr int kPresetFileVersion = 1;
 
 struct PresetFile {
-  std::string name;         // what the preset is called (any text)
+  std::string name;  // what the preset is called (any text)
   Model model = Model::oss;
   std::string mode = "scene";  // "scene" or "exact" (README "The two modes")
   std::string base_preset;     // a built-in preset, or "" for none

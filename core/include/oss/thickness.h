@@ -48,9 +48,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <glm/vec3.hpp>
+#include <vector>
 
 namespace oss {
 
@@ -76,8 +75,7 @@ void validate(const ThicknessOptions& options);
 // Embree fails.
 std::vector<double> bake_thickness(const std::vector<glm::dvec3>& vertices,
                                    const std::vector<std::array<std::uint32_t, 3>>& triangles,
-                                   const std::vector<glm::dvec3>& origins,
-                                   const std::vector<glm::dvec3>& normals,
+                                   const std::vector<glm::dvec3>& origins, const std::vector<glm::dvec3>& normals,
                                    const ThicknessOptions& options = {});
 
 }  // namespace oss

@@ -65,8 +65,8 @@ inline constexpr double kWardMinAlpha = 1e-3;
 //   -tan^2(theta_h)(cos^2 phi_h / ax^2 + sin^2 phi_h / ay^2)
 //     = -((h.T/ax)^2 + (h.B/ay)^2) / (h.N)^2,
 // which holds for the unnormalised h = L + V as well.
-inline double f_ward(const WardParams& p, const Vec3& N, const TangentFrame& tb,
-                     const Vec3& L, const Vec3& V) noexcept {
+inline double f_ward(const WardParams& p, const Vec3& N, const TangentFrame& tb, const Vec3& L,
+                     const Vec3& V) noexcept {
   const double NoL = glm::dot(N, L);
   const double NoV = glm::dot(N, V);
   if (NoL <= kWardMinCos || NoV <= kWardMinCos) return 0.0;

@@ -39,12 +39,12 @@ Precision precision_from_name(std::string_view name);
 // per-material constant derived by the core. Its GLSL name is "oss_" + name
 // (with the material's identifier inserted when one is given).
 struct ShaderInput {
-  std::string name;   // "f_d", "alpha_x", ...
-  int components;     // 1 (float) or 3 (vec3)
-  Vec3 value;         // .x for a float
+  std::string name;  // "f_d", "alpha_x", ...
+  int components;    // 1 (float) or 3 (vec3)
+  Vec3 value;        // .x for a float
   std::string unit;
   std::string doc;
-  bool derived;       // computed by the core, not a table parameter
+  bool derived;  // computed by the core, not a table parameter
 };
 
 // The inputs of a model's shader, in a fixed order, with the material's
@@ -80,34 +80,34 @@ struct OcioOptions {
 
 // A lookup texture that the OCIO transform samples; the engine uploads it.
 struct OcioTexture {
-  std::string sampler;          // the GLSL sampler name
+  std::string sampler;                        // the GLSL sampler name
   unsigned width = 0, height = 0, depth = 0;  // depth > 0 for a 3D texture
-  int channels = 0;             // 1 (red) or 3 (RGB)
-  bool linear = true;           // interpolation: linear or nearest
-  std::vector<float> values;    // width * height * depth * channels floats
+  int channels = 0;                           // 1 (red) or 3 (RGB)
+  bool linear = true;                         // interpolation: linear or nearest
+  std::vector<float> values;                  // width * height * depth * channels floats
 };
 
 struct Options {
   Model model = Model::oss;
   Target target = Target::gles300;
-  Material material;           // build with oss::make_material()
-  bool uniforms = false;       // material inputs as uniforms (default: baked constants)
-  bool isotropic = false;      // with uniforms: one roughness uniform (needs alpha_x == alpha_y);
-                               // baked materials with equal roughnesses are isotropic anyway
+  Material material;                   // build with oss::make_material()
+  bool uniforms = false;               // material inputs as uniforms (default: baked constants)
+  bool isotropic = false;              // with uniforms: one roughness uniform (needs alpha_x == alpha_y);
+                                       // baked materials with equal roughnesses are isotropic anyway
   LightType light = LightType::point;  // the exact mode's key light
-  int lights = 0;              // 0: the exact mode (one key light); 1..kMaxLights: the
-                               // scene-lit mode with OSS_MAX_LIGHTS = lights
-  bool thickness = true;       // read a_thickness where the model uses it (reads_thickness);
-                               // false: thickness 0, the paper's form, and no attribute
+  int lights = 0;                      // 0: the exact mode (one key light); 1..kMaxLights: the
+                                       // scene-lit mode with OSS_MAX_LIGHTS = lights
+  bool thickness = true;               // read a_thickness where the model uses it (reads_thickness);
+                                       // false: thickness 0, the paper's form, and no attribute
   Precision precision = Precision::highp;
-  bool snippet = false;        // node functions only, no main()
-  std::string name;            // material name (sanitised into identifiers); may be empty
+  bool snippet = false;  // node functions only, no main()
+  std::string name;      // material name (sanitised into identifiers); may be empty
   std::optional<OcioOptions> ocio;
 };
 
 struct Shader {
-  std::string vertex;    // empty for a snippet
-  std::string fragment;  // the fragment shader, or the snippet
+  std::string vertex;                 // empty for a snippet
+  std::string fragment;               // the fragment shader, or the snippet
   std::vector<OcioTexture> textures;  // OCIO lookup textures (may be empty)
   std::string node_function;          // e.g. "node_oss_oss", "node_oss_oss_skin", "node_oss_oss_lit"
   bool reads_thickness = false;       // the vertex shader reads a_thickness (location 4)
@@ -131,8 +131,8 @@ enum class OnClash {
 };
 
 struct LibraryMaterial {
-  std::string name;           // as given
-  std::string identifier;     // <id> in the GLSL names
+  std::string name;        // as given
+  std::string identifier;  // <id> in the GLSL names
   Model model;
   std::string node_function;  // the one main() calls: node_oss_<model>[_lit|_thickness]_<id>
   int index;                  // main()'s oss_material value for this material

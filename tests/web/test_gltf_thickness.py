@@ -1,0 +1,238 @@
+"""Thickness in the browser (issue 23, part 2), the route of docs/threejs.md end
+to end: Blender bakes and exports, three.js's GLTFLoader loads, the generated
+material reads the bake.
+
+1. In Blender 3.4 (tests/web/export_thickness.py): a sphere of radius
+   R = 2 cm and a slab 2 mm thick, baked and exported in one call by the
+   add-on (oss_material.gltf.export_gltf, Blender's own glTF exporter).
+2. The .glb (its JSON and BIN chunks, parsed here): every primitive has a
+   float SCALAR `_THICKNESS`; the sphere's values against the cone's mean
+   chord 2R (1 + cos 15 deg) / 2 (each within 5% of 2R, their mean within
+   0.5%), the slab's big faces' interior vertices against h x the cone's mean
+   of 1 / cos (each within 0.5%), as tests/blender/test_thickness.py checks
+   the bake itself.
+3. In headless Chromium (web/page/gltf_thickness.js): the .glb loaded with
+   GLTFLoader (which names the attribute `_thickness`), the scene-lit OSS
+   module of `oss-glsl --target threejs` assigned to its meshes, a point light
+   behind them. The render equals the core (`oss` module) at the position,
+   normal and thickness the material's own vertex shader interpolates (a
+   G-buffer pass), within 1e-4 relative (+1e-7 absolute) on 99.9% of the
+   covered pixels and 1e-3 on all (points within a cosine of 0.02 of the
+   light's or the view's horizon: finite only), as web.threejs_parity checks;
+   the same meshes without the attribute equal the core at thickness 0, and
+   the bake darkens them: the 2 mm slab glows red through, the 4 cm sphere
+   goes dark.
+
+Exit status 77 (CTest's skip) without Blender, Chromium or web/node_modules,
+the reason printed.
+"""
+
+import argparse
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import oss
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, HERE)
+import test_threejs as tj  # noqa: E402  (its core lights, comparison and tolerances)
+
+SKIP = 77
+PRESET = "skin1"
+RASTER = 128
+FOV = 40.0
+OFFSET = [0.0, 0.0, -0.2]  # the glTF scene in the camera's view space (m)
+LIGHTS = [{"type": "point", "color": [1.0, 1.0, 1.0], "intensity": 0.05, "position": [0.0, 0.01, -0.35]}]
+E_COS_15 = (1.0 + math.cos(math.radians(15.0))) / 2.0
+E_INV_COS_15 = -math.log(math.cos(math.radians(15.0))) / (1.0 - math.cos(math.radians(15.0)))
+SPHERE_R, SPHERE_X = 0.02, -0.035  # as export_thickness.py builds them (Blender's x is glTF's x)
+SLAB_HALF, SLAB_H, SLAB_X = 0.03, 0.002, 0.035
+
+COMPONENTS = {"SCALAR": 1, "VEC3": 3}
+
+
+def skip(reason):
+    print(f"SKIP: {reason}")
+    sys.exit(SKIP)
+
+
+def read_glb(path):
+    """{node name: {glTF attribute: (n, k) float array}} in the scene's space
+    (the nodes' translation and scale applied to POSITION)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    magic, version, length = struct.unpack_from("<4sII", data, 0)
+    assert magic == b"glTF" and version == 2 and length == len(data), (magic, version, length)
+    size, kind = struct.unpack_from("<I4s", data, 12)
+    assert kind == b"JSON"
+    doc = json.loads(data[20:20 + size])
+    bin_at = 20 + size
+    bin_size, kind = struct.unpack_from("<I4s", data, bin_at)
+    assert kind == b"BIN\x00"
+    blob = data[bin_at + 8:bin_at + 8 + bin_size]
+
+    def accessor(i):
+        acc = doc["accessors"][i]
+        view = doc["bufferViews"][acc["bufferView"]]
+        k = COMPONENTS[acc["type"]]
+        assert acc["componentType"] == 5126 and view.get("byteStride", 4 * k) == 4 * k, acc
+        at = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+        return np.frombuffer(blob, np.float32, acc["count"] * k, at).reshape(-1, k).astype(np.float64), acc
+
+    out = {}
+    for node in doc["nodes"]:
+        if "mesh" not in node:
+            continue
+        assert "rotation" not in node and "matrix" not in node, node
+        attrs = {}
+        for prim in doc["meshes"][node["mesh"]]["primitives"]:
+            for name, i in prim["attributes"].items():
+                values, acc = accessor(i)
+                if name == "_THICKNESS":
+                    assert acc["type"] == "SCALAR", acc
+                attrs.setdefault(name, []).append(values)
+        attrs = {k: np.concatenate(v) for k, v in attrs.items()}
+        attrs["POSITION"] = attrs["POSITION"] * node.get("scale", [1, 1, 1]) + node.get("translation", [0, 0, 0])
+        out[node["name"]] = attrs
+    return out
+
+
+def check_glb(path, failures):
+    nodes = read_glb(path)
+    for name in ("Sphere", "Slab"):
+        if "_THICKNESS" not in nodes.get(name, {}):
+            failures.append(f"{name}: no _THICKNESS in {path} ({sorted(nodes.get(name, {}))})")
+            return
+    # glTF is Y up: Blender's (x, y, z) is glTF's (x, z, -y).
+    s = nodes["Sphere"]
+    r = np.linalg.norm(s["POSITION"] - [SPHERE_X, 0.0, 0.0], axis=1)
+    t = s["_THICKNESS"][:, 0]
+    assert np.all(np.abs(r - SPHERE_R) < 1e-6), "the sphere is not where export_thickness.py puts it"
+    worst, mean = np.abs(t / (2 * SPHERE_R) - 1).max(), t.mean() / (2 * SPHERE_R * E_COS_15)
+    print(f"glb sphere: {len(t)} vertices, _THICKNESS mean {t.mean() * 1000:.4f} mm (cone mean "
+          f"{2 * SPHERE_R * E_COS_15 * 1000:.4f}, ratio {mean:.5f}), largest |t / 2R - 1| {worst:.4f}")
+    if not (worst < 0.05 and abs(mean - 1) < 0.005):
+        failures.append(f"sphere thickness: largest |t / 2R - 1| {worst:.4f} (limit 0.05), mean / cone mean "
+                        f"{mean:.5f} (limit 0.5%)")
+    b = nodes["Slab"]
+    p, t = b["POSITION"], b["_THICKNESS"][:, 0]
+    face = (np.abs(np.abs(p[:, 2]) - SLAB_H / 2) < 1e-7) & (np.abs(p[:, 0] - SLAB_X) < 0.999 * SLAB_HALF) & \
+        (np.abs(p[:, 1]) < 0.999 * SLAB_HALF)
+    ratio = t[face] / (SLAB_H * E_INV_COS_15)
+    print(f"glb slab: {face.sum()} interior vertices of its big faces, t / (h x cone mean of 1/cos) "
+          f"{ratio.min():.5f} .. {ratio.max():.5f}")
+    if face.sum() != 98 or not np.all(np.abs(ratio - 1) < 0.005):
+        failures.append(f"slab thickness: {face.sum()} interior vertices (98 expected), t / (h E) "
+                        f"{ratio.min():.5f} .. {ratio.max():.5f} (limit 0.5%)")
+
+
+def read(work, name):
+    return tj.read(work, name, RASTER, RASTER)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--oss-glsl", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--screenshot")
+    ap.add_argument("--chromium", default="/usr/bin/chromium")
+    ap.add_argument("--blender", default=shutil.which("blender") or "blender")
+    args = ap.parse_args()
+    web = os.path.join(ROOT, "web")
+    if not shutil.which(args.blender):
+        skip(f"no Blender ({args.blender})")
+    if not os.path.exists(args.chromium):
+        skip(f"no Chromium at {args.chromium} (make deps installs Debian's chromium)")
+    node = shutil.which("node")
+    if not node:
+        skip("no node on PATH (Node.js runs web/run_page.mjs)")
+    for pkg in ("three", "puppeteer-core"):
+        if not os.path.isdir(os.path.join(web, "node_modules", pkg)):
+            skip(f"web/node_modules/{pkg} is missing: make deps runs 'npm ci' in web/")
+
+    work = os.path.abspath(args.work)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    t0 = time.time()
+    glb = os.path.join(work, "thickness.glb")
+    subprocess.run([args.blender, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
+                    "--python", os.path.join(HERE, "export_thickness.py"), "--", glb],
+                   check=True, stdout=subprocess.DEVNULL)
+    t_blender = time.time() - t0
+    failures = []
+    check_glb(glb, failures)
+
+    subprocess.run([args.oss_glsl, "--target", "threejs", "--model", "oss", "--preset", PRESET, "--lights", "2",
+                    "-o", os.path.join(work, "skin.js")], check=True)
+    with open(os.path.join(work, "config.json"), "w") as f:
+        json.dump({"module": "skin.js", "gltf": "thickness.glb", "raster": RASTER, "fov": FOV, "offset": OFFSET,
+                   "lights": LIGHTS}, f, indent=1)
+    cmd = [node, os.path.join(web, "run_page.mjs"), "--work", work, "--chromium", args.chromium,
+           "--page", "page/gltf_thickness.html", "--width", str(RASTER), "--height", str(RASTER)]
+    if args.screenshot:
+        cmd += ["--screenshot", os.path.abspath(args.screenshot)]
+    r = subprocess.run(cmd)
+    if r.returncode == SKIP:
+        skip("Chromium could not start (reason above)")
+    if r.returncode != 0:
+        raise SystemExit(f"FAIL: web/run_page.mjs exited with {r.returncode}")
+    with open(os.path.join(work, "out", "report.json")) as f:
+        report = json.load(f)
+    print(f"browser {report['browser']}, three r{report['three']}, {report['unmasked_renderer']}; meshes "
+          + ", ".join(f"{m['name']} ({m['vertices']} vertices: {', '.join(m['attributes'])})"
+                      for m in report["meshes"]))
+    if sorted(m["name"] for m in report["meshes"]) != ["Slab", "Sphere"] or \
+            not all("_thickness" in m["attributes"] for m in report["meshes"]):
+        failures.append("GLTFLoader's meshes lack the attribute _thickness")
+
+    gp, gn = read(work, "gbuf_position"), read(work, "gbuf_normal")
+    cov = gn[:, 3] > 0.5
+    P, N, t = gp[cov, :3], tj.unit(gn[cov, :3]), gp[cov, 3]
+    model = oss.make_model("oss", oss.Material(PRESET))
+    lights, vis, _edge = tj.core_lights(LIGHTS, P)
+    grazing = np.abs(np.sum(N * tj.unit(-P), axis=1)) < tj.MIN_COS
+    for d in tj.light_dirs(LIGHTS, P):
+        grazing |= np.abs(np.sum(N * d, axis=1)) < tj.MIN_COS
+    # The slab: the pixels whose interpolated position is on its big faces.
+    slab = np.abs(P[:, 0] - SLAB_X) < SLAB_HALF
+    means = {}
+    for name, thickness in (("lit", t), ("flat", np.zeros_like(t))):
+        img = read(work, name)
+        ref = np.asarray(model.radiance_lit(P, N, np.zeros_like(P), -P, lights, visibility=vis, thickness=thickness))
+        rel, _bad, checked = tj.compare(name, img[cov, :3], ref, grazing, rel=tj.RASTER_REL)
+        q = np.quantile(rel, 0.999)
+        print(f"{name}: {cov.sum()} pixels ({checked} checked), thickness {thickness.min() * 1000:.3f} .. "
+              f"{thickness.max() * 1000:.3f} mm; against the core: 99.9% quantile {q:.1e}, largest {rel.max():.1e}")
+        if cov.sum() < 2000 or not (q <= tj.RASTER_REL and rel.max() <= tj.RASTER_MAX_REL):
+            failures.append(f"{name}: {cov.sum()} pixels, 99.9% quantile {q:.2e} (limit {tj.RASTER_REL:g}), "
+                            f"largest {rel.max():.2e} (limit {tj.RASTER_MAX_REL:g})")
+        if np.abs(img[~cov, :3]).max() != 0.0:
+            failures.append(f"{name}: light outside the meshes")
+        means[name] = {part: img[cov][m, :3].mean(axis=0) for part, m in (("slab", slab), ("sphere", ~slab))}
+    for part in ("slab", "sphere"):
+        lit, flat = means["lit"][part], means["flat"][part]
+        print(f"{part}: mean radiance with _THICKNESS {np.array2string(lit, precision=3)}, without "
+              f"{np.array2string(flat, precision=3)} (red {lit[0] / flat[0]:.3f}x, blue {lit[2] / flat[2]:.2e}x)")
+    slab_lit, sphere_lit = means["lit"]["slab"], means["lit"]["sphere"]
+    # The bake attenuates: the slab (2 mm) keeps a red glow, the sphere (4 cm) goes dark.
+    if not (slab_lit[0] > 2 * slab_lit[1] > 4 * slab_lit[2] and slab_lit[0] > 10 * sphere_lit[0]
+            and np.all(means["flat"]["sphere"] > 10 * sphere_lit)):
+        failures.append(f"the back-lit render does not show the attenuation: slab {slab_lit}, sphere {sphere_lit}")
+    print(f"total {time.time() - t0:.1f} s (Blender {t_blender:.1f} s)")
+    if failures:
+        print("FAIL:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()
