@@ -117,6 +117,12 @@ varying vec3 vOssTangent;  // view space
 attribute float a_thickness;
 attribute float _thickness;
 varying float vOssThickness;
+#ifdef OSS_THICKNESS_MAP
+// createMaterial({ thicknessMap }) or ({ thicknessFrom }): the thickness from the
+// map's G channel over uv (KHR_materials_volume's thickness texture, in the mesh's
+// space), times the model matrix's scale, here in vOssThickness.
+varying vec2 vOssUv;
+#endif
 #endif
 void main() {
   #include <morphinstance_vertex>
@@ -136,7 +142,12 @@ void main() {
   vViewPosition = - mvPosition.xyz;
   vOssTangent = ( modelViewMatrix * vec4( tangent.xyz, 0.0 ) ).xyz;
 #ifdef OSS_THICKNESS
+#ifdef OSS_THICKNESS_MAP
+  vOssUv = uv;
+  vOssThickness = pow( abs( determinant( mat3( modelMatrix ) ) ), 1.0 / 3.0 );
+#else
   vOssThickness = a_thickness + _thickness;
+#endif
 #endif
   #include <worldpos_vertex>
   #include <shadowmap_vertex>
@@ -154,6 +165,11 @@ varying vec3 vViewPosition;
 varying vec3 vOssTangent;
 #ifdef OSS_THICKNESS
 varying float vOssThickness;
+#ifdef OSS_THICKNESS_MAP
+varying vec2 vOssUv;
+uniform sampler2D oss_thickness_map;  // G: thickness / oss_thickness_factor, the mesh's space
+uniform float oss_thickness_factor;
+#endif
 #endif
 #ifdef OSS_THREE_INPUTS
 // The parity test (tests/web): the shading point from float textures at
@@ -181,7 +197,9 @@ const char* kFragmentBegin = R"(void main() {
 #else
   #include <normal_fragment_begin>
   vec3 oss_tangent = vOssTangent;
-#ifdef OSS_THICKNESS
+#if defined( OSS_THICKNESS ) && defined( OSS_THICKNESS_MAP )
+  float oss_thickness = texture( oss_thickness_map, vOssUv ).g * oss_thickness_factor * vOssThickness;
+#elif defined( OSS_THICKNESS )
   float oss_thickness = vOssThickness;
 #else
   float oss_thickness = 0.0;
@@ -394,12 +412,31 @@ std::string threejs_module(const Options& options) {
     if (directional)
       m << "//   light_distance: the key light's distance for the model's 1/dL terms (default 1, scene units)\n";
   }
+  if (thickness)
+    m << "//   thicknessMap, thicknessFactor: the thickness from a texture over the mesh's uv instead of the\n"
+         "//     attribute: its G channel x thicknessFactor (default 1) x the mesh's scale, scene units\n"
+         "//     (KHR_materials_volume's thickness texture; data, not colour: NoColorSpace)\n"
+         "//   thicknessFrom: a material GLTFLoader made from KHR_materials_volume: its thicknessMap and\n"
+         "//     thickness (createMaterial({ thicknessFrom: mesh.material }))\n";
   m << "//   anything else: ShaderMaterial parameters (side, clipping, ...).\n";
   m << "// material.oss holds model, mode, parameters and inputs";
   if (options.uniforms) m << "; material.oss.set(name, value) sets a table parameter that is a uniform";
   m << ".\n";
   m << "export function createMaterial(options = {}) {\n";
-  m << "  const { light_L = 1.0, light_distance = 1.0, ...rest } = options;\n";
+  m << "  const { light_L = 1.0, light_distance = 1.0, thicknessFrom = null, ...given } = options;\n";
+  m << "  const { thicknessMap = thicknessFrom ? thicknessFrom.thicknessMap : null,\n"
+       "    thicknessFactor = thicknessFrom ? thicknessFrom.thickness : 1.0, ...rest } = given;\n";
+  m << "  if (thicknessFrom && !thicknessFrom.thicknessMap)\n"
+       "    throw new Error(`OSS material: thicknessFrom: material '${thicknessFrom.name}' has no thicknessMap "
+       "(a glTF exported with texture=True has one)`);\n";
+  if (thickness)
+    m << "  if (thicknessMap && (thicknessMap.channel || 0) !== 0)\n"
+         "    throw new Error(`OSS material: thicknessMap: uv channel ${thicknessMap.channel}: only the first (uv) is "
+         "read`);\n";
+  else
+    m << "  if (thicknessMap) throw new Error('OSS material: thicknessMap: this export reads no thickness (model "
+      << model_name(options.model) << ", " << (scene ? "scene-lit" : "exact mode")
+      << (options.thickness ? "" : ", --no-thickness") << ")');\n";
   m << "  const own = {\n";
   if (!scene) {
     m << "    oss_light_L: { value: light_L },\n";
@@ -422,6 +459,12 @@ std::string threejs_module(const Options& options) {
   if (options.precision == Precision::mediump) m << "    precision: 'mediump',\n";
   m << "    ...rest,\n"
        "  });\n";
+  if (thickness)
+    m << "  if (thicknessMap) {\n"
+         "    material.defines = { ...material.defines, OSS_THICKNESS_MAP: '' };\n"
+         "    material.uniforms.oss_thickness_map = { value: thicknessMap };\n"
+         "    material.uniforms.oss_thickness_factor = { value: thicknessFactor };\n"
+         "  }\n";
   // Absent attributes read these, not a value another program left behind.
   m << "  material.defaultAttributeValues = { ...material.defaultAttributeValues, tangent: [0, 0, 0, 1]"
     << (thickness ? ", a_thickness: [0], _thickness: [0]" : "") << " };\n";

@@ -8,6 +8,12 @@
 // - "gbuf_position" (view-space position, the interpolated thickness in w)
 //   and "gbuf_normal": what the material's own vertex shader interpolates,
 //   for the core's reference;
+// - with config.gltf_texture (the same meshes exported with texture=True: a
+//   KHR_materials_volume thickness texture each): "map", the material made
+//   with createMaterial({ thicknessFrom: mesh.material }) (GLTFLoader's
+//   MeshPhysicalMaterial: thicknessMap, thickness) on those meshes, their
+//   _thickness attribute deleted, and "gbuf_map" (the thickness that map gives
+//   each pixel in w);
 // then draws the lit meshes into the canvas (the test's screenshot).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
@@ -23,9 +29,16 @@ const GBUF_FRAGMENT = `
 varying vec3 vViewPosition;
 varying vec3 vNormal;
 varying float vOssThickness;
+#ifdef OSS_THICKNESS_MAP
+varying vec2 vOssUv;
+uniform sampler2D oss_thickness_map;
+uniform float oss_thickness_factor;
+#endif
 void main() {
 #ifdef OSS_GBUF_NORMAL
   gl_FragColor = vec4( normalize( vNormal ), 1.0 );
+#elif defined( OSS_THICKNESS_MAP )
+  gl_FragColor = vec4( - vViewPosition, texture( oss_thickness_map, vOssUv ).g * oss_thickness_factor * vOssThickness );
 #else
   gl_FragColor = vec4( - vViewPosition, vOssThickness );
 #endif
@@ -86,6 +99,35 @@ window.ossRun = async () => {
   }
   outputs.flat = read();
   meshes.forEach((m, i) => { if (saved[i]) m.geometry.setAttribute('_thickness', saved[i]); });
+  if (config.gltf_texture) {
+    // The texture route: the glTF's KHR_materials_volume thickness texture, no attribute.
+    const tex = await new GLTFLoader().loadAsync(`/work/${config.gltf_texture}`);
+    const texMeshes = [];
+    tex.scene.traverse((o) => { if (o.isMesh) texMeshes.push(o); });
+    report.texture_meshes = texMeshes.map((m) => ({ name: m.name, material: m.material.type,
+      thickness: m.material.thickness, map: !!m.material.thicknessMap,
+      colorSpace: m.material.thicknessMap && m.material.thicknessMap.colorSpace,
+      flipY: m.material.thicknessMap && m.material.thicknessMap.flipY }));
+    const gbuf = [];
+    for (const m of texMeshes) {
+      const from = m.material;
+      m.material = createMaterial({ thicknessFrom: from });
+      m.geometry.deleteAttribute('_thickness');
+      gbuf.push(new THREE.ShaderMaterial({ vertexShader, fragmentShader: GBUF_FRAGMENT,
+        defines: { OSS_THICKNESS_MAP: '' },
+        uniforms: { oss_thickness_map: { value: from.thicknessMap }, oss_thickness_factor: { value: from.thickness } } }));
+    }
+    scene.remove(gltf.scene);
+    tex.scene.position.set(...config.offset);
+    scene.add(tex.scene);
+    outputs.map = read();
+    const own = texMeshes.map((m) => m.material);
+    texMeshes.forEach((m, i) => { m.material = gbuf[i]; });
+    outputs.gbuf_map = read();
+    texMeshes.forEach((m, i) => { m.material = own[i]; });
+    scene.remove(tex.scene);
+    scene.add(gltf.scene);
+  }
   report.three = THREE.REVISION;
   report.unmasked_renderer = (() => {
     const gl = renderer.getContext();
