@@ -31,6 +31,7 @@ add_subdirectory(glsl)
 if(OSS_BUILD_PYTHON)
   add_subdirectory(plugin)
   add_subdirectory(python-addon)
+  add_subdirectory(compare)
 endif()
 
 if(OSS_BUILD_TESTS)

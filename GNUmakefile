@@ -29,7 +29,7 @@ PYTHON := /usr/bin/python3
 DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
                 python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
                 glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri python3-venv \
-                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev \
+                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev clang-format \
                 chromium
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -124,7 +124,7 @@ demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
 	@for s in $(DEMO_SCENES); do \
 	  $(BUILD_DIR)/bin/oss-compare --scene $$s $(DEMO_MODELS) $(DEMO_SMALL) --out out/demo-$$s $(DEMO_ARGS) || exit $$?; \
-	  PYTHONPATH=python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-$$s \
+	  PYTHONPATH=compare:python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-$$s \
 	    --frames 21,61 --png docs/fit_$$s.png || exit $$?; \
 	  cp out/demo-$$s/fidelity_cost_eevee.png docs/fidelity_$$s.png || exit $$?; \
 	done
@@ -144,7 +144,7 @@ demo-full: build
 	$(BUILD_DIR)/bin/oss-compare --scene character --camera closeup --fit --fit-frames 1,61 \
 	  --models brdf,bssrdf,oss,oss-exact,principled-sss,groundtruth --engines eevee \
 	  --frames 1-120:30 $(DEMO_REFERENCE) --out out/demo-closeup $(DEMO_ARGS)
-	PYTHONPATH=python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-closeup \
+	PYTHONPATH=compare:python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-closeup \
 	  --frames 31,91 --png docs/fit_closeup.png
 	$(BUILD_DIR)/bin/oss-compare --scene character \
 	  --models brdf,bssrdf,oss,oss-exact,principled,principled-sss,groundtruth --engines eevee,cycles \
@@ -178,7 +178,7 @@ bench: build
 # The README's picture: the character close up, scene-lit OSS, oss-exact,
 # Principled with subsurface and the ground truth side by side (a few minutes).
 docs-images: build
-	PYTHONPATH=python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
+	PYTHONPATH=compare:python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --oss-compare $(BUILD_DIR)/bin/oss-compare \
 	  --out out/docs --png docs/scene_lit_character.png
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) tests/web/test_threejs.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl \
 	  --work $(BUILD_DIR)/docs-threejs --screenshot docs/threejs.png

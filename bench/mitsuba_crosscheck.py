@@ -26,7 +26,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "build", "plugin")]
+sys.path[:0] = [os.path.join(ROOT, d) for d in ("compare", "python-addon", os.path.join("build", "plugin"))]
 
 from oss_compare import cli, crosscheck  # noqa: E402
 from oss_compare import job as jobs  # noqa: E402

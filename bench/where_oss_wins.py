@@ -46,7 +46,7 @@ def region_light(folder, report, engine, frames, models):
     `frames` (the captures' regions: the ears, the nose...), the ground truth
     among the models: how much light each model puts where the thin parts
     are."""
-    sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "build", "plugin")]
+    sys.path[:0] = [os.path.join(ROOT, d) for d in ("compare", "python-addon", os.path.join("build", "plugin"))]
     import numpy as np
     from oss_compare import images, job as jobs, metrics
     job = jobs.Job(out=folder)

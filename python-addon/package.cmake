@@ -26,7 +26,7 @@ set(ADDON_DIR ${CMAKE_CURRENT_LIST_DIR})
 string(REPLACE ":" ";" MODULES "${MODULES}")
 
 # The add-on's files, and the check that none imports the add-on absolutely
-# or uses the batch tool (python-addon/oss_compare, not part of the add-on).
+# or uses the batch tool (compare/oss_compare, not part of the add-on).
 file(GLOB_RECURSE sources RELATIVE ${ADDON_DIR}/oss_material ${ADDON_DIR}/oss_material/*.py)
 list(FILTER sources EXCLUDE REGEX "(^|/)__pycache__/")
 if(NOT sources)

@@ -56,8 +56,9 @@ def sandbox():
         for rel in list(SUITES) + SUPPORT:
             os.makedirs(os.path.join(base, "tests", os.path.dirname(rel)), exist_ok=True)
             shutil.copy(os.path.join(HERE, rel), os.path.join(base, "tests", rel))
-        shutil.copytree(os.path.join(ROOT, "python-addon"), os.path.join(base, "python-addon"),
-                        ignore=shutil.ignore_patterns("__pycache__"))
+        for tree in ("python-addon", "compare"):
+            shutil.copytree(os.path.join(ROOT, tree), os.path.join(base, tree),
+                            ignore=shutil.ignore_patterns("__pycache__"))
         module = os.path.join(base, "module")
         os.mkdir(module)
         for so in glob.glob(os.path.join(_module_dir(), "oss.*.so")):

@@ -91,7 +91,7 @@ if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.dask
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dask.py)
   set_tests_properties(batch.dask PROPERTIES
-                       ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
+                       ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=${PROJECT_SOURCE_DIR}/compare:${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
                        TIMEOUT 900 RUN_SERIAL TRUE LABELS integration)
   # The Cycles reference against Mitsuba 3 (volpath), installed into .venv by make deps.
   add_test(NAME batch.mitsuba

@@ -17,14 +17,16 @@ import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ADDON = os.path.join(os.path.dirname(os.path.dirname(HERE)), "python-addon")
-if ADDON not in sys.path:
-    sys.path.insert(0, ADDON)
+COMPARE = os.path.join(os.path.dirname(os.path.dirname(HERE)), "compare")  # oss_compare
+for _path in (ADDON, COMPARE):
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
 NOBODY = 65534
 MEMORY_LIMIT = 4 << 30  # the address space of each command: a reader that does not stop fails, not the machine
 
 
 def env(**extra):
-    path = os.pathsep.join(p for p in (ADDON, os.environ.get("PYTHONPATH")) if p)
+    path = os.pathsep.join(p for p in (COMPARE, ADDON, os.environ.get("PYTHONPATH")) if p)
     return dict(os.environ, PYTHONPATH=path, **extra)
 
 

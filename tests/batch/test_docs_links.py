@@ -1,6 +1,6 @@
 """README.md and docs/*.md point at things that exist: every relative link
 (and its #anchor, on a Markdown page) resolves, and every repository path
-named in backticks (`python-addon/oss_compare/worker.py`,
+named in backticks (`compare/oss_compare/worker.py`,
 `tests/blender/test_groundtruth.py`, `oss/fit.h` under core/include) is a file
 or folder of the tree. Pure Python, no build, no Blender."""
 

@@ -34,7 +34,7 @@ def fitted(tmp_path_factory):
 def test_captures_hold_the_character(fitted):
     out, _ = fitted
     import sys
-    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "compare"))
     from oss_compare import capture
     for frame in (1, 61):
         c = capture.load(os.path.join(out, "fit", f"capture_{frame:04d}.npz"))
@@ -76,7 +76,7 @@ def test_captures_hold_the_character(fitted):
 def test_preset_files_and_report(fitted):
     out, p = fitted
     import sys
-    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "compare"))
     import oss
     from oss_compare import fitting
     assert "fitting brdf, bssrdf, oss, oss-exact on frame(s) 1; held out 61" in p.stdout
@@ -118,7 +118,7 @@ def test_exact_rows_share_one_key_light(fitted):
     errors of the moved, joined frames are those of each frame with its own
     light, pooled); a light whose power changes between them is refused."""
     import sys
-    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "compare"))
     import oss
     from oss_compare import fitting
     out, _ = fitted
@@ -203,7 +203,7 @@ def test_a_capture_of_another_version_is_refused_and_captured_again(tmp_path):
     differ) is not complete: the run captures that frame again, and reading
     it names the file and both versions."""
     import sys
-    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python-addon"))
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "compare"))
     from oss_compare import capture, cli
     path = str(tmp_path / "capture_0001.npz")
     meta = {"format": capture.FORMAT, "version": capture.VERSION - 1, "frame": 1}

@@ -7,7 +7,7 @@ import ast
 import os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PACKAGE = os.path.join(os.path.dirname(os.path.dirname(HERE)), "python-addon", "oss_compare")
+PACKAGE = os.path.join(os.path.dirname(os.path.dirname(HERE)), "compare", "oss_compare")
 
 
 def imports(path, modules):

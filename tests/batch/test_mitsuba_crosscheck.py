@@ -66,7 +66,7 @@ def _read(path):
 def sphere(tmp_path_factory):
     out = str(tmp_path_factory.mktemp("mitsuba-sphere"))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.join(ROOT, "python-addon"), os.environ.get("OSS_MODULE_DIR", "")]))
+        [os.path.join(ROOT, "compare"), os.path.join(ROOT, "python-addon"), os.environ.get("OSS_MODULE_DIR", "")]))
     subprocess.run([BLENDER, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
                     "--python", os.path.join(ROOT, "tests", "blender", "mitsuba_sphere.py"), "--",
                     out, str(SEEDS), str(REFERENCE_SPP), str(PLAIN_SPP)],

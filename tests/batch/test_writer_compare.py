@@ -27,6 +27,7 @@ from oss_compare import files, images
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ADDON = os.path.join(os.path.dirname(os.path.dirname(HERE)), "python-addon")
+COMPARE = os.path.join(os.path.dirname(os.path.dirname(HERE)), "compare")  # oss_compare
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -97,7 +98,7 @@ def test_a_new_file_gets_its_mode_from_the_umask(tmp_path, writer):
 
 FAIL = """
 import resource, signal, sys
-sys.path.insert(0, sys.argv[1])
+sys.path[:0] = sys.argv[1].split(":")
 import numpy as np
 from oss_compare import images
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
@@ -121,8 +122,8 @@ def test_a_failed_write_keeps_the_earlier_file(tmp_path, writer):
     writer, which wrote the report's PNGs before, reported success then)."""
     path = tmp_path / "metrics.json"
     path.write_bytes(b"earlier")
-    p = subprocess.run([sys.executable, "-c", FAIL, ADDON, str(path), writer], capture_output=True, text=True,
-                       timeout=120)
+    p = subprocess.run([sys.executable, "-c", FAIL, COMPARE + ":" + ADDON, str(path), writer], capture_output=True,
+                       text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.split() == ["OSError", str(errno.EFBIG), str(path)], p.stdout
     assert path.read_bytes() == b"earlier" and names(tmp_path) == ["metrics.json"]
@@ -206,7 +207,7 @@ def writes(source):
 
 
 def test_every_other_file_goes_through_the_one_writer():
-    folder = os.path.join(ADDON, "oss_compare")
+    folder = os.path.join(COMPARE, "oss_compare")
     found = {}
     for name in sorted(os.listdir(folder)):
         if name.endswith(".py"):

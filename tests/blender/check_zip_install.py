@@ -16,7 +16,7 @@ assert "oss" not in sys.modules
 bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
 installed = os.path.join(user_scripts, "addons", "oss_material")
 assert os.path.isdir(installed), f"not installed into {installed}: {os.listdir(user_scripts)}"
-# The batch tool (python-addon/oss_compare) is not part of the add-on.
+# The batch tool (compare/oss_compare) is not part of the add-on.
 assert not os.path.exists(os.path.join(installed, "batch")), "the zip holds the batch tool"
 assert not os.path.exists(os.path.join(user_scripts, "addons", "oss_compare")), "the zip holds oss_compare"
 bpy.ops.preferences.addon_enable(module="oss_material")

@@ -12,9 +12,11 @@ import bpy
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ADDON_DIR = os.path.join(ROOT, "python-addon")
+COMPARE_DIR = os.path.join(ROOT, "compare")  # oss_compare, the batch tool
 AOVS = ("P", "N", "T", "V")
-if ADDON_DIR not in sys.path:
-    sys.path.insert(0, ADDON_DIR)
+for _path in (ADDON_DIR, COMPARE_DIR):
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
 
 from oss_material import compat  # noqa: E402  (every version difference; the tests name none)
 from oss_compare import capture  # noqa: E402  (the fit's input capture: the tests' encoding too)

@@ -1,5 +1,5 @@
 """Every Blender-version difference goes through python-addon/oss_material/
-compat.py: no other file of the add-on, the batch tool, the scenes or the
+compat.py: no other file of the add-on, the batch tool (compare/), the scenes or the
 Blender tests names a version-specific identifier."""
 
 import os
@@ -7,7 +7,7 @@ import re
 
 ROOT = os.environ.get("OSS_SOURCE_DIR") or os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 COMPAT = os.path.join("python-addon", "oss_material", "compat.py")
-FOLDERS = ("python-addon", "scenes", os.path.join("tests", "blender"), os.path.join("tests", "batch"))
+FOLDERS = ("python-addon", "compare", "scenes", os.path.join("tests", "blender"), os.path.join("tests", "batch"))
 
 # Identifiers that exist in some of the supported Blenders only, or mean
 # different things in them (ARCHITECTURE.md, "Newer Blenders").

@@ -275,8 +275,9 @@ def _compare():
     """oss_compare's job and driver, from the source tree (bpy-free)."""
     root = os.environ.get("OSS_SOURCE_DIR") or str(pathlib.Path(__file__).resolve().parents[2])
     import sys
-    if os.path.join(root, "python-addon") not in sys.path:
-        sys.path.insert(0, os.path.join(root, "python-addon"))
+    for tree in ("python-addon", "compare"):
+        if os.path.join(root, tree) not in sys.path:
+            sys.path.insert(0, os.path.join(root, tree))
     from oss_compare import cli, job
     return cli, job
 

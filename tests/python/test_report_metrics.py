@@ -1,4 +1,4 @@
-"""oss-compare's image metrics (python-addon/oss_compare/report.py metrics):
+"""oss-compare's image metrics (compare/oss_compare/report.py metrics):
 linear RMSE, the exposure-matched RMSE and its scale, display-referred PSNR
 (peak 1) and SSIM by scikit-image, over the truth's character pixels, on
 synthetic images whose answers are known."""
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 ROOT = os.environ.get("OSS_SOURCE_DIR") or os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "python-addon"))
+sys.path[:0] = [os.path.join(ROOT, "compare"), os.path.join(ROOT, "python-addon")]
 
 report = pytest.importorskip("oss_compare.report")
 

@@ -19,8 +19,12 @@ import subprocess
 from . import files
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ADDON_DIR = os.path.dirname(HERE)
-ROOT = os.path.dirname(ADDON_DIR)
+PACKAGES_DIR = os.path.dirname(HERE)  # compare/ in the source tree; <share>/python installed
+ROOT = os.path.dirname(PACKAGES_DIR)  # the source tree; <share> (<prefix>/share/oss-material) installed
+# The folder holding the add-on package oss_material: beside this package where
+# installed, python-addon/ in the source tree.
+ADDON_DIR = (PACKAGES_DIR if os.path.isdir(os.path.join(PACKAGES_DIR, "oss_material"))
+             else os.path.join(ROOT, "python-addon"))
 SCENES_DIR = os.path.join(ROOT, "scenes")
 MAX_RESTARTS = 3
 DEFAULT_RETRIES = 2  # --retries: attempts on other Dask workers after the first

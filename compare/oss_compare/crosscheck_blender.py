@@ -38,7 +38,9 @@ def main():
     with open(sys.argv[sys.argv.index("--") + 1]) as f:
         spec = json.load(f)
     plan = spec["plan"]
-    sys.path[:0] = [plan["addon_dir"], plan["scenes_dir"]]
+    # This package's folder (Blender runs this file by its path), the add-on's and the scenes'.
+    sys.path[:0] = [os.path.dirname(os.path.dirname(os.path.abspath(__file__))), plan["addon_dir"],
+                    plan["scenes_dir"]]
     import character
     from oss_compare import mitsuba_export, worker
     from oss_material import compat

@@ -49,7 +49,7 @@ def fingerprint():
             dirs[:] = sorted(d for d in dirs if d != "__pycache__")
             for name in sorted(f for f in names if f.endswith(".py")):
                 path = os.path.join(folder, name)
-                h.update(os.path.relpath(path, runner.ADDON_DIR).encode() + b"\0")
+                h.update(os.path.relpath(path, os.path.dirname(top)).encode() + b"\0")
                 with open(path, "rb") as f:
                     h.update(f.read() + b"\0")
     return h.hexdigest()[:16]

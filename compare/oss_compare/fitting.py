@@ -72,10 +72,6 @@ def base_model(row):
     return row[:-len(FITTED)] if row.endswith(FITTED) else row
 
 
-def capture_path(out, frame):
-    return os.path.join(out, "fit", f"capture_{frame:04d}.npz")
-
-
 def preset_path(out, row):
     return os.path.join(out, "fit", f"{row}.json")
 
@@ -177,7 +173,7 @@ def load_frames(out, frames, truth_path, max_points=MAX_POINTS):
     from . import images
     result = {}
     for frame in frames:
-        path, truth = capture_path(out, frame), truth_path(frame)
+        path, truth = captures.capture_path(out, frame), truth_path(frame)
         for p, what in ((path, "capture"), (truth, "ground truth")):
             if not os.path.isfile(p):
                 raise FitError(f"the {what} of frame {frame} is missing: expected '{p}' (oss-compare --fit renders it)")

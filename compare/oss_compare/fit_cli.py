@@ -16,7 +16,7 @@ import os
 import re
 import sys
 
-from . import files, fitting, options
+from . import capture, files, fitting, options
 from . import job as jobs
 
 # What each option expects, for the error of an empty value.
@@ -75,13 +75,13 @@ def _split(out, frames, captured, given):
     if missing:
         raise fitting.FitError(
             f"the capture of training frame(s) {', '.join(map(str, missing))} is missing: "
-            + ", ".join(f"'{fitting.capture_path(out, f)}'" for f in missing)
+            + ", ".join(f"'{capture.capture_path(out, f)}'" for f in missing)
             + f" (oss-compare --fit renders it again; or give --fit-frames among the captured frames "
               f"{', '.join(map(str, sorted(captured)))})")
     gone = [f for f in held if f not in captured]
     if gone:
         print(f"oss-fit: held-out frame(s) {', '.join(map(str, gone))} have a ground truth but no capture ("
-              + ", ".join(f"'{fitting.capture_path(out, f)}'" for f in gone) + "): left out of the held-out errors",
+              + ", ".join(f"'{capture.capture_path(out, f)}'" for f in gone) + "): left out of the held-out errors",
               flush=True)
     return train, [f for f in held if f in captured]
 

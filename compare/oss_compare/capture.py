@@ -35,6 +35,12 @@ LEVELS = 1024.0
 INPUT_RANGES = {"P": (-8.0, 16.0), "N": (-1.0, 2.0), "T": (-1.0, 2.0), "V": (-1.0, 2.0)}
 THICKNESS_ATTRIBUTE = "OSS Thickness"  # oss_material.thickness.DEFAULT_ATTRIBUTE
 FORMAT = "oss-capture"
+
+
+def capture_path(out, frame):
+    """Where a run writes the capture of a frame (job.image_path's, for CAPTURE)."""
+    return os.path.join(out, "fit", f"capture_{frame:04d}.npz")
+
 VERSION = 3  # 2: the key light of the exact models (meta "key_light"); 3: visibility on the rendered triangles
 
 

@@ -24,6 +24,10 @@ import traceback
 
 import bpy
 
+# The folder holding this package (compare/ in the source tree), for the
+# imports of oss_compare: Blender runs this file by its path.
+PACKAGES_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
 
 
 # oss_material.compat, bound by main() once the add-on is on sys.path.
@@ -528,7 +532,7 @@ def _capture(scene, targets, path, frame, regions, engine_name, key_light):
 def main():
     _watchdog()
     plan = json.load(open(sys.argv[sys.argv.index("--") + 1]))
-    sys.path[:0] = [plan["addon_dir"], plan["scenes_dir"]]
+    sys.path[:0] = [PACKAGES_DIR, plan["addon_dir"], plan["scenes_dir"]]
     import character
     import oss_material
     from oss_material.native import load

@@ -140,8 +140,8 @@ def region_masks(job, frame, shape):
     """{region: (h, w) bool} of the frame's capture (the fit's data), if any:
     the pixels whose surface lies in each region (the character's face and
     hands, oss_compare.capture)."""
-    from . import capture, fitting
-    path = fitting.capture_path(job.out, frame)
+    from . import capture
+    path = capture.capture_path(job.out, frame)
     if not os.path.isfile(path):
         return {}
     try:

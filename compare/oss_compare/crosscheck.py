@@ -180,7 +180,8 @@ def run(plan, blender, frame, out, mitsuba_samples, seeds=SEEDS, cycles_samples=
     # Blender's and Mitsuba's Pythons find this package, the add-on and the
     # native module where this one found them (as oss-compare's workers do).
     from oss_material.native import load as native
-    path = os.pathsep.join(dict.fromkeys(filter(None, [os.path.dirname(HERE),
+    from .runner import ADDON_DIR
+    path = os.pathsep.join(dict.fromkeys(filter(None, [os.path.dirname(HERE), ADDON_DIR,
                                                        os.path.dirname(os.path.abspath(native().__file__)),
                                                        os.environ.get("PYTHONPATH")])))
     env = dict(os.environ, PYTHONPATH=path)

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 from oss_material.native import load as _load_native  # the add-on's guarded import, bpy-free
 
+from .capture import capture_path
+
 # The core's models (oss.MODELS: brdf, bssrdf, oss) in the scene-lit mode
 # (every light, shadows, the thickness bake); the same with -exact: one key
 # light and the paper's equations to the letter; and Blender's references.
@@ -147,7 +149,7 @@ class Job:
 
     def image_path(self, engine, model, frame):
         if model == CAPTURE:
-            return os.path.join(self.out, "fit", f"capture_{frame:04d}.npz")
+            return capture_path(self.out, frame)
         return os.path.join(self.out, "exr", f"{model}_{engine}_{frame:04d}.exr")
 
     def to_dict(self):

@@ -40,11 +40,12 @@ from .progress import Progress
 from .runner import (ADDON_DIR, DEFAULT_RETRIES, SCENES_DIR, SceneFailure, is_complete,
                      run_worker)
 
-# The same layout in the source tree and installed (cmake --install):
-# <root>/python-addon/{oss_compare,oss_material} and <root>/scenes, or
-# <prefix>/share/oss-material/python/{oss_compare,oss_material} and
-# <prefix>/share/oss-material/scenes. The Blender workers put ADDON_DIR (the
-# folder holding the add-on package oss_material) and SCENES_DIR on sys.path.
+# The layout in the source tree: <root>/compare/oss_compare,
+# <root>/python-addon/oss_material and <root>/scenes; installed (cmake
+# --install): <prefix>/share/oss-material/python/{oss_compare,oss_material}
+# and <prefix>/share/oss-material/scenes (runner.py). The Blender workers put
+# this package's folder, ADDON_DIR (the folder holding the add-on package
+# oss_material) and SCENES_DIR on sys.path.
 def parser():
     ap = options.Parser(prog="oss-compare", description=__doc__,
                         formatter_class=argparse.RawDescriptionHelpFormatter)
