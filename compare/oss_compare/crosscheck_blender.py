@@ -42,7 +42,7 @@ def main():
     sys.path[:0] = [os.path.dirname(os.path.dirname(os.path.abspath(__file__))), plan["addon_dir"],
                     plan["scenes_dir"]]
     import character
-    from oss_compare import mitsuba_export, worker
+    from oss_compare import mitsuba_export, row_materials, worker
     from oss_material import compat
     from oss_material.native import load
     worker.compat = compat
@@ -53,9 +53,9 @@ def main():
     _light_radii(scene, objs["meshes"], spec["light_fraction"], spec["light_radius"])
     compat.set_exr(scene.render.image_settings)
     scene.render.image_settings.color_mode = "RGBA"
-    mm_per_unit = character.MM_PER_UNIT  # as the worker's Materials
+    mm_per_unit = character.MM_PER_UNIT  # as the worker's (row_materials.Materials)
     reference = plan.get("reference", "shadow-rays")  # the job's method (job.REFERENCES)
-    mats = worker.Materials(native, plan["preset"] or objs["preset"], objs["light"], mm_per_unit,
+    mats = row_materials.Materials(native, plan["preset"] or objs["preset"], objs["light"], mm_per_unit,
                             objs["light_radius"], None, reference=reference)
     truth = mats.get("groundtruth")
     for obj in objs["meshes"]:

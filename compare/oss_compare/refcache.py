@@ -31,7 +31,7 @@ import subprocess
 
 from . import files
 
-# Bumped when the reference's setup changes (worker.Materials._groundtruth,
+# Bumped when the reference's setup changes (row_materials.Materials._groundtruth,
 # _fresnel_shadows; worker._configure's reference settings: 3, no adaptive sampling;
 # 4, no Filter Glossy; 5, no clamps).
 SETUP_VERSION = 5

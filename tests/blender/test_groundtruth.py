@@ -1,4 +1,4 @@
-"""The comparison's reference (oss_compare.worker: Materials._groundtruth, its
+"""The comparison's reference (oss_compare.row_materials: Materials._groundtruth, its
 shadow-ray boundary _fresnel_shadows, and _configure's reference settings) on
 this Blender's Cycles, checked against what it approximates:
 
@@ -38,7 +38,7 @@ import numpy as np
 import pytest
 
 import scene_util as su
-from oss_compare import worker
+from oss_compare import row_materials, worker
 
 RES, SPP = 32, 32
 
@@ -81,7 +81,7 @@ def _sphere_scene(world, eta=None, power=100.0):
     scene.render.resolution_x = scene.render.resolution_y = RES
     scene.render.resolution_percentage = 100
     su.compat.set_exr(scene.render.image_settings)
-    mats = worker.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None)
+    mats = row_materials.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None)
     if eta is not None:
         mats.optics = sphere_optics(eta)
     mat = mats.get("groundtruth")
@@ -125,7 +125,7 @@ def test_the_plain_reference_is_plain_path_tracing(tmp_path):
     worker._render(scene, path("shadow-rays"))
     worker.plain_path_tracing(scene, mat)
     worker._render(scene, path("converted"))
-    mats = worker.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None, reference="plain")
+    mats = row_materials.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None, reference="plain")
     mats.optics = sphere_optics(1.3)
     sphere.data.materials[0] = mats.get("groundtruth")
     su.compat.set_lights_visible_to_transmission(scene, False)  # _configure must set it
@@ -320,7 +320,7 @@ def _white_diffuse(scene, sun):
 def _medium(eta, albedo):
     def make(scene, sun):
         import oss
-        mats = worker.Materials(oss, "skin1", sun, 1000.0, 1.0, texture=None)
+        mats = row_materials.Materials(oss, "skin1", sun, 1000.0, 1.0, texture=None)
         mu_t = SLAB_MU_T
         mats.optics = oss.Material(sigma_a=((1.0 - albedo) * mu_t,) * 3, sigma_s=(albedo * mu_t,) * 3, eta=eta)
         mat = mats.get("groundtruth")

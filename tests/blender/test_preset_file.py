@@ -205,14 +205,14 @@ def test_oss_compare_worker_puts_the_files_values_on_its_model_rows(addon, tmp_p
     # oss-exact for an exact one) gets them; the other rows keep the preset.
     import oss
     from oss_compare import job as jobs
-    from oss_compare import worker
+    from oss_compare import row_materials
     from oss_material import material as materials
     scene_file, exact_file = tmp_path / "oss.json", tmp_path / "exact.json"
     oss.save_preset_file(str(scene_file), oss.Material("skin1", **FITTED["oss"]), "oss")
     oss.save_preset_file(str(exact_file), oss.Material("skin1", rho_ts=0.05, d=0.9), "oss", mode="exact")
     job = jobs.from_values({"models": "oss,oss-exact,brdf", "preset_files": [str(scene_file), str(exact_file)]})
     plan = json.loads(json.dumps(job.to_dict()))  # as the worker reads its plan
-    mats = worker.Materials(oss, "skin1", bpy.data.objects["Key"], 1000.0, 5.0, "none",
+    mats = row_materials.Materials(oss, "skin1", bpy.data.objects["Key"], 1000.0, 5.0, "none",
                             plan["preset_file_materials"])
     scene_node = materials.find_node(mats.get("oss"))
     assert su.oss_input(scene_node, "rho_d").default_value == _f32(FITTED["oss"]["rho_d"])
