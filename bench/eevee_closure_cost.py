@@ -6,16 +6,25 @@ session). The character close up (as bench/compare_timing.py), EEVEE, 16
 samples, with the thickness bake. Each variant is the OSS material's node
 group, copied and edited:
 
-  oss                     the add-on's graph: Diffuse + Translucent +
-                          Anisotropic BSDFs, the Transparent BSDF of the
-                          shadow rays, hashed shadows
-  opaque shadows          without the shadow rays' Transparent BSDF
-  diffuse + anisotropic   ... and without the Translucent BSDF
-  diffuse + translucent   ... without the Anisotropic BSDF instead
+  oss before (one graph)  the graph before EEVEE's branch, as Cycles
+                          renders it: Diffuse + Translucent + Anisotropic
+                          BSDFs, the Transparent BSDF of the shadow rays,
+                          hashed shadows
+  before, opaque shadows  without the shadow rays' Transparent BSDF
+  before: diffuse + aniso. ... and without the Translucent BSDF
+  before: diffuse + transl. ... without the Anisotropic BSDF instead
   diffuse only            one Diffuse BSDF: the cheapest material that
                           Blender's light loop lights (lights, shadows, world)
   emission only           the Diffuse BSDF's colour emitted: the same math,
                           no light loop (the frame's fixed cost)
+  oss (principled+transl.) the add-on's material: EEVEE's own output
+                          (nodes/scene.py, EEVEE's branch), one Principled
+                          BSDF (Lambert + the lobe) + Translucent + the
+                          shadow rays' Transparent BSDF, hashed shadows
+  new, opaque shadows     ... without the shadow rays' Transparent BSDF
+  new, no translucent     ... and without the Translucent BSDF
+  new, specular node      EEVEE's branch with an EEVEE Specular BSDF in
+                          place of its Principled BSDF (its cost)
 
 With --preset-file (a scene-lit OSS preset file, such as make demo's
 out/demo-closeup/fit/oss-fitted.json) every variant has its values.
@@ -54,13 +63,25 @@ def first(tree, *kinds):
 
 def opaque_shadows(mat, tree, compat):
     """The shadow rays' Mix (nodes/scene.py through_body) bypassed."""
-    mix = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeMixShader"
-               and n.inputs["Fac"].links and n.inputs["Fac"].links[0].from_node.bl_idname == "ShaderNodeLightPath")
-    src = mix.inputs[1].links[0].from_socket
-    for link in list(mix.outputs[0].links):
-        tree.links.new(src, link.to_socket)
-    tree.nodes.remove(mix)
+    for mix in [n for n in tree.nodes if n.bl_idname == "ShaderNodeMixShader" and n.inputs["Fac"].links
+                and n.inputs["Fac"].links[0].from_node.bl_idname == "ShaderNodeLightPath"]:
+        src = mix.inputs[1].links[0].from_socket
+        for link in list(mix.outputs[0].links):
+            tree.links.new(src, link.to_socket)
+        tree.nodes.remove(mix)
     compat.set_shadows_read_shader(mat, False)
+
+
+def one_graph(mat):
+    """The material as before EEVEE's branch: its EEVEE output removed, so
+    that EEVEE renders Cycles' graph (material.py wire_eevee_output)."""
+    from oss_material import material as materials
+    eevee = mat.node_tree.nodes.get(materials.EEVEE_OUTPUT_NAME)
+    if eevee is not None:
+        mat.node_tree.nodes.remove(eevee)
+    for n in mat.node_tree.nodes:
+        if n.bl_idname == "ShaderNodeOutputMaterial":
+            n.target = "ALL"
 
 
 def without(*kinds):
@@ -69,6 +90,26 @@ def without(*kinds):
         for n in [n for n in tree.nodes if n.bl_idname in kinds]:
             tree.nodes.remove(n)  # its Add Shader input is left unlinked: no closure
     return edit
+
+
+def _source(socket):
+    return socket.links[0].from_socket if socket.links else None
+
+
+def specular_node(mat, tree, compat):
+    """EEVEE's branch with its Principled BSDF replaced by a Specular BSDF
+    (Base Color = the Lambert colour, Specular = the lobe's colour: F0, with
+    F90 = 1), the other option of issue 22 part 4, for its cost."""
+    principled = first(tree, "ShaderNodeBsdfPrincipled")
+    add = principled.inputs["Base Color"].links[0].from_node  # lambert + lobe colour (scene.eevee_principled)
+    spec = tree.nodes.new("ShaderNodeEeveeSpecular")
+    tree.links.new(_source(add.inputs[0]), spec.inputs["Base Color"])
+    tree.links.new(_source(add.inputs[1]), spec.inputs["Specular"])
+    tree.links.new(_source(principled.inputs["Roughness"]), spec.inputs["Roughness"])
+    spec.inputs["Clear Coat"].default_value = 0.0
+    for link in list(principled.outputs[0].links):
+        tree.links.new(spec.outputs[0], link.to_socket)
+    tree.nodes.remove(principled)
 
 
 def emission_only(mat, tree, compat):
@@ -84,12 +125,12 @@ def emission_only(mat, tree, compat):
 
 def main():
     args = parse_args()
-    sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "scenes")]
+    sys.path[:0] = [os.path.join(ROOT, d) for d in ("compare", "python-addon", "scenes")]
     import character
     import oss_material
     from oss_material import compat, material as materials
     from oss_material.native import load
-    from oss_compare import worker
+    from oss_compare import row_materials, worker
     worker.compat = compat
     native = load()
     oss_material.register()
@@ -101,27 +142,39 @@ def main():
     scene.render.engine = compat.EEVEE
     scene.eevee.taa_render_samples = args.samples
     files = {"oss": json.load(open(args.preset_file))} if args.preset_file else None
-    mats = worker.Materials(native, "skin1", objs["light"], character.MM_PER_UNIT, objs["light_radius"], None, files)
+    mats = row_materials.Materials(native, "skin1", objs["light"], character.MM_PER_UNIT, objs["light_radius"], None,
+                                   files)
     targets = objs["meshes"]
     for obj in targets:
         obj.data.materials.clear()
         obj.data.materials.append(None)
     worker.bake_thickness(targets, "eevee", 1000.0 * scene.unit_settings.scale_length)
 
-    def variant(label, edit):
+    def variant(label, edit, new=False):
+        """The OSS material copied, with its own copy of the group, edited;
+        unless `new`, as before EEVEE's branch (one_graph)."""
         mat = mats.get("oss").copy()
         mat.name = f"bench {label}"
+        if not new:
+            one_graph(mat)
         node = materials.find_node(mat)
         node.node_tree = node.node_tree.copy()
         edit(mat, node.node_tree, compat)
         return mat
 
-    rows = {"oss": mats.get("oss"),
-            "opaque shadows": variant("opaque", opaque_shadows),
-            "diffuse + anisotropic": variant("no translucent", without("ShaderNodeBsdfTranslucent")),
-            "diffuse + translucent": variant("no anisotropic", without(compat.ANISOTROPIC_BSDF)),
+    def keep(mat, tree, compat):
+        pass
+
+    rows = {"oss before (one graph)": variant("before", keep),
+            "before, opaque shadows": variant("opaque", opaque_shadows),
+            "before: diffuse + aniso.": variant("no translucent", without("ShaderNodeBsdfTranslucent")),
+            "before: diffuse + transl.": variant("no anisotropic", without(compat.ANISOTROPIC_BSDF)),
             "diffuse only": variant("diffuse", without("ShaderNodeBsdfTranslucent", compat.ANISOTROPIC_BSDF)),
             "emission only": variant("emission", emission_only),
+            "oss (principled+transl.)": mats.get("oss"),
+            "new, opaque shadows": variant("new opaque", opaque_shadows, new=True),
+            "new, no translucent": variant("new no translucent", without("ShaderNodeBsdfTranslucent"), new=True),
+            "new, specular node": variant("specular node", specular_node, new=True),
             "oss-exact": mats.get("oss-exact"),
             "principled": mats.get("principled"),
             "principled-sss": mats.get("principled-sss")}

@@ -111,6 +111,13 @@ def group_inputs(tree):
     return {s.name: s for s in tree.inputs}
 
 
+def group_output_names(tree):
+    """The names of a group's outputs, in order."""
+    if HAS_INTERFACE:
+        return [i.name for i in tree.interface.items_tree if i.item_type == "SOCKET" and i.in_out == "OUTPUT"]
+    return [s.name for s in tree.outputs]
+
+
 def set_shadows_read_shader(mat, on):
     """EEVEE: whether the material's shadows evaluate its shader (so that a
     Transparent BSDF on shadow rays lets light through): shadow_method HASHED

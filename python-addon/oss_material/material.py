@@ -15,6 +15,8 @@ THICKNESS_NAME = "OSS Thickness"
 # The colour attribute the thickness bake writes (thickness.py) and the
 # material reads; without it the Attribute node gives 0 (no attenuation).
 THICKNESS_ATTRIBUTE = "OSS Thickness"
+# The Material Output of EEVEE's own graph (nodes/scene.py, EEVEE's branch).
+EEVEE_OUTPUT_NAME = "OSS EEVEE Output"
 
 
 class OssError(Exception):
@@ -236,10 +238,38 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     hide_driven(node)
     links.new(node.outputs[0], out.inputs["Surface"])
     compat.eevee_one_interface(mat.node_tree, out)
+    wire_eevee_output(mat, node)
     set_values(node, params.socket_values(native, model, oss_material, mode))
     _bind(native, mat, node, model, mode, light, scene)
     mat["oss_preset"] = preset or ""
     return mat
+
+
+def wire_eevee_output(mat, node):
+    """Where the group has EEVEE's own output (nodes/group.py EEVEE_OUTPUT),
+    a Material Output of target EEVEE takes it, and the outputs that the
+    group's first output feeds take Cycles' target; otherwise that EEVEE
+    output is removed and those outputs serve every engine again."""
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    own = [link.to_node for link in node.outputs[0].links if link.to_node.bl_idname == "ShaderNodeOutputMaterial"]
+    eevee = nodes.get(EEVEE_OUTPUT_NAME)
+    if not groups.has_eevee_output(node.node_tree):
+        if eevee is not None:
+            nodes.remove(eevee)
+            for out in own:
+                out.target = "ALL"
+        return
+    if eevee is None and not own:
+        return  # the group feeds the user's own shader graph: one graph for every engine
+    for out in own:
+        out.target = "CYCLES"
+    if eevee is None:
+        eevee = nodes.new("ShaderNodeOutputMaterial")
+        eevee.name = eevee.label = EEVEE_OUTPUT_NAME
+        eevee.target = "EEVEE"
+        eevee.location = (500, -160)
+        compat.eevee_one_interface(mat.node_tree, eevee)
+    links.new(node.outputs[groups.EEVEE_OUTPUT], eevee.inputs["Surface"])
 
 
 def _bind(native, mat, node, model, mode, light, scene):
@@ -285,6 +315,7 @@ def _repoint(native, mat, node, model, mode, values):
             links.new(feeder.outputs[0 if source == TANGENT_NAME else "Fac"], socket(node, name))
     for target in targets:
         links.new(node.outputs[0], target)
+    wire_eevee_output(mat, node)
     hide_driven(node)
     set_values(node, values)
 

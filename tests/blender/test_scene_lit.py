@@ -375,3 +375,50 @@ def test_ward_lobe_approximation_is_measured(world, engine, model, alphas):
     # (measured 0.77), which cannot follow an anisotropic one pixel by pixel.
     assert abs(energy - 1.0) < (0.10 if engine == "CYCLES" else 0.30), energy
     assert pixel < (1.0 if engine == "CYCLES" else 2.0), pixel
+
+
+def _closures(tree, socket):
+    """The BSDF nodes (bl_idname) that reach `socket` of the group's tree."""
+    seen, stack, found = set(), [socket], []
+    while stack:
+        for link in stack.pop().links:
+            n = link.from_node
+            if n.name in seen:
+                continue
+            seen.add(n.name)
+            if "Bsdf" in n.bl_idname or n.bl_idname == "ShaderNodeEeveeSpecular":
+                found.append(n.bl_idname)
+            stack.extend(s for s in n.inputs if s.is_linked)
+    return sorted(found)
+
+
+# Issue 22, part 4: Blender 3.x's EEVEE renders its own output, with the Lambert
+# term and Ward's lobe in one Principled BSDF (nodes/scene.py, EEVEE's branch);
+# Cycles' output keeps the exact graph. The closures each output draws:
+CYCLES_CLOSURES = {"oss": ["ShaderNodeBsdfDiffuse", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent",
+                           su.compat.ANISOTROPIC_BSDF],
+                   "brdf": ["ShaderNodeBsdfDiffuse", su.compat.ANISOTROPIC_BSDF],
+                   "bssrdf": ["ShaderNodeBsdfDiffuse", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent"]}
+EEVEE_CLOSURES = {"oss": ["ShaderNodeBsdfPrincipled", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent"],
+                  "brdf": ["ShaderNodeBsdfPrincipled"]}
+
+
+@pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
+def test_eevee_draws_the_fewest_closures(world, model):
+    from oss_material import material as materials
+    from oss_material.nodes import group as groups
+    mat = _assign(world, model)
+    node = materials.find_node(mat)
+    outputs = {n.target: n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"}
+    tree = node.node_tree
+    group_out = next(n for n in tree.nodes if n.bl_idname == "NodeGroupOutput")
+    assert sorted(CYCLES_CLOSURES[model]) == sorted(_closures(tree, group_out.inputs["BSDF"]))
+    if su.compat.VERSION >= (4, 0, 0) or model not in EEVEE_CLOSURES:  # scene.EEVEE_BRANCH
+        assert set(outputs) == {"ALL"} and not groups.has_eevee_output(tree)
+        return
+    assert set(outputs) == {"CYCLES", "EEVEE"}
+    assert outputs["CYCLES"].inputs["Surface"].links[0].from_socket == node.outputs["BSDF"]
+    assert outputs["EEVEE"].inputs["Surface"].links[0].from_socket == node.outputs[groups.EEVEE_OUTPUT]
+    eevee = _closures(tree, group_out.inputs[groups.EEVEE_OUTPUT])
+    RESULTS[f"closures {model}"] = f"Cycles {len(CYCLES_CLOSURES[model])}, EEVEE {len(eevee)}"
+    assert eevee == sorted(EEVEE_CLOSURES[model])

@@ -14,7 +14,11 @@ from . import models, sanitize, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 7  # 7: labelled, grouped sockets found by identifier
+GRAPH_VERSION = 8  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output
+# The scene-lit group's output for EEVEE alone (nodes/scene.py, EEVEE's
+# branch), where the model has one: the material feeds it to a Material
+# Output whose target is EEVEE, and "BSDF" to one whose target is Cycles.
+EEVEE_OUTPUT = "EEVEE BSDF"
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 # Each of the core's models (oss.MODELS) as the add-on shows it, in menu order.
@@ -78,6 +82,11 @@ def group_sockets(tree):
     return dict(tree[TAG].get("sockets", {})) if is_oss_group(tree) else {}
 
 
+def has_eevee_output(tree):
+    """Whether an OSS group has EEVEE's own output (nodes/scene.py)."""
+    return is_oss_group(tree) and EEVEE_OUTPUT in compat.group_output_names(tree)
+
+
 def _build(tree, native, model, mode):
     compat.clear_interface(tree)
     tree.nodes.clear()
@@ -114,7 +123,12 @@ def _build(tree, native, model, mode):
         g.feed(group_out.inputs["Radiance"], radiance)
         shown.append(emission)
     else:
-        tree.links.new(GRAPHS[mode][model](g, shading, p), group_out.inputs["BSDF"])
+        shaders = GRAPHS[mode][model](g, shading, p)
+        if isinstance(shaders, tuple):
+            compat.new_socket(tree, EEVEE_OUTPUT, "OUTPUT", "NodeSocketShader")
+            shaders, eevee = shaders
+            tree.links.new(eevee, group_out.inputs[EEVEE_OUTPUT])
+        tree.links.new(shaders, group_out.inputs["BSDF"])
     for n in shown:
         n.hide = False
     group_in.location, group_out.location = (-400, 0), (g.count // 25 * 220 + 400, 0)

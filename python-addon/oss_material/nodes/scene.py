@@ -25,10 +25,26 @@ torso (t ~ 0.2 m) stays opaque, an ear lets red light through, and the body's
 shadows on other objects are attenuated alike. Without a bake (t = 0) the body
 is opaque to shadow rays. Cycles applies the colour per channel; EEVEE's
 hashed shadow maps (the material's shadow mode) apply its mean.
-"""
+
+EEVEE's branch (issue 22, part 4): each BSDF closure costs EEVEE's light
+loop a pass over the lights (bench/eevee_closure_cost.py), and EEVEE draws the
+Anisotropic BSDF as an isotropic GGX lobe anyway. So each model also returns
+a graph for EEVEE alone (the group's "EEVEE BSDF" output, wired by the
+material to a Material Output whose target is EEVEE; Cycles' output keeps
+the graph above): the Lambert term and Ward's lobe in one Principled BSDF
+(`eevee_principled`). EEVEE's Specular BSDF would carry both colours
+apart, but its lobe's reflectance is F0 A + B with F90 = 1 (split-sum A, B),
+so a material with rho_s = 0 still gets B's lobe (measured on the test
+scene: up to 29% over the Lambert term at grazing view). Blender 4.x keeps
+the graph above (EEVEE_BRANCH)."""
 
 from . import models
 from .. import compat
+
+# Blender 3.x's EEVEE gets its own one-closure graph (eevee_principled reads
+# 3.x's Principled BSDF: Principled v2 of 4.0+ has another Fresnel and other
+# inputs); 4.x keeps Cycles' graph (neither form measured there).
+EEVEE_BRANCH = compat.VERSION < (4, 0, 0)
 
 
 def ward_lobe(g, s, p, color=None):
@@ -72,15 +88,51 @@ def ward_lobe(g, s, p, color=None):
     return bsdf.outputs[0]
 
 
+def eevee_principled(g, lambert, lobe):
+    """EEVEE only: the Lambert term (colour `lambert`, l) and Ward's lobe
+    (the Anisotropic BSDF `lobe` of ward_lobe, colour c, which EEVEE draws as
+    an isotropic GGX lobe of the same roughness times its split-sum
+    reflectance c (A + B)) in one Principled BSDF. EEVEE 3.x's Principled
+    (node_bsdf_principled, GGX) with Specular 0 and Metallic m draws a Lambert
+    term of colour (1 - m) b and the same GGX lobe with F0 = F90 = m b, that
+    is m b (A + B): the Anisotropic BSDF's form. With b = l + c and
+    m = sum(c) / sum(b), both terms keep their energy summed over the
+    channels exactly, and each channel exactly where c is proportional to l
+    (c = 0 included: rho_s = 0 leaves the Lambert term exact); otherwise the
+    lobe takes b's hue and the Lambert term gives up the difference,
+    c_i - m b_i per channel (measured by tests/blender/test_scene_lit.py)."""
+    color, roughness = (_fed(lobe.node.inputs[name]) for name in ("Color", "Roughness"))
+    base = g.vadd(lambert, color)
+    m = g.div(_channel_sum(g, color), _channel_sum(g, base))  # Blender's safe divide: 0 / 0 = 0
+    bsdf = g.node("ShaderNodeBsdfPrincipled", distribution="GGX")
+    g.feed(bsdf.inputs["Base Color"], base)
+    g.feed(bsdf.inputs["Metallic"], g.clamp01(m))
+    g.feed(bsdf.inputs["Specular"], 0.0)
+    g.feed(bsdf.inputs["Roughness"], roughness)
+    return bsdf.outputs[0]
+
+
+def _channel_sum(g, v):
+    x, y, z = g.split(v)
+    return g.add(g.add(x, y), z)
+
+
+def _fed(socket):
+    """What feeds an input: the linked output, or its own value."""
+    return socket.links[0].from_socket if socket.links else (
+        tuple(socket.default_value)[:3] if hasattr(socket.default_value, "__len__") else socket.default_value)
+
+
 def _nonnegative(g, color):
     """A BSDF colour never below 0: a value typed or linked out of the
     parameters' ranges must not make negative light."""
     return g.vmath("MAXIMUM", color, (0.0, 0.0, 0.0))
 
 
-def _bsdf(g, kind, color):
+def _bsdf(g, kind, color, nonnegative=False):
+    """A BSDF of `color` (already >= 0 when `nonnegative`)."""
     n = g.node(kind)
-    g.feed(n.inputs["Color"], _nonnegative(g, color))
+    g.feed(n.inputs["Color"], color if nonnegative else _nonnegative(g, color))
     return n.outputs[0]
 
 
@@ -132,11 +184,14 @@ def oss(g, s, p):
     transmit = g.per_channel(lambda sa, ss: models.thickness_transmittance(g, sa, ss, t_mm),
                              p["sigma_a"], p["sigma_s"])
     far = g.prod(20.0, p["rho_ts"], far_side_gate(g, transmit, t_mm))
-    shader = _add(g,
-                  _bsdf(g, "ShaderNodeBsdfDiffuse", g.scale(fd, p["rho_d"])),
-                  _bsdf(g, "ShaderNodeBsdfTranslucent", g.scale(fd, far)),
-                  ward_lobe(g, s, p, p["f_s"]))
-    return through_body(g, shader, transmit, t_mm)
+    lambert = _nonnegative(g, g.scale(fd, p["rho_d"]))
+    translucent = _bsdf(g, "ShaderNodeBsdfTranslucent", g.scale(fd, far))
+    lobe = ward_lobe(g, s, p, p["f_s"])
+    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), translucent, lobe)
+    if not EEVEE_BRANCH:
+        return through_body(g, shader, transmit, t_mm)
+    eevee = _add(g, eevee_principled(g, lambert, lobe), translucent)
+    return through_body(g, shader, transmit, t_mm), through_body(g, eevee, transmit, t_mm)
 
 
 def brdf(g, s, p):
@@ -145,7 +200,10 @@ def brdf(g, s, p):
     albedo = g.per_channel(
         lambda sa, ss, tex: g.mul(models.R_d_total_channel(g, models.dipole_channel(g, sa, ss, A)[0], A), tex),
         p["sigma_a"], p["sigma_s"], p["texture_color"])
-    return _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", albedo), ward_lobe(g, s, p))
+    lambert = _nonnegative(g, albedo)
+    lobe = ward_lobe(g, s, p)
+    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), lobe)
+    return (shader, eevee_principled(g, lambert, lobe)) if EEVEE_BRANCH else shader
 
 
 def bssrdf(g, s, p):
