@@ -158,6 +158,7 @@ bench: build
 	$(PYTHON) bench/shader_cost_lights.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(BUILD_DIR)/bench/oss_gles_frame_time 3 5
 	$(PYTHON) bench/threejs_frame_time.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) bench/threejs_head_to_head.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl
 	$(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare
 	@if [ -f out/demo-closeup/fit/oss-fitted.json ]; then \
 	  $(PYTHON) bench/compare_timing.py --oss-compare $(BUILD_DIR)/bin/oss-compare --out out/timing-fitted \

@@ -33,3 +33,19 @@ if(OSS_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
                        SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "integration;web")
 endif()
+
+# The head-to-head on the classic scenes, small (tests/web/test_head_to_head.py,
+# bench/threejs_head_to_head.py at 96 x 54, frame 41): OSS, three.js's
+# MeshStandardMaterial and SubsurfaceScatteringShader and Babylon.js's PBR with
+# translucency against oss-compare's Cycles references (out/demo-bunny,
+# out/demo-head, or rendered by the test with make demo's settings). Skipped
+# (exit 77, the reason printed) without Blender, Chromium, node or
+# web/node_modules. About 30 s, 2 min more where it renders the references.
+if(OSS_BUILD_PYTHON)
+  add_test(NAME web.head_to_head
+           COMMAND ${OSS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_head_to_head.py --oss-glsl $<TARGET_FILE:oss-glsl>
+                   --blender ${web_blender} --work ${CMAKE_CURRENT_BINARY_DIR}/head_to_head)
+  set_tests_properties(web.head_to_head PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
+                       SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "integration;web")
+endif()

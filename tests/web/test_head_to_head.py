@@ -1,0 +1,165 @@
+"""The head-to-head on the classic scenes (issue 23, part 3), small:
+bench/threejs_head_to_head.py on the bunny and the head, frame 41 (back-lit),
+96 x 54 (the 192 x 108 Cycles reference of out/demo-<scene> box-filtered by
+2), 3 timed frames per material at 96 x 54; about 30 s on the project's
+2-core machine. Checks, per scene and material (OSS scene-lit and fitted,
+MeshStandardMaterial and its fitted RGB gain, SubsurfaceScatteringShader and
+its fitted colours, Babylon.js PBR with and without translucency and the
+fitted one):
+
+- every pixel of the reference's object mask (alpha >= 0.999) is covered
+  (alpha > 0.5), finite and non-negative;
+- each frame time is measured (finite, > 0) and its ratio to
+  MeshStandardMaterial printed (not bounded: 3 frames on a shared machine);
+- the object display RMSE and SSIM are finite, and each RMSE is below that of
+  a black object (the reference's display RMS over the mask; but for the
+  SubsurfaceScatteringShader with its example's parameters, measured worse
+  than black on the bunny, 0.2548 against 0.2496: its translucency term
+  blows out the ears) and at most 1.25x
+  + 0.005 the value measured here on 2026-12-24 (MEASURED), each SSIM at
+  least the measured one - 0.05 (a regression in a material, the lights, the
+  camera or the export moves them by more);
+- each fitted competitor's RMSE is at most its documented mapping's + 0.002
+  (the fit minimises the sRGB display error that the metric measures);
+- the renders are affine in the fitted colours (the fitted images are built
+  from basis renders): the documented render against the combination at its
+  own colours within 1e-4 (measured up to 1.9e-6).
+
+The references are `make demo`'s (out/demo-bunny, out/demo-head: frame 41 at
+192 x 108, 128 shadow-ray samples); where they are missing (a fresh clone)
+the test renders them with oss-compare at the same settings into its work
+folder (OSS_COMPARE, which CTest sets; the ground truth's seeds come from the
+plan, so the images are the demo's), about a minute on 2 cores.
+
+Skipped (status 77, the reason printed) without Blender, Chromium, node or
+web/node_modules (three, puppeteer-core, @babylonjs/core).
+
+    test_head_to_head.py --oss-glsl build/glsl/oss-glsl --work DIR [--blender B] [--reference out/demo-{scene}]
+"""
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+SKIP = 77
+# (object display RMSE, SSIM) at 96 x 54, frame 41, measured 2026-12-24 (Blender 3.4.1,
+# Chromium 156, three.js r187, Babylon.js 9.37.1, SwiftShader).
+MEASURED = {
+    "bunny": {"oss": (0.2230, 0.027), "oss_fitted": (0.2230, 0.027), "standard": (0.0341, 0.947),
+              "standard_gain": (0.0329, 0.947), "sss": (0.2548, 0.399), "sss_fit": (0.0302, 0.945),
+              "babylon_pbr": (0.0355, 0.945), "babylon": (0.0619, 0.788), "babylon_fit": (0.0318, 0.934)},
+    "head": {"oss": (0.1230, 0.172), "oss_fitted": (0.1230, 0.172), "standard": (0.0680, 0.678),
+             "standard_gain": (0.0679, 0.678), "sss": (0.1231, 0.436), "sss_fit": (0.0612, 0.728),
+             "babylon_pbr": (0.0782, 0.646), "babylon": (0.0849, 0.608), "babylon_fit": (0.0778, 0.647)},
+}
+FITTED = {"standard_gain": "standard", "sss_fit": "sss", "babylon_fit": "babylon"}
+
+
+SCENES, FRAME = ("bunny", "head"), 41
+# make demo's reference settings (GNUmakefile DEMO_SMALL), so that a reference
+# rendered here is the demo's image.
+REFERENCE_ARGS = ["--models", "groundtruth", "--engines", "eevee", "--resolution", "192x108",
+                  "--groundtruth-samples", "128", "--reference", "shadow-rays"]
+
+
+def references(pattern, work):
+    """The folder pattern ({scene}) of the Cycles references: `pattern`'s if
+    every scene has its frame there, else rendered into `work` by oss-compare."""
+    name = f"groundtruth_cycles_{FRAME:04d}.exr"
+    if all(os.path.isfile(os.path.join(pattern.format(scene=s), "exr", name)) for s in SCENES):
+        return pattern
+    compare = os.environ.get("OSS_COMPARE")
+    if not compare or not os.access(compare, os.X_OK):
+        print(f"SKIP: no Cycles reference in {pattern} and OSS_COMPARE = {compare!r} is not oss-compare "
+              f"(CTest sets it) to render one")
+        sys.exit(SKIP)
+    rendered = os.path.join(work, "reference-{scene}")
+    for s in SCENES:
+        print(f"test_head_to_head: rendering the {s}'s reference, frame {FRAME} (no {pattern.format(scene=s)})",
+              flush=True)
+        r = subprocess.run([compare, "--scene", s, "--frames", str(FRAME), *REFERENCE_ARGS, "--no-report",
+                            "--out", rendered.format(scene=s)])
+        if r.returncode != 0:
+            raise SystemExit(f"FAIL: oss-compare exited with {r.returncode} rendering the {s}'s reference")
+    return rendered
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--oss-glsl", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--blender", default="blender")
+    ap.add_argument("--chromium", default="/usr/bin/chromium")
+    ap.add_argument("--reference", default=os.path.join(ROOT, "out", "demo-{scene}"))
+    args = ap.parse_args()
+    if not os.path.isdir(os.path.join(ROOT, "web", "node_modules", "@babylonjs", "core")):
+        print("SKIP: web/node_modules/@babylonjs/core is missing: make deps runs 'npm ci' in web/")
+        sys.exit(SKIP)
+    work = os.path.abspath(args.work)
+    out = os.path.join(work, "out-sheet")
+    args.reference = references(args.reference, work)
+    cmd = [sys.executable, os.path.join(ROOT, "bench", "threejs_head_to_head.py"), "--oss-glsl", args.oss_glsl,
+           "--blender", args.blender, "--chromium", args.chromium, "--reference", args.reference,
+           "--scenes", "bunny,head", "--frames-list", "41", "--width", "96", "--height", "54",
+           "--time-frames", "3", "--time-width", "96", "--time-height", "54", "--work", work, "--out", out,
+           "--skip-status", str(SKIP)]
+    r = subprocess.run(cmd)
+    if r.returncode == SKIP:
+        sys.exit(SKIP)  # the bench printed the reason
+    if r.returncode != 0:
+        raise SystemExit(f"FAIL: bench/threejs_head_to_head.py exited with {r.returncode}")
+    with open(os.path.join(out, "results.json")) as f:
+        res = json.load(f)
+    failures = []
+    for scene, want in MEASURED.items():
+        sc = res["scenes"][scene]
+        ratio, med = sc["time"]["ratio"], sc["time"]["median_ms"]
+        print(f"{scene}: frame time / MeshStandardMaterial ({med['standard']:.1f} ms): "
+              + ", ".join(f"{k} {v:.2f}x" for k, v in ratio.items()))
+        for k, v in med.items():
+            if not (math.isfinite(v) and v > 0):
+                failures.append(f"{scene} {k}: frame time {v}")
+        fr = sc["frames"]["41"]
+        fit = fr["_fit"]
+        print(f"{scene} 41: {fit['object_pixels']} object pixels, a black object's display RMSE "
+              f"{fit.get('black_rmse', float('nan')):.4f}; basis linearity {fit['linearity_max_abs']:.1e}")
+        if not fit["linearity_max_abs"] <= 1e-4:
+            failures.append(f"{scene}: the renders are not affine in the fitted colours "
+                            f"({fit['linearity_max_abs']:.2e})")
+        for k, (rmse0, ssim0) in want.items():
+            m = fr.get(k)
+            if m is None and k == "oss_fitted" and not res["params"][scene]["oss_fitted"]:
+                print(f"  {k:14s} not rendered: the references' folder holds no fit/oss-fitted.json")
+                continue
+            if m is None:
+                failures.append(f"{scene} {k}: not rendered")
+                continue
+            rmse, ssim = m["rmse_display"], m["ssim"]
+            print(f"  {k:14s} RMSE {rmse:.4f} (limit {1.25 * rmse0 + 0.005:.4f}), SSIM {ssim:.3f} "
+                  f"(limit {ssim0 - 0.05:.3f}), coverage {m['coverage']:.3f}, min {m['min']:.2e}")
+            if not (m["finite"] and m["min"] >= 0.0 and m["coverage"] == 1.0):
+                failures.append(f"{scene} {k}: finite {m['finite']}, min {m['min']}, coverage {m['coverage']}")
+            if not (math.isfinite(rmse) and math.isfinite(ssim) and m["ssim_pixels"] > 0):
+                failures.append(f"{scene} {k}: RMSE {rmse}, SSIM {ssim} over {m['ssim_pixels']} pixels")
+                continue
+            if k != "sss" and not rmse < fit["black_rmse"]:
+                failures.append(f"{scene} {k}: RMSE {rmse:.4f} is no better than a black object's "
+                                f"{fit['black_rmse']:.4f}")
+            if not (rmse <= 1.25 * rmse0 + 0.005 and ssim >= ssim0 - 0.05):
+                failures.append(f"{scene} {k}: RMSE {rmse:.4f} (measured {rmse0}), SSIM {ssim:.3f} "
+                                f"(measured {ssim0})")
+            if k in FITTED and not rmse <= fr[FITTED[k]]["rmse_display"] + 0.002:
+                failures.append(f"{scene} {k}: the fit's RMSE {rmse:.4f} is over the documented mapping's "
+                                f"{fr[FITTED[k]]['rmse_display']:.4f} + 0.002")
+    if failures:
+        print("FAIL:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()
