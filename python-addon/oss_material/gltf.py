@@ -5,8 +5,7 @@ SCALAR, scene units, the bake of thickness.bake_thickness), which three.js's
 GLTFLoader names `_thickness` and the three.js module of `oss-glsl --target
 threejs` reads as it reads `a_thickness` (docs/threejs.md).
 
-    from oss_material import gltf
-    gltf.export_gltf([bpy.data.objects["Head"]], "/tmp/head.glb")
+    gltf.export_gltf([bpy.data.objects["Head"]], "/tmp/head.glb")  # this module, oss_material.gltf
 
 What is exported: for each object, its evaluated mesh as renders evaluate it
 (render subdivision levels, the modifiers shown in renders: the surface the
