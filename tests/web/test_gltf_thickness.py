@@ -342,14 +342,7 @@ def main():
     web = os.path.join(ROOT, "web")
     if not shutil.which(args.blender):
         skip(f"no Blender ({args.blender})")
-    if not os.path.exists(args.chromium):
-        skip(f"no Chromium at {args.chromium} (make deps installs Debian's chromium)")
-    node = shutil.which("node")
-    if not node:
-        skip("no node on PATH (Node.js runs web/run_page.mjs)")
-    for pkg in ("three", "puppeteer-core"):
-        if not os.path.isdir(os.path.join(web, "node_modules", pkg)):
-            skip(f"web/node_modules/{pkg} is missing: make deps runs 'npm ci' in web/")
+    node = tj.browser_prerequisites(args.chromium)
 
     work = os.path.abspath(args.work)
     shutil.rmtree(work, ignore_errors=True)

@@ -120,6 +120,20 @@ def skip(reason):
     sys.exit(SKIP)
 
 
+def browser_prerequisites(chromium):
+    """node's path, or a skip that names what is missing: Chromium, node,
+    the npm packages of web/ (the page tests' shared checks)."""
+    if not os.path.exists(chromium):
+        skip(f"no Chromium at {chromium} (make deps installs Debian's chromium)")
+    node = shutil.which("node")
+    if not node:
+        skip("no node on PATH (Node.js runs web/run_page.mjs)")
+    for pkg in ("three", "puppeteer-core"):
+        if not os.path.isdir(os.path.join(ROOT, "web", "node_modules", pkg)):
+            skip(f"web/node_modules/{pkg} is missing: make deps runs 'npm ci' in web/")
+    return node
+
+
 def unit(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
@@ -232,14 +246,7 @@ def main():
     args = ap.parse_args()
 
     web = os.path.join(ROOT, "web")
-    if not os.path.exists(args.chromium):
-        skip(f"no Chromium at {args.chromium} (make deps installs Debian's chromium)")
-    node = shutil.which("node")
-    if not node:
-        skip("no node on PATH (Node.js runs web/run_page.mjs)")
-    for pkg in ("three", "puppeteer-core"):
-        if not os.path.isdir(os.path.join(web, "node_modules", pkg)):
-            skip(f"web/node_modules/{pkg} is missing: make deps runs 'npm ci' in web/")
+    node = browser_prerequisites(args.chromium)
 
     work = os.path.abspath(args.work)
     shutil.rmtree(work, ignore_errors=True)
