@@ -416,10 +416,7 @@ def main():
         failures.append(f"the back-lit render does not show the attenuation: slab {slab_lit}, sphere {sphere_lit}")
     check_map(work, report, model, lights, vis, grazing, cov, P, N, t, slab, steps, means, failures)
     print(f"total {time.time() - t0:.1f} s (Blender {t_blender:.1f} s)")
-    if failures:
-        print("FAIL:\n  " + "\n  ".join(failures))
-        sys.exit(1)
-    print("PASS")
+    tj.finish(failures)
 
 
 if __name__ == "__main__":

@@ -44,6 +44,8 @@ import os
 import subprocess
 import sys
 
+from test_threejs import finish  # tests/web: the tests' end (FAIL lines and status 1, or PASS)
+
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 SKIP = 77
 # (object display RMSE, SSIM) at 96 x 54, frame 41, measured 2026-12-24 (Blender 3.4.1,
@@ -155,10 +157,7 @@ def main():
             if k in FITTED and not rmse <= fr[FITTED[k]]["rmse_display"] + 0.002:
                 failures.append(f"{scene} {k}: the fit's RMSE {rmse:.4f} is over the documented mapping's "
                                 f"{fr[FITTED[k]]['rmse_display']:.4f} + 0.002")
-    if failures:
-        print("FAIL:\n  " + "\n  ".join(failures))
-        sys.exit(1)
-    print("PASS")
+    finish(failures)
 
 
 if __name__ == "__main__":

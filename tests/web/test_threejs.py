@@ -120,6 +120,14 @@ def skip(reason):
     sys.exit(SKIP)
 
 
+def finish(failures):
+    """The tests' end: each failure on a line and status 1, or PASS."""
+    if failures:
+        print("FAIL:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+    print("PASS")
+
+
 def browser_prerequisites(chromium):
     """node's path, or a skip that names what is missing: Chromium, node,
     the npm packages of web/ (the page tests' shared checks)."""
@@ -408,10 +416,7 @@ def main():
         if not lit >= 0.10:
             failures.append(f"the README's example lit {100 * lit:.1f}% of its canvas")
     print(f"total {time.time() - t0:.1f} s (page and Chromium {t_page:.1f} s)")
-    if failures:
-        print("FAIL:\n  " + "\n  ".join(failures))
-        sys.exit(1)
-    print("PASS")
+    finish(failures)
 
 
 if __name__ == "__main__":
