@@ -2,7 +2,8 @@
 Lee, Kim, Chin 2014 as a material node for EEVEE and Cycles.
 
 Registration only; the work is in material.py, nodes/, operators.py,
-thickness.py, gltf.py, lights.py and ui.py."""
+thickness.py, gltf.py (with gltf_file.py and thickness_texture.py), lights.py
+and ui.py."""
 
 # Read by Blender 3.4 (the legacy zip); Blender 4.2 and later read the
 # extension's blender_manifest.toml (python-addon/blender_manifest.toml.in)

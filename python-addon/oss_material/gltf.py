@@ -34,7 +34,7 @@ MeshPhysicalMaterial's `thicknessMap` and `thickness` and the three.js module
 reads with `createMaterial({ thicknessFrom: mesh.material })`. The texture is
 the exported mesh's thickness rasterised here over its UV triangles (each
 texel centre: the barycentric interpolation of the vertex values, as a GPU
-interpolates the attribute; islands extended by TEXTURE_MARGIN texels for the
+interpolates the attribute; islands extended by thickness_texture.TEXTURE_MARGIN texels for the
 filter at seams), not a Cycles bake: the same values on every Blender, no
 render engine involved (a Cycles DIFFUSE or EMIT bake wrote zeros in
 Debian's Blender 3.4 here, even of a constant colour; 5.2's worked). It is
@@ -47,28 +47,22 @@ and so its own material (a copy where a material is shared). glTF asks for
 KHR_materials_transmission beside the volume extension; it is not added, so
 other viewers draw the file as before."""
 
-import copy as copying
-import json
 import math
 import os
-import struct
 import tempfile
-import zlib
 
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
-from . import compat
+from . import compat, gltf_file, thickness_texture
 from . import thickness as bakes
 from .material import OssError
 from .native import load
 from .operators import reports_errors
 
 GLTF_ATTRIBUTE = "_THICKNESS"  # in the file; GLTFLoader: geometry.attributes._thickness
-VOLUME = "KHR_materials_volume"  # the texture's extension; GLTFLoader: material.thicknessMap, .thickness
-TEXTURE_MARGIN = 16  # texels the bake extends each UV island by (bilinear and mipmap filtering at seams)
 
 
 def blender_attribute_name():
@@ -111,19 +105,6 @@ def _export_copy(obj, depsgraph, attribute):
     return copy
 
 
-def _chunks(data):
-    """The JSON and BIN chunks of a GLB (glTF 2.0, section "Binary glTF Layout")."""
-    magic, version, length = struct.unpack_from("<4sII", data, 0)
-    if magic != b"glTF" or version != 2 or length != len(data):
-        raise OssError("the exporter's .glb is not a glTF 2.0 binary")
-    chunks, at = {}, 12
-    while at < length:
-        size, kind = struct.unpack_from("<I4s", data, at)
-        chunks[kind] = data[at + 8:at + 8 + size]
-        at += 8 + size
-    return json.loads(chunks[b"JSON"]), chunks.get(b"BIN\x00")
-
-
 def _check_file(doc, names):
     """Every primitive of the exported meshes carries a float SCALAR _THICKNESS."""
     for mesh in doc.get("meshes", []):
@@ -134,164 +115,6 @@ def _check_file(doc, names):
                 raise OssError(f"Blender {bpy.app.version_string}'s glTF exporter wrote no float SCALAR "
                                f"{GLTF_ATTRIBUTE} on mesh '{mesh.get('name')}' (attributes: "
                                f"{', '.join(prim['attributes'])}) of {', '.join(names)}")
-
-
-def _uv_index(obj, mesh):
-    """The index of the mesh's active UV map (the exporter's TEXCOORD_<index>)."""
-    uv = mesh.uv_layers.active
-    if uv is None:
-        raise OssError(f"'{obj.name}' has no UV map: texture=True writes the thickness as a texture over the mesh's "
-                       f"active UV map (add one: UV > Unwrap, or export without the texture)")
-    return [layer.name for layer in mesh.uv_layers].index(uv.name)
-
-
-def _raster(size, uv, tri, values):
-    """A (size, size) float64 image over UV space (top row first: row r at
-    glTF's v = (r + 0.5) / size, Blender's 1 - v) of the per-corner `values`
-    interpolated over the triangles `tri` ((m, 3) indices into `uv` and
-    `values`) at each texel centre, as a rasteriser interpolates a vertex
-    attribute (barycentric, linear in UV); NaN outside every triangle."""
-    out = np.full((size, size), np.nan)
-    p = np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1) * size - 0.5  # texel-centre coordinates
-    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
-    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    keep = np.abs(area) > 1e-12
-    tri, a, b, c, area = tri[keep], a[keep], b[keep], c[keep], area[keep]
-    lo = np.clip(np.ceil(np.minimum(np.minimum(a, b), c) - 1e-9), 0, size - 1).astype(np.int64)
-    hi = np.clip(np.floor(np.maximum(np.maximum(a, b), c) + 1e-9), 0, size - 1).astype(np.int64)
-    extent = np.max(hi - lo, axis=1) + 1
-    width = 1 << np.ceil(np.log2(np.maximum(extent, 1))).astype(np.int64)
-    for w in np.unique(width):  # triangles in buckets of bounding boxes up to w x w texels
-        idx = np.flatnonzero(width == w)
-        step = max(1, (1 << 22) // int(w * w))
-        grid = np.arange(w)
-        for at in range(0, len(idx), step):
-            k = idx[at:at + step]
-            x = lo[k, 0, None, None] + grid[None, None, :]
-            y = lo[k, 1, None, None] + grid[None, :, None]
-            x, y = np.broadcast_arrays(x, y)
-            ax, ay = a[k, 0, None, None], a[k, 1, None, None]
-            bx, by = b[k, 0, None, None], b[k, 1, None, None]
-            cx, cy = c[k, 0, None, None], c[k, 1, None, None]
-            inv = 1.0 / area[k, None, None]
-            wb = ((x - ax) * (cy - ay) - (y - ay) * (cx - ax)) * inv
-            wc = ((bx - ax) * (y - ay) - (by - ay) * (x - ax)) * inv
-            wa = 1.0 - wb - wc
-            inside = (wa >= -1e-9) & (wb >= -1e-9) & (wc >= -1e-9) & (x <= hi[k, 0, None, None]) & \
-                (y <= hi[k, 1, None, None])
-            v = values[tri[k]]
-            t = wa * v[:, 0, None, None] + wb * v[:, 1, None, None] + wc * v[:, 2, None, None]
-            out[y[inside], x[inside]] = t[inside]
-    return out
-
-
-def _dilate(image, margin):
-    """`image` with its NaN texels within `margin` texels of a value filled
-    (each pass: the mean of the filled 4-neighbours), the rest 0: the
-    islands extended for bilinear and mipmap filtering at the UV seams."""
-    image = image.copy()
-    for _ in range(margin):
-        empty = np.isnan(image)
-        if not empty.any():
-            break
-        padded = np.pad(image, 1, constant_values=np.nan)
-        near = np.stack([padded[:-2, 1:-1], padded[2:, 1:-1], padded[1:-1, :-2], padded[1:-1, 2:]])
-        count = np.sum(~np.isnan(near), axis=0)
-        total = np.nansum(near, axis=0)
-        fill = empty & (count > 0)
-        image[fill] = total[fill] / count[fill]
-    return np.nan_to_num(image, nan=0.0)
-
-
-def _thickness_texture(mesh, values, size):
-    """The thickness `values` (per vertex) of `mesh` over its active UV map,
-    a (size, size) array, top row first, islands extended by TEXTURE_MARGIN."""
-    mesh.calc_loop_triangles()
-    tri = np.empty(3 * len(mesh.loop_triangles), dtype=np.int64)
-    mesh.loop_triangles.foreach_get("loops", tri)
-    corners = np.empty(len(mesh.loops), dtype=np.int64)
-    mesh.loops.foreach_get("vertex_index", corners)
-    uv = np.empty(2 * len(mesh.loops), dtype=np.float64)
-    mesh.uv_layers.active.data.foreach_get("uv", uv)
-    image = _raster(size, uv.reshape(-1, 2), tri.reshape(-1, 3), values.astype(np.float64)[corners])
-    return _dilate(image, TEXTURE_MARGIN)
-
-
-def _png_grey8(values):
-    """An 8-bit greyscale PNG (no interlace, filter 0) of a (h, w) uint8 array, top row first."""
-    h, w = values.shape
-    raw = b"".join(b"\x00" + values[y].tobytes() for y in range(h))
-
-    def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
-
-
-def _glb(doc, blob):
-    """A GLB of a JSON document and its BIN chunk (each padded to 4 bytes)."""
-    js = json.dumps(doc, separators=(",", ":")).encode()
-    js += b" " * (-len(js) % 4)
-    blob += b"\x00" * (-len(blob) % 4)
-    total = 12 + 8 + len(js) + 8 + len(blob)
-    return (struct.pack("<4sII", b"glTF", 2, total) + struct.pack("<I4s", len(js), b"JSON") + js
-            + struct.pack("<I4s", len(blob), b"BIN\x00") + blob)
-
-
-def _add_textures(data, textures):
-    """The exporter's GLB `data` with each object's thickness texture added:
-    textures is [(node name, PNG bytes, TEXCOORD index, thicknessFactor in
-    the mesh's space)]; every primitive of that node's mesh gets a material
-    (its own, a copy where another node's mesh shares it, or a new one
-    without a material: glTF's default material and the extension) with
-    KHR_materials_volume's thicknessTexture and thicknessFactor."""
-    doc, blob = _chunks(data)
-    blob = bytearray(blob or b"")
-    nodes = {n["name"]: n for n in doc.get("nodes", []) if "mesh" in n}
-    users = {}  # material index -> the node names whose meshes use it
-    for n in nodes.values():
-        for prim in doc["meshes"][n["mesh"]]["primitives"]:
-            if "material" in prim:
-                users.setdefault(prim["material"], set()).add(n["name"])
-    doc.setdefault("samplers", []).append({"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071})
-    sampler = len(doc["samplers"]) - 1
-    for name, png, tex_coord, factor in textures:
-        node = nodes.get(name)
-        if node is None:
-            raise OssError(f"Blender's glTF exporter wrote no mesh node '{name}'")
-        blob += b"\x00" * (-len(blob) % 4)
-        doc.setdefault("bufferViews", []).append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(png)})
-        blob += png
-        doc.setdefault("images", []).append({"name": f"{name} thickness", "mimeType": "image/png",
-                                             "bufferView": len(doc["bufferViews"]) - 1})
-        doc.setdefault("textures", []).append({"sampler": sampler, "source": len(doc["images"]) - 1})
-        volume = {"thicknessFactor": factor, "thicknessTexture": {"index": len(doc["textures"]) - 1}}
-        if tex_coord:
-            volume["thicknessTexture"]["texCoord"] = tex_coord
-        mine = {}  # the mesh's material index (None: none) -> the index with the volume
-        for prim in doc["meshes"][node["mesh"]]["primitives"]:
-            if f"TEXCOORD_{tex_coord}" not in prim["attributes"]:
-                raise OssError(f"Blender's glTF exporter wrote no TEXCOORD_{tex_coord} (the active UV map) on "
-                               f"'{name}'")
-            index = prim.get("material")
-            if index not in mine:
-                materials = doc.setdefault("materials", [])
-                if index is not None and users[index] == {name}:
-                    mine[index] = index  # this object's own material
-                else:
-                    materials.append({"name": f"{name} thickness"} if index is None
-                                     else copying.deepcopy(materials[index]))
-                    mine[index] = len(materials) - 1
-                ext = materials[mine[index]].setdefault("extensions", {})
-                ext[VOLUME] = {**ext.get(VOLUME, {}), **copying.deepcopy(volume)}
-            prim["material"] = mine[index]
-    if VOLUME not in doc.setdefault("extensionsUsed", []):
-        doc["extensionsUsed"].append(VOLUME)
-    if not doc.get("buffers"):
-        doc["buffers"] = [{"byteLength": 0}]
-    blob += b"\x00" * (-len(blob) % 4)
-    doc["buffers"][0]["byteLength"] = len(blob)
-    return _glb(doc, bytes(blob))
 
 
 def export_gltf(objects, path, bake=True, attribute=bakes.DEFAULT_ATTRIBUTE, depsgraph=None, texture=False,
@@ -319,7 +142,7 @@ def export_gltf(objects, path, bake=True, attribute=bakes.DEFAULT_ATTRIBUTE, dep
         if texture_max is not None and not (math.isfinite(texture_max) and texture_max > 0):
             raise OssError(f"texture_max {texture_max!r}: expected a thickness above 0 (scene units) or None")
         for obj in objects:
-            _uv_index(obj, obj.data)
+            thickness_texture.uv_index(obj, obj.data)
     if not hasattr(bpy.types, "EXPORT_SCENE_OT_gltf"):
         raise OssError("Blender's glTF exporter is not enabled: enable the add-on 'glTF 2.0 format' "
                        "(io_scene_gltf2) in Preferences > Add-ons")
@@ -342,16 +165,16 @@ def export_gltf(objects, path, bake=True, attribute=bakes.DEFAULT_ATTRIBUTE, dep
             scene.collection.objects.link(copy)
         textures = []
         for obj, copy in zip(objects, copies) if texture else ():
-            tex_coord = _uv_index(obj, copy.data)
+            tex_coord = thickness_texture.uv_index(obj, copy.data)
             values = _read_thickness(copy.data, blender_attribute_name(), obj.name)
             top = float(texture_max) if texture_max is not None else float(values.max())
             if not top > 0:
                 raise OssError(f"'{obj.name}': its baked thickness is 0 everywhere: no texture to scale")
-            baked = _thickness_texture(copy.data, values, texture_size)
+            baked = thickness_texture.thickness_texture(copy.data, values, texture_size)
             grey = np.rint(np.clip(baked / top, 0.0, 1.0) * 255.0).astype(np.uint8)
             # The file's thickness is in the mesh's space: the node's scale applies.
             scale = abs(float(np.linalg.det(np.array(copy.matrix_world)[:3, :3]))) ** (1.0 / 3.0)
-            textures.append((obj.name, _png_grey8(grey), tex_coord, top / scale))
+            textures.append((obj.name, gltf_file.png_grey8(grey), tex_coord, top / scale))
         # The file's node and mesh names are the originals': swap names while exporting.
         for obj, copy in zip(objects, copies):
             for a, b in ((obj, copy), (obj.data, copy.data)):
@@ -392,9 +215,9 @@ def export_gltf(objects, path, bake=True, attribute=bakes.DEFAULT_ATTRIBUTE, dep
     if [name for name, _ in files] != ["export.glb"]:
         raise OssError(f"Blender's glTF exporter wrote {', '.join(n for n, _ in files)}: expected one .glb")
     data = files[0][1]
-    _check_file(_chunks(data)[0], [o.name for o in objects])
+    _check_file(gltf_file.chunks(data)[0], [o.name for o in objects])
     if texture:
-        data = _add_textures(data, textures)
+        data = gltf_file.add_textures(data, textures)
     native.write_file_set([(path, data)])
     return [path]
 
@@ -429,7 +252,7 @@ class OSS_OT_export_gltf(bpy.types.Operator, ExportHelper):
         written = export_gltf(objects, self.filepath, bake=self.bake, texture=self.texture,
                               texture_size=self.texture_size, texture_max=self.texture_max or None, **options)
         self.report({"INFO"}, f"wrote {', '.join(written)} ({len(objects)} meshes with {GLTF_ATTRIBUTE}"
-                              f"{' and a ' + VOLUME + ' thickness texture' if self.texture else ''})")
+                              f"{' and a ' + gltf_file.VOLUME + ' thickness texture' if self.texture else ''})")
         return {"FINISHED"}
 
 
