@@ -339,7 +339,6 @@ def main():
     ap.add_argument("--chromium", default="/usr/bin/chromium")
     ap.add_argument("--blender", default=shutil.which("blender") or "blender")
     args = ap.parse_args()
-    web = os.path.join(ROOT, "web")
     if not shutil.which(args.blender):
         skip(f"no Blender ({args.blender})")
     node = tj.browser_prerequisites(args.chromium)
@@ -363,17 +362,7 @@ def main():
         json.dump({"module": "skin.js", "gltf": "thickness.glb", "gltf_texture": "thickness_texture.glb",
                    "raster": RASTER, "fov": FOV, "offset": OFFSET,
                    "lights": LIGHTS}, f, indent=1)
-    cmd = [node, os.path.join(web, "run_page.mjs"), "--work", work, "--chromium", args.chromium,
-           "--page", "page/gltf_thickness.html", "--width", str(RASTER), "--height", str(RASTER)]
-    if args.screenshot:
-        cmd += ["--screenshot", os.path.abspath(args.screenshot)]
-    r = subprocess.run(cmd)
-    if r.returncode == SKIP:
-        skip("Chromium could not start (reason above)")
-    if r.returncode != 0:
-        raise SystemExit(f"FAIL: web/run_page.mjs exited with {r.returncode}")
-    with open(os.path.join(work, "out", "report.json")) as f:
-        report = json.load(f)
+    report = tj.run_page(node, work, args.chromium, RASTER, RASTER, args.screenshot, page="page/gltf_thickness.html")
     print(f"browser {report['browser']}, three r{report['three']}, {report['unmasked_renderer']}; meshes "
           + ", ".join(f"{m['name']} ({m['vertices']} vertices: {', '.join(m['attributes'])})"
                       for m in report["meshes"]))

@@ -128,6 +128,23 @@ def finish(failures):
     print("PASS")
 
 
+def run_page(node, work, chromium, width, height, screenshot=None, page=None):
+    """web/run_page.mjs over `work` (its config.json; page: web/page/parity.html
+    unless given) in headless Chromium: its report.json, or a skip (Chromium
+    could not start) or a failure."""
+    cmd = [node, os.path.join(ROOT, "web", "run_page.mjs"), "--work", work, "--chromium", chromium,
+           *(["--page", page] if page else []), "--width", str(width), "--height", str(height)]
+    if screenshot:
+        cmd += ["--screenshot", os.path.abspath(screenshot)]
+    r = subprocess.run(cmd)
+    if r.returncode == SKIP:
+        skip("Chromium could not start (reason above)")
+    if r.returncode != 0:
+        raise SystemExit(f"FAIL: web/run_page.mjs exited with {r.returncode}")
+    with open(os.path.join(work, "out", "report.json")) as f:
+        return json.load(f)
+
+
 def browser_prerequisites(chromium):
     """node's path, or a skip that names what is missing: Chromium, node,
     the npm packages of web/ (the page tests' shared checks)."""
@@ -322,18 +339,8 @@ def main():
         json.dump(config, f, indent=1)
 
     t1 = time.time()
-    cmd = [node, os.path.join(web, "run_page.mjs"), "--work", work, "--chromium", args.chromium,
-           "--width", "960", "--height", "640"]
-    if args.screenshot:
-        cmd += ["--screenshot", os.path.abspath(args.screenshot)]
-    r = subprocess.run(cmd)
-    if r.returncode == SKIP:
-        skip("Chromium could not start (reason above)")
-    if r.returncode != 0:
-        raise SystemExit(f"FAIL: web/run_page.mjs exited with {r.returncode}")
+    report = run_page(node, work, args.chromium, 960, 640, args.screenshot)
     t_page = time.time() - t1
-    with open(os.path.join(work, "out", "report.json")) as f:
-        report = json.load(f)
     print(f"browser {report['browser']}, three r{report['three']}, {report['unmasked_renderer']}; "
           f"Chromium start {report['chromium_start_s']:.2f} s, page {report['total_ms'] / 1000:.2f} s; "
           f"head {report['meshes']['head']['triangles']:.0f} triangles (export {t_head:.1f} s)")
