@@ -8,6 +8,7 @@ import json
 import os
 import shutil
 import subprocess
+import tempfile
 
 import pytest
 
@@ -18,9 +19,19 @@ CTEST = os.environ.get("OSS_CTEST") or shutil.which("ctest") or "ctest"
 
 
 def listed(build_dir=BUILD_DIR):
-    """The tests CTest would run in build_dir, as json-v1's test objects."""
-    out = subprocess.run([CTEST, "-N", "--show-only=json-v1"], cwd=build_dir, capture_output=True,
-                         text=True, check=True, timeout=120).stdout
+    """The tests CTest would run in build_dir, as json-v1's test objects.
+    CTest asks a copy of build_dir's CTestTestfile.cmake tree: even `ctest -N`
+    rewrites the build's Testing/Temporary/LastTest.log, which the CTest run
+    this test is part of is still writing (and `make test`'s
+    tools/test-counts reads)."""
+    with tempfile.TemporaryDirectory() as copy:
+        for folder, _, names in os.walk(build_dir):
+            if "CTestTestfile.cmake" in names:
+                into = os.path.join(copy, os.path.relpath(folder, build_dir))
+                os.makedirs(into, exist_ok=True)
+                shutil.copy(os.path.join(folder, "CTestTestfile.cmake"), into)
+        out = subprocess.run([CTEST, "-N", "--show-only=json-v1"], cwd=copy, capture_output=True,
+                             text=True, check=True, timeout=120).stdout
     return json.loads(out)["tests"]
 
 

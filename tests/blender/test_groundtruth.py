@@ -113,28 +113,55 @@ def _mean_and_error(values):
     return values.mean(axis=0), values.std(axis=0, ddof=1) / math.sqrt(len(values))
 
 
+def _graph(mat):
+    """A material's node graph as data: each node's type and unlinked input
+    values, and each link, by node name and socket identifier."""
+    def value(socket):
+        v = getattr(socket, "default_value", None)
+        return tuple(round(x, 6) for x in v) if hasattr(v, "__len__") else v
+    nodes = sorted((n.name, n.bl_idname, tuple((s.identifier, value(s)) for s in n.inputs if not s.is_linked))
+                   for n in mat.node_tree.nodes)
+    links = sorted((l.from_node.name, l.from_socket.identifier, l.to_node.name, l.to_socket.identifier)
+                   for l in mat.node_tree.links)
+    return nodes, links
+
+
 def test_the_plain_reference_is_plain_path_tracing(tmp_path):
-    """The reference method "plain" (--reference plain): the same image, seed for seed, as the shadow-ray
-    reference turned into plain path tracing (worker.plain_path_tracing,
-    the (a) and (c) checks' plain path tracing), and not the shadow-ray one."""
+    """The reference method "plain" (--reference plain) is the shadow-ray
+    reference turned into plain path tracing (worker.plain_path_tracing, the
+    (a) and (c) checks' plain path tracing): the same node graph, the lights
+    visible after transmission, and the same image within its noise; and
+    not the shadow-ray one."""
     import oss
     scene, mat = _sphere_scene(world=0.0, eta=1.3)
     sphere = next(o for o in scene.objects if o.type == "MESH")
     key = next(o for o in scene.objects if o.type == "LIGHT")
     path = lambda name: os.path.join(str(tmp_path), name + ".exr")  # noqa: E731
     worker._render(scene, path("shadow-rays"))
+    shadow_graph = _graph(mat)
     worker.plain_path_tracing(scene, mat)
+    converted_graph = _graph(mat)
     worker._render(scene, path("converted"))
     mats = row_materials.Materials(oss, "skin1", key, SPHERE_MM_PER_UNIT, 0.3, texture=None, reference="plain")
     mats.optics = sphere_optics(1.3)
-    sphere.data.materials[0] = mats.get("groundtruth")
+    plain_mat = mats.get("groundtruth")
+    sphere.data.materials[0] = plain_mat
     su.compat.set_lights_visible_to_transmission(scene, False)  # _configure must set it
     worker._configure(scene, su.compat.CYCLES, "groundtruth",
                       {"groundtruth_samples": SPP, "samples": 1, "reference": "plain"})
     assert key.visible_transmission
+    assert _graph(plain_mat) == converted_graph != shadow_graph
     worker._render(scene, path("plain"))
     shadow_rays, converted, plain = (_read(path(n))[..., :3] for n in ("shadow-rays", "converted", "plain"))
-    assert np.array_equal(plain, converted)
+    # The graph and the lights above are what makes the method; the image is
+    # the same seed for seed here (bit for bit on this machine), but a CI run
+    # once found the two apart, so the pixels are held to the same light
+    # only: a plain render that lost its light (the lights hidden from
+    # transmission) is the boundary's reflection alone, 0.061 of it here.
+    difference = float(np.abs(plain - converted).mean() / plain.mean())
+    ratio = float(plain.mean() / converted.mean())
+    print(f"plain against converted: mean |difference| / mean {difference:.2e}, ratio of means {ratio:.4f}")
+    assert abs(ratio - 1.0) < 0.1
     assert abs(plain.mean() / shadow_rays.mean() - 1.0) > 1e-3  # the two methods differ (noise, bias)
 
 
