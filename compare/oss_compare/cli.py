@@ -167,11 +167,12 @@ def check_cluster_args(args, job):
         raise jobs.JobError("--reference-cache needs the local Blender (its version is in the key): run it "
                             "without --scheduler")
     try:
-        from . import cluster
+        from . import cluster  # noqa: F401  (Dask's import, checked before the run)
     except ImportError as exc:
         raise jobs.JobError(f"--scheduler needs Dask ({exc.name} is missing: python3-distributed, "
                             f"make deps installs it)") from None
-    cluster.check_args(args, job)
+    from . import cluster_plan
+    cluster_plan.check_args(args, job)
 
 
 def main(argv=None):

@@ -387,11 +387,11 @@ def test_bad_cluster_options_are_one_line_errors(tmp_path, args, message):
 
 
 def test_chunks_split_each_engine_s_frames_over_the_workers():
-    from oss_compare import cluster
+    from oss_compare import cluster_plan
     todo = [(e, m, f, "") for f in (1, 31, 61, 91) for e in ("eevee", "cycles") for m in ("oss", "principled")]
-    tasks = cluster.plan_tasks(todo, 2)
+    tasks = cluster_plan.plan_tasks(todo, 2)
     assert [sorted({i[2] for i in t}) for t in tasks] == [[1, 61], [31, 91], [1, 61], [31, 91]]
     assert [t[0][0] for t in tasks] == ["eevee", "eevee", "cycles", "cycles"]
     assert sorted(tuple(i) for t in tasks for i in t) == sorted(i[:3] for i in todo)
-    assert [len(t) for t in cluster.plan_tasks(todo, 2, task_frames=3)] == [6, 2, 6, 2]
-    assert len(cluster.plan_tasks(todo, 16)) == 8  # never more tasks than frames
+    assert [len(t) for t in cluster_plan.plan_tasks(todo, 2, task_frames=3)] == [6, 2, 6, 2]
+    assert len(cluster_plan.plan_tasks(todo, 16)) == 8  # never more tasks than frames
