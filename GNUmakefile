@@ -35,7 +35,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev py
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 IS_ROOT := $(shell [ "$$(id -u)" = 0 ] && echo yes)
 
-.PHONY: all deps build check test demo demo-full bench addon docs-images readme test-blenders clean assets screenshots
+.PHONY: all deps build check test demo demo-full bench addon docs-images readme presets test-blenders clean assets screenshots
 
 all: build
 
@@ -213,6 +213,12 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(JOBS) -R '^blender\.'; \
 	  status=$$?; tools/test-counts build-$* '^blender\.' --label "$* $$($(BLENDER_CHROOT) run $* -- blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
+
+# The slab calibration of every preset's OSS (oss_compare.calibrate: adding-
+# doubling, iadpython in .venv) into presets/calibrated/ (a minute or two);
+# tests/batch/test_calibrate.py fails when the committed files are not current.
+presets: build
+	PYTHONPATH=compare:$(BUILD_DIR)/plugin .venv/bin/python -m oss_compare.calibrate --out presets/calibrated
 
 # The parameter and input tables of docs/parameters.md, from the core's table
 # and the add-on's inputs (tests/python/test_readme_tables.py fails when stale).

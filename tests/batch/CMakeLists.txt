@@ -51,6 +51,19 @@ set_tests_properties(batch.hardening_cache batch.hardening_inputs PROPERTIES TIM
 set_tests_properties(batch.job batch.docs batch.report_metrics batch.render_check batch.crosscheck
                      batch.hardening_inputs batch.writer batch.progress batch.import_graph PROPERTIES LABELS unit)
 set_tests_properties(batch.hardening_cache PROPERTIES LABELS integration)
+# The hue over an object's lit pixels against the truth (oss_compare.hue), on
+# synthetic images; and the slab calibration of the presets (`make presets`,
+# iadpython from .venv): its targets, its fit, and that presets/calibrated is
+# current (two calibrations of every preset: about a minute).
+add_test(NAME batch.hue
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hue.py)
+set_tests_properties(batch.hue PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
+                     LABELS unit TIMEOUT 120)
+add_test(NAME batch.calibrate
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate.py)
+set_tests_properties(batch.calibrate PROPERTIES
+                     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv"
+                     LABELS integration TIMEOUT 900)
 # Every CTest test has exactly one tier label: the build folder's own list
 # (ctest -N --show-only=json-v1), read by pure Python.
 add_test(NAME batch.test_labels

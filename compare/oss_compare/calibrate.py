@@ -1,0 +1,283 @@
+"""Slab calibration of the OSS presets (issue 22, part 1: the slab of the
+calibration set): each preset's scene-lit OSS is fitted to its own medium
+where that medium has an exact answer, a plane-parallel slab under light at
+normal incidence, solved by adding-doubling (iadpython; Prahl, van Gemert
+and Welch 1993, "Determining the optical properties of turbid media by using
+the adding-doubling method", Appl. Opt. 32(4)). The project's reference,
+Cycles' volume path tracing, agrees with the same solution within 2%
+(tests/blender/test_groundtruth.py, check (b)).
+
+What is matched, per channel (the preset's sigma_a, reduced sigma_s' with
+g = 0, and eta; the slab's faces index-matched outside, n = 1 above and
+below):
+
+- front: the diffuse reflectance of a semi-infinite medium (a slab of
+  SEMI_INFINITE_MM), iadpython's UR1 less the boundary's specular
+  reflection: OSS's Lambert albedo, f_d(d) rho_d (eq. 5 and 6, evaluated by
+  the core with rho_s = 0, so Ward's lobe, the boundary's specular, stays
+  out as it does from the target);
+- back: the diffuse transmittance of slabs of THICKNESSES_MM, UT1 less the
+  collimated beam, where it is above MIN_TRANSMITTANCE: OSS's far-side
+  albedo under a light behind the surface at that thickness,
+  f_d 20 rho_ts exp(-sigma_tr t) (the scene-lit form, core radiance_lit).
+
+The residuals (_residuals) are the front's logarithms of the ratios (a
+colour is seen by its ratios), weighted FRONT_WEIGHT, and each back sample's
+difference in units of that channel's front albedo; the unknowns are d,
+rho_d and rho_ts (scipy's least_squares, the table's ranges as bounds).
+The other parameters keep the paper's values (Ward's lobe: the boundary's
+specular, not the medium's). The exact mode's translucency reads
+the distance to the light, not a thickness, so no slab constrains it: its
+file carries the calibrated d and rho_d and the paper's rho_ts.
+
+  python -m oss_compare.calibrate [--out presets/calibrated] [--presets skin1,marble] [--check]
+
+writes <preset>_oss.json and <preset>_oss_exact.json per preset (the core's
+preset-file format; its 'fit' object records the reference, the slab, the
+targets and the ratios before and after), or with --check compares the
+committed files with a fresh calibration and exits 1 naming any that is not
+current. `make presets` runs it. Needs iadpython (.venv, make deps)."""
+
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+
+# The calibration's version: raise it whenever what the files hold would
+# change (targets, weights, unknowns); --check refuses files of another one.
+SETUP_VERSION = 1
+SEMI_INFINITE_MM = 1000.0
+THICKNESSES_MM = (2.0, 4.0, 8.0)
+MIN_TRANSMITTANCE = 1e-4
+FRONT_WEIGHT = 3.0
+QUAD_POINTS = 32
+UNKNOWNS = ("d", "rho_d", "rho_ts")
+D_MAX_MM = 50.0  # a layer deeper than 5 cm: no slab a preset models
+D_GRID = 60
+DEFAULT_OUT = os.path.join("presets", "calibrated")
+# Values compared by --check: a fresh calibration reproduces the files to this.
+CHECK_RTOL = 1e-6
+
+
+def _iad():
+    try:
+        import iadpython
+    except ImportError:
+        raise SystemExit("oss_compare.calibrate: iadpython is missing (make deps installs it into .venv; run "
+                         "with .venv/bin/python)") from None
+    return iadpython
+
+
+def slab(sigma_a, sigma_s, eta, mm):
+    """(diffuse reflectance, diffuse transmittance) of a slab `mm` thick at
+    normal incidence, adding-doubling, one channel."""
+    iad = _iad()
+    mu_t = sigma_a + sigma_s
+    sample = iad.Sample(a=sigma_s / mu_t, b=mu_t * mm, g=0.0, d=mm, n=eta, n_above=1.0, n_below=1.0,
+                        quad_pts=QUAD_POINTS)
+    ur1, ut1, _, _ = sample.rt()
+    r0, t0 = sample.unscattered_rt()
+    return float(ur1 - r0), float(ut1 - t0)
+
+
+def targets(values):
+    """{'front': (3,), 'back': {t_mm: (3,)}} of a preset's medium."""
+    sa, ss, eta = values["sigma_a"], values["sigma_s"], values["eta"]
+    front = [slab(sa[c], ss[c], eta, SEMI_INFINITE_MM)[0] for c in range(3)]
+    back = {t: [slab(sa[c], ss[c], eta, t)[1] for c in range(3)] for t in THICKNESSES_MM}
+    return {"front": front, "back": back}
+
+
+def _albedos(oss, material, t_mm):
+    """OSS's (front Lambert albedo, back albedo at t_mm) per channel, from the
+    core: pi times the radiance under a sun of irradiance 1 at normal
+    incidence in front (rho_s 0) and behind."""
+    m = oss.Material(**dict(material.to_dict(), rho_s=0.0))
+    model = oss.make_model("oss", m)
+    N, T, V = (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)
+    lights = [oss.Light(type="sun", direction=(0.0, 0.0, -1.0), power=1.0),
+              oss.Light(type="sun", direction=(0.0, 0.0, 1.0), power=1.0)]
+    P = np.zeros((1, 3))
+    units = t_mm / m.mm_per_unit
+    front = model.radiance_lit(P, N, T, V, lights, visibility=np.array([[1.0, 0.0]]), thickness=np.array([units]))
+    back = model.radiance_lit(P, N, T, V, lights, visibility=np.array([[0.0, 1.0]]), thickness=np.array([units]))
+    return math.pi * front[0], math.pi * back[0]
+
+
+def model_albedos(oss, material):
+    """{'front': (3,), 'back': {t_mm: (3,)}} of OSS with `material`."""
+    front = _albedos(oss, material, THICKNESSES_MM[0])[0]
+    back = {t: _albedos(oss, material, t)[1] for t in THICKNESSES_MM}
+    return {"front": [float(x) for x in front], "back": {t: [float(x) for x in v] for t, v in back.items()}}
+
+
+def _residuals(model, target):
+    """The front's log ratios (times FRONT_WEIGHT), and each back sample's
+    difference in units of the same channel's front albedo: the glow is
+    judged beside the lit side, so a channel that transmits almost nothing
+    (blue through 8 mm of skin) weighs almost nothing."""
+    r = [FRONT_WEIGHT * math.log(max(m, 1e-30) / t) for m, t in zip(model["front"], target["front"])]
+    for t_mm in THICKNESSES_MM:
+        for m, t, f in zip(model["back"][t_mm], target["back"][t_mm], target["front"]):
+            if t > MIN_TRANSMITTANCE:
+                r.append((m - t) / f)
+    return r
+
+
+def _ranges(oss):
+    rows = {r["name"]: r for r in oss.param_table()}
+    return [(rows[n]["min"], rows[n]["max"]) for n in UNKNOWNS]
+
+
+def calibrate(oss, preset):
+    """The calibrated scene-lit OSS material of a preset name and the record
+    of its fit (the preset file's 'fit' object)."""
+    from scipy.optimize import least_squares
+    start = oss.Material(preset)
+    values = {"sigma_a": tuple(start.sigma_a), "sigma_s": tuple(start.sigma_s), "eta": start.eta}
+    target = targets(values)
+
+    def material(x):
+        return oss.Material(**dict(start.to_dict(), **{n: float(v) for n, v in zip(UNKNOWNS, x)}))
+
+    lo, hi = zip(*_ranges(oss))
+    # The far-side albedo is linear in rho_ts: 0 would make its logarithm
+    # infinite, so the search stays above a floor; and d beyond D_MAX_MM.
+    lo = [max(v, 1e-6) for v in lo]
+    hi = [min(v, D_MAX_MM) if n == "d" else v for n, v in zip(UNKNOWNS, hi)]
+    x0 = _best_on_grid(oss, material, target, lo, hi)
+    result = least_squares(lambda x: _residuals(model_albedos(oss, material(x)), target), x0, bounds=(lo, hi),
+                           x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+    fitted = material(result.x)
+    before, after = model_albedos(oss, start), model_albedos(oss, fitted)
+
+    def ratios(model):
+        return {"front": [round(m / t, 6) for m, t in zip(model["front"], target["front"])],
+                "back": {f"{t:g}": [round(m / v, 6) if v > MIN_TRANSMITTANCE else None
+                                    for m, v in zip(model["back"][t], target["back"][t])]
+                         for t in THICKNESSES_MM}}
+
+    record = {
+        "setup_version": SETUP_VERSION,
+        "reference": {"method": "adding-doubling", "solver": f"iadpython {_iad().__version__}",
+                      "quad_points": QUAD_POINTS, "incidence": "normal, collimated",
+                      "front": f"semi-infinite ({SEMI_INFINITE_MM:g} mm), diffuse reflectance UR1 - specular",
+                      "back": "diffuse transmittance UT1 - collimated, slabs of " +
+                              ", ".join(f"{t:g}" for t in THICKNESSES_MM) + " mm",
+                      "medium": {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}},
+        "free": list(UNKNOWNS),
+        "start": {n: getattr(start, n) for n in UNKNOWNS},
+        "values": {n: float(v) for n, v in zip(UNKNOWNS, result.x)},
+        "targets": {"front": [round(v, 6) for v in target["front"]],
+                    "back": {f"{t:g}": [float(f"{v:.6g}") for v in target["back"][t]] for t in THICKNESSES_MM}},
+        "ratios_before": ratios(before),
+        "ratios_after": ratios(after),
+        "cost": float(result.cost),
+        "weights": {"front": FRONT_WEIGHT, "back": 1.0, "min_transmittance": MIN_TRANSMITTANCE},
+    }
+    return fitted, record
+
+
+def _best_on_grid(oss, material, target, lo, hi):
+    """The start of the search: f_d(d) bends and clamps (eq. 5's safeguards),
+    so a local search from the paper's d finds the nearest of several minima.
+    rho_d and rho_ts are scales of the front and back albedos, so on a grid of
+    D_GRID depths (log-spaced over the bounds) each has its least-squares
+    value in closed form (rho_d the mean log ratio, rho_ts the linear
+    least-squares scale); the grid's best point starts the search."""
+    best = None
+    for d in np.geomspace(max(lo[0], 1e-3), hi[0], D_GRID):
+        unit = model_albedos(oss, material((d, 1.0, 1.0)))
+        front = [math.log(t / max(m, 1e-30)) for m, t in zip(unit["front"], target["front"])]
+        back = [(m / f, t / f) for t_mm in THICKNESSES_MM
+                for m, t, f in zip(unit["back"][t_mm], target["back"][t_mm], target["front"]) if t > MIN_TRANSMITTANCE]
+        mm = sum(m * m for m, _ in back)
+        x = [d, min(max(math.exp(np.mean(front)), lo[1]), hi[1]),
+             min(max(sum(m * t for m, t in back) / mm if mm > 0.0 else 1.0, lo[2]), hi[2])]
+        cost = float(np.sum(np.square(_residuals(model_albedos(oss, material(x)), target))))
+        if best is None or cost < best[0]:
+            best = (cost, x)
+    return best[1]
+
+
+def preset_names(oss, text=None):
+    names = [p["name"] for p in oss.presets()]
+    if not text:
+        return names
+    wanted = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in wanted if n not in names]
+    if unknown:
+        raise SystemExit(f"oss_compare.calibrate: --presets: unknown preset(s) {', '.join(unknown)}; expected some "
+                         f"of {', '.join(names)}")
+    return wanted
+
+
+def file_paths(out, preset):
+    return {"scene": os.path.join(out, f"{preset}_oss.json"), "exact": os.path.join(out, f"{preset}_oss_exact.json")}
+
+
+def write(oss, out, preset, fitted, record):
+    os.makedirs(out, exist_ok=True)
+    paths = file_paths(out, preset)
+    oss.save_preset_file(paths["scene"], fitted, "oss", mode="scene", name=f"{preset} oss calibrated",
+                         base_preset=preset, fit=record)
+    exact = oss.Material(**dict(fitted.to_dict(), rho_ts=oss.Material(preset).rho_ts))
+    oss.save_preset_file(paths["exact"], exact, "oss", mode="exact", name=f"{preset} oss-exact calibrated",
+                         base_preset=preset, fit=dict(record, note="the exact mode: d and rho_d of the slab fit; its "
+                                                                   "translucency reads the light's distance, so "
+                                                                   "rho_ts keeps the paper's value"))
+    return paths
+
+
+def check(oss, out, preset, fitted):
+    """Problems (one line each) of the committed files of `preset` against a
+    fresh calibration `fitted`."""
+    problems = []
+    for mode, path in file_paths(out, preset).items():
+        try:
+            f = oss.load_preset_file(path)
+        except Exception as exc:  # a missing or unreadable file: its one-line message
+            problems.append(f"{path}: {exc}")
+            continue
+        version = (f.fit or {}).get("setup_version")
+        if version != SETUP_VERSION:
+            problems.append(f"{path}: setup_version {version}, expected {SETUP_VERSION} (run make presets)")
+            continue
+        for name in ("d", "rho_d") + (("rho_ts",) if mode == "scene" else ()):
+            have, want = getattr(f.material, name), getattr(fitted, name)
+            if not math.isclose(have, want, rel_tol=CHECK_RTOL, abs_tol=1e-12):
+                problems.append(f"{path}: {name} {have!r}, a fresh calibration gives {want!r} (run make presets)")
+    return problems
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m oss_compare.calibrate", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=DEFAULT_OUT, help=f"the presets' folder (default {DEFAULT_OUT})")
+    ap.add_argument("--presets", help="preset names, comma-separated (default: every preset of the core's table)")
+    ap.add_argument("--check", action="store_true", help="compare the files in --out with a fresh calibration")
+    args = ap.parse_args(argv)
+    import oss
+    problems = []
+    for preset in preset_names(oss, args.presets):
+        fitted, record = calibrate(oss, preset)
+        if args.check:
+            problems += check(oss, args.out, preset, fitted)
+            continue
+        paths = write(oss, args.out, preset, fitted, record)
+        before, after = record["ratios_before"]["front"], record["ratios_after"]["front"]
+        v = record["values"]
+        print(f"{preset}: d {v['d']:.4g} mm, rho_d {v['rho_d']:.4g}, rho_ts {v['rho_ts']:.4g}; front albedo / "
+              f"adding-doubling {_triple(before)} -> {_triple(after)}; {paths['scene']}")
+    for p in problems:
+        print(p, file=sys.stderr)
+    return 1 if problems else 0
+
+
+def _triple(v):
+    return "(" + ", ".join(f"{x:.3f}" for x in v) + ")"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
