@@ -13,7 +13,9 @@ oss-compare (out/demo-<scene>/exr/groundtruth_cycles_<frame>.exr).
    are points, Blender's have a radius of a tenth of their distance), the grey
    world (radiance 0.05) as an AmbientLight of irradiance pi x 0.05:
    - oss: `oss-glsl --target threejs --model oss --preset <preset> --lights 8`,
-     the attribute `_thickness`; it does not read the ambient light;
+     the attribute `_thickness`; it reads the ambient light through its
+     ambient entry (core radiance_ambient: the Lambert term under E_front and
+     the translucency term under E_back, both pi x 0.05 here);
    - oss fitted: the same with `--preset-file out/demo-<scene>/fit/oss-fitted.json`
      (where it exists: oss-compare's fit of the scene-lit OSS to the reference);
    - standard: MeshStandardMaterial, colour the medium's total diffuse

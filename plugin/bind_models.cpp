@@ -257,6 +257,38 @@ py::array_t<double> radiance_lit(const ModelT& model, const ArrayLike& P, const 
   return out;
 }
 
+// The ambient entry: E_front and E_back of shape (n, 3) or (3,) (the same for
+// every point), finite and >= 0, beside the shading points and thickness.
+template <class ModelT>
+py::array_t<double> radiance_ambient(const ModelT& model, const ArrayLike& P, const ArrayLike& N, const ArrayLike& T,
+                                     const ArrayLike& V, const ArrayLike& E_front_obj, const ArrayLike& E_back_obj,
+                                     const ArrayOrNone& thickness) {
+  const Points points(P, N, T, V, thickness);
+  const std::size_t n = points.batch.n;
+  const PointArray E_front = to_points("E_front", E_front_obj, RowCheck::irradiance);
+  const PointArray E_back = to_points("E_back", E_back_obj, RowCheck::irradiance);
+  for (const PointArray* E : {&E_front, &E_back}) {
+    if (E->single) continue;
+    if (E->n != n || points.single)
+      throw py::value_error(E->what + " has " + std::to_string(E->n) + " rows for " + std::to_string(n) +
+                            (points.single ? " point (P, N, T, V all of shape (3,))" : " points") +
+                            ": expected one row per point, or shape (3,)");
+    const std::size_t bad = E->first_bad(0, n);
+    if (bad != n) E->raise_row(bad);
+  }
+  py::array_t<double> out = points.output();
+  double* o = out.mutable_data();
+  evaluate(points, [&](const ShadingBatch& chunk, std::size_t first) {
+    const auto rows = [&](const PointArray& E) {
+      Vec3View v = E.view;
+      v.data += static_cast<std::ptrdiff_t>(first) * v.point_stride;  // stride 0 for (3,)
+      return v;
+    };
+    model.radiance_ambient(chunk, rows(E_front), rows(E_back), Vec3OutView{o + 3 * first, 3, 1});
+  });
+  return out;
+}
+
 template <class ModelT>
 py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc) {
   using namespace pybind11::literals;
@@ -274,6 +306,12 @@ py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc)
       "The scene-lit mode: the sum over `lights` (oss.Light) of visibility * E * f. "
       "visibility: (n, lights) or (lights,) in [0, 1]; thickness: (n,) scene units, finite and >= 0. "
       "A NaN or negative light raises ValueError, or is skipped with skip_invalid=True.");
+  def(cls, "radiance_ambient", &radiance_ambient<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "E_front"_a, "E_back"_a,
+      "thickness"_a = py::none(),
+      "The ambient entry: the scene-lit form's diffuse terms (no Ward lobe) under hemisphere irradiance, "
+      "front * E_front + back * E_back. E_front: the irradiance from the hemisphere around N, E_back: from the "
+      "one around -N (W m^-2; pi L each for a uniform ambient radiance L), (n, 3) or (3,), finite and >= 0; "
+      "thickness: (n,) scene units, finite and >= 0. Returns (n, 3).");
   return cls;
 }
 

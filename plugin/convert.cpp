@@ -403,6 +403,7 @@ py::tuple to_tuple(const Vec3& v) { return py::make_tuple(v.x, v.y, v.z); }
 
 bool PointArray::row_ok(std::size_t i) const noexcept {
   const Vec3 v = view[i];
+  if (check == RowCheck::irradiance) return all_finite(v) && v.x >= 0.0 && v.y >= 0.0 && v.z >= 0.0;
   return check == RowCheck::direction ? is_direction(v) : all_finite(v);
 }
 
@@ -414,6 +415,8 @@ std::size_t PointArray::first_bad(std::size_t begin, std::size_t end) const noex
     if (check == RowCheck::finite) {
       // x * 0 is 0 for a finite x and NaN for NaN or Inf.
       if (!(v[0] * 0.0 + v[1] * 0.0 + v[2] * 0.0 == 0.0)) return i;
+    } else if (check == RowCheck::irradiance) {
+      if (!row_ok(i)) return i;
     } else {
       const double len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
       if (!(len2 > 1e-200 && len2 < 1e200) && !row_ok(i)) return i;  // see is_direction()
@@ -425,7 +428,9 @@ std::size_t PointArray::first_bad(std::size_t begin, std::size_t end) const noex
 void PointArray::raise_row(std::size_t i) const {
   const Vec3 v = view[i];
   value_error(row_name(what, i, single) + " = " + fmt_vec3(v) + ": " +
-              (check == RowCheck::direction ? direction_problem(v) : std::string("expected finite numbers")));
+              (check == RowCheck::direction    ? direction_problem(v)
+               : check == RowCheck::irradiance ? std::string("expected finite numbers >= 0 (an irradiance, W m^-2)")
+                                               : std::string("expected finite numbers")));
 }
 
 PointArray to_points(std::string_view what, const py::handle& obj, RowCheck check) {

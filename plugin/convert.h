@@ -152,7 +152,9 @@ DoubleArray to_real_array(std::string_view what, const py::handle& obj, std::str
 std::string shape_of(const py::array& a);
 
 // What every row of a point array must be.
-enum class RowCheck { finite, direction };
+// finite: finite numbers; direction: a non-zero direction (is_direction);
+// irradiance: finite numbers >= 0 (an irradiance, W m^-2 per channel).
+enum class RowCheck { finite, direction, irradiance };
 
 // A float64 array of shape (n, 3) or (3,) (broadcast to every point), kept
 // alive while the view is used.

@@ -625,6 +625,30 @@ void for_each_point_lit(const Model& model, const ShadingBatch& b, const SceneLi
   }
 }
 
+// An ambient irradiance as radiance_ambient() reads it (oss/models.h), per
+// channel: a negative or NaN value counts as 0 (irradiance is never
+// negative; an SH probe's ringing in one channel leaves the others), +Inf as
+// the largest double (as light_loop caps E), so that a zero factor gives 0.
+inline Vec3 ambient_irradiance(const Vec3& E) noexcept {
+  Vec3 out;
+  for (int c = 0; c < 3; ++c) out[c] = E[c] > 0.0 ? std::min(E[c], kMax) : 0.0;
+  return out;
+}
+
+// The ambient entry of every model (oss/models.h): front * E_front + back *
+// E_back, each product capped as light_loop caps its sum.
+inline Vec3 ambient_sum(const Vec3& front, const Vec3& back, const Vec3& E_front, const Vec3& E_back) noexcept {
+  const Vec3 sum = glm::min(ambient_irradiance(E_front) * front, Vec3(kMax)) +
+                   glm::min(ambient_irradiance(E_back) * back, Vec3(kMax));
+  return glm::min(sum, Vec3(kMax));
+}
+
+template <class Model>
+void for_each_point_ambient(const Model& model, const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
+                            Vec3OutView out) noexcept {
+  for (std::size_t i = 0; i < b.n; ++i) out.set(i, model.radiance_ambient(b[i], E_front[i], E_back[i]));
+}
+
 }  // namespace
 
 WardParams ward_params(const Material& m) noexcept { return {m.alpha_x, m.alpha_y, m.rho_s, m.ward_variant}; }
@@ -668,6 +692,17 @@ void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, V
   for_each_point_lit(*this, b, lights, out);
 }
 
+// The ambient entry: radiance_lit's Lambert term albedo / pi NoL+ with NoL+ E
+// -> E_front; no far side, no Ward lobe (oss/models.h).
+Vec3 BrdfModel::radiance_ambient(const ShadingPoint&, const Vec3& E_front, const Vec3&) const noexcept {
+  return ambient_sum(albedo_ * kInvPi, Vec3(0.0), E_front, Vec3(0.0));
+}
+
+void BrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
+                                 Vec3OutView out) const noexcept {
+  for_each_point_ambient(*this, b, E_front, E_back, out);
+}
+
 BssrdfModel::BssrdfModel(const Material& m) {
   validate(m);
   require_extinction(m);
@@ -692,13 +727,18 @@ void BssrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3O
   for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
 }
 
-Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
+void BssrdfModel::lit_factors(const ShadingPoint& s, Vec3& front, Vec3& back) const noexcept {
   const Vec3 N = safe_normalize(s.N, Vec3(0.0, 0.0, 1.0));
   const double NoV = glm::dot(N, safe_normalize(s.V, N));
   // Per point: the view-side Fresnel and the light-side mean 1 - Fdr.
-  const Vec3 front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) * R_d_total_ * kInvPi;
+  front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) * R_d_total_ * kInvPi;
   const double t_mm = s.thickness > 0.0 ? s.thickness * mm_per_unit_ : 0.0;
-  const Vec3 back = front * R_d_falloff(dipole_, t_mm);
+  back = front * R_d_falloff(dipole_, t_mm);
+}
+
+Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
+  Vec3 front, back;
+  lit_factors(s, front, back);
   return light_loop(s, lights, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
     return NoL > 0.0 ? NoL * front : -NoL * back;
   });
@@ -706,6 +746,19 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
 
 void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
+}
+
+// The ambient entry: radiance_lit's front NoL+ + back (-NoL)+ with the
+// cosine-weighted light replaced by E_front and E_back (oss/models.h).
+Vec3 BssrdfModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
+  Vec3 front, back;
+  lit_factors(s, front, back);
+  return ambient_sum(front, back, E_front, E_back);
+}
+
+void BssrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
+                                   Vec3OutView out) const noexcept {
+  for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
 OssModel::OssModel(const Material& m) {
@@ -727,11 +780,16 @@ void OssModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutV
   for_each_block(b, light, out, kernel.block, kernel, kernel.split());
 }
 
+void OssModel::lit_factors(const ShadingPoint& s, Vec3& diffuse, Vec3& translucent) const noexcept {
+  diffuse = f_d_ * (shading_.rho_d * kInvPi);
+  translucent =
+      f_d_ * (20.0 * shading_.rho_ts * kInvPi) * thickness_transmittance_lanes(sigma_tr_, s.thickness * mm_per_unit_);
+}
+
 Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
   const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
-  const Vec3 diffuse = f_d_ * (shading_.rho_d * kInvPi);
-  const Vec3 translucent =
-      f_d_ * (20.0 * shading_.rho_ts * kInvPi) * thickness_transmittance_lanes(sigma_tr_, s.thickness * mm_per_unit_);
+  Vec3 diffuse, translucent;
+  lit_factors(s, diffuse, translucent);
   return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
     if (NoL <= 0.0) return -NoL * translucent;
     return NoL * (diffuse + shading_.f_s * f_ward(ward_, N, tb, L, V));
@@ -740,6 +798,20 @@ Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) co
 
 void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
   for_each_point_lit(*this, b, lights, out);
+}
+
+// The ambient entry: radiance_lit's diffuse terms, f_d rho_d / pi NoL+ and
+// f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+, with the cosine-weighted
+// light replaced by E_front and E_back; no Ward lobe (oss/models.h).
+Vec3 OssModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
+  Vec3 diffuse, translucent;
+  lit_factors(s, diffuse, translucent);
+  return ambient_sum(diffuse, translucent, E_front, E_back);
+}
+
+void OssModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
+                                Vec3OutView out) const noexcept {
+  for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
 void validate_extinction(const Material& m) { require_extinction(m); }

@@ -24,6 +24,18 @@ void node_oss_brdf_light(OssLitPoint point, vec3 L, vec3 E, inout vec3 radiance)
   OSS_ACCUMULATE(radiance, OSS_MUL(E, max(NoL, 0.0) * (point.front + fw)));  // both terms carry NoL; capped in mediump
 }
 
+// The ambient entry (core BrdfModel::radiance_ambient): the per-light form's
+// diffuse terms under hemisphere irradiance, front * E_front + back * E_back,
+// added to radiance. E_front is the irradiance from the hemisphere around N,
+// E_back from the one around -N (pi L each for a uniform ambient radiance L;
+// three.js's `irradiance` of its ambient, hemisphere and probe lights is
+// E_front). No far side (back = 0: E_back is not read) and no Ward lobe. A
+// negative irradiance (an SH probe's ringing) counts as 0 per channel, as in
+// the core.
+void node_oss_brdf_ambient(OssLitPoint point, vec3 E_front, vec3 E_back, inout vec3 radiance) {
+  OSS_ACCUMULATE(radiance, OSS_MUL(max(E_front, vec3(0.0)), point.front));  // capped in mediump
+}
+
 // The engine's light arrays (scene_light.glsl), up to oss_light_count.
 void node_oss_brdf_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
                        out vec3 radiance) {

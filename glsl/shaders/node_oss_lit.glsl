@@ -35,6 +35,19 @@ void node_oss_oss_light(OssLitPoint point, vec3 L, vec3 E, inout vec3 radiance) 
   OSS_ACCUMULATE(radiance, OSS_MUL(E, NoL > 0.0 ? lit : far));
 }
 
+// The ambient entry (core OssModel::radiance_ambient): the per-light form's
+// diffuse terms under hemisphere irradiance, front * E_front + back * E_back,
+// added to radiance. E_front is the irradiance from the hemisphere around N,
+// E_back from the one around -N (pi L each for a uniform ambient radiance L;
+// three.js's `irradiance` of its ambient, hemisphere and probe lights is
+// E_front). The Ward lobe has no ambient term. A negative irradiance (an SH
+// probe's ringing) counts as 0 per channel, as in the core.
+void node_oss_oss_ambient(OssLitPoint point, vec3 E_front, vec3 E_back, inout vec3 radiance) {
+  // Each product capped in mediump: the sum stays below 2 x OSS_MEDIUMP_MAX.
+  OSS_ACCUMULATE(radiance,
+                 OSS_MUL(max(E_front, vec3(0.0)), point.front) + OSS_MUL(max(E_back, vec3(0.0)), point.back));
+}
+
 // The engine's light arrays (scene_light.glsl), up to oss_light_count.
 void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
                       out vec3 radiance) {

@@ -303,9 +303,10 @@ std::string vertex_shader(const Options& o, const std::string& head = "") {
 
 // The node functions: node_oss_<model> (exact; OSS also node_oss_oss_thickness
 // and its helper node_oss_oss_terms) and node_oss_<model>_lit (scene-lit, with
-// its per-point node_oss_<model>_lit_point and per-light node_oss_<model>_light),
+// its per-point node_oss_<model>_lit_point, per-light node_oss_<model>_light
+// and ambient node_oss_<model>_ambient),
 // each followed by "_<id>" for a named material. `kind` is "", "_terms",
-// "_thickness", "_lit", "_lit_point" or "_light".
+// "_thickness", "_lit", "_lit_point", "_light" or "_ambient".
 std::string node_name(const Options& o, const std::string& id, std::string_view kind) {
   return "node_oss_" + std::string(model_name(o.model)) + std::string(kind) + (id.empty() ? "" : "_" + id);
 }
@@ -314,7 +315,7 @@ std::string node_name(const Options& o, const std::string& id, std::string_view 
 std::string library(const Options& o, const std::string& id, std::string* node_function) {
   std::map<std::string, std::string> rename;
   if (!id.empty()) {
-    for (std::string_view kind : {"", "_terms", "_thickness", "_lit", "_lit_point", "_light"})
+    for (std::string_view kind : {"", "_terms", "_thickness", "_lit", "_lit_point", "_light", "_ambient"})
       rename[node_name(o, "", kind)] = node_name(o, id, kind);
     // Every input name the node files use (alpha_y too when --isotropic aliases it).
     for (Lighting l : {Lighting::exact, Lighting::scene})

@@ -30,6 +30,12 @@
 // declaring them as uniforms), and oss_light_count counts three.js's lights
 // where the scene has more than N (OSS_THREE_CAP; otherwise nothing is
 // counted: a branch per light costs SwiftShader both of its sides).
+//
+// The ambient lights (AmbientLight, HemisphereLight, LightProbe) reach the
+// model through RE_IndirectDiffuse: one call of its ambient entry
+// node_oss_<model>_ambient(point, E_front, E_back, radiance) (core
+// radiance_ambient) into reflectedLight.indirectDiffuse (kAmbient). The exact
+// mode reads the key light only.
 #include "oss/threejs.h"
 
 #include <cstdio>
@@ -209,12 +215,44 @@ const char* kFragmentBegin = R"(void main() {
 
 // After the lighting: three.js's output chunks (tone mapping and output colour
 // space apply on screen, not in a linear render target).
-const char* kFragmentEnd = R"(  vec3 outgoingLight = reflectedLight.directDiffuse;
+const char* kFragmentEnd = R"(  vec3 outgoingLight = reflectedLight.directDiffuse + reflectedLight.indirectDiffuse;
   #include <opaque_fragment>
   #include <tonemapping_fragment>
   #include <colorspace_fragment>
   #include <premultiplied_alpha_fragment>
 }
+)";
+
+// Scene-lit: three.js's ambient lights. lights_fragment_begin sums the
+// irradiance of the AmbientLights (ambientLightColor: colour x intensity),
+// the LightProbes (shGetIrradianceAt, SH irradiance) and the HemisphereLights
+// at geometryNormal into `irradiance`, and lights_fragment_end passes it to
+// RE_IndirectDiffuse once. It is irradiance on the surface, the quantity a
+// direct light's colour x NoL is: MeshLambertMaterial adds irradiance x
+// diffuse / pi (BRDF_Lambert), so a uniform sky of radiance L is an
+// AmbientLight of intensity pi L. That is E_front of the model's ambient
+// entry node_oss_<model>_ambient(point, E_front, E_back, radiance) (core
+// radiance_ambient); E_back is the same lights' irradiance from the
+// hemisphere around -N, which lights the far side through the body. (Light
+// probe grids reach E_front through three.js's irradiance but not E_back.)
+const char* kAmbient = R"(// The irradiance of three.js's ambient, probe and hemisphere lights from the
+// hemisphere around -N (lights_fragment_begin's irradiance at -N).
+vec3 oss_three_irradiance_back( const in vec3 N ) {
+  vec3 E = getAmbientLightIrradiance( ambientLightColor );
+#if defined( USE_LIGHT_PROBES )
+  E += getLightProbeIrradiance( lightProbe, - N );
+#endif
+#if ( NUM_HEMI_LIGHTS > 0 )
+  #pragma unroll_loop_start
+  for ( int i = 0; i < NUM_HEMI_LIGHTS; i ++ ) {
+    E += getHemisphereLightIrradiance( hemisphereLights[ i ], - N );
+  }
+  #pragma unroll_loop_end
+#endif
+  return E;
+}
+// three.js's ambient lights (lights_fragment_end calls it once, in main()): the
+// model's ambient entry, E_front three.js's irradiance at N, E_back the above.
 )";
 
 struct Uniform {
@@ -255,6 +293,7 @@ std::string threejs_module(const Options& options) {
   const std::string suffix = id.empty() ? "" : "_" + id;
   const std::string point_node = "node_oss_" + std::string(model_name(options.model)) + "_lit_point" + suffix;
   const std::string light_node = "node_oss_" + std::string(model_name(options.model)) + "_light" + suffix;
+  const std::string ambient_node = "node_oss_" + std::string(model_name(options.model)) + "_ambient" + suffix;
   std::vector<Uniform> uniforms;
   if (options.uniforms)
     for (const auto& in : shader_inputs(options.model, options.material, options.isotropic, lighting))
@@ -263,7 +302,8 @@ std::string threejs_module(const Options& options) {
   // The fragment shader.
   std::ostringstream f;
   f << "// OSS Material, model " << model_name(options.model) << ", "
-    << (scene         ? "scene-lit: each of three.js's direct lights through the model's radiance_lit form"
+    << (scene ? "scene-lit: each of three.js's direct lights through the model's radiance_lit form, its ambient "
+                "lights through radiance_ambient"
         : directional ? "the exact mode: the scene's first DirectionalLight as the key light"
                       : "the exact mode: the scene's first PointLight as the key light")
     << ".\n";
@@ -329,7 +369,11 @@ std::string threejs_module(const Options& options) {
          "  "
       << light_node
       << "( oss_point, directLight.direction, OSS_THREE_E( directLight.color ), reflectedLight.directDiffuse )\n"
-         "#endif\n";
+         "#endif\n"
+      << kAmbient << "#define RE_IndirectDiffuse( irradiance, geometryPosition, geometryNormal, geometryViewDir, "
+      << "geometryClearcoatNormal, material, reflectedLight ) " << ambient_node
+      << "( oss_point, OSS_THREE_E( irradiance ), OSS_THREE_E( oss_three_irradiance_back( geometryNormal ) ), "
+         "reflectedLight.indirectDiffuse )\n";
   } else {
     f << "uniform float oss_light_L;  // the paper's light intensity L of the key light\n";
     if (directional)
@@ -347,7 +391,9 @@ std::string threejs_module(const Options& options) {
          "),\n"
          "    oss_thickness, oss_point );\n"
          "  int material = 0;  // RE_Direct's material argument, unused\n"
-         "  #include <lights_fragment_begin>  // RE_Direct adds each light to reflectedLight.directDiffuse\n";
+         "  #include <lights_fragment_begin>  // RE_Direct adds each light to reflectedLight.directDiffuse\n"
+         "  #include <lights_fragment_end>  // RE_IndirectDiffuse adds the ambient light to "
+         "reflectedLight.indirectDiffuse\n";
   } else {
     // The key light, in view space as three.js's light uniforms are.
     const char* count = directional ? "NUM_DIR_LIGHTS" : "NUM_POINT_LIGHTS";

@@ -575,6 +575,19 @@ void node_light(const Inputs<M>& in, const LitPoint<M>& p, V3<M> L, V3<M> E, V3<
   oss_accumulate(radiance, oss_mul_capped(E, NoL > zero ? lit : far));
 }
 
+// node_<model>_ambient: the ambient entry, hemisphere irradiance E_front
+// (around N) and E_back (around -N) added to radiance; a negative irradiance
+// counts as 0; the BRDF has no far side.
+template <class M>
+void node_ambient(const Inputs<M>& in, const LitPoint<M>& p, V3<M> E_front, V3<M> E_back, V3<M>& radiance) {
+  const V3<M> zero = splat(m<M>(0.0f));
+  if (in.model == Model::brdf) {
+    oss_accumulate(radiance, oss_mul_capped(max_(E_front, zero), p.front));
+    return;
+  }
+  oss_accumulate(radiance, oss_mul_capped(max_(E_front, zero), p.front) + oss_mul_capped(max_(E_back, zero), p.back));
+}
+
 // node_<model>_lit: radiance for the point lights, thickness in scene units.
 template <class M>
 V3<M> node_radiance_lit(const Inputs<M>& in, V3<float> P, V3<float> N_in, V3<float> T_in, V3<float> V_in,

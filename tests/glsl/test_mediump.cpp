@@ -18,6 +18,10 @@
 //    channel) within one step, and no fp16 intermediate above 65504. It prints
 //    the table (README "Half precision").
 // 3. Export: a baked constant past fp16's range is a one-line error.
+// 4. The ambient entry node_oss_<model>_ambient (not called by the generated
+//    main(); the three.js target's RE_IndirectDiffuse): its mediump shader at
+//    highp against the emulation (2e-5), its highp shader against the core's
+//    radiance_ambient (1e-4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -54,6 +58,20 @@ std::string at_highp(std::string fragment) {
   EXPECT_NE(at, std::string::npos);
   if (at != std::string::npos) fragment.replace(at, from.size(), to);
   return fragment;
+}
+
+// The core's ambient entry of a model (radiance_ambient).
+Vec3 make_model_ambient(Model model, const Material& m, const ShadingPoint& s, const Vec3& E_front,
+                        const Vec3& E_back) {
+  switch (model) {
+    case Model::brdf:
+      return BrdfModel(m).radiance_ambient(s, E_front, E_back);
+    case Model::bssrdf:
+      return BssrdfModel(m).radiance_ambient(s, E_front, E_back);
+    case Model::oss:
+      break;
+  }
+  return OssModel(m).radiance_ambient(s, E_front, E_back);
 }
 
 // The exact mode's four key light positions of the tests on the harness points.
@@ -251,6 +269,100 @@ TEST_F(Mediump, SceneLitEmulationInFp32MatchesTheMediumpShaderAtHighp) {
                 std::string(model_name(c.model)).c_str(), c.preset, max_rel, compared);
     EXPECT_EQ(failures, 0) << model_name(c.model) << " " << c.preset << ": " << first;
     EXPECT_GT(compared, 2000);
+  }
+}
+
+// The generated scene-lit fragment shader with main() calling the ambient
+// entry instead of the light loop: node_oss_<model>_lit_point, then
+// node_oss_<model>_ambient(point, oss_test_E_front, oss_test_E_back, radiance).
+std::string ambient_shader(std::string fragment, Model model) {
+  // main()'s call node_oss_<model>_lit(<point's arguments>, radiance); (the
+  // BRDF's thickness argument is 0.0: it reads none).
+  const std::string m(model_name(model));
+  const std::string call = "  node_oss_" + m + "_lit(", tail = ", radiance);\n";
+  const std::size_t at = fragment.find(call);
+  const std::size_t end = at == std::string::npos ? at : fragment.find(tail, at);
+  EXPECT_NE(end, std::string::npos) << m;
+  if (end == std::string::npos) return fragment;
+  const std::string args = fragment.substr(at + call.size(), end - at - call.size());
+  fragment.replace(at, end + tail.size() - at,
+                   "  OssLitPoint oss_p;\n  node_oss_" + m + "_lit_point(" + args +
+                       ", oss_p);\n  radiance = vec3(0.0);\n" + "  node_oss_" + m +
+                       "_ambient(oss_p, oss_test_E_front, oss_test_E_back, radiance);\n");
+  fragment.insert(fragment.find("void main()"), "uniform vec3 oss_test_E_front;\nuniform vec3 oss_test_E_back;\n");
+  return fragment;
+}
+
+TEST_F(Mediump, AmbientEntryMatchesTheEmulationAndTheCore) {
+  // The ambient entry node_oss_<model>_ambient (the three.js target's
+  // RE_IndirectDiffuse): (1) the mediump shader at highp against the
+  // emulation in fp32, 2e-5 relative + 1e-7 as the light loop above; (2) the
+  // highp shader against the core's radiance_ambient, 1e-4 relative + 1e-7 as
+  // the GLES parity tests (the thickness 0-2 units, every 16th point a broken
+  // bake: 0 on both sides).
+  const std::vector<ParityCase> cases = {
+      {Model::brdf, "skin1", {}},
+      {Model::bssrdf, "skin1", {}},
+      {Model::bssrdf, "ketchup", {{"fresnel", std::string("schlick")}, {"mm_per_unit", 60000.0}}},
+      {Model::oss, "skin1", {{"rho_ts", 0.05}}},
+      {Model::oss, "spectralon", {{"d", 2.0}, {"rho_d", 10.0}}},
+  };
+  const parity::Points pts = parity::random_points(41, 2.0f);
+  const parity::PointBuffers buffers(pts);
+  gles::FloatTarget target(kWidth, kHeight);
+  const V3<float> camera{0.3f, 0.5f, 4.0f};
+  const V3<float> E_front{0.9f, 1.4f, 0.6f}, E_back{0.5f, 0.2f, 1.1f};
+  for (const ParityCase& c : cases) {
+    for (glsl::Precision precision : {glsl::Precision::mediump, glsl::Precision::highp}) {
+      const bool mediump = precision == glsl::Precision::mediump;
+      glsl::Options o;
+      o.model = c.model;
+      o.lights = 4;
+      o.precision = precision;
+      o.material = make_material(c.preset, c.params);
+      const std::string fragment = ambient_shader(glsl::generate(o).fragment, c.model);
+      const GLuint program = gles::link_program(parity::point_vertex_shader(o.target),
+                                                mediump ? at_highp(fragment) : fragment, parity::point_attributes());
+      use_program(program, camera);
+      glUniform3f(glGetUniformLocation(program, "oss_test_E_front"), E_front.x, E_front.y, E_front.z);
+      glUniform3f(glGetUniformLocation(program, "oss_test_E_back"), E_back.x, E_back.y, E_back.z);
+      const std::vector<float> px = parity::draw_points(target);
+      glDeleteProgram(program);
+      const mediump::Inputs<float> in(c.model, o.material, true);
+      const double rel_tol = mediump ? 2e-5 : 1e-4, abs_tol = 1e-7;
+      double max_rel = 0.0, mean = 0.0;
+      long failures = 0;
+      std::string first;
+      for (int i = 0; i < kWidth * kHeight; ++i) {
+        Vec3 want;
+        if (mediump) {
+          const V3<float> P = f3(pts.at(pts.P, i)), N = f3(pts.at(pts.N, i)), T = f3(pts.at(pts.T, i));
+          const mediump::LitPoint<float> p = mediump::node_lit_point(in, N, T, camera - P, pts.thickness[i]);
+          V3<float> r{0.0f, 0.0f, 0.0f};
+          mediump::node_ambient(in, p, E_front, E_back, r);
+          want = mediump::to_double(r);
+        } else {
+          const ShadingPoint s = pts.point(i, mediump::to_double(camera));
+          want = make_model_ambient(c.model, o.material, s, mediump::to_double(E_front), mediump::to_double(E_back));
+        }
+        for (int ch = 0; ch < 3; ++ch) {
+          const double got = px[4 * i + ch], err = std::abs(got - want[ch]);
+          mean += want[ch];
+          max_rel = std::max(max_rel, err / std::max(std::abs(want[ch]), 1e-3));
+          if (!(err <= rel_tol * std::abs(want[ch]) + abs_tol) && ++failures == 1) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, %s %.9g", i, ch, got,
+                          mediump ? "emulation" : "core", want[ch]);
+            first = buf;
+          }
+        }
+      }
+      std::printf("%-7s %-12s ambient, %s shader against the %s: max rel difference %.2e, mean %.4f\n",
+                  std::string(model_name(c.model)).c_str(), c.preset, mediump ? "mediump (at highp)" : "highp",
+                  mediump ? "emulation" : "core", max_rel, mean / (3.0 * kWidth * kHeight));
+      EXPECT_EQ(failures, 0) << model_name(c.model) << " " << c.preset << ": " << first;
+      EXPECT_GT(mean, 0.0);
+    }
   }
 }
 

@@ -79,6 +79,8 @@ POINTS = [None, "abc", b"abc", 3, 1.5, True, [], [[1, 2]], np.zeros((N_POINTS, 4
 FINITE_POINTS = POINTS + [_with_row(P_GOOD, 2, (nan, 0, 0)), _with_row(P_GOOD, 0, (0, inf, 0)), [nan, 0, 0],
                           [0, 0, -inf]]
 DIRECTION_POINTS = FINITE_POINTS + [_with_row(N_GOOD, 3, 0.0), [0, 0, 0], _with_row(N_GOOD, 1, (1e-200, 0, 0))]
+IRRADIANCE = FINITE_POINTS + [_with_row(np.ones((N_POINTS, 3)), 1, (0, -1e-9, 0)), [-1.0, 0, 0],
+                              np.ones((N_POINTS - 1, 3))]
 THICKNESS = ["x", b"x", True, [True] * N_POINTS, [1 + 1j] * N_POINTS, np.zeros((N_POINTS, 1)), np.zeros(N_POINTS - 1),
              nan, inf, -inf, -1.0, [0, 0, nan, 0], [0, 0, 0, -1e-9], [inf] * N_POINTS, np.array(["a"] * N_POINTS), {},
              object()]
@@ -262,6 +264,11 @@ for _cls in ("BrdfModel", "BssrdfModel", "OssModel"):
              skip_invalid=False),
         dict(P=FINITE_POINTS, N=DIRECTION_POINTS, T=FINITE_POINTS, V=DIRECTION_POINTS, lights=LIGHTS,
              visibility=VISIBILITY, thickness=THICKNESS, skip_invalid=FLAG))
+    CALLS[_cls + ".radiance_ambient"] = Call(
+        lambda _n=_name, **k: _model(_n).radiance_ambient(**k),
+        dict(POINT_ARGS, E_front=np.full((N_POINTS, 3), 0.5), E_back=(0.1, 0.2, 0.3), thickness=[0.0, 1e-3, 2e-3, 0.0]),
+        dict(P=FINITE_POINTS, N=DIRECTION_POINTS, T=FINITE_POINTS, V=DIRECTION_POINTS, E_front=IRRADIANCE,
+             E_back=IRRADIANCE, thickness=THICKNESS))
 
 if hasattr(oss, "reads_thickness"):  # a fact of the GLSL layer (bind_facts.cpp)
     CALLS["reads_thickness"] = Call(lambda **k: oss.reads_thickness(**k), dict(model="bssrdf", mode="scene"),

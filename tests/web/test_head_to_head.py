@@ -49,12 +49,13 @@ from test_threejs import finish  # tests/web: the tests' end (FAIL lines and sta
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 SKIP = 77
 # (object display RMSE, SSIM) at 96 x 54, frame 41, measured 2026-12-24 (Blender 3.4.1,
-# Chromium 156, three.js r187, Babylon.js 9.37.1, SwiftShader).
+# Chromium 156, three.js r187, Babylon.js 9.37.1, SwiftShader); OSS measured again with
+# its ambient entry (RE_IndirectDiffuse; without it 0.2230 / 0.027 and 0.1230 / 0.172).
 MEASURED = {
-    "bunny": {"oss": (0.2230, 0.027), "oss_fitted": (0.2230, 0.027), "standard": (0.0341, 0.947),
+    "bunny": {"oss": (0.0872, 0.869), "oss_fitted": (0.0872, 0.869), "standard": (0.0341, 0.947),
               "standard_gain": (0.0329, 0.947), "sss": (0.2548, 0.399), "sss_fit": (0.0302, 0.945),
               "babylon_pbr": (0.0355, 0.945), "babylon": (0.0619, 0.788), "babylon_fit": (0.0318, 0.934)},
-    "head": {"oss": (0.1230, 0.172), "oss_fitted": (0.1230, 0.172), "standard": (0.0680, 0.678),
+    "head": {"oss": (0.0749, 0.642), "oss_fitted": (0.0749, 0.642), "standard": (0.0680, 0.678),
              "standard_gain": (0.0679, 0.678), "sss": (0.1231, 0.436), "sss_fit": (0.0612, 0.728),
              "babylon_pbr": (0.0782, 0.646), "babylon": (0.0849, 0.608), "babylon_fit": (0.0778, 0.647)},
 }

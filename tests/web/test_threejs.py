@@ -28,6 +28,13 @@ E = I / d^2 is the core's P / (4 pi d^2), for d > 0.1, where three.js clamps
 d^2 at 0.01); a DirectionalLight of intensity I (lux) a sun of strength I; a
 SpotLight the point light of power 4 pi I with three.js's cone mask
 smoothstep(cos(angle), cos(angle (1 - penumbra)), cos) as the visibility.
+The scene-lit scenes also hold an AmbientLight, a HemisphereLight and a
+LightProbe: the core's radiance_ambient with E_front their irradiance at N and
+E_back at -N (three.js's sums, transcribed in ambient_irradiance) is added to
+the reference; the exact mode's scenes hold them too and must not read them. And
+the BRDF model under those lights alone must equal three.js's
+MeshLambertMaterial of its albedo on the sphere within 1e-4 relative (three.js's
+ambient irradiance is the model's E_front, no factor pi between them).
 
 Also writes the page's screenshot (--screenshot, the README's docs/threejs.png).
 Exit status 77 (CTest's skip) when Chromium or the npm packages are missing,
@@ -68,6 +75,18 @@ SCENE_LIGHTS = [
      "target": [0.2, 0.0, -2.0], "angle": 0.7, "penumbra": 0.4},
     {"type": "directional", "color": [0.9, 0.95, 1.0], "intensity": 0.8, "position": [0.5, 1.0, 1.0],
      "target": [0.0, 0.0, 0.0]},
+]
+# three.js's ambient lights, which the scene-lit mode reads through RE_IndirectDiffuse
+# (the model's ambient entry, core radiance_ambient) and the exact mode does not:
+# an AmbientLight, a HemisphereLight (sky toward `position`) and a LightProbe of SH
+# irradiance coefficients (9 x RGB, positive over the sphere, as in three.js's order).
+AMBIENT_LIGHTS = [
+    {"type": "ambient", "color": [0.3, 0.35, 0.4], "intensity": 0.5},
+    {"type": "hemisphere", "color": [0.6, 0.7, 1.0], "ground": [0.3, 0.2, 0.1], "intensity": 0.8,
+     "position": [0.3, 1.0, 0.2]},
+    {"type": "probe", "color": [1.0, 1.0, 1.0], "intensity": 0.7,
+     "sh": [[0.5, 0.45, 0.4], [0.06, 0.05, 0.02], [-0.04, 0.03, 0.05], [0.05, -0.02, 0.01], [0.02, 0.01, -0.01],
+            [-0.015, 0.02, 0.01], [0.01, 0.015, -0.02], [0.02, -0.01, 0.015], [-0.01, 0.02, 0.01]]},
 ]
 # The exact mode: the first PointLight is the key light; the DirectionalLight is not read.
 EXACT_LIGHTS = [SCENE_LIGHTS[0], SCENE_LIGHTS[3]]
@@ -203,6 +222,43 @@ def core_lights(lights, P):
     return out, np.stack(vis, axis=1), edge
 
 
+def sh_irradiance(sh, n):
+    """three.js's shGetIrradianceAt (lights_pars_begin): the SH irradiance at unit normals n."""
+    sh = np.asarray(sh)
+    x, y, z = n[:, 0:1], n[:, 1:2], n[:, 2:3]
+    return (sh[0] * 0.886227 + sh[1] * 2.0 * 0.511664 * y + sh[2] * 2.0 * 0.511664 * z
+            + sh[3] * 2.0 * 0.511664 * x + sh[4] * 2.0 * 0.429043 * x * y + sh[5] * 2.0 * 0.429043 * y * z
+            + sh[6] * (0.743125 * z * z - 0.247708) + sh[7] * 2.0 * 0.429043 * x * z
+            + sh[8] * 0.429043 * (x * x - y * y))
+
+
+def ambient_irradiance(lights, N):
+    """The irradiance of three.js's ambient lights at unit normals N (view space = world
+    space here: the camera sits at the origin looking down -Z), as lights_fragment_begin
+    sums it: AmbientLight colour x intensity; HemisphereLight mix(ground, sky, 0.5 N.d +
+    0.5) x intensity, d the unit vector toward its position; LightProbe sh x intensity."""
+    E = np.zeros_like(N)
+    for l in lights:
+        c, I = np.array(l["color"]), l["intensity"]
+        if l["type"] == "ambient":
+            E = E + c * I
+        elif l["type"] == "hemisphere":
+            w = 0.5 * (N @ unit(np.array(l["position"])))[:, None] + 0.5
+            g = np.array(l["ground"])
+            E = E + (g + (c - g) * w) * I
+        elif l["type"] == "probe":
+            E = E + sh_irradiance(np.array(l["sh"]) * I, N)
+    return E
+
+
+def ambient_reference(model, P, N, T, t):
+    """The model's ambient entry (core radiance_ambient) under AMBIENT_LIGHTS: E_front
+    three.js's irradiance at N, E_back at -N."""
+    N = unit(N)
+    return np.asarray(model.radiance_ambient(P, N, T, -P, ambient_irradiance(AMBIENT_LIGHTS, N),
+                                             ambient_irradiance(AMBIENT_LIGHTS, -N), thickness=t))
+
+
 def light_dirs(lights, P):
     dirs = []
     for l in lights:
@@ -219,7 +275,8 @@ def reference(model, mode, P, N, T, t, max_lights=None):
     if mode == "scene":
         used = SCENE_LIGHTS[:max_lights]
         lights, vis, edge = core_lights(used, P)
-        ref = model.radiance_lit(P, N, T, V, lights, visibility=vis, thickness=t)
+        ref = np.asarray(model.radiance_lit(P, N, T, V, lights, visibility=vis, thickness=t))
+        ref = ref + ambient_reference(model, P, N, T, t)
     elif mode == "exact":
         l = EXACT_LIGHTS[0]
         color = tuple(np.array(l["color"]) * l["intensity"])
@@ -302,6 +359,9 @@ def main():
                 f"node_oss_{model}_lit_" not in body:
             raise SystemExit(f"FAIL: {cid}: RE_Direct does not call node_oss_{model}_light, or main() calls the "
                              "library's light loop")
+        at = text.index("#define RE_IndirectDiffuse(")
+        if f"node_oss_{model}_ambient" not in text[at:text.index("\n", at)] or "<lights_fragment_end>" not in body:
+            raise SystemExit(f"FAIL: {cid}: RE_IndirectDiffuse does not call node_oss_{model}_ambient")
 
     # What the three.js target refuses: one line on stderr, status 2.
     lib = os.path.join(work, "library.txt")
@@ -326,7 +386,10 @@ def main():
         "points": {"width": POINTS_W, "height": POINTS_H, "position": "points_position.f32",
                    "normal": "points_normal.f32", "tangent": "points_tangent.f32"},
         "raster": {"width": RASTER, "height": RASTER},
-        "lights": {"scene": SCENE_LIGHTS, "exact": EXACT_LIGHTS, "exact_dir": EXACT_DIR_LIGHTS},
+        "lights": {"scene": SCENE_LIGHTS + AMBIENT_LIGHTS, "exact": EXACT_LIGHTS + AMBIENT_LIGHTS,
+                   "exact_dir": EXACT_DIR_LIGHTS},
+        "lambert": {"case": "brdf_scene", "mesh": "sphere", "lights": AMBIENT_LIGHTS,
+                    "color": list(oss.BrdfModel(oss.Material(PRESET)).albedo)},
         "meshes": MESHES,
         "cases": [{"id": cid, "module": f"/work/modules/{cid}.js", "mode": mode, "options": o, "set": st,
                    **({"shadow": SHADOW} if cid in SHADOW_CASES else {})}
@@ -399,6 +462,7 @@ def main():
                 vis[:, SHADOW["light"]] = 0.0
                 refs = np.asarray(model.radiance_lit(Pm, Nm, zero, -Pm, lights, visibility=vis,
                                                      thickness=np.zeros(len(Pm))))
+                refs = refs + ambient_reference(model, Pm, Nm, zero, np.zeros(len(Pm)))
                 rel_s, bad_s, checked_s = compare(f"{cid} shadowed", shadowed[cov, :3], refs, co, rel=RASTER_REL)
                 qs = np.quantile(rel_s, 0.999)
                 dimmer = np.mean(shadowed[cov, :3]) / np.mean(img[cov, :3])
@@ -406,6 +470,19 @@ def main():
                 if not (qs <= RASTER_REL and rel_s.max() <= RASTER_MAX_REL):
                     failures.append(f"{cid} shadowed sphere: 99.9% quantile {qs:.2e}, largest {rel_s.max():.2e}")
         print(f"{cid:<16} {row[0]:>17} {row[1]:>20} {row[2]:>20}")
+
+    # The units of three.js's ambient irradiance: the BRDF model (albedo / pi E_front under
+    # ambient lights) against MeshLambertMaterial of the same colour (irradiance x colour / pi).
+    sp, _sn = gbuf["sphere"]
+    cov = sp[:, 3] > 0.5
+    lam = read(work, "lambert_lambert", RASTER, RASTER)[cov, :3]
+    mine = read(work, "lambert_oss", RASTER, RASTER)[cov, :3]
+    rel_l, bad_l, checked_l = compare("lambert", mine, lam, np.zeros(len(lam), bool))
+    print(f"BRDF under the ambient lights vs MeshLambertMaterial: largest relative difference {rel_l.max():.2e} "
+          f"over {checked_l} pixels (limit {TOL_REL:g}); mean {lam.mean():.4f}")
+    if bad_l.any() or not lam.mean() > 0.01:
+        failures.append(f"BRDF vs MeshLambertMaterial under ambient lights: {bad_l.sum()} pixels beyond "
+                        f"{TOL_REL:g} (largest {rel_l.max():.2e}), mean {lam.mean():.4f}")
 
     # The README's example (web/example/main.js), as written, with its ./skin.js.
     ex = os.path.join(work, "example")

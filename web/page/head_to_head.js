@@ -5,7 +5,8 @@
 // same mesh, camera and lights, rendered into a float render target and read
 // back (linear radiance, alpha the coverage):
 // - "oss", "oss_fitted": the scene-lit modules of oss-glsl --target threejs
-//   (the attribute _thickness; ambient light not read by the module);
+//   (the attribute _thickness; the ambient light through the module's
+//   RE_IndirectDiffuse, its ambient entry);
 // - "standard": MeshStandardMaterial, colour the medium's total diffuse
 //   reflectance, and its basis "standard_1" (colour white) and "standard_0"
 //   (black) for the per-channel gain fit (the render is affine in the colour);

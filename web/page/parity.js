@@ -41,12 +41,25 @@ function floatTarget(w, h) {
     minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter, depthBuffer: true });
 }
 
-// three.js lights from the config (linear colours, three.js's units: candela, lux).
+// three.js lights from the config (linear colours, three.js's units: candela, lux;
+// the ambient ones: AmbientLight and HemisphereLight of irradiance colour x
+// intensity, LightProbe of SH irradiance coefficients l.sh, 9 x RGB).
 function addLights(scene, lights) {
   for (const l of lights) {
     const color = new THREE.Color(...l.color);
     let light;
-    if (l.type === 'point') light = new THREE.PointLight(color, l.intensity, l.distance ?? 0, l.decay ?? 2);
+    if (l.type === 'ambient') {
+      scene.add(new THREE.AmbientLight(color, l.intensity));
+      continue;
+    } else if (l.type === 'hemisphere') {
+      light = new THREE.HemisphereLight(color, new THREE.Color(...l.ground), l.intensity);
+      light.position.set(...l.position);  // the sky's direction, from the origin
+      scene.add(light);
+      continue;
+    } else if (l.type === 'probe') {
+      scene.add(new THREE.LightProbe(new THREE.SphericalHarmonics3().fromArray(l.sh.flat()), l.intensity));
+      continue;
+    } else if (l.type === 'point') light = new THREE.PointLight(color, l.intensity, l.distance ?? 0, l.decay ?? 2);
     else if (l.type === 'spot') light = new THREE.SpotLight(color, l.intensity, l.distance ?? 0, l.angle, l.penumbra, l.decay ?? 2);
     else if (l.type === 'directional') light = new THREE.DirectionalLight(color, l.intensity);
     else throw new Error(`light type ${l.type}`);
@@ -174,6 +187,22 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
     report.cases[c.id] = { module: c.module, points_ms: t1 - t0, meshes_ms: performance.now() - t1,
       parameters: mod.parameters, inputs: mod.inputs, model: mod.model, mode: mod.mode,
       program: material.name };
+  }
+  // config.lambert: three.js's MeshLambertMaterial of colour config.lambert.color
+  // beside the case config.lambert.case on the sphere, under config.lambert.lights
+  // (ambient lights only): its RE_IndirectDiffuse, irradiance x colour / pi.
+  if (config.lambert) {
+    const L = config.lambert;
+    const m = meshes[L.mesh];
+    for (const [what, material] of [['lambert', new THREE.MeshLambertMaterial({ color: new THREE.Color(...L.color) })],
+      ['oss', modules[L.case].createMaterial({})]]) {
+      const s = new THREE.Scene();
+      addLights(s, L.lights);
+      const mesh = new THREE.Mesh(m.geometry, material);
+      mesh.position.set(...m.center);
+      s.add(mesh);
+      outputs[`lambert_${what}`] = toBase64(render(renderer, s, cam, rasterTarget));
+    }
   }
   // The reference's inputs: the position and normal that the material's
   // vertex shader interpolates (the first case's: every case's is the same).

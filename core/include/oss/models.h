@@ -89,12 +89,32 @@ struct SceneLights {
 //   sum_j  visibility_j * E_j * f(L_j),
 // E_j the light's irradiance with Blender's falloff (oss/lights.h), in place of
 // the exact mode's light_color * L. The forms of f are given with each model.
+//
+// The ambient entry radiance_ambient(s, E_front, E_back) of every model: the
+// scene-lit form's diffuse terms (no Ward lobe) under hemisphere irradiance,
+// what Blender's Diffuse and Translucent BSDFs give under the world and what
+// an engine's ambient, hemisphere and probe lights give its Lambert term.
+// E_front is the irradiance from the hemisphere around N (the integral of the
+// incident radiance times NoL over NoL > 0), E_back that from the hemisphere
+// around -N (times -NoL over NoL < 0); a uniform ambient radiance L_a gives
+// E_front = E_back = pi L_a. The per-light form's cosine-weighted light,
+// NoL+ E and (-NoL)+ E, becomes E_front and E_back, with the same per-point
+// factors as radiance_lit (each model's `front` and `back` below):
+//   radiance = front * E_front + back * E_back.
+// No Ward term: an ambient light has no direction for a lobe (three.js's
+// materials without an environment map get no ambient specular either).
+// Per channel, a negative or NaN irradiance counts as 0 (an SH light probe
+// rings below 0 in one channel; the others are kept) and +Inf as the largest
+// double, so the result is finite and non-negative, as radiance_lit's.
+// The batch form reads E_front[i], E_back[i] at point i (point stride 0:
+// the same irradiance everywhere).
 
 // The paper's "BRDF" comparison model (MODELS.md "Model 1"): Ward specular
 // plus a Lambert diffuse term of albedo R_d(alpha') * texture_color,
 //   radiance = light_color * L * (albedo/pi * NoL + f_ward * NoL).
 //
 // Scene-lit: f = NoL+ (albedo/pi + f_ward), the same model with E for light * L.
+// Ambient: front = albedo/pi, back = 0 (no far side).
 class BrdfModel {
  public:
   explicit BrdfModel(const Material& m);
@@ -102,6 +122,8 @@ class BrdfModel {
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
   Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
+  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
+  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
 
   const Vec3& albedo() const noexcept { return albedo_; }
   const WardParams& ward() const noexcept { return ward_; }
@@ -126,6 +148,7 @@ class BrdfModel {
 //   f = (1 - Fdr) Ft(NoV) R_d / pi * ( NoL+ + R_d(t_mm)/R_d(0) * (-NoL)+ ).
 // Ft(|NoL|) of the light side, which a light loop cannot apply per light, is
 // replaced by its cosine-weighted mean over the hemisphere, 1 - Fdr(eta).
+// Ambient: front = (1 - Fdr) Ft(NoV) R_d / pi, back = front * R_d(t_mm)/R_d(0).
 class BssrdfModel {
  public:
   explicit BssrdfModel(const Material& m);
@@ -133,6 +156,8 @@ class BssrdfModel {
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
   Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
+  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
+  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
 
   const DipoleConstants& constants() const noexcept { return dipole_; }
   double k() const noexcept { return k_; }
@@ -140,6 +165,9 @@ class BssrdfModel {
   double mm_per_unit() const noexcept { return mm_per_unit_; }
 
  private:
+  // radiance_lit's and radiance_ambient's per-point factors (front, back).
+  void lit_factors(const ShadingPoint& s, Vec3& front, Vec3& back) const noexcept;
+
   DipoleConstants dipole_;
   Vec3 R_d_total_;
   double k_;
@@ -160,6 +188,7 @@ class BssrdfModel {
 // of a far-side point counts occluders other than the body itself: a
 // renderer, whose shadow ray meets the body's lit side, applies the
 // exp(-sigma_tr t_mm) there instead (python-addon nodes/scene.py).
+// Ambient: front = f_d rho_d / pi, back = f_d 20 rho_ts / pi exp(-sigma_tr t_mm).
 class OssModel {
  public:
   explicit OssModel(const Material& m);
@@ -167,6 +196,8 @@ class OssModel {
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
   Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
+  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
+  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
 
   const Vec3& f_d() const noexcept { return f_d_; }
   // The dipole's sigma_tr = sqrt(3 sigma_a (sigma_a + sigma_s')), mm^-1, of
@@ -177,6 +208,10 @@ class OssModel {
   const OssShading& shading() const noexcept { return shading_; }
 
  private:
+  // radiance_lit's and radiance_ambient's per-point factors: front (the
+  // Lambert term without the Ward lobe) and back (the translucency).
+  void lit_factors(const ShadingPoint& s, Vec3& diffuse, Vec3& translucent) const noexcept;
+
   WardParams ward_;
   OssShading shading_;
   Vec3 f_d_;
