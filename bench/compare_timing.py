@@ -4,8 +4,10 @@ dominates), EEVEE at 16 samples, frames 1-120 every 10, every model
 interleaved frame by frame in oss-compare's single EEVEE Blender process (one
 process, so every ratio comes from the same session; the thickness bake runs
 once, before the first image, and is reported apart). Models: the scene-lit
-brdf, bssrdf and oss (Blender's light loop, hashed shadows, the thickness
-bake), oss-exact (the paper's equations, one key light, emitted), and
+brdf, bssrdf and oss (Blender's light loop, the thickness bake; in EEVEE the
+far-side closures and shadow mode the baked character needs, which the
+add-on picks before the material's first render: material.eevee_graph,
+follow_before_render), oss-exact (the paper's equations, one key light, emitted), and
 Principled without and with subsurface (EEVEE's screen-space SSS). Targets:
 the scene-lit OSS at most 1.00x Principled without subsurface (and so below
 Principled with it), and no slower than the scene-lit BSSRDF or BRDF. With

@@ -17,22 +17,33 @@ group, copied and edited:
                           Blender's light loop lights (lights, shadows, world)
   emission only           the Diffuse BSDF's colour emitted: the same math,
                           no light loop (the frame's fixed cost)
-  oss (principled+transl.) the add-on's material: EEVEE's own output
-                          (nodes/scene.py, EEVEE's branch), one Principled
-                          BSDF (Lambert + the lobe) + Translucent + the
-                          shadow rays' Transparent BSDF, hashed shadows
+  eevee full graph        EEVEE's own output (nodes/scene.py, EEVEE's
+                          branch), its full graph (scene.EEVEE_GRAPHS): one
+                          Principled BSDF (Lambert + the lobe) + Translucent +
+                          the shadow rays' Transparent BSDF, hashed shadows
+                          (the add-on's material before graph version 9)
   new, opaque shadows     ... without the shadow rays' Transparent BSDF
   new, no translucent     ... and without the Translucent BSDF
   new, specular node      EEVEE's branch with an EEVEE Specular BSDF in
                           place of its Principled BSDF (its cost)
+  eevee opaque graph      the group's "opaque" output: Principled +
+                          Translucent, opaque shadows (meshes without a bake)
+  oss (add-on's graph)    the add-on's material as the assign and bake
+                          operators leave it: the graph its meshes need
+                          (eevee_graph.refresh_eevee_graph; on this baked
+                          character "front", the Principled BSDF alone,
+                          opaque shadows: printed)
 
 With --preset-file (a scene-lit OSS preset file, such as make demo's
 out/demo-closeup/fit/oss-fitted.json) every variant has its values.
+--rows renders only the rows named (labels separated by ";", Principled with
+subsurface always), for more frames of fewer rows.
 Prints the median seconds per frame and each row's ratio to Principled with
 subsurface.
 
     PYTHONPATH=build/plugin blender -b --factory-startup --python-use-system-env --python-exit-code 1 \\
         --python bench/eevee_closure_cost.py -- [--resolution 960x540] [--frames 1,31,61,91] [--preset-file F]
+        [--rows "eevee full graph;oss (add-on's graph);principled"]
 """
 
 import argparse
@@ -54,6 +65,7 @@ def parse_args():
     ap.add_argument("--frames", default="1,31,61,91")
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file")
+    ap.add_argument("--rows", help="the rows to render, labels separated by \";\" (default: all)")
     return ap.parse_args(argv)
 
 
@@ -128,7 +140,7 @@ def main():
     sys.path[:0] = [os.path.join(ROOT, d) for d in ("compare", "python-addon", "scenes")]
     import character
     import oss_material
-    from oss_material import compat, material as materials
+    from oss_material import compat, eevee_graph, material as materials
     from oss_material.native import load
     from oss_compare import row_materials, worker
     worker.compat = compat
@@ -155,6 +167,7 @@ def main():
         unless `new`, as before EEVEE's branch (one_graph)."""
         mat = mats.get("oss").copy()
         mat.name = f"bench {label}"
+        mat.pop(materials.MESHES_KEY, None)  # its edits stay: not followed by eevee_graph.follow_edits
         if not new:
             one_graph(mat)
         node = materials.find_node(mat)
@@ -165,19 +178,56 @@ def main():
     def keep(mat, tree, compat):
         pass
 
-    rows = {"oss before (one graph)": variant("before", keep),
-            "before, opaque shadows": variant("opaque", opaque_shadows),
-            "before: diffuse + aniso.": variant("no translucent", without("ShaderNodeBsdfTranslucent")),
-            "before: diffuse + transl.": variant("no anisotropic", without(compat.ANISOTROPIC_BSDF)),
-            "diffuse only": variant("diffuse", without("ShaderNodeBsdfTranslucent", compat.ANISOTROPIC_BSDF)),
-            "emission only": variant("emission", emission_only),
-            "oss (principled+transl.)": mats.get("oss"),
-            "new, opaque shadows": variant("new opaque", opaque_shadows, new=True),
-            "new, no translucent": variant("new no translucent", without("ShaderNodeBsdfTranslucent"), new=True),
-            "new, specular node": variant("specular node", specular_node, new=True),
-            "oss-exact": mats.get("oss-exact"),
-            "principled": mats.get("principled"),
-            "principled-sss": mats.get("principled-sss")}
+    def graph(label, name):
+        """The add-on's material with its EEVEE graph set to `name`
+        (scene.EEVEE_GRAPHS), its shadow mode with it."""
+        mat = mats.get("oss").copy()
+        mat.name = f"bench {label}"
+        mat.pop(materials.MESHES_KEY, None)  # not followed by the add-on's handler (eevee_graph.follow_edits)
+        mat[materials.EEVEE_GRAPH_KEY] = name
+        materials.wire_eevee_output(mat, materials.find_node(mat))
+        compat.set_shadows_read_shader(mat, name == "full")
+        return mat
+
+    def addon_graph():
+        """The add-on's material, its graph picked for these meshes as the
+        assign operator does (eevee_graph.refresh_eevee_graph)."""
+        mat = mats.get("oss")
+        for obj in targets:
+            obj.material_slots[0].material = mat
+        chosen = eevee_graph.refresh_eevee_graph(native, mat)
+        rec = mat.get(materials.MESHES_KEY)
+        print(f"the add-on's EEVEE graph for the baked character: {chosen} (thinnest bake "
+              f"{rec['thinnest'] if rec else None} scene units), shadows read the shader: "
+              f"{compat.shadows_read_shader(mat)}")
+        return mat
+
+    makers = {"oss before (one graph)": lambda: variant("before", keep),
+              "before, opaque shadows": lambda: variant("opaque", opaque_shadows),
+              "before: diffuse + aniso.": lambda: variant("no translucent", without("ShaderNodeBsdfTranslucent")),
+              "before: diffuse + transl.": lambda: variant("no anisotropic", without(compat.ANISOTROPIC_BSDF)),
+              "diffuse only": lambda: variant("diffuse", without("ShaderNodeBsdfTranslucent",
+                                                                 compat.ANISOTROPIC_BSDF)),
+              "emission only": lambda: variant("emission", emission_only),
+              "eevee full graph": lambda: graph("full graph", "full"),
+              "new, opaque shadows": lambda: variant("new opaque", opaque_shadows, new=True),
+              "new, no translucent": lambda: variant("new no translucent", without("ShaderNodeBsdfTranslucent"),
+                                                     new=True),
+              "new, specular node": lambda: variant("specular node", specular_node, new=True),
+              "eevee opaque graph": lambda: graph("opaque graph", "opaque"),
+              "oss (add-on's graph)": addon_graph,
+              "oss-exact": lambda: mats.get("oss-exact"),
+              "principled": lambda: mats.get("principled"),
+              "principled-sss": lambda: mats.get("principled-sss")}
+    wanted = set(makers) if not args.rows else {w.strip() for w in args.rows.split(";")} | {"principled-sss"}
+    unknown = wanted - set(makers)
+    if unknown:
+        raise SystemExit(f"unknown rows: {', '.join(sorted(unknown))} (rows: {', '.join(makers)})")
+    # The copies first: the add-on's material is refreshed last, so that the
+    # full graph's copies are made from it as assigned (graph "full").
+    rows = {label: make() for label, make in makers.items() if label in wanted and label != "oss (add-on's graph)"}
+    if "oss (add-on's graph)" in wanted:
+        rows["oss (add-on's graph)"] = addon_graph()
     r = scene.render
     for mat in rows.values():  # shader compilation, apart, on a tiny render
         for obj in targets:
@@ -201,9 +251,10 @@ def main():
           f"{args.frames}, one process" + (f", OSS values of {args.preset_file}" if args.preset_file else "")
           + ": median seconds per frame, and / principled-sss")
     for label in rows:
-        print(f"  {label:22s} {med[label]:7.3f} s  {med[label] / med['principled-sss']:5.2f}x")
-    print(f"  one Blender-lit closure (diffuse only) costs {med['diffuse only'] - med['emission only']:.3f} s over "
-          f"the emitted graph; principled-sss {med['principled-sss'] - med['emission only']:.3f} s")
+        print(f"  {label:24s} {med[label]:7.3f} s  {med[label] / med['principled-sss']:5.2f}x")
+    if "diffuse only" in med and "emission only" in med:
+        print(f"  one Blender-lit closure (diffuse only) costs {med['diffuse only'] - med['emission only']:.3f} s "
+              f"over the emitted graph; principled-sss {med['principled-sss'] - med['emission only']:.3f} s")
     oss_material.unregister()
 
 

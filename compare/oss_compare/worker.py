@@ -347,6 +347,17 @@ def _capture(scene, targets, path, frame, regions, engine_name, key_light):
               error=f"{type(exc).__name__}: {str(exc).strip()}", trace=traceback.format_exc(limit=3))
 
 
+def _choose_eevee_graph(native, mat):
+    """An add-on material picks its EEVEE graph for the meshes it is now on
+    and their bake, as the add-on's assign operator does
+    (oss_material.eevee_graph; its render_pre handler would too, but only
+    where it sees the change)."""
+    from oss_material import eevee_graph
+    from oss_material.material import find_node
+    if find_node(mat) is not None:
+        eevee_graph.refresh_eevee_graph(native, mat)
+
+
 def main():
     _watchdog()
     plan = json.load(open(sys.argv[sys.argv.index("--") + 1]))
@@ -382,7 +393,7 @@ def main():
     if any(_reads_thickness(native, model) for _, model, _, _ in plan["images"]):
         bake_thickness(targets, plan["images"][0][0], 1000.0 * scene.unit_settings.scale_length)
     regions = _regions(scene, objs, character)
-    warmed = set()
+    warmed, graphs_chosen = set(), set()
     for engine_name, model, frame, path in plan["images"]:
         engine = compat.ENGINES[engine_name]
         _emit("OSS_START", engine=engine_name, model=model, frame=frame)
@@ -398,8 +409,12 @@ def main():
             _capture(scene, targets, path, frame, regions, engine_name, (objs["light"], mats.exact_L_per_W()))
             continue
         try:
+            mat = mats.get(model)
             for obj in targets:
-                obj.material_slots[0].material = mats.get(model)
+                obj.material_slots[0].material = mat
+            if mat.name not in graphs_chosen:
+                _choose_eevee_graph(native, mat)
+                graphs_chosen.add(mat.name)
             _configure(scene, engine, model, plan)
             compile_s = None
             if (engine, model) not in warmed:

@@ -46,10 +46,11 @@ def register():
     import bpy
     from .native import load
     load()  # one clear ImportError when the native module is missing
-    from . import assets, gltf, inputs, lights, operators, thickness, ui
+    from . import assets, eevee_graph, gltf, inputs, lights, operators, thickness, ui
     for cls in operators.CLASSES + thickness.CLASSES + gltf.CLASSES + assets.CLASSES + ui.CLASSES:
         bpy.utils.register_class(cls)
     lights.register()
+    eevee_graph.register()  # EEVEE's graph follows edits of the values and new holders
     assets.register()  # binds materials dragged in from the asset library
     inputs.register()  # Material.oss_mean_free_path
     props = _scene_properties()
@@ -64,11 +65,12 @@ def unregister():
     if not _registered:
         return
     import bpy
-    from . import assets, gltf, inputs, lights, operators, thickness, ui
+    from . import assets, eevee_graph, gltf, inputs, lights, operators, thickness, ui
     for name in reversed(SCENE_PROPERTIES):
         delattr(bpy.types.Scene, name)
     inputs.unregister()
     assets.unregister()
+    eevee_graph.unregister()
     lights.unregister()
     for cls in reversed(operators.CLASSES + thickness.CLASSES + gltf.CLASSES + assets.CLASSES + ui.CLASSES):
         bpy.utils.unregister_class(cls)

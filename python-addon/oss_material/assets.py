@@ -21,7 +21,7 @@ import bpy
 from bpy.app.handlers import persistent
 from bpy.props import StringProperty
 
-from . import material as materials
+from . import eevee_graph, material as materials
 from .native import load
 from .nodes import group as groups
 
@@ -159,6 +159,7 @@ def bind_arrived(scene):
         else:
             materials._bind(native, mat, node, model, mode, light, scene)
         materials.hide_driven(node)
+        eevee_graph.refresh_eevee_graph(native, mat)  # EEVEE's closures for the meshes it was dropped on
         bound.append(mat.name)
     return bound
 

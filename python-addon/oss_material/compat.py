@@ -128,6 +128,11 @@ def set_shadows_read_shader(mat, on):
         mat.shadow_method = "HASHED" if on else "OPAQUE"
 
 
+def shadows_read_shader(mat):
+    """Whether the material's EEVEE shadows evaluate its shader (set_shadows_read_shader)."""
+    return bool(mat.use_transparent_shadow) if EEVEE_NEXT else mat.shadow_method == "HASHED"
+
+
 def eevee_one_interface(tree, output):
     """EEVEE Next (4.2+) approximates an object's inside from the Material
     Output's Thickness, by default its smallest dimension: a Translucent BSDF

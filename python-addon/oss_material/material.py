@@ -17,6 +17,14 @@ THICKNESS_NAME = "OSS Thickness"
 THICKNESS_ATTRIBUTE = "OSS Thickness"
 # The Material Output of EEVEE's own graph (nodes/scene.py, EEVEE's branch).
 EEVEE_OUTPUT_NAME = "OSS EEVEE Output"
+# The material's record of its EEVEE graph (nodes/scene.py EEVEE_GRAPHS),
+# chosen for the meshes it is on (eevee_graph.py); absent: "full".
+EEVEE_GRAPH_KEY = "oss_eevee_graph"
+# ... and of what that choice read (eevee_graph.follow_edits): the objects that held the
+# material, whether their meshes were known (all meshes, a thickness input fed
+# by the bake's attribute), the thinnest baked thickness (scene units; -1: no
+# bake) and whether a mesh had no bake.
+MESHES_KEY = "oss_eevee_meshes"
 
 
 class OssError(Exception):
@@ -242,6 +250,10 @@ def new_material(native, model, preset, light, name=None, mode="scene", scene=No
     set_values(node, params.socket_values(native, model, oss_material, mode))
     _bind(native, mat, node, model, mode, light, scene)
     mat["oss_preset"] = preset or ""
+    # Held by no object yet: the full graph, until a holder (an operator, or
+    # a slot set by hand: eevee_graph.follow_edits) makes it pick again.
+    from .eevee_graph import refresh_eevee_graph
+    refresh_eevee_graph(native, mat)
     return mat
 
 
@@ -269,14 +281,17 @@ def wire_eevee_output(mat, node):
         eevee.target = "EEVEE"
         eevee.location = (500, -160)
         compat.eevee_one_interface(mat.node_tree, eevee)
-    links.new(node.outputs[groups.EEVEE_OUTPUT], eevee.inputs["Surface"])
+    graph = mat.get(EEVEE_GRAPH_KEY, "full")
+    output = groups.EEVEE_OUTPUTS[graph if graph in groups.eevee_graphs(node.node_tree) else "full"]
+    links.new(node.outputs[output], eevee.inputs["Surface"])
 
 
 def _bind(native, mat, node, model, mode, light, scene):
     """The mode's material settings and drivers."""
     # EEVEE: shadow maps that read the material, so that the body's thickness
     # transmittance (nodes/scene.py, through_body) reaches them.
-    compat.set_shadows_read_shader(mat, mode == "scene" and native.reads_thickness(model, mode))
+    compat.set_shadows_read_shader(mat, mode == "scene" and native.reads_thickness(model, mode) and
+                                   mat.get(EEVEE_GRAPH_KEY, "full") == "full")
     bind_units(mat, node, scene or bpy.context.scene)
     if mode == "exact":
         bind_light(mat, node, light)

@@ -6,7 +6,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import export, lights, material as materials, params
+from . import eevee_graph, export, lights, material as materials, params
 from .native import load
 from .nodes import group as groups
 
@@ -108,6 +108,7 @@ class OSS_OT_assign_material(bpy.types.Operator):
         mat = materials.new_material(native, self.model, self.preset, light, mode=self.mode, scene=context.scene)
         for obj in objects:
             materials.assign(obj, mat, self.replace)
+        eevee_graph.refresh_eevee_graph(native, mat)  # EEVEE's closures for these meshes and their bakes
         lit = f"key light '{light.name}'" if light else "the scene's lights"
         self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), lit by {lit}")
         return {"FINISHED"}
@@ -131,6 +132,7 @@ class OSS_OT_apply_preset(bpy.types.Operator):
         values.pop("mm_per_unit", None)  # driven by the scene's unit scale
         materials.set_values(node, values)
         mat["oss_preset"] = self.preset
+        eevee_graph.refresh_eevee_graph(native, mat)  # the far side's closures follow the values
         return {"FINISHED"}
 
 
@@ -168,6 +170,7 @@ class OSS_OT_set_mode(bpy.types.Operator):
         mat, node = _active_node(context)
         light = _resolve_light(context, self.light) if self.mode == "exact" else None
         materials.switch_mode(native, mat, node, self.mode, light, context.scene)
+        eevee_graph.refresh_eevee_graph(native, mat)
         return {"FINISHED"}
 
 
@@ -286,6 +289,7 @@ class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper):
             mat["oss_preset_file"] = path
             for obj in objects:
                 materials.assign(obj, mat, self.replace)
+            eevee_graph.refresh_eevee_graph(native, mat)
         except Exception:
             bpy.data.materials.remove(mat)  # nothing is left half made
             raise
@@ -315,6 +319,7 @@ class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper):
         materials.set_values(node, _preset_file_values(native, preset, model, mode))
         mat["oss_preset"] = preset.base_preset or ""
         mat["oss_preset_file"] = path
+        eevee_graph.refresh_eevee_graph(native, mat)
         note = "" if preset.mode == mode else f" (the file is for the {preset.mode} mode; the material stays {mode})"
         self.report({"INFO"}, f"applied {path} to '{mat.name}'{note}")
         return {"FINISHED"}

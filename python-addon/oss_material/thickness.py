@@ -461,8 +461,64 @@ def _remove_transfer(obj, attribute):
                 bpy.data.meshes.remove(mesh)
 
 
+def _attribute_values(attr):
+    """The values the material's Attribute node reads from `attr` (its Fac:
+    the mean of a colour's r, g, b or of a vector's components), or None for
+    a type it does not read as a number."""
+    n = len(attr.data)
+    if attr.data_type in ("FLOAT_COLOR", "BYTE_COLOR"):
+        v = np.empty(4 * n, dtype=np.float64)
+        attr.data.foreach_get("color", v)
+        return v.reshape(n, 4)[:, :3].mean(axis=1)
+    if attr.data_type == "FLOAT_VECTOR":
+        v = np.empty(3 * n, dtype=np.float64)
+        attr.data.foreach_get("vector", v)
+        return v.reshape(n, 3).mean(axis=1)
+    if attr.data_type == "FLOAT":
+        v = np.empty(n, dtype=np.float64)
+        attr.data.foreach_get("value", v)
+        return v
+    return None
+
+
+def thinnest(obj, attribute=DEFAULT_ATTRIBUTE, depsgraph=None):
+    """The smallest thickness (scene units) that mesh object `obj` can show
+    through the attribute `attribute`, or None where it has no such
+    attribute (no bake: the material reads 0). A lower bound over every
+    place the values live: the mesh's own attribute, the transfer's baked
+    copy, and the mesh its modifiers evaluate to (`depsgraph`, the current
+    context's by default); a vertex attribute interpolates between vertices,
+    so no pixel reads less. -inf where a value cannot be read (a type the
+    Attribute node reads otherwise, a NaN)."""
+    found = []
+    attr = obj.data.attributes.get(attribute)
+    if attr is not None:
+        found.append(_attribute_values(attr))
+    mod = _transfer_modifier(obj, attribute)
+    baked = _baked_object(mod.node_group) if mod is not None else None
+    if baked is not None and baked.data is not None and baked.data.attributes.get(attribute) is not None:
+        found.append(_attribute_values(baked.data.attributes[attribute]))
+    if len(obj.modifiers):
+        evaluated = obj.evaluated_get(depsgraph or bpy.context.evaluated_depsgraph_get())
+        mesh = evaluated.to_mesh()
+        try:
+            attr = mesh.attributes.get(attribute)
+            if attr is not None:
+                found.append(_attribute_values(attr))
+        finally:
+            evaluated.to_mesh_clear()
+    if not found:
+        return None
+    if any(v is None for v in found):
+        return float("-inf")
+    values = np.concatenate(found)
+    if values.size == 0:
+        return None
+    return float(values.min()) if np.all(np.isfinite(values)) else float("-inf")
+
+
 def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFAULT_ATTRIBUTE,
-                   use_render_levels=True, seed=1):
+                   use_render_levels=True, seed=1, refresh=True):
     """Bakes the local thickness of mesh object `obj` at its evaluated
     vertices into the FLOAT_COLOR point attribute `attribute` (t, t, t, 1),
     t in scene units, of the surface that renders (see the module's
@@ -470,7 +526,10 @@ def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFA
     OssError (one line) for a non-mesh, a mesh without faces, options out
     of range, or a name that something other than a bake holds
     (check_attribute); the user's modifiers are always restored and an
-    attribute a bake wrote is replaced only after the bake succeeded."""
+    attribute a bake wrote is replaced only after the bake succeeded. With
+    `refresh`, the OSS materials on `obj` then pick their EEVEE graph again
+    (eevee_graph.refresh_eevee_graph: the bake decides which far-side closures
+    they need)."""
     start = time.perf_counter()
     native = load()
     _check_object(obj)
@@ -495,8 +554,24 @@ def bake_thickness(obj, depsgraph=None, cone_angle=15.0, rays=32, attribute=DEFA
     else:
         _write_attribute(obj.data, attribute, _nearest_values(obj.data, surface.co, thickness))
         transfer = _install_transfer(obj, attribute, surface.co, thickness)
+    if refresh:
+        refresh_materials([obj])
     return ThicknessResult(obj.name, attribute, len(vertices), len(triangles), rays, float(thickness.min()),
                            float(thickness.mean()), float(thickness.max()), time.perf_counter() - start, transfer)
+
+
+def refresh_materials(objects):
+    """The OSS materials on `objects` pick their EEVEE graph again
+    (eevee_graph.refresh_eevee_graph), each once."""
+    from . import eevee_graph, material as materials
+    native = load()
+    seen = set()
+    for obj in objects:
+        for slot in obj.material_slots:
+            mat = slot.material
+            if mat is not None and mat.name not in seen and materials.find_node(mat) is not None:
+                seen.add(mat.name)
+                eevee_graph.refresh_eevee_graph(native, mat)
 
 
 class OSS_OT_bake_thickness(bpy.types.Operator):
@@ -525,7 +600,8 @@ class OSS_OT_bake_thickness(bpy.types.Operator):
                 check_attribute(o, self.attribute)
         depsgraph = context.evaluated_depsgraph_get()
         results = [bake_thickness(o, depsgraph, cone_angle=self.cone_angle, rays=self.rays,
-                                  attribute=self.attribute) for o in objects]
+                                  attribute=self.attribute, refresh=False) for o in objects]
+        refresh_materials(objects)  # once, after every bake: a material may be on several of them
         for r in results:
             self.report({"INFO"}, f"{self.bl_label}: {r.summary()}")
         return {"FINISHED"}

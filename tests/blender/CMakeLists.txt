@@ -40,8 +40,10 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_groundtruth.py)
   # The slab test's oracle (iadpython) lives in the virtual environment of make deps.
+  # 168 s on a quiet machine; the timeouts of this and export_modes (92 s) leave
+  # room for a machine shared with other jobs (900 s and 600 s were passed there).
   set_tests_properties(blender.groundtruth PROPERTIES ENVIRONMENT "${module_env};OSS_VENV=${PROJECT_SOURCE_DIR}/.venv"
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900)
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 1800)
   # The classic scenes (scenes/classic.py: bunny, dragon, head from web/'s npm meshes):
   # size, lights, world, a 64x36 EEVEE mask each, back-lit frames, the worker's path.
   add_test(NAME blender.classic_scenes
@@ -67,7 +69,7 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_export_modes.py)
   set_tests_properties(blender.export_modes PROPERTIES ENVIRONMENT "${module_env}"
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 600)
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 1200)
   add_test(NAME blender.hostile_inputs
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_inputs.py)

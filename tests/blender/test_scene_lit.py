@@ -393,32 +393,164 @@ def _closures(tree, socket):
 
 
 # Issue 22, part 4: Blender 3.x's EEVEE renders its own output, with the Lambert
-# term and Ward's lobe in one Principled BSDF (nodes/scene.py, EEVEE's branch);
-# Cycles' output keeps the exact graph. The closures each output draws:
+# term and Ward's lobe in one Principled BSDF (nodes/scene.py, EEVEE's branch),
+# and only the far-side closures that the meshes need (scene.EEVEE_GRAPHS,
+# material.eevee_graph); Cycles' output keeps the exact graph. The closures
+# each output draws:
 CYCLES_CLOSURES = {"oss": ["ShaderNodeBsdfDiffuse", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent",
                            su.compat.ANISOTROPIC_BSDF],
                    "brdf": ["ShaderNodeBsdfDiffuse", su.compat.ANISOTROPIC_BSDF],
                    "bssrdf": ["ShaderNodeBsdfDiffuse", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent"]}
-EEVEE_CLOSURES = {"oss": ["ShaderNodeBsdfPrincipled", "ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent"],
-                  "brdf": ["ShaderNodeBsdfPrincipled"]}
+FAR_SIDE = {"full": ["ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent"],
+            "opaque": ["ShaderNodeBsdfTranslucent"], "front": []}
+LIT_SIDE = {"oss": "ShaderNodeBsdfPrincipled", "bssrdf": "ShaderNodeBsdfDiffuse", "brdf": "ShaderNodeBsdfPrincipled"}
+# The bakes of the cases (metres, on the sphere and the floor; None: no bake)
+# and the graph each model's meshes need: skin1 lets 2 mm through, and less
+# than scene.OPAQUE_TRANSMITTANCE through 0.2 m (the floor's bake included).
+BAKES = {"no bake": (None, None), "thin sphere": (SPHERE_T, None), "thin sphere, baked floor": (SPHERE_T, 0.2),
+         "thick": (0.2, 0.2), "thick sphere, no floor bake": (0.2, None)}
+GRAPHS = {"no bake": "opaque", "thin sphere": "full", "thin sphere, baked floor": "full", "thick": "front",
+          "thick sphere, no floor bake": "opaque"}
 
 
+def _bake(world, case):
+    for obj, t in zip(world["objects"], BAKES[case]):
+        if t is not None:
+            _set_thickness(obj, t)
+
+
+def _unbake(world):
+    from oss_material import material as materials
+    for obj in world["objects"]:
+        attr = obj.data.attributes.get(materials.THICKNESS_ATTRIBUTE)
+        if attr is not None:
+            obj.data.attributes.remove(attr)
+
+
+@pytest.mark.parametrize("case", list(BAKES))
 @pytest.mark.parametrize("model", ["oss", "brdf", "bssrdf"])
-def test_eevee_draws_the_fewest_closures(world, model):
+def test_eevee_draws_the_fewest_closures(world, model, case):
     from oss_material import material as materials
     from oss_material.nodes import group as groups
-    mat = _assign(world, model)
+    _bake(world, case)
+    try:
+        mat = _assign(world, model)
+    finally:
+        _unbake(world)
     node = materials.find_node(mat)
     outputs = {n.target: n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"}
     tree = node.node_tree
     group_out = next(n for n in tree.nodes if n.bl_idname == "NodeGroupOutput")
     assert sorted(CYCLES_CLOSURES[model]) == sorted(_closures(tree, group_out.inputs["BSDF"]))
-    if su.compat.VERSION >= (4, 0, 0) or model not in EEVEE_CLOSURES:  # scene.EEVEE_BRANCH
+    graph = GRAPHS[case] if model != "brdf" else "full"
+    assert mat[materials.EEVEE_GRAPH_KEY] == graph
+    # Hashed shadows (shadows that read the shader) only for the shadow rays' Transparent BSDF.
+    assert su.compat.shadows_read_shader(mat) == (graph == "full" and model != "brdf")
+    if su.compat.VERSION >= (4, 0, 0):  # scene.EEVEE_BRANCH: one graph for both engines
         assert set(outputs) == {"ALL"} and not groups.has_eevee_output(tree)
         return
     assert set(outputs) == {"CYCLES", "EEVEE"}
     assert outputs["CYCLES"].inputs["Surface"].links[0].from_socket == node.outputs["BSDF"]
-    assert outputs["EEVEE"].inputs["Surface"].links[0].from_socket == node.outputs[groups.EEVEE_OUTPUT]
-    eevee = _closures(tree, group_out.inputs[groups.EEVEE_OUTPUT])
-    RESULTS[f"closures {model}"] = f"Cycles {len(CYCLES_CLOSURES[model])}, EEVEE {len(eevee)}"
-    assert eevee == sorted(EEVEE_CLOSURES[model])
+    output = groups.EEVEE_OUTPUTS[graph]
+    assert outputs["EEVEE"].inputs["Surface"].links[0].from_socket == node.outputs[output]
+    eevee = _closures(tree, group_out.inputs[output])
+    RESULTS[f"closures {model}, {case}"] = f"Cycles {len(CYCLES_CLOSURES[model])}, EEVEE {len(eevee)} ({graph})"
+    assert eevee == sorted([LIT_SIDE[model]] + (FAR_SIDE[graph] if model != "brdf" else []))
+
+
+def _render_graph(world, mat, graph, tag):
+    """EEVEE's render (key light) with `mat`'s EEVEE graph set to `graph`
+    (its shadow mode with it), as refresh_eevee_graph would wire it."""
+    from oss_material import material as materials
+    mat.pop(materials.MESHES_KEY, None)  # not followed by the add-on's handler (eevee_graph.follow_edits)
+    mat[materials.EEVEE_GRAPH_KEY] = graph
+    materials.wire_eevee_output(mat, materials.find_node(mat))
+    su.compat.set_shadows_read_shader(mat, graph == "full")
+    return _render(world, su.EEVEE, tag, [world["lights"][0]])
+
+
+# Where the meshes need fewer closures, EEVEE's graph without them renders
+# what the full graph renders: the Translucent BSDF's colour is exactly 0 (a
+# closed gate), and the Transparent one's is 0 (no bake) or below
+# OPAQUE_TRANSMITTANCE (a closed gate). Measured: 0 on every pixel, both
+# models, both cases; the bound is the additivity test's relative 1e-3.
+@pytest.mark.parametrize("case", ["no bake", "thick"])
+@pytest.mark.parametrize("model", ["oss", "bssrdf"])
+def test_fewer_closures_render_the_same(world, model, case):
+    _bake(world, case)
+    try:
+        mat = _assign(world, model)
+        fewer = _render_graph(world, mat, GRAPHS[case], f"fewer_{model}_{case}")
+        full = _render_graph(world, mat, "full", f"full_{model}_{case}")
+    finally:
+        _unbake(world)
+    hit = full[:, 3] > 0.5
+    assert hit.sum() > 500
+    err = np.abs(fewer[hit, :3] - full[hit, :3]) / np.maximum(full[hit, :3], 1e-3)
+    RESULTS[f"EEVEE {GRAPHS[case]} graph against the full one, {model}, {case}"] = \
+        f"largest relative difference {float(err.max()):.1e}"
+    assert float(err.max()) < ADD_REL
+
+
+# Without a bake the Translucent BSDF stays (scene.EEVEE_GRAPHS): what it adds
+# is the far side's light where the shadows let it in. On this closed sphere,
+# lit from above by the key light, that is EEVEE's shadow-map seam past the
+# terminator (measured, printed); on an open mesh, the floor lit from below
+# (the key light under it), it is the whole light of its lower side, which
+# the graph without it would lose.
+@pytest.mark.parametrize("model", ["oss", "bssrdf"])
+def test_translucent_closure_without_a_bake(world, model):
+    mat = _assign(world, model)
+    assert mat["oss_eevee_graph"] == "opaque"
+    kept = _render_graph(world, mat, "opaque", f"kept_{model}")
+    dropped = _render_graph(world, mat, "front", f"dropped_{model}")
+    key = world["lights"][0]
+    where = tuple(key.location)
+    try:
+        key.location = (0.5, -0.5, -1.5)  # below the floor: only its far-side term lights its lower side
+        under_kept = _render_graph(world, mat, "opaque", f"under_kept_{model}")
+        under_dropped = _render_graph(world, mat, "front", f"under_dropped_{model}")
+    finally:
+        key.location = where
+    hit = kept[:, 3] > 0.5
+    seam = float((kept[hit, :3] - dropped[hit, :3]).sum() / kept[hit, :3].sum())
+    seam_px = int((np.abs(kept[hit, :3] - dropped[hit, :3]).max(1) > 1e-4).sum())
+    lower = float(under_kept[hit, :3].sum())
+    RESULTS[f"translucent without a bake, {model}"] = (
+        f"closed sphere lit from above: {seam:.1e} of the frame's light ({seam_px} px); floor lit from "
+        f"below: {lower:.3g} with it, {float(under_dropped[hit, :3].sum()):.3g} without")
+    assert lower > 1.0
+    if su.compat.VERSION >= (4, 0, 0):  # scene.EEVEE_BRANCH: one graph; the shadow mode, opaque in both, alone
+        assert abs(seam) < ADD_REL and np.allclose(under_kept, under_dropped, rtol=ADD_REL, atol=1e-6)
+        return
+    assert float(under_dropped[hit, :3].sum()) < 1e-3 * lower
+
+
+def test_eevee_graph_follows_edits_and_holders(world):
+    """Between the operators the material picks its graph again: values
+    edited (depsgraph_update_post, eevee_graph.follow_edits), and a slot set
+    by hand before a render (render_pre in background mode)."""
+    import oss
+    from oss_material import material as materials
+    _bake(world, "thick")
+    try:
+        mat = _assign(world, "oss")
+        assert mat[materials.EEVEE_GRAPH_KEY] == "front" and not su.compat.shadows_read_shader(mat)
+        node = materials.find_node(mat)
+        # A clear medium lets 0.2 m through: the full graph, hashed shadows.
+        materials.set_values(node, {"sigma_a": (1e-4, 1e-4, 1e-4), "sigma_s": (0.01, 0.01, 0.01)})
+        bpy.context.view_layer.update()
+        assert mat[materials.EEVEE_GRAPH_KEY] == "full" and su.compat.shadows_read_shader(mat)
+        materials.set_values(node, {k: tuple(getattr(oss.Material("skin1"), k)) for k in ("sigma_a", "sigma_s")})
+        bpy.context.view_layer.update()
+        assert mat[materials.EEVEE_GRAPH_KEY] == "front"
+        # A material that no object holds: the full graph, until a holder.
+        loose = materials.new_material(oss, "oss", "skin1", None)
+        assert loose[materials.EEVEE_GRAPH_KEY] == "full"
+        for obj in world["objects"]:
+            obj.material_slots[0].material = loose
+        world["scene"].frame_set(1)  # evaluates without depsgraph_update_post
+        _render(world, su.EEVEE, "holders", [world["lights"][0]])
+        assert loose[materials.EEVEE_GRAPH_KEY] == "front" and not su.compat.shadows_read_shader(loose)
+    finally:
+        _unbake(world)

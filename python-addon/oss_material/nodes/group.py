@@ -14,11 +14,15 @@ from . import models, sanitize, scene
 from .builder import Graph
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 8  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output
-# The scene-lit group's output for EEVEE alone (nodes/scene.py, EEVEE's
-# branch), where the model has one: the material feeds it to a Material
-# Output whose target is EEVEE, and "BSDF" to one whose target is Cycles.
+GRAPH_VERSION = 9  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output;
+# 9: EEVEE's graphs by the far-side closures the meshes need (nodes/scene.py EEVEE_GRAPHS)
+# The scene-lit group's outputs for EEVEE alone (nodes/scene.py, EEVEE's
+# branch), where the model has them: the material feeds one to a Material
+# Output whose target is EEVEE (EEVEE_OUTPUT, the full graph, unless the
+# material's meshes need fewer closures: material.eevee_graph), and "BSDF"
+# to one whose target is Cycles.
 EEVEE_OUTPUT = "EEVEE BSDF"
+EEVEE_OUTPUTS = {"full": EEVEE_OUTPUT, "opaque": "EEVEE Opaque BSDF", "front": "EEVEE Front BSDF"}
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
 # Each of the core's models (oss.MODELS) as the add-on shows it, in menu order.
@@ -87,6 +91,13 @@ def has_eevee_output(tree):
     return is_oss_group(tree) and EEVEE_OUTPUT in compat.group_output_names(tree)
 
 
+def eevee_graphs(tree):
+    """The EEVEE graphs (nodes/scene.py EEVEE_GRAPHS) an OSS group has an
+    output for: ("full",) for a model with one EEVEE graph, () for none."""
+    names = compat.group_output_names(tree) if is_oss_group(tree) else []
+    return tuple(graph for graph, output in EEVEE_OUTPUTS.items() if output in names)
+
+
 def _build(tree, native, model, mode):
     compat.clear_interface(tree)
     tree.nodes.clear()
@@ -125,9 +136,10 @@ def _build(tree, native, model, mode):
     else:
         shaders = GRAPHS[mode][model](g, shading, p)
         if isinstance(shaders, tuple):
-            compat.new_socket(tree, EEVEE_OUTPUT, "OUTPUT", "NodeSocketShader")
             shaders, eevee = shaders
-            tree.links.new(eevee, group_out.inputs[EEVEE_OUTPUT])
+            for graph, shader in eevee.items():
+                compat.new_socket(tree, EEVEE_OUTPUTS[graph], "OUTPUT", "NodeSocketShader")
+                tree.links.new(shader, group_out.inputs[EEVEE_OUTPUTS[graph]])
         tree.links.new(shaders, group_out.inputs["BSDF"])
     for n in shown:
         n.hide = False

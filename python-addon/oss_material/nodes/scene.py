@@ -35,8 +35,14 @@ the graph above): the Lambert term and Ward's lobe in one Principled BSDF
 (`eevee_principled`). EEVEE's Specular BSDF would carry both colours
 apart, but its lobe's reflectance is F0 A + B with F90 = 1 (split-sum A, B),
 so a material with rho_s = 0 still gets B's lobe (measured on the test
-scene: up to 29% over the Lambert term at grazing view). Blender 4.x keeps
-the graph above (EEVEE_BRANCH)."""
+scene: up to 29% over the Lambert term at grazing view). And the models
+that read the thickness (OSS, the scaled BSSRDF) get one EEVEE graph for
+each set of far-side closures the meshes need (EEVEE_GRAPHS): the
+Translucent BSDF only where a bake may let light through or there is no
+bake, the shadow rays' Transparent BSDF only where a bake lets light
+through; the material picks one (material.eevee_graph). Blender 4.x keeps
+the graph above for both engines (EEVEE_BRANCH); there the material's
+shadow mode alone follows the same choice."""
 
 from . import models
 from .. import compat
@@ -164,6 +170,45 @@ def through_body(g, shader, transmittance, t_mm):
     return mix.outputs[0]
 
 
+# EEVEE's graphs of a model that reads the thickness (OSS, the scaled BSSRDF),
+# each with only the closures that the meshes under the material need
+# (material.eevee_graph decides which; the group has one output each,
+# nodes/group.py EEVEE_OUTPUTS, and EEVEE compiles only the nodes that reach
+# the Material Output it renders):
+#   "full"    the lit side + the Translucent BSDF, through_body's Transparent
+#             BSDF for the shadow rays (with hashed shadows): a mesh with a
+#             bake that lets light through somewhere, or meshes not known;
+#   "opaque"  the lit side + the Translucent BSDF, no Transparent BSDF
+#             (opaque shadows): no mesh has a bake. Exact: where t = 0 the
+#             Transparent BSDF's colour is 0 (through_body), so the body is
+#             opaque to shadow rays with it or without it;
+#   "front"   the lit side alone (one closure, opaque shadows): every mesh
+#             has a bake whose thinnest point closes far_side_gate, so the
+#             Translucent BSDF's colour is 0 on every pixel, and the shadow
+#             rays' transmittance is below OPAQUE_TRANSMITTANCE everywhere
+#             (the light through the body that the Transparent BSDF would let
+#             past is below 1e-4 of the term's, as far_side_gate's rule).
+# Without a bake the Translucent BSDF stays: there its colour is the core's
+# far-side term at t = 0 (transmittance 1), and Blender's shadows decide
+# where it shows. On a closed mesh the shadows hide it but for EEVEE's
+# shadow-map seam past the terminator; on an open mesh (a leaf, a plane of
+# skin), under a light without shadows, or on an object that casts none, it
+# is the whole far-side light; and neither the lights' settings nor the
+# mesh's closedness are fixed when the material is assigned. Measured by
+# tests/blender/test_scene_lit.py (test_translucent_closure_without_a_bake,
+# EEVEE 3.4): on the closed test sphere it adds 3.2e-4 (OSS) and 2.2e-3
+# (BSSRDF) of the frame's light, on 56 and 57 pixels; on the floor lit from
+# below, all of that side's light (without it: 0).
+EEVEE_GRAPHS = ("full", "opaque", "front")
+
+
+def eevee_graphs(g, lit_side, translucent, transmit, t_mm):
+    """{graph name: shader} of EEVEE_GRAPHS, from the lit side's closure, the
+    Translucent BSDF and the shadow rays' transmittance (through_body)."""
+    both = _add(g, lit_side, translucent)
+    return {"full": through_body(g, both, transmit, t_mm), "opaque": both, "front": lit_side}
+
+
 def _add(g, *shaders):
     out = shaders[0]
     for sh in shaders[1:]:
@@ -190,8 +235,8 @@ def oss(g, s, p):
     shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), translucent, lobe)
     if not EEVEE_BRANCH:
         return through_body(g, shader, transmit, t_mm)
-    eevee = _add(g, eevee_principled(g, lambert, lobe), translucent)
-    return through_body(g, shader, transmit, t_mm), through_body(g, eevee, transmit, t_mm)
+    return through_body(g, shader, transmit, t_mm), \
+        eevee_graphs(g, eevee_principled(g, lambert, lobe), translucent, transmit, t_mm)
 
 
 def brdf(g, s, p):
@@ -203,7 +248,7 @@ def brdf(g, s, p):
     lambert = _nonnegative(g, albedo)
     lobe = ward_lobe(g, s, p)
     shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), lobe)
-    return (shader, eevee_principled(g, lambert, lobe)) if EEVEE_BRANCH else shader
+    return (shader, {"full": eevee_principled(g, lambert, lobe)}) if EEVEE_BRANCH else shader
 
 
 def bssrdf(g, s, p):
@@ -225,8 +270,11 @@ def bssrdf(g, s, p):
 
     transmit = g.per_channel(profile, p["sigma_a"], p["sigma_s"])
     back = g.scale(front, far_side_gate(g, transmit, t_mm))
-    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", back))
-    return through_body(g, shader, transmit, t_mm)
+    diffuse, translucent = _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", back)
+    both = _add(g, diffuse, translucent)
+    shader = through_body(g, both, transmit, t_mm)
+    # EEVEE's full graph is Cycles' (its one Diffuse BSDF is the lit side).
+    return (shader, {"full": shader, "opaque": both, "front": diffuse}) if EEVEE_BRANCH else shader
 
 
 MODELS = {"brdf": brdf, "bssrdf": bssrdf, "oss": oss}
