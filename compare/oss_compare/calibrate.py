@@ -16,19 +16,21 @@ below):
   reflection: OSS's Lambert albedo, f_d(d) rho_d (eq. 5 and 6, evaluated by
   the core with rho_s = 0, so Ward's lobe, the boundary's specular, stays
   out as it does from the target);
-- back: the diffuse transmittance of slabs of THICKNESSES_MM, UT1 less the
-  collimated beam, where it is above MIN_TRANSMITTANCE: OSS's far-side
+- back, reported and not fitted: the diffuse transmittance of slabs of
+  THICKNESSES_MM, UT1 less the collimated beam, against OSS's far-side
   albedo under a light behind the surface at that thickness,
   f_d 20 rho_ts exp(-sigma_tr t) (the scene-lit form, core radiance_lit).
 
-The residuals (_residuals) are the front's logarithms of the ratios (a
-colour is seen by its ratios), weighted FRONT_WEIGHT, and each back sample's
-difference in units of that channel's front albedo; the unknowns are d,
-rho_d and rho_ts (scipy's least_squares, the table's ranges as bounds).
-The other parameters keep the paper's values (Ward's lobe: the boundary's
-specular, not the medium's). The exact mode's translucency reads
-the distance to the light, not a thickness, so no slab constrains it: its
-file carries the calibrated d and rho_d and the paper's rho_ts.
+The unknowns are d and rho_d, the residuals the front's logarithms of the
+ratios (a colour is seen by its ratios; scipy's least_squares, the table's
+ranges as bounds). rho_ts keeps the paper's value: fitted to the slabs'
+transmittance as well (setup 1), it came out 3.9x (Skin1) to 7.6x
+(marble) the paper's, and EEVEE's far side, which takes the world's light
+without the thickness's attenuation (that rides on the shadow rays), then
+made the back-lit bunny 4x worse (object display RMSE 0.214 against the
+paper values' 0.053; docs/presets.md). The other parameters keep the
+paper's values too (Ward's lobe: the boundary's specular, not the
+medium's), and the exact mode's file carries the same values.
 
   python -m oss_compare.calibrate [--out presets/calibrated] [--presets skin1,marble] [--check]
 
@@ -47,13 +49,12 @@ import numpy as np
 
 # The calibration's version: raise it whenever what the files hold would
 # change (targets, weights, unknowns); --check refuses files of another one.
-SETUP_VERSION = 1
+SETUP_VERSION = 2
 SEMI_INFINITE_MM = 1000.0
 THICKNESSES_MM = (2.0, 4.0, 8.0)
 MIN_TRANSMITTANCE = 1e-4
-FRONT_WEIGHT = 3.0
 QUAD_POINTS = 32
-UNKNOWNS = ("d", "rho_d", "rho_ts")
+UNKNOWNS = ("d", "rho_d")
 D_MAX_MM = 50.0  # a layer deeper than 5 cm: no slab a preset models
 D_GRID = 60
 DEFAULT_OUT = os.path.join("presets", "calibrated")
@@ -114,16 +115,8 @@ def model_albedos(oss, material):
 
 
 def _residuals(model, target):
-    """The front's log ratios (times FRONT_WEIGHT), and each back sample's
-    difference in units of the same channel's front albedo: the glow is
-    judged beside the lit side, so a channel that transmits almost nothing
-    (blue through 8 mm of skin) weighs almost nothing."""
-    r = [FRONT_WEIGHT * math.log(max(m, 1e-30) / t) for m, t in zip(model["front"], target["front"])]
-    for t_mm in THICKNESSES_MM:
-        for m, t, f in zip(model["back"][t_mm], target["back"][t_mm], target["front"]):
-            if t > MIN_TRANSMITTANCE:
-                r.append((m - t) / f)
-    return r
+    """The front's log ratios, per channel."""
+    return [math.log(max(m, 1e-30) / t) for m, t in zip(model["front"], target["front"])]
 
 
 def _ranges(oss):
@@ -143,8 +136,8 @@ def calibrate(oss, preset):
         return oss.Material(**dict(start.to_dict(), **{n: float(v) for n, v in zip(UNKNOWNS, x)}))
 
     lo, hi = zip(*_ranges(oss))
-    # The far-side albedo is linear in rho_ts: 0 would make its logarithm
-    # infinite, so the search stays above a floor; and d beyond D_MAX_MM.
+    # rho_d 0 would make the logarithms infinite: the search stays above a
+    # floor, and d below D_MAX_MM.
     lo = [max(v, 1e-6) for v in lo]
     hi = [min(v, D_MAX_MM) if n == "d" else v for n, v in zip(UNKNOWNS, hi)]
     x0 = _best_on_grid(oss, material, target, lo, hi)
@@ -175,7 +168,7 @@ def calibrate(oss, preset):
         "ratios_before": ratios(before),
         "ratios_after": ratios(after),
         "cost": float(result.cost),
-        "weights": {"front": FRONT_WEIGHT, "back": 1.0, "min_transmittance": MIN_TRANSMITTANCE},
+        "fixed": {"rho_ts": start.rho_ts},
     }
     return fitted, record
 
@@ -183,19 +176,13 @@ def calibrate(oss, preset):
 def _best_on_grid(oss, material, target, lo, hi):
     """The start of the search: f_d(d) bends and clamps (eq. 5's safeguards),
     so a local search from the paper's d finds the nearest of several minima.
-    rho_d and rho_ts are scales of the front and back albedos, so on a grid of
-    D_GRID depths (log-spaced over the bounds) each has its least-squares
-    value in closed form (rho_d the mean log ratio, rho_ts the linear
-    least-squares scale); the grid's best point starts the search."""
+    rho_d scales the front albedo, so on a grid of D_GRID depths (log-spaced
+    over the bounds) its least-squares value is the mean log ratio, in
+    closed form; the grid's best point starts the search."""
     best = None
     for d in np.geomspace(max(lo[0], 1e-3), hi[0], D_GRID):
-        unit = model_albedos(oss, material((d, 1.0, 1.0)))
-        front = [math.log(t / max(m, 1e-30)) for m, t in zip(unit["front"], target["front"])]
-        back = [(m / f, t / f) for t_mm in THICKNESSES_MM
-                for m, t, f in zip(unit["back"][t_mm], target["back"][t_mm], target["front"]) if t > MIN_TRANSMITTANCE]
-        mm = sum(m * m for m, _ in back)
-        x = [d, min(max(math.exp(np.mean(front)), lo[1]), hi[1]),
-             min(max(sum(m * t for m, t in back) / mm if mm > 0.0 else 1.0, lo[2]), hi[2])]
+        unit = model_albedos(oss, material((d, 1.0)))
+        x = [d, min(max(math.exp(-np.mean(_residuals(unit, target))), lo[1]), hi[1])]
         cost = float(np.sum(np.square(_residuals(model_albedos(oss, material(x)), target))))
         if best is None or cost < best[0]:
             best = (cost, x)
@@ -223,11 +210,9 @@ def write(oss, out, preset, fitted, record):
     paths = file_paths(out, preset)
     oss.save_preset_file(paths["scene"], fitted, "oss", mode="scene", name=f"{preset} oss calibrated",
                          base_preset=preset, fit=record)
-    exact = oss.Material(**dict(fitted.to_dict(), rho_ts=oss.Material(preset).rho_ts))
-    oss.save_preset_file(paths["exact"], exact, "oss", mode="exact", name=f"{preset} oss-exact calibrated",
-                         base_preset=preset, fit=dict(record, note="the exact mode: d and rho_d of the slab fit; its "
-                                                                   "translucency reads the light's distance, so "
-                                                                   "rho_ts keeps the paper's value"))
+    oss.save_preset_file(paths["exact"], fitted, "oss", mode="exact", name=f"{preset} oss-exact calibrated",
+                         base_preset=preset, fit=dict(record, note="the exact mode: the scene-lit file's d and rho_d "
+                                                                   "(the front albedo is the same in both modes)"))
     return paths
 
 
@@ -245,7 +230,7 @@ def check(oss, out, preset, fitted):
         if version != SETUP_VERSION:
             problems.append(f"{path}: setup_version {version}, expected {SETUP_VERSION} (run make presets)")
             continue
-        for name in ("d", "rho_d") + (("rho_ts",) if mode == "scene" else ()):
+        for name in ("d", "rho_d", "rho_ts"):
             have, want = getattr(f.material, name), getattr(fitted, name)
             if not math.isclose(have, want, rel_tol=CHECK_RTOL, abs_tol=1e-12):
                 problems.append(f"{path}: {name} {have!r}, a fresh calibration gives {want!r} (run make presets)")
@@ -268,7 +253,7 @@ def main(argv=None):
         paths = write(oss, args.out, preset, fitted, record)
         before, after = record["ratios_before"]["front"], record["ratios_after"]["front"]
         v = record["values"]
-        print(f"{preset}: d {v['d']:.4g} mm, rho_d {v['rho_d']:.4g}, rho_ts {v['rho_ts']:.4g}; front albedo / "
+        print(f"{preset}: d {v['d']:.4g} mm, rho_d {v['rho_d']:.4g}; front albedo / "
               f"adding-doubling {_triple(before)} -> {_triple(after)}; {paths['scene']}")
     for p in problems:
         print(p, file=sys.stderr)

@@ -69,8 +69,9 @@ def test_the_model_albedos_are_the_core_s_eq_5_and_its_far_side_term():
 def test_skin1_s_calibration_brings_its_front_albedo_to_the_medium_s():
     """The paper's Skin1 OSS reflects (0.60, 1.10, 1.52) of the medium's
     albedo, red to blue: the grey skin. Calibrated, each channel is within
-    20% (measured 0.966, 1.167, 0.887: OSS's f_d cannot take the medium's
-    hue exactly), and the fit's cost is below half the paper values' own."""
+    20% (measured 0.984, 1.159, 0.877: OSS's f_d cannot take the medium's
+    hue exactly), the fit's cost is below half the paper values' own, and
+    rho_ts, the medium and Ward's lobe keep the paper's values."""
     fitted, record = calibrate.calibrate(oss, "skin1")
     before, after = record["ratios_before"]["front"], record["ratios_after"]["front"]
     print("front albedo / adding-doubling, paper:", before, "calibrated:", after, "values:", record["values"])
@@ -80,7 +81,8 @@ def test_skin1_s_calibration_brings_its_front_albedo_to_the_medium_s():
                                                                 calibrate.targets(SKIN1)))
     assert record["cost"] < 0.5 * cost_before
     assert record["setup_version"] == calibrate.SETUP_VERSION
-    assert fitted.sigma_a == oss.Material("skin1").sigma_a and fitted.rho_s == oss.Material("skin1").rho_s
+    paper = oss.Material("skin1")
+    assert (fitted.sigma_a, fitted.rho_s, fitted.rho_ts) == (paper.sigma_a, paper.rho_s, paper.rho_ts)
 
 
 def _run(*args):
