@@ -118,3 +118,11 @@ def test_an_unknown_preset_is_a_one_line_error():
     p = _run("--presets", "skin1,skin9", "--out", "/nonexistent")
     assert p.returncode != 0 and "--presets: unknown preset(s) skin9" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_an_unwritable_out_is_a_one_line_error(tmp_path):
+    (tmp_path / "skin1_oss.json" / "sub").mkdir(parents=True)  # a folder where the file goes: the rename fails
+    for out, message in ((str(tmp_path), "skin1_oss.json"), ("/proc/oss-x", "--out '/proc/oss-x'")):
+        p = _run("--presets", "skin1", "--out", out)
+        assert p.returncode != 0 and message in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
