@@ -643,6 +643,14 @@ inline Vec3 ambient_sum(const Vec3& front, const Vec3& back, const Vec3& E_front
   return glm::min(sum, Vec3(kMax));
 }
 
+// A model with lit_factors(s, front, back): its ambient entry.
+template <class Model>
+Vec3 ambient_of(const Model& model, const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) noexcept {
+  Vec3 front, back;
+  model.lit_factors(s, front, back);
+  return ambient_sum(front, back, E_front, E_back);
+}
+
 template <class Model>
 void for_each_point_ambient(const Model& model, const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
                             Vec3OutView out) noexcept {
@@ -751,9 +759,7 @@ void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights,
 // The ambient entry: radiance_lit's front NoL+ + back (-NoL)+ with the
 // cosine-weighted light replaced by E_front and E_back (oss/models.h).
 Vec3 BssrdfModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
-  Vec3 front, back;
-  lit_factors(s, front, back);
-  return ambient_sum(front, back, E_front, E_back);
+  return ambient_of(*this, s, E_front, E_back);
 }
 
 void BssrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
@@ -804,9 +810,7 @@ void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Ve
 // f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+, with the cosine-weighted
 // light replaced by E_front and E_back; no Ward lobe (oss/models.h).
 Vec3 OssModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
-  Vec3 diffuse, translucent;
-  lit_factors(s, diffuse, translucent);
-  return ambient_sum(diffuse, translucent, E_front, E_back);
+  return ambient_of(*this, s, E_front, E_back);
 }
 
 void OssModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,

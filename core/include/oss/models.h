@@ -163,11 +163,10 @@ class BssrdfModel {
   double k() const noexcept { return k_; }
   FresnelMode fresnel() const noexcept { return fresnel_; }
   double mm_per_unit() const noexcept { return mm_per_unit_; }
-
- private:
   // radiance_lit's and radiance_ambient's per-point factors (front, back).
   void lit_factors(const ShadingPoint& s, Vec3& front, Vec3& back) const noexcept;
 
+ private:
   DipoleConstants dipole_;
   Vec3 R_d_total_;
   double k_;
@@ -206,12 +205,11 @@ class OssModel {
   double mm_per_unit() const noexcept { return mm_per_unit_; }
   const WardParams& ward() const noexcept { return ward_; }
   const OssShading& shading() const noexcept { return shading_; }
-
- private:
   // radiance_lit's and radiance_ambient's per-point factors: front (the
   // Lambert term without the Ward lobe) and back (the translucency).
   void lit_factors(const ShadingPoint& s, Vec3& diffuse, Vec3& translucent) const noexcept;
 
+ private:
   WardParams ward_;
   OssShading shading_;
   Vec3 f_d_;
