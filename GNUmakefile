@@ -121,7 +121,7 @@ DEMO_MODELS := --models brdf,bssrdf,oss,oss-exact,principled-sss,groundtruth --e
 DEMO_SMALL := --resolution 192x108 --samples 16 --groundtruth-samples 128 --reference-cache out/reference-cache \
               --mitsuba-frame 41
 demo: build
-	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin
+	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin-paper
 	@for s in $(DEMO_SCENES); do \
 	  $(BUILD_DIR)/bin/oss-compare --scene $$s $(DEMO_MODELS) $(DEMO_SMALL) --out out/demo-$$s $(DEMO_ARGS) || exit $$?; \
 	  PYTHONPATH=compare:python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.docs --fit-sheet out/demo-$$s \

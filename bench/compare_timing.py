@@ -18,7 +18,11 @@ subsurface; with an exact-mode OSS preset file (oss-exact-fitted.json) the
 oss-exact row renders it and the target applies to that row.
 
     /usr/bin/python3 bench/compare_timing.py [--oss-compare build/bin/oss-compare] [--out out/timing]
-        [--preset-file FILE]
+        [--scene head] [--preset-file FILE]
+
+--scene picks another of oss-compare's scenes (head, bunny, dragon: the
+classic scenes, each with its own camera and lights; the default, character,
+renders its close-up), with the same models, frames and targets.
 """
 
 import argparse
@@ -38,6 +42,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--oss-compare", default=os.path.join("build", "bin", "oss-compare"))
     ap.add_argument("--out", default=os.path.join("out", "timing"))
+    ap.add_argument("--scene", default="character",
+                    help="oss-compare's --scene (default character, its close-up camera)")
     ap.add_argument("--frames", default="1-120:10")
     ap.add_argument("--resolution", default="960x540")
     ap.add_argument("--preset-file", dest="preset_file",
@@ -57,8 +63,10 @@ def main(argv=None):
         os.remove(os.path.join(args.out, "exr", f))
     # One engine and --jobs 1 (the default): oss-compare renders every image
     # in one Blender process.
-    subprocess.run([args.oss_compare, "--camera", "closeup", "--engines", "eevee", "--models", ",".join(MODELS),
-                    "--frames", args.frames, "--resolution", args.resolution, "--samples", "16", "--out", args.out,
+    camera = ["--camera", "closeup"] if args.scene == "character" else []
+    subprocess.run([args.oss_compare, "--scene", args.scene] + camera +
+                   ["--engines", "eevee", "--models", ",".join(MODELS), "--frames", args.frames,
+                    "--resolution", args.resolution, "--samples", "16", "--out", args.out,
                     "--jobs", "1", "--no-report"] + (["--preset-file", args.preset_file] if args.preset_file else []),
                    check=True)
     times, compile_s, bakes, blender = {}, {}, [], "Blender (unknown)"
@@ -74,7 +82,8 @@ def main(argv=None):
         if rec.get("compile_seconds") is not None:
             compile_s[rec["model"]] = rec["compile_seconds"]
     med = {m: statistics.median(t) for m, t in times.items()}
-    print(f"{blender}, EEVEE, close-up {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
+    view = "close-up" if args.scene == "character" else args.scene
+    print(f"{blender}, EEVEE, {view} {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
           "median seconds per frame")
     for m in MODELS:
         print(f"  {m:15s} {med[m]:.3f} s  ({len(times[m])} frames; mean {statistics.mean(times[m]):.3f}, "

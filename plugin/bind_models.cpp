@@ -338,7 +338,10 @@ void bind_models(py::module_& m) {
         for (const auto& p : presets()) {
           py::dict d;
           d["name"] = std::string(p.name);
-          d["description"] = std::string(p.description);
+          d["description"] = p.description;
+          d["paper"] = p.paper.empty() ? py::object(py::none()) : py::object(py::str(std::string(p.paper)));
+          d["calibration"] =
+              p.calibration.empty() ? py::object(py::none()) : py::object(py::str(std::string(p.calibration)));
           py::dict values;
           for (const auto& [name, value] : p.values) values[py::str(name)] = from_param_value(param_info(name), value);
           d["values"] = values;
@@ -346,7 +349,8 @@ void bind_models(py::module_& m) {
         }
         return out;
       },
-      "The measured presets: name, description and the values they set.");
+      "The measured presets: name, description, the values they set, paper (a calibrated preset's twin "
+      "with the paper's values, else None) and calibration (its record, else None).");
   py::list names;
   for (Model model : kModels) names.append(std::string(model_name(model)));
   m.attr("MODELS") = py::tuple(names);

@@ -19,8 +19,8 @@ ANGLES = (0, 30, 60, 85, 120, 180)  # light angle from the normal, degrees
 def main(argv=None):
     presets = [p["name"] for p in oss.presets()]
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--preset", default="paper_skin", choices=presets, metavar="NAME",
-                    help="material preset (default paper_skin): " + ", ".join(presets))
+    ap.add_argument("--preset", default="paper_skin-paper", choices=presets, metavar="NAME",
+                    help="material preset (default paper_skin-paper, the paper's): " + ", ".join(presets))
     ap.add_argument("--distance", type=float, default=1.0, help="light distance, scene units (default 1)")
     args = ap.parse_args(argv)
     if not args.distance > 0:

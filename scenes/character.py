@@ -21,7 +21,9 @@ MM_PER_UNIT = 1000.0
 FRAMES = 120
 LIGHT_RADIUS = 1.5        # m, the orbit of the key light
 LIGHT_POWER_W = 4.0 * math.pi * LIGHT_RADIUS ** 2  # irradiance 1 W/m^2 at the orbit's radius
-VARIANTS = {"skin": "skin1", "white": "white_coated"}  # the paper's Figures 2-3 and Figure 1
+# The paper's Figures 2-3 and Figure 1, with the paper's values (oss.presets():
+# "skin1" is the calibrated Skin1, "skin1-paper" the paper's).
+VARIANTS = {"skin": "skin1-paper", "white": "white_coated-paper"}
 # The regions of the per-region metrics (oss-compare's face and hands crops):
 # spheres (name, centre, radius in m) in the character's pose at frame 1,
 # measured on the evaluated mesh: the head spans z = 1.55 to 1.79 m, and the

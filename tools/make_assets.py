@@ -41,7 +41,8 @@ def _args():
     ap.add_argument("--samples", type=int, default=16, help="EEVEE samples per preview (default 16)")
     ap.add_argument("--fitted", default=os.path.join(ROOT, "presets", "fitted"),
                     help="folder of fitted preset files *.json (default presets/fitted; missing: none)")
-    ap.add_argument("--presets", default="", help="comma-separated presets (default: all)")
+    ap.add_argument("--presets", default="",
+                    help="comma-separated presets (default: the calibrated ones, not their -paper twins)")
     ap.add_argument("--renders", default="", help="keep the preview renders (PNG) in this folder")
     args = ap.parse_args(argv)
     if not 16 <= args.size <= 512:
@@ -163,7 +164,9 @@ def main():
     assets.unregister()  # its handlers would bind the library's materials again (they are marked UNBOUND)
     os.makedirs(args.out, exist_ok=True)
     wanted = [p for p in args.presets.split(",") if p]
-    presets = [p for p in native.presets() if not wanted or p["name"] in wanted]
+    # By default the calibrated presets (a paper twin, "skin1-paper", is in
+    # the node's menu; --presets names any preset).
+    presets = [p for p in native.presets() if (p["name"] in wanted if wanted else p["paper"])]
     unknown = set(wanted) - {p["name"] for p in native.presets()}
     if unknown:
         sys.exit(f"make_assets: unknown presets {', '.join(sorted(unknown))}")

@@ -58,6 +58,10 @@ UNKNOWNS = ("d", "rho_d")
 D_MAX_MM = 50.0  # a layer deeper than 5 cm: no slab a preset models
 D_GRID = 60
 DEFAULT_OUT = os.path.join("presets", "calibrated")
+# The core's table of the calibrated values (core/src/presets.cpp includes
+# it): what a preset's name means in every layer.
+DEFAULT_TABLE = os.path.join("core", "src", "presets_calibrated.inc")
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Values compared by --check: a fresh calibration reproduces the files to this.
 CHECK_RTOL = 1e-6
 
@@ -124,11 +128,22 @@ def _ranges(oss):
     return [(rows[n]["min"], rows[n]["max"]) for n in UNKNOWNS]
 
 
+def paper_twin(oss, preset):
+    """The name of the preset with the paper's values of a calibrated preset
+    ("skin1" -> "skin1-paper"): the calibration's start."""
+    twin = next((p["paper"] for p in oss.presets() if p["name"] == preset), None)
+    if not twin:
+        raise SystemExit(f"oss_compare.calibrate: '{preset}' is no calibrated preset; expected one of "
+                         f"{', '.join(preset_names(oss))}")
+    return twin
+
+
 def calibrate(oss, preset):
-    """The calibrated scene-lit OSS material of a preset name and the record
-    of its fit (the preset file's 'fit' object)."""
+    """The calibrated scene-lit OSS material of a calibrated preset's name
+    and the record of its fit (the preset file's 'fit' object), starting
+    from its paper twin's values."""
     from scipy.optimize import least_squares
-    start = oss.Material(preset)
+    start = oss.Material(paper_twin(oss, preset))
     values = {"sigma_a": tuple(start.sigma_a), "sigma_s": tuple(start.sigma_s), "eta": start.eta}
     target = targets(values)
 
@@ -190,7 +205,9 @@ def _best_on_grid(oss, material, target, lo, hi):
 
 
 def preset_names(oss, text=None):
-    names = [p["name"] for p in oss.presets()]
+    """The calibrated presets' names (each has a paper twin), or those of
+    `text` (comma-separated), checked."""
+    names = [p["name"] for p in oss.presets() if p["paper"]]
     if not text:
         return names
     wanted = [n.strip() for n in text.split(",") if n.strip()]
@@ -214,9 +231,9 @@ def write(oss, out, preset, fitted, record):
     note = "the exact mode: the scene-lit file's d and rho_d (the front albedo is the same in both modes)"
     try:  # the core's writer: atomic, a failure keeps the file that was there
         oss.save_preset_file(paths["scene"], fitted, "oss", mode="scene", name=f"{preset} oss calibrated",
-                             base_preset=preset, fit=record)
+                             base_preset=paper_twin(oss, preset), fit=record)
         oss.save_preset_file(paths["exact"], fitted, "oss", mode="exact", name=f"{preset} oss-exact calibrated",
-                             base_preset=preset, fit=dict(record, note=note))
+                             base_preset=paper_twin(oss, preset), fit=dict(record, note=note))
     except (OSError, RuntimeError) as exc:
         raise SystemExit(f"oss_compare.calibrate: {exc}") from None
     return paths
@@ -243,12 +260,51 @@ def check(oss, out, preset, fitted):
     return problems
 
 
+def table_text(oss, out):
+    """The core's table (presets_calibrated.inc) of the scene-lit files in
+    `out`, one row per calibrated preset: name, d, rho_d (Python's shortest
+    round-trip decimal, read back by the C++ compiler to the same double) and
+    the file, relative to the repository."""
+    rows = []
+    for preset in preset_names(oss):
+        path = file_paths(out, preset)["scene"]
+        try:
+            m = oss.load_preset_file(path).material
+        except Exception as exc:
+            raise SystemExit(f"oss_compare.calibrate: {path}: {exc} (run make presets)") from None
+        record = os.path.relpath(os.path.abspath(path), ROOT).replace(os.sep, "/")
+        rows.append(f'    {{"{preset}", {float(m.d)!r}, {float(m.rho_d)!r}, "{record}"}},')
+    return ("// Written by oss_compare.calibrate (make presets) from its preset files; do not edit.\n"
+            f"// Setup version {SETUP_VERSION}: name, d (mm), rho_d, the file with the fit's record.\n"
+            "const Calibration kCalibrated[] = {\n" + "\n".join(rows) + "\n};\n")
+
+
+def check_table(oss, out, table):
+    """A problem line when `table` is not what the files in `out` give."""
+    try:
+        want = table_text(oss, out)
+    except SystemExit as exc:
+        return [str(exc)]
+    try:
+        with open(table, encoding="utf-8") as f:
+            have = f.read()
+    except OSError as exc:
+        return [f"{table}: {exc.strerror} (run make presets)"]
+    return [] if have == want else [f"{table}: not the values of {out}'s files (run make presets)"]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m oss_compare.calibrate", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=DEFAULT_OUT, help=f"the presets' folder (default {DEFAULT_OUT})")
     ap.add_argument("--presets", help="preset names, comma-separated (default: every preset of the core's table)")
-    ap.add_argument("--check", action="store_true", help="compare the files in --out with a fresh calibration")
+    ap.add_argument("--table",
+                    help=f"the core's table of calibrated values, rewritten (or with --check, compared) from "
+                         f"--out's files (default {DEFAULT_TABLE} when --out is the default, else none)")
+    ap.add_argument("--check", action="store_true",
+                    help="compare the files in --out, and --table, with a fresh calibration")
     args = ap.parse_args(argv)
+    if args.table is None and os.path.abspath(args.out) == os.path.join(ROOT, DEFAULT_OUT):
+        args.table = os.path.join(ROOT, DEFAULT_TABLE)
     import oss
     problems = []
     for preset in preset_names(oss, args.presets):
@@ -261,6 +317,15 @@ def main(argv=None):
         v = record["values"]
         print(f"{preset}: d {v['d']:.4g} mm, rho_d {v['rho_d']:.4g}; front albedo / "
               f"adding-doubling {_triple(before)} -> {_triple(after)}; {paths['scene']}")
+    if args.table and args.check:
+        problems += check_table(oss, args.out, args.table)
+    elif args.table:
+        from .files import write as write_atomic
+        try:
+            write_atomic(args.table, table_text(oss, args.out).encode())
+        except OSError as exc:
+            raise SystemExit(f"oss_compare.calibrate: --table '{args.table}': {exc.strerror}") from None
+        print(f"the core's table: {args.table} (rebuild the module to use it)")
     for p in problems:
         print(p, file=sys.stderr)
     return 1 if problems else 0

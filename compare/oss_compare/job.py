@@ -23,8 +23,10 @@ ENGINES = ("eevee", "cycles")
 # scenes/character.py and scenes/classic.py; tests/blender/test_classic_scenes.py
 # checks that they agree).
 SCENES = {"character": 120, "character-white": 120, "bunny": 120, "dragon": 120, "head": 120}
-SCENE_PRESETS = {"character": "skin1", "character-white": "white_coated", "bunny": "marble", "dragon": "ketchup",
-                 "head": "skin1"}
+# The character reproduces the paper's Figures 1-3: the paper's values; the
+# classic scenes the calibrated presets.
+SCENE_PRESETS = {"character": "skin1-paper", "character-white": "white_coated-paper", "bunny": "marble",
+                 "dragon": "ketchup", "head": "skin1"}
 CLASSIC_SCENES = ("bunny", "dragon", "head")  # scenes/classic.py: one camera each (full)
 KEYS = {"scene", "models", "engines", "frames", "resolution", "out", "jobs", "samples", "groundtruth_samples",
         "camera", "preset", "texture", "view", "preset_files", "fit", "fit_frames", "mitsuba_frame",

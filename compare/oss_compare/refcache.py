@@ -100,12 +100,19 @@ def scene_digest(scene, scenes_dir):
     return scene + ":" + ":".join(_file_digest(f) if os.path.isfile(f) else f"missing {f}" for f in files)
 
 
+# What the ground truth reads of a material (row_materials' _groundtruth):
+# the medium. A calibrated preset and its paper twin ("skin1",
+# "skin1-paper") share their references.
+MEDIUM = ("sigma_a", "sigma_s", "eta", "mm_per_unit")
+
+
 def key(job, frame, blender, scenes_dir, optics):
     """The cache key of the reference of `frame`: a SHA-256 of everything it
-    depends on (optics: the material's parameters, a dict)."""
+    depends on (optics: the material's parameters, a dict, of which the
+    MEDIUM counts)."""
     record = {"setup": SETUP_VERSION, "scene": scene_digest(job.scene, scenes_dir), "frame": frame,
               "camera": job.camera, "resolution": list(job.resolution), "samples": job.groundtruth_samples,
-              "material": optics, "blender": blender_version(blender)}
+              "material": {k: optics[k] for k in MEDIUM}, "blender": blender_version(blender)}
     if job.reference != "shadow-rays":  # (the keys of shadow-ray references stay those of setup 5)
         record["reference"] = job.reference
     if not record["blender"]:

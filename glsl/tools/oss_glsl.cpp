@@ -251,7 +251,7 @@ int run(int argc, char** argv) {
       refuse_clashes = true;
     else if (a == "--list-presets") {
       for (const auto& p : presets())
-        std::printf("%-13s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
+        std::printf("%-18s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
       return 0;
     } else if (a == "--list-params") {
       for (const auto& p : param_table())

@@ -77,11 +77,11 @@ def test_skin1_s_calibration_brings_its_front_albedo_to_the_medium_s():
     print("front albedo / adding-doubling, paper:", before, "calibrated:", after, "values:", record["values"])
     assert before[0] < 0.7 and before[2] > 1.4
     assert all(0.85 < r < 1.2 for r in after)
-    cost_before = 0.5 * sum(r * r for r in calibrate._residuals(calibrate.model_albedos(oss, oss.Material("skin1")),
+    paper = oss.Material("skin1-paper")
+    cost_before = 0.5 * sum(r * r for r in calibrate._residuals(calibrate.model_albedos(oss, paper),
                                                                 calibrate.targets(SKIN1)))
     assert record["cost"] < 0.5 * cost_before
     assert record["setup_version"] == calibrate.SETUP_VERSION
-    paper = oss.Material("skin1")
     assert (fitted.sigma_a, fitted.rho_s, fitted.rho_ts) == (paper.sigma_a, paper.rho_s, paper.rho_ts)
 
 
@@ -96,8 +96,34 @@ def test_the_committed_calibrated_presets_are_current():
     fresh one reproduces every committed file (to CHECK_RTOL)."""
     p = _run("--check", "--out", COMMITTED)
     assert p.returncode == 0, p.stderr
-    names = {q["name"] for q in oss.presets()}
+    names = {q["name"] for q in oss.presets() if q["paper"]}
+    assert len(names) == 14
     assert {f"{n}_oss.json" for n in names} | {f"{n}_oss_exact.json" for n in names} <= set(os.listdir(COMMITTED))
+
+
+def test_the_core_s_table_holds_the_committed_files_values():
+    """core/src/presets_calibrated.inc, what oss.presets() and every layer
+    read, is the table the committed files give (checked by --check with
+    the default --out), and each calibrated preset renders their d and
+    rho_d: oss.Material("skin1") is the file's material."""
+    table = os.path.join(ROOT, calibrate.DEFAULT_TABLE)
+    assert calibrate.check_table(oss, COMMITTED, table) == []
+    for q in oss.presets():
+        if not q["paper"]:
+            continue
+        f = oss.load_preset_file(os.path.join(COMMITTED, f"{q['name']}_oss.json"))
+        m = oss.Material(q["name"])
+        assert (m.d, m.rho_d) == (f.material.d, f.material.rho_d), q["name"]
+        assert f.base_preset == q["paper"]
+
+
+def test_a_stale_table_is_named_in_one_line(tmp_path):
+    table = tmp_path / "presets_calibrated.inc"
+    text = open(os.path.join(ROOT, calibrate.DEFAULT_TABLE)).read()
+    table.write_text(text.replace("4.724756919096207", "4.7"))
+    p = _run("--check", "--out", COMMITTED, "--presets", "skin1", "--table", str(table))
+    assert p.returncode == 1
+    assert p.stderr.strip() == f"{table}: not the values of {COMMITTED}'s files (run make presets)", p.stderr
 
 
 def test_a_stale_or_missing_file_is_named_in_one_line(tmp_path):

@@ -233,3 +233,16 @@ def test_a_run_removes_a_killed_stores_folder(tmp_path):
         in p.stdout, p.stdout + p.stderr
     assert not os.path.lexists(stale)
     assert_verified(the_entry(cache))
+
+
+def test_a_preset_and_its_paper_twin_share_their_reference_and_another_medium_does_not(cached):
+    """The key holds the medium alone (refcache.MEDIUM): "skin1" differs from
+    the character's "skin1-paper" in OSS's d and rho_d only, which the
+    ground truth never reads, so it restores the entry; marble renders its
+    own."""
+    folder, cache, _ = cached
+    p = compare(folder, "calibrated", cache, "--preset", "skin1")
+    assert p.returncode == 0 and renders(folder) == ["cycles groundtruth 1"], p.stdout + p.stderr
+    p = compare(folder, "marble", cache, "--preset", "marble")
+    assert p.returncode == 0 and renders(folder) == ["cycles groundtruth 1"] * 2, p.stdout + p.stderr
+    assert len(os.listdir(cache)) == 2

@@ -47,7 +47,7 @@ TEST(Params, TableIsConsistent) {
 }
 
 TEST(Params, EveryPresetIsValid) {
-  EXPECT_EQ(presets().size(), 14u);
+  EXPECT_EQ(presets().size(), 28u);  // 14 media, each calibrated and with the paper's values
   for (const Preset& p : presets()) {
     const Material m = make_material(p.name);
     EXPECT_NO_THROW(BrdfModel{m}) << p.name;
@@ -58,6 +58,37 @@ TEST(Params, EveryPresetIsValid) {
   EXPECT_EQ(marble.sigma_s, Vec3(2.19, 2.62, 3.00));
   const Material white = make_material("white_coated");
   EXPECT_EQ(white.eta, 1.0936);
+}
+
+// A calibrated preset ("skin1") is its paper twin ("skin1-paper") with OSS's
+// d and rho_d from presets/calibrated/ (oss_compare.calibrate): the medium,
+// and every parameter the BRDF and the BSSRDF read, are the twin's.
+TEST(Params, EachCalibratedPresetIsItsPaperTwinWithOssDAndRhoD) {
+  int calibrated = 0;
+  for (const Preset& p : presets()) {
+    if (p.paper.empty()) {
+      EXPECT_TRUE(p.calibration.empty()) << p.name;
+      EXPECT_EQ(p.name.substr(p.name.size() - 6), "-paper") << p.name;
+      continue;
+    }
+    ++calibrated;
+    EXPECT_EQ(p.paper, std::string(p.name) + "-paper");
+    EXPECT_EQ(p.calibration, "presets/calibrated/" + std::string(p.name) + "_oss.json");
+    const Material m = make_material(p.name), twin = make_material(p.paper);
+    EXPECT_EQ(twin.d, 0.5) << p.paper;  // the paper's eq. 6 values (the table's defaults)
+    EXPECT_EQ(twin.rho_d, 1.0) << p.paper;
+    EXPECT_NE(m.d, twin.d) << p.name;
+    EXPECT_NE(m.rho_d, twin.rho_d) << p.name;
+    for (const ParamInfo& info : param_table()) {
+      if (info.name == "d" || info.name == "rho_d") continue;
+      EXPECT_TRUE(get_param(m, info.name) == get_param(twin, info.name)) << p.name << " " << info.name;
+    }
+  }
+  EXPECT_EQ(calibrated, 14);
+  // Skin1's values, as presets/calibrated/skin1_oss.json records them.
+  const Material skin1 = make_material("skin1");
+  EXPECT_NEAR(skin1.d, 4.7248, 1e-4);
+  EXPECT_NEAR(skin1.rho_d, 0.51118, 1e-5);
 }
 
 TEST(Params, BoundaryIndicesFollowEtaUnlessGiven) {

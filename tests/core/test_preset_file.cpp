@@ -313,7 +313,8 @@ TEST_F(PresetFileTest, EveryBadFileIsOneLineNamingTheFileAndTheKey) {
       {"missing mode", edited(R"("mode": "scene",)", ""), "key 'mode' is missing: expected \"scene\" or \"exact\""},
       {"unknown base preset", edited(R"("mode": "scene",)", R"("mode": "scene", "base_preset": "skin3",)"),
        "key 'base_preset': unknown preset 'skin3'; known presets: apple, chicken1, chicken2, cream, ketchup, marble, "
-       "potato, skimmilk, skin1, skin2, spectralon, wholemilk, white_coated, paper_skin"},
+       "potato, skimmilk, skin1, skin2, spectralon, wholemilk, white_coated, paper_skin (calibrated), each also as "
+       "'<name>-paper' with the paper's values"},
       {"base preset not a string", edited(R"("mode": "scene",)", R"("mode": "scene", "base_preset": null,)"),
        "key 'base_preset': expected the name of a built-in preset, got null"},
       {"fit not an object", edited(R"("mode": "scene",)", R"("mode": "scene", "fit": [1],)"),

@@ -40,8 +40,16 @@ def test_defaults_come_from_the_table():
 
 
 def test_presets_and_material_properties():
-    names = [p["name"] for p in oss.presets()]
-    assert "skin1" in names and "white_coated" in names and len(names) == 14
+    presets = {p["name"]: p for p in oss.presets()}
+    assert "skin1" in presets and "white_coated" in presets and len(presets) == 28
+    # "skin1" is calibrated (presets/calibrated/skin1_oss.json), "skin1-paper"
+    # the paper's: OSS's d and rho_d differ, the medium does not.
+    skin1, paper = presets["skin1"], presets["skin1-paper"]
+    assert skin1["paper"] == "skin1-paper" and skin1["calibration"] == "presets/calibrated/skin1_oss.json"
+    assert paper["paper"] is None and paper["calibration"] is None
+    a, b = oss.Material("skin1"), oss.Material("skin1-paper")
+    assert (b.d, b.rho_d) == (0.5, 1.0) and abs(a.d - 4.7248) < 1e-4 and abs(a.rho_d - 0.51118) < 1e-5
+    assert a.sigma_a == b.sigma_a and a.sigma_s == b.sigma_s and a.eta == b.eta
     m = oss.Material("white_coated", d=0.2)
     assert m.eta == 1.0936 and m.eta_t == 1.0936 and m.d == 0.2
     m.sigma_a = 0.5
