@@ -8,7 +8,8 @@
 #   make bench  deps + build + the benchmarks (Google Benchmark, numpy ratio)
 #   make addon  deps + build + dist/: oss_material-VERSION.zip, the add-on for Blender 3.4, and
 #               (root) oss_material-VERSION-extension.zip, the extension for Blender 4.2 and later
-#   make docs-images  deps + build + docs/scene_lit_character.png and docs/threejs.png, the README's pictures
+#   make docs-images  deps + build + docs/scene_lit_character.png and docs/threejs.png, the README's pictures,
+#                and docs/preset_grid.png, every calibrated preset against path traced (oss_compare.preset_grid)
 #   make readme  deps + build + the generated tables of docs/parameters.md (plugin/readme_tables.py)
 #   make assets  deps + the module + BUILD_DIR/assets, the asset library of the presets with
 #                EEVEE previews (tools/make_assets.py; `make addon` then carries it)
@@ -183,6 +184,8 @@ docs-images: build
 	  --out out/docs --png docs/scene_lit_character.png
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) tests/web/test_threejs.py --oss-glsl $(BUILD_DIR)/glsl/oss-glsl \
 	  --work $(BUILD_DIR)/docs-threejs --screenshot docs/threejs.png
+	PYTHONPATH=compare:python-addon:$(BUILD_DIR)/plugin $(PYTHON) -m oss_compare.preset_grid \
+	  --oss-compare $(BUILD_DIR)/bin/oss-compare --out out/presets --png docs/preset_grid.png
 
 # Blender 4.3 (Debian 13 trixie) and 5.2 (Debian sid) in cached chroots made by
 # tools/blender-chroot (under /var/cache/oss-material/chroots, outside the clone):

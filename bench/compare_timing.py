@@ -20,6 +20,14 @@ oss-exact row renders it and the target applies to that row.
     /usr/bin/python3 bench/compare_timing.py [--oss-compare build/bin/oss-compare] [--out out/timing]
         [--scene head] [--preset-file FILE]
 
+--steady renders every image twice and times the second (oss-compare's
+worker, OSS_COMPARE_STEADY=1): in one process that switches materials
+between images, EEVEE Next (Blender 4.2 and later) rebuilds its shadow maps
+and caches after each switch, which measured up to 4x a frame's shading
+cost on 5.2 (the first model after each frame change and the Principled
+rows took 16 to 21 s, the others 4 s); the second render is the steady
+frame that a game or an animation renders.
+
 --scene picks another of oss-compare's scenes (head, bunny, dragon: the
 classic scenes, each with its own camera and lights; the default, character,
 renders its close-up), with the same models, frames and targets.
@@ -44,6 +52,8 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join("out", "timing"))
     ap.add_argument("--scene", default="character",
                     help="oss-compare's --scene (default character, its close-up camera)")
+    ap.add_argument("--steady", action="store_true",
+                    help="time the second of two renders of each image (EEVEE Next: see above)")
     ap.add_argument("--frames", default="1-120:10")
     ap.add_argument("--resolution", default="960x540")
     ap.add_argument("--preset-file", dest="preset_file",
@@ -68,7 +78,7 @@ def main(argv=None):
                    ["--engines", "eevee", "--models", ",".join(MODELS), "--frames", args.frames,
                     "--resolution", args.resolution, "--samples", "16", "--out", args.out,
                     "--jobs", "1", "--no-report"] + (["--preset-file", args.preset_file] if args.preset_file else []),
-                   check=True)
+                   check=True, env=dict(os.environ, OSS_COMPARE_STEADY="1" if args.steady else "0"))
     times, compile_s, bakes, blender = {}, {}, [], "Blender (unknown)"
     for line in open(log):
         rec = json.loads(line)
@@ -84,7 +94,7 @@ def main(argv=None):
     med = {m: statistics.median(t) for m, t in times.items()}
     view = "close-up" if args.scene == "character" else args.scene
     print(f"{blender}, EEVEE, {view} {args.resolution}, 16 samples, frames {args.frames}, one Blender process: "
-          "median seconds per frame")
+          f"median seconds per frame{' (the second of two renders: --steady)' if args.steady else ''}")
     for m in MODELS:
         print(f"  {m:15s} {med[m]:.3f} s  ({len(times[m])} frames; mean {statistics.mean(times[m]):.3f}, "
               f"min {min(times[m]):.3f}, max {max(times[m]):.3f}; first-render compile {compile_s.get(m, 0):.2f} s)")

@@ -432,6 +432,13 @@ def main():
             if model == "groundtruth":
                 seconds = _render_groundtruth(scene, path, plan["groundtruth_samples"])
             else:
+                if os.environ.get("OSS_COMPARE_STEADY") == "1":
+                    # bench/compare_timing.py --steady: one untimed render of
+                    # the same frame first, so the timed one finds what the
+                    # engine keeps between frames (EEVEE Next's shadow maps
+                    # and caches, invalidated by the material change) as a
+                    # game's next frame would.
+                    bpy.ops.render.render(write_still=False)
                 seconds = _render(scene, path)
 
             _emit("OSS_IMAGE", engine=engine_name, model=model, frame=frame, status="ok", seconds=seconds,

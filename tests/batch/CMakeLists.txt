@@ -59,6 +59,12 @@ add_test(NAME batch.hue
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hue.py)
 set_tests_properties(batch.hue PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
                      LABELS unit TIMEOUT 120)
+# The preset grid (oss_compare.preset_grid, make docs-images) through a
+# stand-in oss-compare: its runs, its table and its grid.
+add_test(NAME batch.preset_grid
+         COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_preset_grid.py)
+set_tests_properties(batch.preset_grid PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
+                     LABELS unit TIMEOUT 300)
 add_test(NAME batch.calibrate
          COMMAND ${OSS_PYTHON} -m pytest -q -rs -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate.py)
 set_tests_properties(batch.calibrate PROPERTIES

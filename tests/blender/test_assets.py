@@ -56,7 +56,8 @@ def test_the_library_is_complete_and_every_asset_is_marked_cataloged_tagged_and_
         assert set(data_from.materials) == marked  # nothing unmarked
         data_to.materials = list(data_from.materials)
     fitted = sorted(glob.glob(os.path.join(ROOT, "presets", "fitted", "*.json")))
-    expected = len(oss.presets()) * len(oss.MODELS) + len(fitted)
+    calibrated = [p for p in oss.presets() if p["paper"]]  # the library holds these, not the -paper twins
+    expected = len(calibrated) * len(oss.MODELS) + len(fitted)
     assert len(data_to.materials) == expected, sorted(marked)
     catalogs = _catalogs()
     seen = set()
@@ -86,7 +87,13 @@ def test_the_library_is_complete_and_every_asset_is_marked_cataloged_tagged_and_
         elif preset:
             seen.add((preset, model))
             assert catalogs[data.catalog_id] == assets.catalog_path(assets.catalog_of(preset))
-    assert seen == {(p["name"], m) for p in oss.presets() for m in oss.MODELS}
+            if model == "oss":  # the calibrated values (presets/calibrated), as the core's preset holds them
+                want = oss.Material(preset)
+                for name in ("d", "rho_d"):
+                    have = materials.socket(node, name).default_value
+                    assert abs(have - getattr(want, name)) <= 1e-6 * max(1.0, getattr(want, name)), \
+                        (mat.name, name, have)
+    assert seen == {(p["name"], m) for p in calibrated for m in oss.MODELS}
     print(f"{len(data_to.materials)} assets in {len(set(catalogs.values()))} catalogs: "
           f"{', '.join(sorted(set(catalogs.values())))}")
 
