@@ -509,6 +509,9 @@ void sweep_table(bool lit) {
       lit ? "Scene-lit" : "Exact");
   for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
     for (const Preset& p : presets()) {
+      // A paper twin differs from its calibrated preset in OSS's d and rho_d
+      // alone: the BRDF and the BSSRDF render the two the same.
+      if (model != Model::oss && p.paper.empty()) continue;
       const Material material = make_material(p.name);
       const SweepResult r = sweep(model, material, lit);
       const double fraction = static_cast<double>(r.within) / static_cast<double>(r.samples);
