@@ -83,7 +83,7 @@ def test_preset_files_and_report(fitted):
     for row in ("brdf", "bssrdf", "oss", "oss-exact"):
         model, mode = row.removesuffix("-exact"), "exact" if row.endswith("-exact") else "scene"
         f = oss.load_preset_file(os.path.join(out, "fit", f"{row}-fitted.json"))
-        assert (f.model, f.mode, f.base_preset) == (model, mode, "skin1")
+        assert (f.model, f.mode, f.base_preset) == (model, mode, "skin1-paper")  # the character: the paper's values
         fit = f.fit
         assert fit["train_frames"] == [1] and fit["held_out_frames"] == [61]
         assert fit["cost"] <= fit["initial_cost"]
