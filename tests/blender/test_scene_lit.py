@@ -78,7 +78,7 @@ def world(tmp_path_factory):
         print(f"  {k}: {v}")
 
 
-def _assign(world, model, preset="skin1", **values):
+def _assign(world, model, preset="skin1-paper", **values):
     mat = su.assign(world["objects"], model=model, preset=preset)
     from oss_material import material as materials
     node = materials.find_node(mat)
