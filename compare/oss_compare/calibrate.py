@@ -228,12 +228,13 @@ def write(oss, out, preset, fitted, record):
     except OSError as exc:
         raise SystemExit(f"oss_compare.calibrate: --out '{out}': cannot make the folder: {exc.strerror}") from None
     paths = file_paths(out, preset)
+    twin = paper_twin(oss, preset)
     note = "the exact mode: the scene-lit file's d and rho_d (the front albedo is the same in both modes)"
     try:  # the core's writer: atomic, a failure keeps the file that was there
         oss.save_preset_file(paths["scene"], fitted, "oss", mode="scene", name=f"{preset} oss calibrated",
-                             base_preset=paper_twin(oss, preset), fit=record)
+                             base_preset=twin, fit=record)
         oss.save_preset_file(paths["exact"], fitted, "oss", mode="exact", name=f"{preset} oss-exact calibrated",
-                             base_preset=paper_twin(oss, preset), fit=dict(record, note=note))
+                             base_preset=twin, fit=dict(record, note=note))
     except (OSError, RuntimeError) as exc:
         raise SystemExit(f"oss_compare.calibrate: {exc}") from None
     return paths
