@@ -3,7 +3,7 @@ find_package(glm REQUIRED)
 # Preset files (src/preset_file.cpp) are JSON, read and written with Debian's
 # header-only nlohmann-json3-dev.
 find_package(nlohmann_json 3 REQUIRED)
-add_library(oss_core STATIC src/params.cpp src/presets.cpp src/models.cpp src/lights.cpp src/preset_file.cpp src/format.cpp
+add_library(oss_core STATIC src/params.cpp src/model_info.cpp src/presets.cpp src/models.cpp src/lights.cpp src/preset_file.cpp src/format.cpp
                      src/message_text.cpp src/input_file.cpp src/output_files.cpp)
 add_library(oss::core ALIAS oss_core)
 target_compile_features(oss_core PUBLIC cxx_std_17)

@@ -11,6 +11,7 @@
 
 #include "bindings.h"
 #include "convert.h"
+#include "oss/model_info.h"
 #include "oss/models.h"
 #include "oss/presets.h"
 
@@ -351,9 +352,29 @@ void bind_models(py::module_& m) {
       },
       "The measured presets: name, description, the values they set, paper (a calibrated preset's twin "
       "with the paper's values, else None) and calibration (its record, else None).");
-  py::list names;
-  for (Model model : kModels) names.append(std::string(model_name(model)));
+  // The model registry (oss/model_info.h): MODEL_INFO, one dict per model,
+  // and MODELS, their names, in the order of the core's Model enum.
+  py::list names, info;
+  for (const ModelInfo& row : model_table()) {
+    names.append(std::string(row.name));
+    py::dict d;
+    d["name"] = std::string(row.name);
+    d["title"] = std::string(row.title);
+    d["description"] = std::string(row.description);
+    d["reads_thickness"] = row.reads_thickness;
+    d["texture_input"] = row.texture_input;
+    d["menu_position"] = row.menu_position;
+    auto strings = [](const std::vector<std::string_view>& v) {
+      py::list out;
+      for (auto s : v) out.append(std::string(s));
+      return py::tuple(out);
+    };
+    d["default_free"] = py::dict("scene"_a = strings(row.free_scene), "exact"_a = strings(row.free_exact));
+    d["glsl_files"] = py::dict("scene"_a = strings(row.glsl_scene), "exact"_a = strings(row.glsl_exact));
+    info.append(d);
+  }
   m.attr("MODELS") = py::tuple(names);
+  m.attr("MODEL_INFO") = py::tuple(info);
 
   py::class_<Material> mat(m, "Material",
                            "Material parameters, validated against the parameter table. "
@@ -403,15 +424,7 @@ void bind_models(py::module_& m) {
       [](const Text& model, const MaterialArg& material) -> py::object {
         const std::string name = to_name("model", model);
         const Material& optics = to_material("material", material);
-        switch (model_from_name(name)) {
-          case Model::brdf:
-            return py::cast(BrdfModel(optics));
-          case Model::bssrdf:
-            return py::cast(BssrdfModel(optics));
-          case Model::oss:
-            break;
-        }
-        return py::cast(OssModel(optics));
+        return visit_model(model_from_name(name), optics, [](auto&& built) { return py::cast(std::move(built)); });
       },
       "model"_a, "material"_a, "The model named 'brdf', 'bssrdf' or 'oss' for a material.");
 }

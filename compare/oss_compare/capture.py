@@ -125,7 +125,10 @@ def read_combined(path):
 
 
 def render_still(scene, engine, path):
+    from oss_material import compat
     scene.render.engine = engine
+    if engine == compat.EEVEE:
+        compat.eevee_uniform_world_probe(scene)  # the same image, without 2 s of world bake
     scene.render.filepath = path
     bpy.ops.render.render(write_still=True)
     return path

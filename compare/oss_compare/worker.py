@@ -123,6 +123,9 @@ def _configure(scene, engine, model, plan):
             c.transmission_bounces, c.volume_bounces = 2, 0
     else:
         scene.eevee.taa_render_samples = plan["samples"]
+        # The same image (a uniform world's cubemap is uniform), without
+        # EEVEE 3.x-4.1's 2 s world bake in every frame's time.
+        compat.eevee_uniform_world_probe(scene)
 
 
 def reference_problems(scene):

@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "oss/format.h"
+#include "oss/model_info.h"
 
 #if OSS_HAVE_CERES
 #include <ceres/ceres.h>
@@ -81,23 +82,6 @@ void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, st
     SceneLights lights = d.lights;
     if (lights.visibility) lights.visibility += begin * lights.count;
     model.radiance_lit(c, lights, view);
-  }
-}
-
-// Calls f(model) with the model of a material (whose constructor throws
-// std::invalid_argument for an invalid one).
-template <class F>
-void with_model(Model model, const Material& m, const F& f) {
-  switch (model) {
-    case Model::brdf:
-      f(BrdfModel(m));
-      return;
-    case Model::bssrdf:
-      f(BssrdfModel(m));
-      return;
-    case Model::oss:
-      f(OssModel(m));
-      return;
   }
 }
 
@@ -324,7 +308,7 @@ void check_data(const FitData& d) {
 // The model's own check of a material (the dipole's extinction, ...).
 void check_material(Model model, const Material& m) {
   validate(m);
-  with_model(model, m, [](const auto&) {});
+  visit_model(model, m, [](const auto&) {});
 }
 
 }  // namespace
@@ -360,16 +344,9 @@ FitLoss fit_loss_from_name(std::string_view name) {
 double display_curve(double x) noexcept { return srgb_encode(x); }
 
 std::vector<std::string> default_free(Model model, FitMode mode) {
-  switch (model) {
-    case Model::oss:
-      return {"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"};
-    case Model::brdf:
-      return {"rho_s", "alpha", "texture_scale"};
-    case Model::bssrdf:
-      if (mode == FitMode::exact) return {"k", "gain"};
-      return {"mm_per_unit", "gain"};
-  }
-  return {};
+  const ModelInfo& row = model_info(model);
+  const auto& names = mode == FitMode::exact ? row.free_exact : row.free_scene;
+  return {names.begin(), names.end()};
 }
 
 std::vector<std::string> fittable(Model model, FitMode mode) {
@@ -396,7 +373,7 @@ FitErrors fit_errors(Model model, const Material& material, const FitData& data,
   // way), for the sums that overflow: e^2 is inf past |e| = 1.3e154, and a
   // target near 1e300 has finite errors of that size.
   std::vector<double> scale_linear(chunks), ssq_linear(chunks, 1.0);
-  with_model(model, material, [&](const auto& m) {
+  visit_model(model, material, [&](const auto& m) {
     parallel_chunks(chunks, thread_count(threads), [&](std::size_t k) {
       const std::size_t begin = k * kChunk, end = std::min(n, begin + kChunk);
       std::vector<double> rgb(3 * (end - begin));
@@ -493,7 +470,7 @@ struct BlockCost {
     try {
       // The radiance goes straight into the residuals and is turned into
       // them in place.
-      with_model(ctx->model, m, [&](const auto& model) { radiance_chunk(model, *ctx->data, begin, end, residuals); });
+      visit_model(ctx->model, m, [&](const auto& model) { radiance_chunk(model, *ctx->data, begin, end, residuals); });
     } catch (const std::invalid_argument&) {
       return false;
     }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "oss/format.h"
+#include "oss/model_info.h"
 #include "oss/presets.h"
 
 namespace oss {
@@ -130,22 +131,12 @@ double scalar_value(const ParamInfo& p, const ParamValue& value, const char* exp
 
 }  // namespace
 
-std::string_view model_name(Model m) noexcept {
-  switch (m) {
-    case Model::brdf:
-      return "brdf";
-    case Model::bssrdf:
-      return "bssrdf";
-    case Model::oss:
-      return "oss";
-  }
-  return "oss";
-}
+std::string_view model_name(Model m) noexcept { return model_info(m).name; }
 
 Model model_from_name(std::string_view name) {
-  for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
-    if (model_name(m) == name) return m;
-  fail("unknown model '" + std::string(name) + "': expected one of: brdf, bssrdf, oss");
+  for (const ModelInfo& row : model_table())
+    if (row.name == name) return row.model;
+  fail("unknown model '" + std::string(name) + "': expected one of: " + model_names_text());
 }
 
 const std::vector<ParamInfo>& param_table() { return kTable; }

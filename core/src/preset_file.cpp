@@ -14,6 +14,7 @@
 
 #include "oss/input_file.h"
 #include "oss/message_text.h"
+#include "oss/model_info.h"
 #include "oss/models.h"
 #include "oss/output_files.h"
 #include "oss/presets.h"
@@ -67,7 +68,11 @@ std::string model_param_names(Model model) {
   return join(names);
 }
 
-std::string model_names() { return "\"brdf\", \"bssrdf\", \"oss\""; }
+std::string model_names() {
+  std::string out;
+  for (const ModelInfo& row : model_table()) out += (out.empty() ? "\"" : ", \"") + std::string(row.name) + "\"";
+  return out;
+}
 
 // Throws the one-line error of a file: "preset file 'PATH': MESSAGE".
 class Reader {
@@ -254,17 +259,7 @@ class Reader {
     // The model's own checks (the dipole's extinction floor, which no single
     // row can see).
     try {
-      switch (out.model) {
-        case Model::brdf:
-          BrdfModel{out.material};
-          break;
-        case Model::bssrdf:
-          BssrdfModel{out.material};
-          break;
-        case Model::oss:
-          OssModel{out.material};
-          break;
-      }
+      visit_model(out.model, out.material, [](const auto&) {});
     } catch (const std::invalid_argument& e) {
       fail_key("values", e.what());
     }
@@ -340,17 +335,7 @@ std::string preset_file_text(const PresetFile& preset) {
     fail("mode '" + escaped(preset.mode) + "': expected \"scene\" or \"exact\"");
   if (!preset.base_preset.empty()) find_preset(preset.base_preset);  // throws, naming the known presets
   validate(preset.material);
-  switch (preset.model) {
-    case Model::brdf:
-      BrdfModel{preset.material};
-      break;
-    case Model::bssrdf:
-      BssrdfModel{preset.material};
-      break;
-    case Model::oss:
-      OssModel{preset.material};
-      break;
-  }
+  visit_model(preset.model, preset.material, [](const auto&) {});  // the model's own checks
   Json fit;
   if (!preset.fit_json.empty()) {
     try {

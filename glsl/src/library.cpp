@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "embedded_shaders.h"
+#include "oss/model_info.h"
 
 namespace oss::glsl {
 namespace {
@@ -51,19 +52,8 @@ std::string_view library_file(std::string_view file) {
 }
 
 std::vector<std::string_view> library_files(Model m, Lighting l) {
-  const bool exact = l == Lighting::exact;
-  switch (m) {
-    case Model::brdf:
-      if (exact) return {"common.glsl", "ward.glsl", "light.glsl", "node_brdf.glsl"};
-      return {"common.glsl", "ward.glsl", "scene_light.glsl", "node_brdf_lit.glsl"};
-    case Model::bssrdf:
-      if (exact) return {"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"};
-      return {"common.glsl", "dipole.glsl", "scene_light.glsl", "node_bssrdf_lit.glsl"};
-    case Model::oss:
-      break;
-  }
-  if (exact) return {"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"};
-  return {"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl"};
+  const ModelInfo& row = model_info(m);  // the registry's snippets (oss/model_info.h)
+  return l == Lighting::exact ? row.glsl_exact : row.glsl_scene;
 }
 
 const std::string& library_code(std::string_view file) { return code_of_file(file); }

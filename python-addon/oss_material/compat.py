@@ -8,7 +8,8 @@ no other module names a version-specific identifier
 - EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
   Next has no soft-shadow switch or shadow map sizes, a material's shadows
   read its shader with use_transparent_shadow, not shadow_method, and the
-  Material Output's Thickness shapes its translucency);
+  Material Output's Thickness shapes its translucency; 3.x-4.1 bake the
+  world's cubemap for every render, eevee_uniform_world_probe);
 - 5.x: an action's F-curves are in its slot's channelbag, and
   Material.use_nodes is deprecated;
 - 5.x: an image format's media type comes before its file format (multilayer
@@ -157,6 +158,37 @@ def eevee_hard_shadows(scene, map_size="2048"):
         scene.eevee.use_soft_shadows = False
         scene.eevee.shadow_cube_size = map_size
         scene.eevee.shadow_cascade_size = map_size
+
+
+def eevee_uniform_world_probe(scene):
+    """EEVEE 3.x-4.1 bakes the world's reflection cubemap again for every
+    render, 512 px a face by default: about 2 s on llvmpipe, for a 32-px render
+    of one sphere. A world of one uniform colour (no world, or a Background
+    node with nothing linked into it) has a uniform cubemap at any size, so
+    this takes the smallest, 64 px (measured here: a glossy metallic sphere
+    under a grey world renders bit for bit the same, in 0.1 s instead of
+    2.3 s). Returns whether it changed the setting; a world with a texture or
+    a sky, and EEVEE Next (whose sphere probes start at 128 px and saved
+    nothing measurable), are left as they are."""
+    if EEVEE_NEXT or not _world_is_uniform(scene.world):
+        return False
+    scene.eevee.gi_cubemap_resolution = "64"
+    return True
+
+
+def _world_is_uniform(world):
+    if world is None or not has_nodes(world) or world.node_tree is None:
+        return True
+    tree = world.node_tree
+    outputs = [n for n in tree.nodes if n.type == "OUTPUT_WORLD" and n.is_active_output] or \
+              [n for n in tree.nodes if n.type == "OUTPUT_WORLD"]
+    if len(outputs) != 1:
+        return False
+    surface = outputs[0].inputs["Surface"]
+    if not surface.is_linked:
+        return True
+    node = surface.links[0].from_node
+    return node.type == "BACKGROUND" and not any(i.is_linked for i in node.inputs)
 
 
 def principled_subsurface(bsdf, radius, albedo):

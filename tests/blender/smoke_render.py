@@ -87,6 +87,8 @@ def render(scene, engine, path):
         scene.cycles.use_denoising = False
     else:
         scene.eevee.taa_render_samples = 1
+        from oss_material import compat
+        compat.eevee_uniform_world_probe(scene)
     scene.render.filepath = path
     bpy.ops.render.render(write_still=True)
     if not os.path.isfile(path):

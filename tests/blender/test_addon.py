@@ -40,6 +40,37 @@ def test_the_add_on_knows_exactly_the_cores_models(addon):
     core = set(oss.MODELS)
     assert set(group.TITLES) == set(group.DESCRIPTIONS) == set(models.MODELS) == set(scene.MODELS) == core
     assert {item[0] for item in operators.MODEL_ITEMS} == core
+    # The menu is the registry's (oss.MODEL_INFO): its titles in its menu order,
+    # OSS first (the stored enum index of a saved file keeps its meaning).
+    rows = sorted(oss.MODEL_INFO, key=lambda row: row["menu_position"])
+    assert operators.MODEL_ITEMS == [(row["name"], row["title"], row["description"]) for row in rows]
+    assert [item[0] for item in operators.MODEL_ITEMS] == ["oss", "bssrdf", "brdf"]
+
+
+def test_the_world_probe_is_made_small_only_for_a_uniform_world():
+    # compat.eevee_uniform_world_probe: EEVEE 3.x-4.1 bakes the world's cubemap
+    # in every render; a uniform world's is the same at 64 px. A textured world
+    # keeps its size, and EEVEE Next is left as it is.
+    from oss_material import compat
+    scene = bpy.data.scenes.new("probe")
+    try:
+        before = scene.eevee.gi_cubemap_resolution
+        scene.world = compat.new_world("probe uniform", (0.2, 0.3, 0.4))
+        assert compat.eevee_uniform_world_probe(scene) == (not compat.EEVEE_NEXT)
+        assert scene.eevee.gi_cubemap_resolution == ("64" if not compat.EEVEE_NEXT else before)
+        scene.eevee.gi_cubemap_resolution = before
+        sky = compat.new_world("probe sky", (0.0, 0.0, 0.0))
+        compat.enable_nodes(sky)
+        background = next(n for n in sky.node_tree.nodes if n.type == "BACKGROUND")
+        texture = sky.node_tree.nodes.new("ShaderNodeTexSky")
+        sky.node_tree.links.new(texture.outputs["Color"], background.inputs["Color"])
+        scene.world = sky
+        assert not compat.eevee_uniform_world_probe(scene)
+        assert scene.eevee.gi_cubemap_resolution == before
+        scene.world = None
+        assert compat.eevee_uniform_world_probe(scene) == (not compat.EEVEE_NEXT)
+    finally:
+        bpy.data.scenes.remove(scene)
 
 
 def test_enabling_twice_is_a_clear_error(addon):

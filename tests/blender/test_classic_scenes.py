@@ -196,6 +196,7 @@ def test_the_object_mask(built, tmp_path):
     scene = objs["scene"]
     scene.render.engine = su.compat.EEVEE
     scene.eevee.taa_render_samples = 1
+    su.compat.eevee_uniform_world_probe(scene)
     scene.render.image_settings.file_format = "PNG"
     scene.render.image_settings.color_mode = "RGBA"
     scene.frame_set(1)

@@ -132,33 +132,14 @@ std::vector<float> draw_points(const gles::FloatTarget& target) {
   return target.read();
 }
 
-namespace {
-
-// The model class of `model` with `material`, handed to `f`: the one switch
-// over the models that both core functions below use.
-template <class F>
-auto with_model(Model model, const Material& material, const F& f) {
-  switch (model) {
-    case Model::brdf:
-      return f(BrdfModel(material));
-    case Model::bssrdf:
-      return f(BssrdfModel(material));
-    case Model::oss:
-      return f(OssModel(material));
-  }
-  throw std::invalid_argument("not a model");
-}
-
-}  // namespace
-
 CoreRadiance core_radiance(Model model, const Material& material) {
-  return with_model(model, material, [](auto m) -> CoreRadiance {
+  return visit_model(model, material, [](auto m) -> CoreRadiance {
     return [m](const ShadingPoint& s, const PointLight& l) { return m.radiance(s, l); };
   });
 }
 
 CoreRadianceLit core_radiance_lit(Model model, const Material& material) {
-  return with_model(model, material, [](auto m) -> CoreRadianceLit {
+  return visit_model(model, material, [](auto m) -> CoreRadianceLit {
     return [m](const ShadingPoint& s, const SceneLights& l) { return m.radiance_lit(s, l); };
   });
 }

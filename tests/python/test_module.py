@@ -195,3 +195,23 @@ def test_generate_glsl_matches_the_tool_options():
     assert inputs["rho_ts"]["glsl_name"] == "oss_rho_ts" and not inputs["rho_ts"]["derived"]
     with pytest.raises(ValueError, match="unknown target 'gles200'"):
         oss.generate_glsl("oss", m, target="gles200")
+
+
+def test_model_info_is_the_registry_and_models_its_names():
+    """oss.MODEL_INFO: one dict per model (core/include/oss/model_info.h),
+    in the order of oss.MODELS; its default free sets are the fit's and its
+    GLSL files are the generator's library."""
+    assert tuple(row["name"] for row in oss.MODEL_INFO) == oss.MODELS == ("brdf", "bssrdf", "oss")
+    for row in oss.MODEL_INFO:
+        assert set(row) == {"name", "title", "description", "reads_thickness", "texture_input", "menu_position",
+                            "default_free", "glsl_files"}
+        assert row["title"] and row["description"]
+        for mode in ("scene", "exact"):
+            assert row["glsl_files"][mode][0] == "common.glsl"
+            assert row["glsl_files"][mode][-1].startswith(f"node_{row['name']}")
+            assert all(isinstance(name, str) for name in row["default_free"][mode])
+    assert sorted(row["menu_position"] for row in oss.MODEL_INFO) == [0, 1, 2]
+    by_name = {row["name"]: row for row in oss.MODEL_INFO}
+    assert by_name["oss"]["menu_position"] == 0 and by_name["oss"]["title"] == "OSS"
+    assert by_name["brdf"]["texture_input"] and not by_name["brdf"]["reads_thickness"]
+    assert by_name["bssrdf"]["default_free"]["exact"] == ("k", "gain")

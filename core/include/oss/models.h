@@ -16,7 +16,8 @@
 
 namespace oss {
 
-// The three models, in the order of the Model enum (the Python module's MODELS).
+// The three models, in the order of the Model enum and of the registry's
+// rows (oss/model_info.h, which tests/core/test_model_info.cpp checks).
 inline constexpr Model kModels[] = {Model::brdf, Model::bssrdf, Model::oss};
 
 // One shading point. P is in scene units; N, V are unit vectors (normalised
@@ -228,5 +229,21 @@ WardParams ward_params(const Material& m) noexcept;
 DipoleParams dipole_params(const Material& m) noexcept;
 OssLayer oss_layer(const Material& m) noexcept;
 OssShading oss_shading(const Material& m) noexcept;
+
+// Calls f(model object) with the model `m` built for the material (its
+// constructor validates, throwing std::invalid_argument), and returns what f
+// returns: the one place that maps a Model to its class.
+template <class F>
+decltype(auto) visit_model(Model m, const Material& material, F&& f) {
+  switch (m) {
+    case Model::brdf:
+      return f(BrdfModel(material));
+    case Model::bssrdf:
+      return f(BssrdfModel(material));
+    case Model::oss:
+      break;
+  }
+  return f(OssModel(material));
+}
 
 }  // namespace oss

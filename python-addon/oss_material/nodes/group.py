@@ -10,6 +10,7 @@ import bpy
 
 from .. import compat
 from .. import params
+from ..native import load as load_native
 from . import models, sanitize, scene
 from .builder import Graph
 
@@ -25,11 +26,11 @@ EEVEE_OUTPUT = "EEVEE BSDF"
 EEVEE_OUTPUTS = {"full": EEVEE_OUTPUT, "opaque": "EEVEE Opaque BSDF", "front": "EEVEE Front BSDF"}
 TAG = "oss_material"
 SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR": "NodeSocketColor"}
-# Each of the core's models (oss.MODELS) as the add-on shows it, in menu order.
-TITLES = {"oss": "OSS", "bssrdf": "Scaled BSSRDF", "brdf": "BRDF"}
-DESCRIPTIONS = {"oss": "The paper's subsurface model (eqs. 5 and 6)",
-                "bssrdf": "Jensen 2001 dipole with the scaled light distance",
-                "brdf": "Ward specular + Lambert with the dipole's total diffuse reflectance"}
+# Each of the core's models as the add-on shows it, in menu order: the
+# model registry's rows (oss.MODEL_INFO, core/include/oss/model_info.h).
+_MODEL_INFO = sorted(load_native().MODEL_INFO, key=lambda row: row["menu_position"])
+TITLES = {row["name"]: row["title"] for row in _MODEL_INFO}
+DESCRIPTIONS = {row["name"]: row["description"] for row in _MODEL_INFO}
 MODES = ("scene", "exact")
 GRAPHS = {"scene": scene.MODELS, "exact": models.MODELS}
 

@@ -1,0 +1,37 @@
+// The model registry: one row per reflectance model (oss::Model), and every
+// list of models in the project derives from it: the names the parsers
+// accept, the Python module's MODELS and MODEL_INFO, the add-on's menu
+// titles, the fit's default free parameters, and the GLSL library's
+// snippets for each lighting mode. A new model is a new enumerator, a new
+// row here (model_info.cpp), its model class (oss/models.h) and its snippets.
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include "oss/params.h"
+
+namespace oss {
+
+struct ModelInfo {
+  Model model;
+  std::string_view name;         // the id every layer uses: "brdf", "bssrdf", "oss"
+  std::string_view title;        // as the add-on's menu shows it: "BRDF", "Scaled BSSRDF", "OSS"
+  std::string_view description;  // one line, with the paper's equations
+  bool reads_thickness;          // attenuates light through the body by the thickness bake
+  bool texture_input;            // has a colour texture input (texture_color, texture_scale)
+  int menu_position;             // its place in the add-on's model menu (0: first, the default)
+  // The fit's default free parameters in each mode (oss::default_free).
+  std::vector<std::string_view> free_scene, free_exact;
+  // The GLSL library's files for the exact and the scene-lit mode, in the
+  // order they are concatenated (glsl/shaders/).
+  std::vector<std::string_view> glsl_exact, glsl_scene;
+};
+
+// The rows, in the order of the Model enum (and of kModels, oss/models.h).
+const std::vector<ModelInfo>& model_table();
+const ModelInfo& model_info(Model m) noexcept;
+// "brdf, bssrdf, oss": the names, for messages that list what is allowed.
+std::string model_names_text();
+
+}  // namespace oss
