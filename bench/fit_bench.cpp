@@ -157,7 +157,7 @@ int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<st
   const double per_residual = r.residual_seconds / std::max(r.residual_evaluations, 1);
   const double per_jacobian = r.jacobian_seconds / std::max(r.jacobian_evaluations, 1);
   std::printf("oss fit, %s mode: %zu pixels, %s, %d unknowns, %d threads, %zu residual blocks\n",
-              std::string(oss::fit_mode_name(mode)).c_str(), pixels,
+              std::string(oss::mode_name(mode)).c_str(), pixels,
               mode == oss::FitMode::scene ? "3 lights" : "one point light", r.unknowns, r.threads, r.residual_blocks);
   std::printf("  wall time %.2f s (CPU time %.2f s on all threads), %d iterations (%d accepted), %s: %s\n", r.seconds,
               cpu, r.iterations, r.successful_steps, r.converged ? "converged" : "NOT converged",

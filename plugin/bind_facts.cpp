@@ -18,11 +18,7 @@ void bind_facts(py::module_& m) {
   def(
       m, "reads_thickness",
       [](const Text& model, const Text& mode) {
-        const std::string mode_name = to_name("mode", mode);
-        if (mode_name != "exact" && mode_name != "scene")
-          throw py::value_error("mode = '" + mode_name + "': expected 'exact' or 'scene'");
-        return glsl::reads_thickness(model_from_name(to_name("model", model)),
-                                     mode_name == "exact" ? glsl::Lighting::exact : glsl::Lighting::scene);
+        return glsl::reads_thickness(model_from_name(to_name("model", model)), mode_from_name(to_name("mode", mode)));
       },
       "model"_a, "mode"_a,
       "Whether a model reads the thickness bake in a mode ('exact' or 'scene'): OSS in both, the scaled "

@@ -75,7 +75,7 @@ struct Arrays {
          const py::handle& light_color, const py::handle& L)
       : points{to_points("P", P, RowCheck::finite), to_points("N", N, RowCheck::direction),
                to_points("T", T, RowCheck::finite), to_points("V", V, RowCheck::direction)} {
-    data.mode = fit_mode_from_name(mode_name);
+    data.mode = mode_from_name(mode_name);
     // The target fixes n; (n, 3) point arrays must agree with it.
     target = to_real_array("target", target_obj, "an (n, 3) array of real numbers (linear RGB)");
     if (target.ndim() != 2 || target.shape(1) != 3 || target.shape(0) < 1)
@@ -250,7 +250,7 @@ py::dict fit(const Text& model_obj, const MaterialArg& material_obj, const Array
   }
   py::dict d;
   d["model"] = std::string(model_name(model));
-  d["mode"] = std::string(fit_mode_name(arrays.data.mode));
+  d["mode"] = std::string(mode_name(arrays.data.mode));
   d["material"] = py::cast(r.material);
   d["free"] = py::cast(r.free);
   d["values"] = values_dict(r.values);
@@ -329,7 +329,7 @@ void bind_fit(py::module_& m) {
       m, "fit_parameters",
       [](const Text& model, const Text& mode) {
         const Model mdl = model_from_name(to_name("model", model));
-        const FitMode fm = fit_mode_from_name(to_name("mode", mode));
+        const FitMode fm = mode_from_name(to_name("mode", mode));
         py::dict d;
         d["default"] = py::cast(default_free(mdl, fm));
         d["fittable"] = py::cast(fittable(mdl, fm));

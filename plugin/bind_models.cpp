@@ -361,7 +361,7 @@ void bind_models(py::module_& m) {
     d["name"] = std::string(row.name);
     d["title"] = std::string(row.title);
     d["description"] = std::string(row.description);
-    d["reads_thickness"] = row.reads_thickness;
+    d["reads_thickness"] = py::dict("scene"_a = row.thickness_scene, "exact"_a = row.thickness_exact);
     d["texture_input"] = row.texture_input;
     d["menu_position"] = row.menu_position;
     auto strings = [](const std::vector<std::string_view>& v) {

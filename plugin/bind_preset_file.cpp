@@ -15,7 +15,7 @@ namespace {
 
 std::string mode_of(const py::handle& obj) {
   const std::string mode = to_name("mode", obj);
-  if (mode != "exact" && mode != "scene") throw py::value_error("mode = '" + mode + "': expected 'scene' or 'exact'");
+  mode_from_name(mode);  // throws "mode = '...': expected 'scene' or 'exact'" (a ValueError here)
   return mode;
 }
 

@@ -26,7 +26,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& msg) { throw std::invalid_argument(msg); }
 
-unsigned mode_mask(FitMode m) noexcept { return m == FitMode::exact ? kModeExact : kModeScene; }
 std::string mode_text(FitMode m) { return m == FitMode::exact ? "the exact mode" : "the scene-lit mode"; }
 
 // The curve of display_curve(), inline for the residual loop. sRGB's
@@ -144,8 +143,8 @@ double lower_bound_of(const ParamInfo& p) noexcept {
 // Why `name` cannot be fitted for the model in the mode, or "".
 std::string name_problem(std::string_view name, Model model, FitMode mode) {
   const std::string in = "not read by the " + std::string(model_name(model)) + " model in " + mode_text(mode);
-  if (name == "alpha") return param_read(param_info("alpha_x"), model, mode_mask(mode)) ? "" : in;
-  if (name == "texture_scale") return param_read(param_info("texture_color"), model, mode_mask(mode)) ? "" : in;
+  if (name == "alpha") return param_read(param_info("alpha_x"), model, mode_bit(mode)) ? "" : in;
+  if (name == "texture_scale") return param_read(param_info("texture_color"), model, mode_bit(mode)) ? "" : in;
   if (name == "gain")
     return model == Model::bssrdf ? ""
                                   : "fit-only for the bssrdf model (the " + std::string(model_name(model)) +
@@ -154,7 +153,7 @@ std::string name_problem(std::string_view name, Model model, FitMode mode) {
   if (!p) return "unknown";
   if (p->type == ParamType::Enum) return "a choice, not a number";
   if (p->type == ParamType::Bool) return "a flag, not a number";
-  return param_read(*p, model, mode_mask(mode)) ? "" : in;
+  return param_read(*p, model, mode_bit(mode)) ? "" : in;
 }
 
 std::string quoted_list(const std::vector<std::string>& names) {
@@ -315,14 +314,6 @@ void check_material(Model model, const Material& m) {
 
 // --- names -------------------------------------------------------------------
 
-std::string_view fit_mode_name(FitMode m) noexcept { return m == FitMode::exact ? "exact" : "scene"; }
-
-FitMode fit_mode_from_name(std::string_view name) {
-  if (name == "scene") return FitMode::scene;
-  if (name == "exact") return FitMode::exact;
-  fail("mode = '" + std::string(name) + "': expected 'scene' or 'exact'");
-}
-
 std::string_view fit_loss_name(FitLoss l) noexcept {
   switch (l) {
     case FitLoss::huber:
@@ -344,15 +335,14 @@ FitLoss fit_loss_from_name(std::string_view name) {
 double display_curve(double x) noexcept { return srgb_encode(x); }
 
 std::vector<std::string> default_free(Model model, FitMode mode) {
-  const ModelInfo& row = model_info(model);
-  const auto& names = mode == FitMode::exact ? row.free_exact : row.free_scene;
+  const auto& names = model_info(model).default_free(mode);
   return {names.begin(), names.end()};
 }
 
 std::vector<std::string> fittable(Model model, FitMode mode) {
   std::vector<std::string> out;
   for (const auto& p : param_table())
-    if ((p.type == ParamType::Float || p.type == ParamType::Color) && param_read(p, model, mode_mask(mode)))
+    if ((p.type == ParamType::Float || p.type == ParamType::Color) && param_read(p, model, mode_bit(mode)))
       out.emplace_back(p.name);
   for (const char* n : {"alpha", "texture_scale", "gain"})
     if (name_problem(n, model, mode).empty()) out.emplace_back(n);

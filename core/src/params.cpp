@@ -131,6 +131,14 @@ double scalar_value(const ParamInfo& p, const ParamValue& value, const char* exp
 
 }  // namespace
 
+std::string_view mode_name(Mode m) noexcept { return m == Mode::exact ? "exact" : "scene"; }
+
+Mode mode_from_name(std::string_view name) {
+  if (name == "scene") return Mode::scene;
+  if (name == "exact") return Mode::exact;
+  fail("mode = '" + std::string(name) + "': expected 'scene' or 'exact'");
+}
+
 std::string_view model_name(Model m) noexcept { return model_info(m).name; }
 
 Model model_from_name(std::string_view name) {

@@ -52,8 +52,7 @@ std::string_view library_file(std::string_view file) {
 }
 
 std::vector<std::string_view> library_files(Model m, Lighting l) {
-  const ModelInfo& row = model_info(m);  // the registry's snippets (oss/model_info.h)
-  return l == Lighting::exact ? row.glsl_exact : row.glsl_scene;
+  return model_info(m).glsl_files(l);  // the registry's snippets (oss/model_info.h)
 }
 
 const std::string& library_code(std::string_view file) { return code_of_file(file); }

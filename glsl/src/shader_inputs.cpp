@@ -4,12 +4,11 @@
 
 #include "library.h"
 #include "oss/glsl.h"
+#include "oss/model_info.h"
 #include "oss/models.h"
 
 namespace oss::glsl {
 namespace {
-
-unsigned mode_bit(Lighting l) { return l == Lighting::exact ? kModeExact : kModeScene; }
 
 // The table parameters a node function reads per pixel: the Float and Color
 // rows of the model and mode whose uniform (oss_<name>) the library's code
@@ -125,8 +124,6 @@ std::vector<std::pair<std::string, int>> shader_choices(Model model, Lighting li
   return out;
 }
 
-bool reads_thickness(Model model, Lighting lighting) noexcept {
-  return model == Model::oss || (model == Model::bssrdf && lighting == Lighting::scene);
-}
+bool reads_thickness(Model model, Lighting lighting) noexcept { return model_info(model).reads_thickness(lighting); }
 
 }  // namespace oss::glsl

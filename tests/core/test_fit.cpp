@@ -153,7 +153,7 @@ oss::FitResult expect_recovery(oss::Model model, const oss::Material& start, con
   EXPECT_TRUE(r.converged) << r.termination;
   EXPECT_LT(r.final_cost, 1e-12 * r.initial_cost + 1e-20) << r.termination;
   std::printf("  %s, %s mode, %zu points: %d iterations, %.3f s, train RMSE %.2e linear, %.2e display\n",
-              std::string(oss::model_name(model)).c_str(), std::string(oss::fit_mode_name(scene.mode)).c_str(), scene.n,
+              std::string(oss::model_name(model)).c_str(), std::string(oss::mode_name(scene.mode)).c_str(), scene.n,
               r.iterations, r.seconds, r.train.rmse_linear, r.train.rmse_display);
   for (std::size_t k = 0; k < r.values.size(); ++k) {
     const std::string& name = r.values[k].first;

@@ -43,26 +43,43 @@ TEST(ModelInfo, UnknownNameListsTheRegistrysNames) {
   }
 }
 
-TEST(ModelInfo, ReadsThicknessMeansTheThicknessChangesTheSceneLitRadiance) {
-  // A back light behind a 1 mm and a 10 mm body: a model that reads the
-  // thickness attenuates the second more; one that does not gives the same.
+TEST(ModelInfo, ReadsThicknessMeansTheThicknessChangesTheRadianceInThatMode) {
+  // A back light behind a 1 mm and a 10 mm body: where a model reads the
+  // thickness, the second is dimmer; where it does not, the two are equal.
   const Material m = make_material("skin1", {});
   Light back;
   back.type = LightType::point;
   back.position = Vec3(0.0, 0.0, -1.0);
-  back.color = Vec3(1.0);
   const SceneLights lights{&back, 1, nullptr};
+  PointLight key;
+  key.position = back.position;
+  ShadingPoint thin, thick;
+  thin.thickness = 0.001;  // scene units (mm_per_unit 1000 in the preset): 1 mm
+  thick.thickness = 0.01;
   for (const ModelInfo& row : model_table()) {
-    ShadingPoint thin, thick;
-    thin.thickness = 0.001;  // scene units (mm_per_unit 1000 in the preset): 1 mm
-    thick.thickness = 0.01;
-    const Vec3 a = visit_model(row.model, m, [&](const auto& model) { return model.radiance_lit(thin, lights); });
-    const Vec3 b = visit_model(row.model, m, [&](const auto& model) { return model.radiance_lit(thick, lights); });
-    if (row.reads_thickness) {
-      EXPECT_GT(a.x, b.x) << row.name;
-    } else {
-      EXPECT_EQ(a.x, b.x) << row.name;
+    for (Mode mode : {Mode::exact, Mode::scene}) {
+      const auto at = [&](const ShadingPoint& s) {
+        return visit_model(row.model, m, [&](const auto& model) {
+          return mode == Mode::exact ? model.radiance(s, key) : model.radiance_lit(s, lights);
+        });
+      };
+      const Vec3 a = at(thin), b = at(thick);
+      if (row.reads_thickness(mode)) {
+        EXPECT_GT(a.x, b.x) << row.name << " " << mode_name(mode);
+      } else {
+        EXPECT_EQ(a.x, b.x) << row.name << " " << mode_name(mode);
+      }
     }
+  }
+}
+
+TEST(ModelInfo, ModeNamesParseBackAndAnUnknownOneIsNamed) {
+  for (Mode mode : {Mode::exact, Mode::scene}) EXPECT_EQ(mode_from_name(mode_name(mode)), mode);
+  try {
+    mode_from_name("lit");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "mode = 'lit': expected 'scene' or 'exact'");
   }
 }
 

@@ -213,5 +213,7 @@ def test_model_info_is_the_registry_and_models_its_names():
     assert sorted(row["menu_position"] for row in oss.MODEL_INFO) == [0, 1, 2]
     by_name = {row["name"]: row for row in oss.MODEL_INFO}
     assert by_name["oss"]["menu_position"] == 0 and by_name["oss"]["title"] == "OSS"
-    assert by_name["brdf"]["texture_input"] and not by_name["brdf"]["reads_thickness"]
+    assert by_name["brdf"]["texture_input"] and by_name["brdf"]["reads_thickness"] == {"scene": False, "exact": False}
+    for row in oss.MODEL_INFO:  # the registry's thickness is the generator's
+        assert row["reads_thickness"] == {mode: oss.reads_thickness(row["name"], mode) for mode in ("scene", "exact")}
     assert by_name["bssrdf"]["default_free"]["exact"] == ("k", "gain")

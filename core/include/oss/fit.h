@@ -70,14 +70,12 @@
 
 namespace oss {
 
-// The two modes of the data (README "The two modes").
-enum class FitMode { scene, exact };
+// The two modes of the data (README "The two modes"): oss::Mode (oss/params.h,
+// with mode_name() and mode_from_name()).
+using FitMode = Mode;
 // The robust loss of each pixel channel's display error.
 enum class FitLoss { huber, cauchy, none };
 
-std::string_view fit_mode_name(FitMode m) noexcept;  // "scene", "exact"
-// Throws std::invalid_argument naming `mode` and the choices.
-FitMode fit_mode_from_name(std::string_view name);
 std::string_view fit_loss_name(FitLoss l) noexcept;  // "huber", "cauchy", "none"
 FitLoss fit_loss_from_name(std::string_view name);
 

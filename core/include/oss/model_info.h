@@ -18,14 +18,24 @@ struct ModelInfo {
   std::string_view name;         // the id every layer uses: "brdf", "bssrdf", "oss"
   std::string_view title;        // as the add-on's menu shows it: "BRDF", "Scaled BSSRDF", "OSS"
   std::string_view description;  // one line, with the paper's equations
-  bool reads_thickness;          // attenuates light through the body by the thickness bake
-  bool texture_input;            // has a colour texture input (texture_color, texture_scale)
-  int menu_position;             // its place in the add-on's model menu (0: first, the default)
+  // Whether its light through the body falls with the thickness bake, in the
+  // exact and in the scene-lit mode (reads_thickness(mode)).
+  bool thickness_exact, thickness_scene;
+  bool texture_input;  // has a colour texture input (texture_color, texture_scale)
+  int menu_position;   // its place in the add-on's model menu (0: first, the default)
   // The fit's default free parameters in each mode (oss::default_free).
   std::vector<std::string_view> free_scene, free_exact;
   // The GLSL library's files for the exact and the scene-lit mode, in the
   // order they are concatenated (glsl/shaders/).
   std::vector<std::string_view> glsl_exact, glsl_scene;
+
+  bool reads_thickness(Mode mode) const noexcept { return mode == Mode::exact ? thickness_exact : thickness_scene; }
+  const std::vector<std::string_view>& default_free(Mode mode) const noexcept {
+    return mode == Mode::exact ? free_exact : free_scene;
+  }
+  const std::vector<std::string_view>& glsl_files(Mode mode) const noexcept {
+    return mode == Mode::exact ? glsl_exact : glsl_scene;
+  }
 };
 
 // The rows, in the order of the Model enum (and of kModels, oss/models.h).

@@ -40,6 +40,14 @@ enum ModeMask : unsigned {
   kModeAll = kModeExact | kModeScene,
 };
 
+// The mode itself: one type for the models, the fit (FitMode) and the GLSL
+// generator (glsl::Lighting), and one parser of its two names.
+enum class Mode { exact, scene };
+inline unsigned mode_bit(Mode m) noexcept { return m == Mode::exact ? kModeExact : kModeScene; }
+std::string_view mode_name(Mode m) noexcept;  // "exact", "scene"
+// Throws std::invalid_argument: "mode = 'NAME': expected 'scene' or 'exact'".
+Mode mode_from_name(std::string_view name);
+
 std::string_view model_name(Model m) noexcept;
 // Throws std::invalid_argument naming the allowed models.
 Model model_from_name(std::string_view name);

@@ -23,7 +23,7 @@ enum class Precision { highp, mediump };
 // The two modes (README "The two modes", oss/params.h ModeMask): exact, one key
 // light and the paper's equations; scene, the models' radiance_lit forms inside
 // a light loop over the engine's lights.
-enum class Lighting { exact, scene };
+using Lighting = Mode;  // oss::Mode (oss/params.h): one type of the mode in every layer
 
 // The largest compile-time light count of the scene-lit mode (OSS_MAX_LIGHTS).
 inline constexpr int kMaxLights = 16;

@@ -1,10 +1,15 @@
-// The three reflectance models (see oss/models.h). The scalar and the batch
-// entry points share one kernel per model and mode, so that they give the
-// same bits: the BRDF's and the scene-lit forms are inline per-point kernels;
-// the exact mode of the scaled BSSRDF and of OSS runs in blocks of points
-// (BssrdfBlock, OssBlock: structure of arrays, vectorised, the exponentials
-// through libmvec), a scalar point being a block of one.
-#include "oss/models.h"
+// The models' shared kernels (internal to core/src/models/): the shading
+// geometry, the vectorised exponentials, OSS's block (shared with the BRDF,
+// which is its Ward lobe plus a Lambert term), the scene-lit light loop, the
+// exact mode's light, and the batch and ambient loops. Each model's unit
+// (brdf.cpp, bssrdf.cpp, oss.cpp) includes this one header, so that the
+// scalar and the batch entry points of a model share one kernel and give the
+// same bits: the BRDF's and the scene-lit forms are inline per-point
+// kernels; the exact mode of the scaled BSSRDF and of OSS runs in blocks of
+// points (BssrdfBlock in bssrdf.cpp, OssBlock here: structure of arrays,
+// vectorised, the exponentials through libmvec), a scalar point being a
+// block of one. Compiled with -fno-trapping-math (core/CMakeLists.txt).
+#pragma once
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +17,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "oss/models.h"
 
 #if OSS_VECTOR_EXP
 #include <immintrin.h>
@@ -22,13 +29,12 @@ extern "C" __m128d _ZGVbN2v_exp(__m128d);
 extern "C" [[gnu::target("avx2")]] __m256d _ZGVdN4v_exp(__m256d);
 #endif
 
-namespace oss {
-namespace {
+namespace oss::models_detail {
 
 // The dipole divides by sigma_t' = sigma_a + sigma_s; each parameter may be 0
 // on its own (Spectralon has sigma_a = 0), but their sum must reach
 // kMinExtinction (oss/dipole.h) in every channel.
-void require_extinction(const Material& m) {
+inline void require_extinction(const Material& m) {
   static const char* kChannel[] = {"R", "G", "B"};
   for (int c = 0; c < 3; ++c)
     if (!(m.sigma_a[c] + m.sigma_s[c] >= kMinExtinction)) {
@@ -124,159 +130,7 @@ inline Vec3 thickness_transmittance_lanes(const Vec3& sigma_tr, double t_mm) noe
   return {x[0], x[1], x[2]};
 }
 
-// The scaled dipole over blocks of points, structure of arrays, so that the
-// compiler vectorises the square roots and divisions and exp_in_place()
-// takes the six exponentials of a point (two sources, three channels) in
-// vectors. The same arithmetic, in the same order, as R_d_channel() and
-// S_d() (oss/dipole.h); the constants of a material are hoisted here.
 constexpr std::size_t kBlock = 64;  // points per block (a multiple of 4)
-
-struct BssrdfBlock {
-  DipoleConstants c;
-  double k;
-  FresnelMode mode;
-  double eta2;  // eta * eta (fresnel_dielectric's)
-  double f0;    // Schlick's f0
-  double z_r[3], z_v[3], zr2[3], zv2[3], s_tr[3], a4pi[3];
-
-  BssrdfBlock(const DipoleConstants& dc, double k_, FresnelMode m) noexcept : c(dc), k(k_), mode(m) {
-    eta2 = c.eta * c.eta;
-    f0 = ((c.eta - 1.0) / (c.eta + 1.0)) * ((c.eta - 1.0) / (c.eta + 1.0));
-    for (int j = 0; j < 3; ++j) {
-      z_r[j] = c.z_r[j];
-      z_v[j] = c.z_v[j];
-      zr2[j] = c.z_r[j] * c.z_r[j];
-      zv2[j] = c.z_v[j] * c.z_v[j];
-      s_tr[j] = c.sigma_tr[j];
-      a4pi[j] = c.alpha[j] / (4.0 * kPi);
-    }
-  }
-
-  // fresnel_transmittance(cos_i, eta, Mode), written without branches.
-  template <FresnelMode Mode>
-  double ft(double cos_i) const noexcept {
-    const double ci = std::clamp(cos_i, 0.0, 1.0);
-    if constexpr (Mode == FresnelMode::schlick) {
-      const double m = 1.0 - ci;
-      return 1.0 - (f0 + (1.0 - f0) * (m * m) * (m * m) * m);
-    }
-    const double eta = c.eta;
-    const double sin2_t = (1.0 - ci * ci) / eta2;
-    // Total internal reflection (sin2_t >= 1, eta < 1 only) reflects all;
-    // the max() only keeps that lane's unused square root quiet.
-    const double cos_t = std::sqrt(std::max(1.0 - sin2_t, 0.0));
-    const double r_s = (ci - eta * cos_t) / (ci + eta * cos_t);
-    const double r_p = (eta * ci - cos_t) / (eta * ci + cos_t);
-    const double fr = 0.5 * (r_s * r_s + r_p * r_p);
-    return 1.0 - (sin2_t >= 1.0 ? 1.0 : fr);
-  }
-
-  // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
-  void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                  double (*out)[kBlock]) const noexcept {
-    if (block_width() == 4)
-      run4(b, begin, m, light, out);
-    else
-      run2(b, begin, m, light, out);
-  }
-
-  // The block's code for W lanes: compiled for SSE2 (W = 2) and AVX2 (W = 4,
-  // without FMA: no contraction, the same roundings).
-  void run2(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick)
-      run<FresnelMode::schlick, 2>(b, begin, m, light, out);
-    else
-      run<FresnelMode::exact, 2>(b, begin, m, light, out);
-  }
-#if OSS_VECTOR_EXP
-  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                                    double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick)
-      run<FresnelMode::schlick, 4>(b, begin, m, light, out);
-    else
-      run<FresnelMode::exact, 4>(b, begin, m, light, out);
-  }
-#else
-  void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    run2(b, begin, m, light, out);
-  }
-#endif
-
-  template <FresnelMode Mode, int W>
-  [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                                  double (*out)[kBlock]) const noexcept {
-    alignas(32) double in[12][kBlock];
-    // Whole vectors: the lanes past m repeat the first point, and are dropped.
-    const std::size_t me = (m + W - 1) / W * W;
-    for (std::size_t i = 0; i < me; ++i) {
-      const std::size_t j = begin + (i < m ? i : 0);
-      const Vec3 P = b.P[j], N = b.N[j], V = b.V[j];
-      in[0][i] = P.x, in[1][i] = P.y, in[2][i] = P.z;
-      in[3][i] = N.x, in[4][i] = N.y, in[5][i] = N.z;
-      in[6][i] = V.x, in[7][i] = V.y, in[8][i] = V.z;
-    }
-    alignas(32) double r[kBlock], pre[kBlock];
-    const double lx = light.position.x, ly = light.position.y, lz = light.position.z;
-#pragma omp simd
-    for (std::size_t i = 0; i < me; ++i) {
-      // geometry(): safe_normalize of N (fallback +z) and V (fallback N).
-      double nx = in[3][i], ny = in[4][i], nz = in[5][i];
-      unit_or(nx, ny, nz, 0.0, 0.0, 1.0);
-      double vx = in[6][i], vy = in[7][i], vz = in[8][i];
-      unit_or(vx, vy, vz, nx, ny, nz);
-      const double tx = lx - in[0][i], ty = ly - in[1][i], tz = lz - in[2][i];
-      const double t2 = dot3(tx, ty, tz, tx, ty, tz);
-      const double dist = std::sqrt(t2);
-      const bool t_ok = t2 > 1e-300;
-      // A light at the shaded point has no direction; take the normal (NoL = 1).
-      const double qx = tx / dist, qy = ty / dist, qz = tz / dist;
-      const double Lx = t_ok ? qx : nx, Ly = t_ok ? qy : ny, Lz = t_ok ? qz : nz;
-      // The scaled distance, mm; k = 0 gives r = 0 also for a light at infinity.
-      const double kd = k * dist;
-      r[i] = k > 0.0 ? kd : 0.0;
-      const double cos_i = std::abs(dot3(nx, ny, nz, Lx, Ly, Lz));
-      pre[i] = kInvPi * (ft<Mode>(cos_i) * ft<Mode>(dot3(nx, ny, nz, vx, vy, vz)));
-    }
-    // R_d_channel(): in[] is reused for 1/d_r, 1/d_v (rows 0-5); ex holds
-    // the exponents, then the exponentials.
-    alignas(32) double ex[6][kBlock], d[6][kBlock];
-    for (int c3 = 0; c3 < 3; ++c3)
-#pragma omp simd
-      for (std::size_t i = 0; i < me; ++i) {
-        const double ar = std::abs(r[i]);
-        const double rr = ar < 1e100 ? ar : 1e100;
-        const double r2 = rr * rr;
-        const double dr2 = r2 + zr2[c3], dv2 = r2 + zv2[c3];
-        const double inv_dr = 1.0 / std::sqrt(dr2), inv_dv = 1.0 / std::sqrt(dv2);
-        const double d_r = dr2 * inv_dr, d_v = dv2 * inv_dv;
-        in[2 * c3][i] = inv_dr, in[2 * c3 + 1][i] = inv_dv;
-        d[2 * c3][i] = d_r, d[2 * c3 + 1][i] = d_v;
-        ex[2 * c3][i] = -s_tr[c3] * d_r, ex[2 * c3 + 1][i] = -s_tr[c3] * d_v;
-      }
-    for (int q = 0; q < 6; ++q) exp_in_place<W>(ex[q], me);
-    for (int c3 = 0; c3 < 3; ++c3) {
-      const double lc = light.color[c3] * light.L;
-#pragma omp simd
-      for (std::size_t i = 0; i < me; ++i) {
-        const double inv_dr = in[2 * c3][i], inv_dv = in[2 * c3 + 1][i];
-        const double real = z_r[c3] * (s_tr[c3] * d[2 * c3][i] + 1.0) * ex[2 * c3][i] * (inv_dr * inv_dr * inv_dr);
-        const double virt =
-            z_v[c3] * (s_tr[c3] * d[2 * c3 + 1][i] + 1.0) * ex[2 * c3 + 1][i] * (inv_dv * inv_dv * inv_dv);
-        out[c3][i] = lc * (pre[i] * (a4pi[c3] * (real + virt)));
-      }
-    }
-  }
-
-  // One point, through the same block code.
-  Vec3 point(const ShadingPoint& s, const PointLight& light) const noexcept {
-    const ShadingBatch one{1, {&s.P.x, 3, 1}, {&s.N.x, 3, 1}, {&s.T.x, 3, 1}, {&s.V.x, 3, 1}, nullptr};
-    alignas(16) double out[3][kBlock];
-    (*this)(one, 0, 1, light, out);
-    return {out[0][0], out[1][0], out[2][0]};
-  }
-};
 
 // OSS's eq. (6) over blocks of points, as BssrdfBlock: the same arithmetic,
 // in the same order, as geometry() above, make_tangent_frame() and f_ward()
@@ -549,29 +403,6 @@ auto linear_in_L(const Kernel& kernel) noexcept {
   };
 }
 
-// OSS's kernel and split: eq. (6) is linear in L but for its diffuse terms
-// without L_all, so the split evaluates the diffuse terms (f_s = 0) and the
-// specular one (rho_d = rho_ts = 0) apart for L = 1, each exactly its terms
-// (the dropped ones are exact zeros).
-struct OssExact {
-  OssBlock block;  // a copy: kept in registers over a batch
-
-  Vec3 operator()(const ShadingPoint& s, const PointLight& light) const noexcept { return block.point(s, light); }
-  auto split() const noexcept {
-    return [this](const ShadingPoint& s, const PointLight& white) {
-      PointLight one = white;
-      one.L = 1.0;
-      OssBlock diffuse = block, specular = block;
-      diffuse.sh.f_s = Vec3(0.0);
-      diffuse.sh.L_all = specular.sh.L_all = false;
-      specular.sh.rho_d = specular.sh.rho_ts = 0.0;
-      const Vec3 d = glm::min(diffuse.point(s, one), Vec3(kMax));
-      const Vec3 f = glm::min(specular.point(s, one), Vec3(kMax));
-      return glm::min(d * (block.sh.L_all ? white.L : 1.0), Vec3(kMax)) + glm::min(f * white.L, Vec3(kMax));
-    };
-  }
-};
-
 // A batch through a block kernel (BssrdfBlock, OssBlock) and the exact
 // mode's light (ExactLight): the same values as the scalar entry points,
 // which evaluate a block of one.
@@ -656,168 +487,4 @@ void for_each_point_ambient(const Model& model, const ShadingBatch& b, Vec3View 
                             Vec3OutView out) noexcept {
   for (std::size_t i = 0; i < b.n; ++i) out.set(i, model.radiance_ambient(b[i], E_front[i], E_back[i]));
 }
-
-}  // namespace
-
-WardParams ward_params(const Material& m) noexcept { return {m.alpha_x, m.alpha_y, m.rho_s, m.ward_variant}; }
-
-DipoleParams dipole_params(const Material& m) noexcept { return {m.sigma_a, m.sigma_s, m.eta}; }
-
-OssLayer oss_layer(const Material& m) noexcept { return {m.sigma_a, m.sigma_s, m.g, m.d, m.eta_t, m.eta_b}; }
-
-OssShading oss_shading(const Material& m) noexcept { return {m.rho_d, m.rho_ts, m.f_s, m.dL_min, m.L_all}; }
-
-BrdfModel::BrdfModel(const Material& m) {
-  validate(m);
-  require_extinction(m);
-  ward_ = ward_params(m);
-  albedo_ = R_d_total(DipoleConstants::from(dipole_params(m))) * m.texture_color;
-}
-
-// The scalar and the batch entry points share OssBlock's BRDF form (one
-// point is a block of one), so the two give the same bits.
-Vec3 BrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  const OssBlock block{ward_, {}, Vec3(0.0), Vec3(0.0), 0.0, &albedo_};
-  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
-  return exact_radiance(s, light, kernel, linear_in_L(kernel));
-}
-
-void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
-  const OssBlock block{ward_, {}, Vec3(0.0), Vec3(0.0), 0.0, &albedo_};
-  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
-  for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
-}
-
-Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
-  const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
-  return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
-    if (NoL <= 0.0) return Vec3(0.0);
-    return NoL * (albedo_ * kInvPi + f_ward(ward_, N, tb, L, V));
-  });
-}
-
-void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
-
-// The ambient entry: radiance_lit's Lambert term albedo / pi NoL+ with NoL+ E
-// -> E_front; no far side, no Ward lobe (oss/models.h).
-Vec3 BrdfModel::radiance_ambient(const ShadingPoint&, const Vec3& E_front, const Vec3&) const noexcept {
-  return ambient_sum(albedo_ * kInvPi, Vec3(0.0), E_front, Vec3(0.0));
-}
-
-void BrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                 Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
-}
-
-BssrdfModel::BssrdfModel(const Material& m) {
-  validate(m);
-  require_extinction(m);
-  dipole_ = DipoleConstants::from(dipole_params(m));
-  R_d_total_ = R_d_total(dipole_);
-  k_ = m.k;
-  mm_per_unit_ = m.mm_per_unit;
-  fresnel_ = m.fresnel;
-}
-
-// The scalar and the batch entry points share BssrdfBlock (one point is a
-// block of one), so the two give the same bits.
-Vec3 BssrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  const BssrdfBlock block(dipole_, k_, fresnel_);
-  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
-  return exact_radiance(s, light, kernel, linear_in_L(kernel));
-}
-
-void BssrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
-  const BssrdfBlock block(dipole_, k_, fresnel_);
-  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
-  for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
-}
-
-void BssrdfModel::lit_factors(const ShadingPoint& s, Vec3& front, Vec3& back) const noexcept {
-  const Vec3 N = safe_normalize(s.N, Vec3(0.0, 0.0, 1.0));
-  const double NoV = glm::dot(N, safe_normalize(s.V, N));
-  // Per point: the view-side Fresnel and the light-side mean 1 - Fdr.
-  front = (1.0 - dipole_.Fdr) * fresnel_transmittance(NoV, dipole_.eta, fresnel_) * R_d_total_ * kInvPi;
-  const double t_mm = s.thickness > 0.0 ? s.thickness * mm_per_unit_ : 0.0;
-  back = front * R_d_falloff(dipole_, t_mm);
-}
-
-Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
-  Vec3 front, back;
-  lit_factors(s, front, back);
-  return light_loop(s, lights, [&](const Vec3&, const Vec3&, const Vec3&, double NoL) {
-    return NoL > 0.0 ? NoL * front : -NoL * back;
-  });
-}
-
-void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
-
-// The ambient entry: radiance_lit's front NoL+ + back (-NoL)+ with the
-// cosine-weighted light replaced by E_front and E_back (oss/models.h).
-Vec3 BssrdfModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
-  return ambient_of(*this, s, E_front, E_back);
-}
-
-void BssrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                   Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
-}
-
-OssModel::OssModel(const Material& m) {
-  validate(m);
-  ward_ = ward_params(m);
-  shading_ = oss_shading(m);
-  f_d_ = oss::f_d(oss_layer(m));
-  sigma_tr_ = sigma_tr_of(m.sigma_a, m.sigma_s);
-  mm_per_unit_ = m.mm_per_unit;
-}
-
-Vec3 OssModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
-  const OssExact kernel{{ward_, shading_, f_d_, sigma_tr_, mm_per_unit_}};
-  return exact_radiance(s, light, kernel, kernel.split());
-}
-
-void OssModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
-  const OssExact kernel{{ward_, shading_, f_d_, sigma_tr_, mm_per_unit_}};
-  for_each_block(b, light, out, kernel.block, kernel, kernel.split());
-}
-
-void OssModel::lit_factors(const ShadingPoint& s, Vec3& diffuse, Vec3& translucent) const noexcept {
-  diffuse = f_d_ * (shading_.rho_d * kInvPi);
-  translucent =
-      f_d_ * (20.0 * shading_.rho_ts * kInvPi) * thickness_transmittance_lanes(sigma_tr_, s.thickness * mm_per_unit_);
-}
-
-Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
-  const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
-  Vec3 diffuse, translucent;
-  lit_factors(s, diffuse, translucent);
-  return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
-    if (NoL <= 0.0) return -NoL * translucent;
-    return NoL * (diffuse + shading_.f_s * f_ward(ward_, N, tb, L, V));
-  });
-}
-
-void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
-
-// The ambient entry: radiance_lit's diffuse terms, f_d rho_d / pi NoL+ and
-// f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+, with the cosine-weighted
-// light replaced by E_front and E_back; no Ward lobe (oss/models.h).
-Vec3 OssModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
-  return ambient_of(*this, s, E_front, E_back);
-}
-
-void OssModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
-}
-
-void validate_extinction(const Material& m) { require_extinction(m); }
-
-}  // namespace oss
+}  // namespace oss::models_detail

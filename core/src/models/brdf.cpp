@@ -1,0 +1,53 @@
+// The BRDF model (oss/models.h): Ward's lobe and a Lambert term of the
+// dipole's total diffuse reflectance, through OssBlock's BRDF form (kernels.h).
+#include "kernels.h"
+
+namespace oss {
+
+using namespace models_detail;
+
+BrdfModel::BrdfModel(const Material& m) {
+  validate(m);
+  require_extinction(m);
+  ward_ = ward_params(m);
+  albedo_ = R_d_total(DipoleConstants::from(dipole_params(m))) * m.texture_color;
+}
+
+// The scalar and the batch entry points share OssBlock's BRDF form (one
+// point is a block of one), so the two give the same bits.
+Vec3 BrdfModel::radiance(const ShadingPoint& s, const PointLight& light) const noexcept {
+  const OssBlock block{ward_, {}, Vec3(0.0), Vec3(0.0), 0.0, &albedo_};
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
+  return exact_radiance(s, light, kernel, linear_in_L(kernel));
+}
+
+void BrdfModel::radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept {
+  const OssBlock block{ward_, {}, Vec3(0.0), Vec3(0.0), 0.0, &albedo_};
+  const auto kernel = [&](const ShadingPoint& p, const PointLight& l) { return block.point(p, l); };
+  for_each_block(b, light, out, block, kernel, linear_in_L(kernel));
+}
+
+Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept {
+  const TangentFrame tb = make_tangent_frame(safe_normalize(s.N, Vec3(0.0, 0.0, 1.0)), s.T);
+  return light_loop(s, lights, [&](const Vec3& N, const Vec3& V, const Vec3& L, double NoL) {
+    if (NoL <= 0.0) return Vec3(0.0);
+    return NoL * (albedo_ * kInvPi + f_ward(ward_, N, tb, L, V));
+  });
+}
+
+void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
+  for_each_point_lit(*this, b, lights, out);
+}
+
+// The ambient entry: radiance_lit's Lambert term albedo / pi NoL+ with NoL+ E
+// -> E_front; no far side, no Ward lobe (oss/models.h).
+Vec3 BrdfModel::radiance_ambient(const ShadingPoint&, const Vec3& E_front, const Vec3&) const noexcept {
+  return ambient_sum(albedo_ * kInvPi, Vec3(0.0), E_front, Vec3(0.0));
+}
+
+void BrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
+                                 Vec3OutView out) const noexcept {
+  for_each_point_ambient(*this, b, E_front, E_back, out);
+}
+
+}  // namespace oss
