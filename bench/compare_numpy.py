@@ -3,7 +3,7 @@ straightforward numpy implementation of the same formulas (numpy_models.py),
 timed in one process on the same inputs, one core each. Prints the ratio
 numpy time / C++ time per model; the target is at least 10x for every model
 (issue 22; the core's batch loops are structure-of-arrays blocks with the
-exponentials through glibc's libmvec, core/src/models.cpp). The machine is
+exponentials through glibc's libmvec, core/src/models/kernels.h). The machine is
 often shared: run it two or three times and read each run's ratios.
 
     PYTHONPATH=build/plugin /usr/bin/python3 bench/compare_numpy.py [--n N] [--repeat R]

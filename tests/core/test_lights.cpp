@@ -513,7 +513,7 @@ TEST(LightsLit, FiniteAndNonNegativeOverRandomConfigurations) {
 }
 
 // light_usable() accepts every finite colour and power >= 0 and every finite
-// position, and the loop clamps an overflowing sum at DBL_MAX (models.cpp:
+// position, and the loop clamps an overflowing sum at DBL_MAX (core/src/models/kernels.h:
 // "a renderer would rather show white than Inf"). An irradiance that
 // overflows to Inf must then not meet a shading value of 0 (Inf * 0 = NaN):
 // a light of power DBL_MAX just behind a BRDF surface, or a sun of colour

@@ -138,7 +138,7 @@ void expect_batch_equals_scalar() {
   }
 }
 
-// The batch blocks (core/src/models.cpp: structure of arrays, the
+// The batch blocks (core/src/models/: structure of arrays, the
 // exponentials through libmvec, within 3 ulp of std::exp) against the
 // scalar formulas of oss/dipole.h, oss/ward.h and oss/oss.h with std::exp:
 // 1e-13 relative (a few ulp of each exponential, through a few products).
