@@ -9,10 +9,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <vector>
 
 #include "egl_context.h"
 #include "oss/glsl.h"
+#include "oss/models.h"
 
 namespace {
 
@@ -113,12 +115,13 @@ int main(int argc, char** argv) {
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.index.size() * sizeof(unsigned)),
                mesh.index.data(), GL_STATIC_DRAW);
 
-  const Model models[] = {Model::brdf, Model::bssrdf, Model::oss};
-  GLuint programs[3];
+  const auto& models = kModels;  // every model of the registry (oss/models.h)
+  constexpr int kCount = static_cast<int>(std::size(kModels));
+  GLuint programs[kCount];
   const std::vector<float> vp = view_projection(static_cast<double>(width) / height);
   const float identity4[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   const float identity3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  for (int m = 0; m < 3; ++m) {
+  for (int m = 0; m < kCount; ++m) {
     glsl::Options o;
     o.model = models[m];
     o.target = glsl::Target::gles300;
@@ -142,7 +145,7 @@ int main(int argc, char** argv) {
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.index.size()), GL_UNSIGNED_INT, nullptr);
     glFinish();
   };
-  for (int m = 0; m < 3; ++m) draw(m);  // warm-up: shader compile and first-use costs
+  for (int m = 0; m < kCount; ++m) draw(m);  // warm-up: shader compile and first-use costs
 
   // Coverage check: the sphere fills most of the frame.
   std::vector<unsigned char> px(static_cast<std::size_t>(width) * height * 4);
@@ -151,9 +154,9 @@ int main(int argc, char** argv) {
   for (std::size_t i = 3; i < px.size(); i += 4) covered += px[i] == 255;
   glClearColor(0, 0, 0, 0);
 
-  std::vector<double> times[3];
+  std::vector<double> times[kCount];
   for (int r = 0; r < rounds; ++r)
-    for (int m = 0; m < 3; ++m)
+    for (int m = 0; m < kCount; ++m)
       for (int f = 0; f < frames; ++f) {
         const auto t0 = std::chrono::steady_clock::now();
         draw(m);
@@ -162,13 +165,13 @@ int main(int argc, char** argv) {
   std::printf("pixels covered: %.0f%%; %d timed frames per model (%d rounds x %d)\n",
               100.0 * static_cast<double>(covered) / (static_cast<double>(width) * height), rounds * frames, rounds,
               frames);
-  double median[3];
-  for (int m = 0; m < 3; ++m) {
+  double median[kCount];
+  for (int m = 0; m < kCount; ++m) {
     std::sort(times[m].begin(), times[m].end());
     median[m] = times[m][times[m].size() / 2];
   }
   std::printf("%-8s %10s %10s %10s %12s\n", "model", "median ms", "min ms", "max ms", "ratio/brdf");
-  for (int m = 0; m < 3; ++m)
+  for (int m = 0; m < kCount; ++m)
     std::printf("%-8s %10.1f %10.1f %10.1f %11.2fx\n", std::string(model_name(models[m])).c_str(), median[m],
                 times[m].front(), times[m].back(), median[m] / median[0]);
   return 0;

@@ -28,7 +28,7 @@ add_custom_command(
   COMMENT "Embedding the GLSL shader library"
   VERBATIM)
 
-add_library(oss_glsl STATIC src/generator.cpp src/library.cpp src/shader_inputs.cpp src/scene_lights.cpp
+add_library(oss_glsl STATIC src/generator.cpp src/generator_library.cpp src/names.cpp src/library.cpp src/shader_inputs.cpp src/scene_lights.cpp
                             src/identifiers.cpp src/ocio_transform.cpp src/material_library.cpp ${OSS_GLSL_EMBEDDED})
 add_library(oss::glsl ALIAS oss_glsl)
 target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -53,7 +53,7 @@ py::dict info_dict(const ParamInfo& p) {
   py::dict read_by;
   for (const auto& [key, mode] : {std::pair<const char*, unsigned>{"exact", kModeExact}, {"scene", kModeScene}}) {
     py::list names;
-    for (Model model : {Model::brdf, Model::bssrdf, Model::oss})
+    for (Model model : kModels)
       if (param_read(p, model, mode)) names.append(std::string(model_name(model)));
     read_by[key] = names;
   }
