@@ -17,7 +17,8 @@ set(OSS_GLSL_SHADERS
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene_light.glsl
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf_lit.glsl
     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf_lit.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss_lit.glsl)
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss_lit.glsl
+    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_lit_loop.glsl)
 set(OSS_GLSL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" OSS_GLSL_SHADER_LIST "${OSS_GLSL_SHADERS}")
 add_custom_command(

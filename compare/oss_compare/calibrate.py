@@ -62,8 +62,13 @@ DEFAULT_OUT = os.path.join("presets", "calibrated")
 # it): what a preset's name means in every layer.
 DEFAULT_TABLE = os.path.join("core", "src", "presets_calibrated.inc")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-# Values compared by --check: a fresh calibration reproduces the files to this.
-CHECK_RTOL = 1e-6
+# What --check compares. The albedos a committed file gives (front and back,
+# every channel and thickness) must be a fresh calibration's to CHECK_RTOL;
+# its values d, rho_d and rho_ts within VALUE_RTOL. Where the fit barely
+# constrains a value, the optimum moves with the machine's floating point:
+# Spectralon's d (8.4e-5 mm) came out 1.3e-5 apart on two machines, with
+# albedos 1.6e-9 apart. VALUE_RTOL still tells a changed calibration.
+CHECK_RTOL, VALUE_RTOL = 1e-6, 1e-3
 
 
 def _iad():
@@ -256,9 +261,18 @@ def check(oss, out, preset, fitted):
             continue
         for name in ("d", "rho_d", "rho_ts"):
             have, want = getattr(f.material, name), getattr(fitted, name)
-            if not math.isclose(have, want, rel_tol=CHECK_RTOL, abs_tol=1e-12):
+            if not math.isclose(have, want, rel_tol=VALUE_RTOL, abs_tol=1e-12):
                 problems.append(f"{path}: {name} {have!r}, a fresh calibration gives {want!r} (run make presets)")
+        have, want = _albedo_list(model_albedos(oss, f.material)), _albedo_list(model_albedos(oss, fitted))
+        worst = max(abs(h - w) / max(abs(w), 1e-12) for h, w in zip(have, want))
+        if worst > CHECK_RTOL:
+            problems.append(f"{path}: its albedos are up to {worst:.2e} (relative) from a fresh calibration's, "
+                            f"more than {CHECK_RTOL:g} (run make presets)")
     return problems
+
+
+def _albedo_list(albedos):
+    return list(albedos["front"]) + [v for t in sorted(albedos["back"]) for v in albedos["back"][t]]
 
 
 def table_text(oss, out):

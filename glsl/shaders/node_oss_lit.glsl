@@ -47,17 +47,3 @@ void node_oss_oss_ambient(OssLitPoint point, vec3 E_front, vec3 E_back, inout ve
   OSS_ACCUMULATE(radiance,
                  OSS_MUL(max(E_front, vec3(0.0)), point.front) + OSS_MUL(max(E_back, vec3(0.0)), point.back));
 }
-
-// The engine's light arrays (scene_light.glsl), up to oss_light_count.
-void node_oss_oss_lit(OSS_HIGHP vec3 P, vec3 N, vec3 T, vec3 V, float thickness,
-                      out vec3 radiance) {
-  OssLitPoint point;
-  node_oss_oss_lit_point(P, N, T, V, thickness, point);
-  radiance = vec3(0.0);
-  for (int j = 0; j < OSS_MAX_LIGHTS; ++j) {  // GLSL ES 1.00: a constant loop bound
-    if (j >= oss_light_count) break;
-    vec3 L;
-    vec3 E = OSS_SCENE_LIGHT(j, P, point.N, L);
-    node_oss_oss_light(point, L, E, radiance);
-  }
-}

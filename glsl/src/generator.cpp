@@ -332,7 +332,7 @@ std::string library(const Options& o, const std::string& id, std::string* node_f
   for (std::string_view file : library_files(o.model, lighting(o))) {
     s << "#line 1 " << source++ << "  // " << file << "\n";
     const bool material_specific = file.substr(0, 5) == "node_";
-    s << (material_specific ? rename_identifiers(library_file(file), rename) : std::string(library_file(file)));
+    s << (material_specific ? rename_identifiers(model_file(o.model, file), rename) : model_file(o.model, file));
   }
   s << "#line 1 " << source << "  // generated\n";
   return s.str();

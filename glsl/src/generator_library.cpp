@@ -73,7 +73,7 @@ MaterialPart material_part(const Options& o, const std::string& id, const std::s
   for (std::string_view file : library_files(o.model, lighting(o))) {
     if (shared_file(file)) continue;
     code += "#line 1 " + std::to_string((*source)++) + "  // " + std::string(file) + " for " + id + "\n";
-    code += resolve_switches(library_file(file), v, file);
+    code += resolve_switches(model_file(o.model, file), v, file);
   }
   // oss_X -> oss_<id>_X, node_oss_X -> node_oss_X_<id>, for every name the
   // shared part does not own.

@@ -51,6 +51,15 @@ std::string_view library_file(std::string_view file) {
   throw std::logic_error("embedded shader missing: " + std::string(file));
 }
 
+std::string model_file(Model m, std::string_view file) {
+  std::string src(library_file(file));
+  if (file != "node_lit_loop.glsl") return src;
+  const std::string placeholder = "node_oss_MODEL_", name = "node_oss_" + std::string(model_name(m)) + "_";
+  for (std::size_t at = src.find(placeholder); at != std::string::npos; at = src.find(placeholder, at + name.size()))
+    src.replace(at, placeholder.size(), name);
+  return src;
+}
+
 std::vector<std::string_view> library_files(Model m, Lighting l) {
   return model_info(m).glsl_files(l);  // the registry's snippets (oss/model_info.h)
 }

@@ -15,6 +15,11 @@ namespace oss::glsl {
 // The source of one library file; throws std::logic_error if it is missing.
 std::string_view library_file(std::string_view file);
 
+// One of model `m`'s library files as its node functions use it: the file's
+// source, where node_lit_loop.glsl (the one scene-lit light loop, written for
+// every model) has MODEL replaced by the model's name.
+std::string model_file(Model m, std::string_view file);
+
 // The library files of a model's node function, in dependency order: the key
 // light and node_<model>.glsl (exact), or the scene lights and
 // node_<model>_lit.glsl (scene-lit).

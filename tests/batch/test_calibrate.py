@@ -93,7 +93,8 @@ def _run(*args):
 
 def test_the_committed_calibrated_presets_are_current():
     """`make presets` was run after the last change to the calibration: a
-    fresh one reproduces every committed file (to CHECK_RTOL)."""
+    fresh one reproduces every committed file (its albedos to CHECK_RTOL,
+    its values to VALUE_RTOL)."""
     p = _run("--check", "--out", COMMITTED)
     assert p.returncode == 0, p.stderr
     names = {q["name"] for q in oss.presets() if q["paper"]}
@@ -138,6 +139,28 @@ def test_a_stale_or_missing_file_is_named_in_one_line(tmp_path):
     assert any("skin1_oss.json: d " in line and "make presets" in line for line in lines), p.stderr
     assert sum("marble_oss" in line for line in lines) == 2, p.stderr  # both of marble's files are missing
     assert not any("skin1_oss_exact" in line for line in lines)
+
+
+def test_the_check_weighs_what_a_value_changes(tmp_path):
+    """Spectralon's d (8.4e-5 mm) is barely held by its fit: 2e-5 of it
+    moves no albedo by 1e-6 and passes, as the optimum's drift between
+    machines does. 1e-5 of rho_d scales the albedos by as much and fails,
+    named by the albedos' line."""
+    def check_with(name, factor):
+        for mode in ("", "_exact"):
+            shutil.copy(os.path.join(COMMITTED, f"spectralon_oss{mode}.json"), tmp_path / f"spectralon_oss{mode}.json")
+        for mode in ("", "_exact"):
+            path = tmp_path / f"spectralon_oss{mode}.json"
+            data = json.loads(path.read_text())
+            data["values"][name] = data["values"][name] * factor
+            path.write_text(json.dumps(data))
+        return _run("--check", "--out", str(tmp_path), "--presets", "spectralon")
+    p = check_with("d", 1.0 + 2e-5)
+    assert p.returncode == 0, p.stderr
+    p = check_with("rho_d", 1.0 + 1e-5)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 1 and len(lines) == 2, p.stderr
+    assert all("its albedos are up to 1.00e-05" in line and "make presets" in line for line in lines), p.stderr
 
 
 def test_an_unknown_preset_is_a_one_line_error():
