@@ -18,11 +18,16 @@
 #   make test-blenders  the smoke render, a tiny oss-compare and the Blender tests on Blender
 #                       4.3 and 5.2 (root; cached Debian chroots, tools/blender-chroot; run by
 #                       make test as root)
-# Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS.
+# Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS (the build's),
+# TEST_JOBS (CTest's, default JOBS + 1).
 
 BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# One test more than cores: a Blender test spends much of its time in one
+# thread (start-up, EEVEE's shader compilation, Python), so a third test
+# keeps both cores busy (docs/development.md, "Test time").
+TEST_JOBS ?= $(shell echo $$(( $(JOBS) + 1 )))
 # Debian's Python: the one Blender embeds, with Debian's numpy and pytest.
 PYTHON := /usr/bin/python3
 
@@ -89,7 +94,7 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 # Every test on the host (Blender 3.4 among them), then, as root, the Blender
 # tests on 4.3 and 5.2 (test-blenders); each Blender group's count is printed.
 test: build
-	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS); status=$$?; \
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(TEST_JOBS); status=$$?; \
 	  $(CURDIR)/tools/test-counts . '^blender\.' --label "host $$(blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 ifeq ($(IS_ROOT),yes)
@@ -102,7 +107,7 @@ endif
 # The unit tier (docs/development.md, "Test tiers"): the tests labelled unit,
 # which start no Blender, browser, EGL context or Mitsuba and take seconds each.
 check: build
-	cd $(BUILD_DIR) && ctest -L '^unit$$' --output-on-failure -j $(JOBS)
+	cd $(BUILD_DIR) && ctest -L '^unit$$' --output-on-failure -j $(TEST_JOBS)
 
 # The main job: where OSS wins, on the classic subsurface scenes. The bunny
 # (marble) and the head (Skin1), each against its path-traced ground truth
@@ -213,7 +218,7 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	$(BLENDER_CHROOT) run $* -- build-$*/bin/oss-compare --scene character --models $(COMPARE_SMOKE_MODELS) \
 	  --engines eevee,cycles --frames 1 --resolution 48x27 --samples 1 --groundtruth-samples 4 \
 	  --out build-$*/compare-smoke
-	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(JOBS) -R '^blender\.'; \
+	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(TEST_JOBS) -R '^blender\.'; \
 	  status=$$?; tools/test-counts build-$* '^blender\.' --label "$* $$($(BLENDER_CHROOT) run $* -- blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 

@@ -87,23 +87,23 @@ if(OSS_BLENDER AND TARGET oss_python)
   add_test(NAME batch.compare
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
   set_tests_properties(batch.compare PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 1200 RUN_SERIAL TRUE LABELS integration)
+                       TIMEOUT 1200 LABELS integration)
   # The classic scenes (scenes/classic.py): a 64x36 bunny run, the names in validation and help.
   add_test(NAME batch.classic
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_classic_compare.py)
   set_tests_properties(batch.classic PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 600 RUN_SERIAL TRUE LABELS integration)
+                       TIMEOUT 600 LABELS integration)
   # --fit and oss-fit: captures, preset files, fitted rows, held-out frames, regions.
   add_test(NAME batch.fit
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_compare.py)
   set_tests_properties(batch.fit PROPERTIES
                        ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
-                       TIMEOUT 900 RUN_SERIAL TRUE LABELS integration)
+                       TIMEOUT 900 LABELS integration)
   # kill -9, bad inputs, a .blend of random bytes, a full disk (simulated with /dev/full).
   add_test(NAME batch.hardening
            COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_hardening.py)
   set_tests_properties(batch.hardening PROPERTIES ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
-                       TIMEOUT 600 RUN_SERIAL TRUE LABELS integration)
+                       TIMEOUT 600 LABELS integration)
   # oss-compare --scheduler (Dask): a LocalCluster of 2 against one process,
   # killed Blenders and Dask workers, SIGTERM, a separate `dask scheduler` and
   # `dask worker` (PYTHONPATH: the project, for that worker) with --scratch.
@@ -111,13 +111,14 @@ if(OSS_BLENDER AND TARGET oss_python)
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_dask.py)
   set_tests_properties(batch.dask PROPERTIES
                        ENVIRONMENT "OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare;PYTHONPATH=${PROJECT_SOURCE_DIR}/compare:${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
-                       TIMEOUT 900 RUN_SERIAL TRUE LABELS integration)
-  # The Cycles reference against Mitsuba 3 (volpath), installed into .venv by make deps.
+                       TIMEOUT 900 LABELS integration)
+  # The Cycles reference against Mitsuba 3 (volpath), installed into .venv by make deps; the
+  # sphere's Cycles renders come from the fixture blender.sphere_renders (tests/blender).
   add_test(NAME batch.mitsuba
            COMMAND ${OSS_PYTHON} -m pytest -q -rs -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_mitsuba_crosscheck.py)
   set_tests_properties(batch.mitsuba PROPERTIES
-                       ENVIRONMENT "OSS_BLENDER=${OSS_BLENDER};OSS_MODULE_DIR=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv;OSS_BUILD_DIR=${PROJECT_BINARY_DIR}"
-                       TIMEOUT 900 LABELS integration)
+                       ENVIRONMENT "OSS_BLENDER=${OSS_BLENDER};OSS_MODULE_DIR=$<TARGET_FILE_DIR:oss_python>;OSS_VENV=${PROJECT_SOURCE_DIR}/.venv;OSS_BUILD_DIR=${PROJECT_BINARY_DIR};OSS_SPHERE_RENDERS=${PROJECT_BINARY_DIR}/tests/sphere_renders"
+                       TIMEOUT 900 LABELS integration FIXTURES_REQUIRED sphere_renders)
 else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
   set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:" LABELS integration)

@@ -3,7 +3,11 @@ volumetric path tracer with spectral MIS (volpathmis, scalar_rgb) renders
 the reference's test sphere (tests/blender/test_groundtruth.py: eta 1.3, a
 sphere light of radius 0.3) from the description oss_compare.mitsuba_export
 writes in Blender: the evaluated mesh, the camera, a smooth dielectric
-around the homogeneous medium, the light as a sphere emitter.
+around the homogeneous medium, the light as a sphere emitter. The sphere's
+Cycles renders and its description are those that test_groundtruth's (c)
+reads too, rendered once by CTest's fixture blender.sphere_renders
+(tests/blender/mitsuba_sphere.py) into OSS_SPHERE_RENDERS; without that
+variable the test renders them itself.
 
 Mitsuba traces the medium plainly (no shadow rays through a dielectric), so
 its image is unbiased and noisy. Its region means (the frame, the half
@@ -14,8 +18,8 @@ the light. The far half carries the reference's bending bias (Mitsuba
 Cycles' plain path tracing, 0.87x): printed here, bounded there. Cycles'
 plain path tracing of the same medium is the same physics as Mitsuba's:
 the two agree within 5% plus 3 sigma on every region, the far half too. The
-difference image is written beside the renders (difference.exr, Mitsuba -
-Cycles).
+difference image is written into the test's temporary folder
+(difference.exr, Mitsuba - Cycles).
 
 Then oss-compare itself on the bunny with --mitsuba-frame: the cross-check
 in its report (oss_compare.crosscheck), small."""
@@ -41,8 +45,8 @@ from oss_compare import mitsuba_render  # noqa: E402
 
 BLENDER = os.environ.get("OSS_BLENDER", "blender")
 # Mitsuba finds the light only by paths that leave the medium and hit it: 16
-# seeds of 1024 samples bring its error of the mean to about 1% (2 minutes).
-SEEDS, REFERENCE_SPP, MITSUBA_SPP, PLAIN_SPP = 16, 64, 1024, 1536
+# seeds of 1024 samples bring its error of the mean to about 1% (a minute).
+MITSUBA_SPP = 1024
 REGIONS = ("frame", "lit half", "far half")
 
 
@@ -62,20 +66,37 @@ def _read(path):
     return np.asarray(oiio.ImageBuf(path).get_pixels(oiio.FLOAT))
 
 
+def _sphere_renders(tmp_path_factory):
+    """The folder of the sphere's shared renders (tests/blender/mitsuba_sphere.py):
+    OSS_SPHERE_RENDERS's (CTest's fixture blender.sphere_renders), or
+    rendered here by Blender where it is not set."""
+    folder = os.environ.get("OSS_SPHERE_RENDERS")
+    if not folder:
+        folder = str(tmp_path_factory.mktemp("mitsuba-sphere"))
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [os.path.join(ROOT, "compare"), os.path.join(ROOT, "python-addon"), os.environ.get("OSS_MODULE_DIR", "")]))
+        subprocess.run([BLENDER, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
+                        "--python", os.path.join(ROOT, "tests", "blender", "mitsuba_sphere.py"), "--", folder],
+                       check=True, env=env, cwd=os.path.join(ROOT, "tests", "blender"), stdout=subprocess.DEVNULL)
+    try:
+        with open(os.path.join(folder, "renders.json")) as f:
+            return folder, json.load(f)
+    except OSError as exc:
+        pytest.fail(f"OSS_SPHERE_RENDERS {folder!r}: no renders.json ({exc.strerror}); the fixture "
+                    "blender.sphere_renders (tests/blender/mitsuba_sphere.py) writes it")
+
+
 @pytest.fixture(scope="module")
 def sphere(tmp_path_factory):
-    out = str(tmp_path_factory.mktemp("mitsuba-sphere"))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.join(ROOT, "compare"), os.path.join(ROOT, "python-addon"), os.environ.get("OSS_MODULE_DIR", "")]))
-    subprocess.run([BLENDER, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
-                    "--python", os.path.join(ROOT, "tests", "blender", "mitsuba_sphere.py"), "--",
-                    out, str(SEEDS), str(REFERENCE_SPP), str(PLAIN_SPP)],
-                   check=True, env=env, cwd=os.path.join(ROOT, "tests", "blender"), stdout=subprocess.DEVNULL)
-    cycles = [_read(os.path.join(out, f"reference-{s}.exr")) for s in range(1, SEEDS + 1)]
-    plain = [_read(os.path.join(out, f"plain-{s}.exr")) for s in range(1, SEEDS + 1)]
-    images = [mitsuba_render.render(out, MITSUBA_SPP, seed=s) for s in range(SEEDS)]
+    folder, record = _sphere_renders(tmp_path_factory)
+    seeds = record["seeds"]
+    cycles = [_read(os.path.join(folder, f"reference-{s}.exr")) for s in range(1, seeds + 1)]
+    plain = [_read(os.path.join(folder, f"plain-{s}.exr")) for s in range(1, seeds + 1)]
+    images = [mitsuba_render.render(folder, MITSUBA_SPP, seed=s) for s in range(seeds)]
+    out = str(tmp_path_factory.mktemp("mitsuba-difference"))
     _write(os.path.join(out, "difference.exr"), np.mean(images, axis=0) - np.mean(cycles, axis=0))
-    return {"folder": out, "cycles": _mean_and_error([_regions(px) for px in cycles]),
+    return {"folder": folder, "difference": os.path.join(out, "difference.exr"),
+            "cycles": _mean_and_error([_regions(px) for px in cycles]),
             "plain": _mean_and_error([_regions(px) for px in plain]),
             "mitsuba": _mean_and_error([_regions(px) for px in images])}
 
@@ -115,7 +136,7 @@ def test_mitsuba_agrees_with_the_cycles_reference_within_5_percent(sphere):
     assert np.all(sigma < 0.03 * mc), "too noisy to tell a 10% error"
     for k in (0, 1):  # the frame and the lit half; the far half: test_groundtruth's bending bias
         assert abs(mm[k] / mc[k] - 1.0) <= 0.05 + 3.0 * sigma[k] / mc[k], REGIONS[k]
-    assert os.path.isfile(os.path.join(sphere["folder"], "difference.exr"))
+    assert os.path.isfile(sphere["difference"])
 
 
 def test_mitsuba_agrees_with_cycles_plain_path_tracing_everywhere(sphere):

@@ -36,14 +36,24 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_gltf_export.py)
   set_tests_properties(blender.gltf_export PROPERTIES ENVIRONMENT "${module_env}"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 300)
+  # The eta 1.3 sphere's Cycles renders (reference and plain path tracing, 16
+  # seeds) and Mitsuba description, rendered once for the two tests that read
+  # them: blender.groundtruth's (c) and batch.mitsuba (OSS_SPHERE_RENDERS).
+  add_test(NAME blender.sphere_renders
+           COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${CMAKE_CURRENT_SOURCE_DIR}/mitsuba_sphere.py --
+                   ${PROJECT_BINARY_DIR}/tests/sphere_renders)
+  set_tests_properties(blender.sphere_renders PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/compare:${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 FIXTURES_SETUP sphere_renders)
   add_test(NAME blender.groundtruth
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_groundtruth.py)
   # The slab test's oracle (iadpython) lives in the virtual environment of make deps.
   # 168 s on a quiet machine; the timeouts of this and export_modes (92 s) leave
   # room for a machine shared with other jobs (900 s and 600 s were passed there).
-  set_tests_properties(blender.groundtruth PROPERTIES ENVIRONMENT "${module_env};OSS_VENV=${PROJECT_SOURCE_DIR}/.venv"
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 1800)
+  set_tests_properties(blender.groundtruth PROPERTIES
+                       ENVIRONMENT "${module_env};OSS_VENV=${PROJECT_SOURCE_DIR}/.venv;OSS_SPHERE_RENDERS=${PROJECT_BINARY_DIR}/tests/sphere_renders"
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 1800 FIXTURES_REQUIRED sphere_renders)
   # The classic scenes (scenes/classic.py: bunny, dragon, head from web/'s npm meshes):
   # size, lights, world, a 64x36 EEVEE mask each, back-lit frames, the worker's path.
   add_test(NAME blender.classic_scenes
@@ -64,7 +74,7 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
                    -q -s ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_edits.py)
   set_tests_properties(blender.scene_lit blender.scene_edits PROPERTIES
                        ENVIRONMENT "${module_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                       TIMEOUT 900 RUN_SERIAL TRUE)
+                       TIMEOUT 900)
   add_test(NAME blender.export_modes
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_export_modes.py)
@@ -74,7 +84,7 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${OSS_RUN_PYTEST} --
                    -q -rs ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_inputs.py)
   set_tests_properties(blender.hostile_inputs PROPERTIES ENVIRONMENT "${module_env}"
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900)
   # Readable inputs and the asset library (issue 12). blender.assets_library
   # builds the library small (32 px previews, 1 sample; `make assets` makes the
   # real one) for blender.assets, which checks it and renders every asset in a
@@ -92,7 +102,7 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
   set_tests_properties(blender.assets PROPERTIES FIXTURES_REQUIRED oss_assets)
   set_tests_properties(blender.labels blender.assets_library blender.assets PROPERTIES
                        ENVIRONMENT "${module_env};OSS_ASSETS_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets"
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 RUN_SERIAL TRUE)
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900)
   # 42 EEVEE renders each: 2.5-3.5 min on 3.4 here, longer with EEVEE Next's cold shader compiles.
   set_tests_properties(blender.assets_library blender.assets PROPERTIES TIMEOUT 1800)
   add_test(NAME blender.addon_zip_install
@@ -111,8 +121,6 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
   set_tests_properties(blender.extension_install PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
   set_tests_properties(blender.gpu_snippet_parity blender.addon blender.addon_undo blender.render_parity
                        blender.addon_zip_install blender.extension_install PROPERTIES TIMEOUT 600)
-  # Blender renders use both cores; running two at once only slows both.
-  set_tests_properties(blender.render_parity blender.addon PROPERTIES RUN_SERIAL TRUE)
 else()
   # Registered anyway, so that a machine without Blender reports a skip with
   # its reason instead of silently running fewer tests.

@@ -216,6 +216,69 @@ REGIONS = ("frame", "lit half", "far half")
 # Plain path tracing finds the light only by paths that leave the medium and
 # hit it: 16 seeds of 1024 samples bring its error of the mean to about 1%.
 PLAIN_SEEDS, PLAIN_SPP, SETUP_SEEDS, SETUP_SPP = 16, 1024, 8, 128
+# The eta 1.3 sphere's renders, which (c) and the Mitsuba cross-check
+# (tests/batch/test_mitsuba_crosscheck.py) both read: 16 seeds of the
+# reference at 64 samples (as many samples as SETUP_SEEDS x SETUP_SPP) and of
+# plain path tracing at 1536 (the cross-check's far half needs its error of
+# the mean below 3%: 1024 gave 3.05%). CTest renders them once, in the fixture
+# blender.sphere_renders (mitsuba_sphere.py), into OSS_SPHERE_RENDERS.
+SHARED_SEEDS, SHARED_REFERENCE_SPP, SHARED_PLAIN_SPP, SHARED_ETA = 16, 64, 1536, 1.3
+
+
+def write_sphere_renders(folder):
+    """The eta 1.3 sphere into `folder`: its Mitsuba description
+    (oss_compare.mitsuba_export: scene.json, mesh0.obj), reference-SEED.exr
+    and plain-SEED.exr for seeds 1 to SHARED_SEEDS, and, written last,
+    renders.json with the counts and this Blender's version."""
+    import json
+    from oss_compare import mitsuba_export
+    scene, mat = _sphere_scene(world=0.0, eta=SHARED_ETA)
+    sphere = next(o for o in scene.objects if o.type == "MESH")
+    mitsuba_export.export(scene, [sphere], sphere_optics(SHARED_ETA), SPHERE_MM_PER_UNIT, folder)
+    mitsuba_export.render_references(scene, folder, SHARED_SEEDS, SHARED_REFERENCE_SPP)
+    worker.plain_path_tracing(scene, mat)
+    assert worker.reference_problems(scene) == []  # plain, but with the reference's unclamped settings
+    mitsuba_export.render_references(scene, folder, SHARED_SEEDS, SHARED_PLAIN_SPP, prefix="plain")
+    record = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "plain_spp": SHARED_PLAIN_SPP,
+              "eta": SHARED_ETA, "resolution": RES, "blender": bpy.app.version_string}
+    with open(os.path.join(folder, "renders.json.tmp"), "w") as f:
+        json.dump(record, f)
+    os.replace(os.path.join(folder, "renders.json.tmp"), os.path.join(folder, "renders.json"))
+    return record
+
+
+def _shared_sphere_regions(tmp_path):
+    """(reference, plain) region means per seed of the shared eta 1.3 renders:
+    OSS_SPHERE_RENDERS's (CTest's fixture) where set, else rendered here."""
+    import json
+    folder = os.environ.get("OSS_SPHERE_RENDERS")
+    if not folder:
+        folder = str(tmp_path)
+        write_sphere_renders(folder)
+    want = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "plain_spp": SHARED_PLAIN_SPP,
+            "eta": SHARED_ETA, "resolution": RES, "blender": bpy.app.version_string}
+    try:
+        with open(os.path.join(folder, "renders.json")) as f:
+            have = json.load(f)
+    except OSError as exc:
+        pytest.fail(f"OSS_SPHERE_RENDERS {folder!r}: no renders.json ({exc.strerror}); the fixture "
+                    "blender.sphere_renders (tests/blender/mitsuba_sphere.py) writes it")
+    assert have == want, f"OSS_SPHERE_RENDERS {folder!r} holds other renders: {have}, expected {want}"
+    regions = [[_sphere_regions(_read(os.path.join(folder, f"{kind}-{s}.exr"))) for s in range(1, SHARED_SEEDS + 1)]
+               for kind in ("reference", "plain")]
+    return np.asarray(regions[0]), np.asarray(regions[1])
+
+
+def _compare(eta, setup, plain):
+    """(reference, plain, sigma) region means from per-seed region means."""
+    (ms, es), (mp, ep) = _mean_and_error(setup), _mean_and_error(plain)
+    sigma = np.sqrt(es ** 2 + ep ** 2)
+    for k, region in enumerate(REGIONS):
+        print(f"eta {eta} {region}: reference {ms[k]:.6f} +- {es[k]:.6f}, plain path tracing {mp[k]:.6f} +- "
+              f"{ep[k]:.6f}: ratio {ms[k] / mp[k]:.4f} +- {sigma[k] / mp[k]:.4f} "
+              f"({abs(ms[k] - mp[k]) / sigma[k]:.2f} sigma)")
+    assert np.all(sigma < 0.05 * mp), "too noisy to tell a 15% error"
+    return ms, mp, sigma
 
 
 def _compare_with_plain_path_tracing(tmp_path, eta):
@@ -227,14 +290,7 @@ def _compare_with_plain_path_tracing(tmp_path, eta):
     scene.cycles.samples = PLAIN_SPP
     assert worker.reference_problems(scene) == []  # plain, but with the reference's unclamped settings
     plain = _seeds(scene, str(tmp_path), "plain", PLAIN_SEEDS, _sphere_regions)
-    (ms, es), (mp, ep) = _mean_and_error(setup), _mean_and_error(plain)
-    sigma = np.sqrt(es ** 2 + ep ** 2)
-    for k, region in enumerate(REGIONS):
-        print(f"eta {eta} {region}: reference {ms[k]:.6f} +- {es[k]:.6f}, plain path tracing {mp[k]:.6f} +- "
-              f"{ep[k]:.6f}: ratio {ms[k] / mp[k]:.4f} +- {sigma[k] / mp[k]:.4f} "
-              f"({abs(ms[k] - mp[k]) / sigma[k]:.2f} sigma)")
-    assert np.all(sigma < 0.05 * mp), "too noisy to tell a 15% error"
-    return ms, mp, sigma
+    return _compare(eta, setup, plain)
 
 
 def test_with_an_index_matched_boundary_the_reference_equals_plain_path_tracing(tmp_path):
@@ -246,9 +302,9 @@ def test_with_an_index_matched_boundary_the_reference_equals_plain_path_tracing(
 
 # (c): eta 1.3. The reference's shadow rays run straight to the light, as if
 # it did not bend at its entry; plain path tracing bends it. Measured on 3.4
-# (16 x 1024 against 8 x 128 samples): the reference is 1.054 +- 0.013 of
-# plain path tracing over the frame, 1.027 +- 0.013 on the half towards the
-# light and 1.150 +- 0.025 on the far half, where straight rays reach
+# (the shared renders: 16 x 1536 against 16 x 64 samples): the reference is
+# 1.048 +- 0.009 of plain path tracing over the frame, 1.020 +- 0.010 on the
+# half towards the light and 1.151 +- 0.016 on the far half, where straight rays reach
 # the medium at angles the refracted light cannot (beyond the critical angle
 # inside). Neither the plane-interface Jacobian cos(theta_o)/cos(theta_i) nor
 # that with its depth attenuation closes the gap on a sphere (0.86 and 0.91 of
@@ -258,7 +314,7 @@ BENDING_BIAS = {"frame": 0.10, "lit half": 0.08, "far half": 0.25}
 
 
 def test_with_eta_1_3_the_reference_is_within_its_bending_bias_of_plain_path_tracing(tmp_path):
-    ms, mp, sigma = _compare_with_plain_path_tracing(tmp_path, 1.3)
+    ms, mp, sigma = _compare(SHARED_ETA, *_shared_sphere_regions(tmp_path))
     for k, region in enumerate(REGIONS):
         assert abs(ms[k] / mp[k] - 1.0) <= BENDING_BIAS[region] + 3.0 * sigma[k] / mp[k], region
 

@@ -208,8 +208,11 @@ def test_model_info_is_the_registry_and_models_its_names():
         assert row["title"] and row["description"]
         for mode in ("scene", "exact"):
             assert row["glsl_files"][mode][0] == "common.glsl"
-            assert row["glsl_files"][mode][-1].startswith(f"node_{row['name']}")
+            node_file = f"node_{row['name']}{'_lit' if mode == 'scene' else ''}.glsl"
+            assert node_file in row["glsl_files"][mode], (node_file, row["glsl_files"][mode])
             assert all(isinstance(name, str) for name in row["default_free"][mode])
+        # The scene-lit mode ends with the one light loop of every model.
+        assert list(row["glsl_files"]["scene"][-2:]) == [f"node_{row['name']}_lit.glsl", "node_lit_loop.glsl"]
     assert sorted(row["menu_position"] for row in oss.MODEL_INFO) == [0, 1, 2]
     by_name = {row["name"]: row for row in oss.MODEL_INFO}
     assert by_name["oss"]["menu_position"] == 0 and by_name["oss"]["title"] == "OSS"

@@ -37,10 +37,10 @@ endif()
 # The head-to-head on the classic scenes, small (tests/web/test_head_to_head.py,
 # bench/threejs_head_to_head.py at 96 x 54, frame 41): OSS, three.js's
 # MeshStandardMaterial and SubsurfaceScatteringShader and Babylon.js's PBR with
-# translucency against oss-compare's Cycles references (out/demo-bunny,
-# out/demo-head, or rendered by the test with make demo's settings). Skipped
-# (exit 77, the reason printed) without Blender, Chromium, node or
-# web/node_modules. About 30 s, 2 min more where it renders the references.
+# translucency against Cycles references that the test renders at 96 x 54 with
+# oss-compare (make demo's 128 samples; a reference cache in its work folder).
+# Skipped (exit 77, the reason printed) without Blender, Chromium, node or
+# web/node_modules. About 20 s, 25 s more where it renders the references.
 if(OSS_BUILD_PYTHON)
   add_test(NAME web.head_to_head
            COMMAND ${OSS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_head_to_head.py --oss-glsl $<TARGET_FILE:oss-glsl>

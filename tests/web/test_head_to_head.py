@@ -1,11 +1,10 @@
 """The head-to-head on the classic scenes (issue 23, part 3), small:
 bench/threejs_head_to_head.py on the bunny and the head, frame 41 (back-lit),
-96 x 54 (the 192 x 108 Cycles reference of out/demo-<scene> box-filtered by
-2), 3 timed frames per material at 96 x 54; about 30 s on the project's
-2-core machine. Checks, per scene and material (OSS scene-lit and fitted,
-MeshStandardMaterial and its fitted RGB gain, SubsurfaceScatteringShader and
-its fitted colours, Babylon.js PBR with and without translucency and the
-fitted one):
+96 x 54 against Cycles references rendered at 96 x 54 with make demo's 128
+shadow-ray samples, 3 timed frames per material at 96 x 54. Checks, per
+scene and material (OSS scene-lit and fitted, MeshStandardMaterial and its
+fitted RGB gain, SubsurfaceScatteringShader and its fitted colours,
+Babylon.js PBR with and without translucency and the fitted one):
 
 - every pixel of the reference's object mask (alpha >= 0.999) is covered
   (alpha > 0.5), finite and non-negative;
@@ -13,9 +12,9 @@ fitted one):
   MeshStandardMaterial printed (not bounded: 3 frames on a shared machine);
 - the object display RMSE and SSIM are finite, and each RMSE is below that of
   a black object (the reference's display RMS over the mask; but for the
-  SubsurfaceScatteringShader with its example's parameters, measured worse
-  than black on the bunny, 0.2548 against 0.2496: its translucency term
-  blows out the ears) and at most 1.25x
+  SubsurfaceScatteringShader with its example's parameters, measured no
+  better than black on the bunny, 0.2487 against 0.2489: its translucency
+  term blows out the ears) and at most 1.25x
   + 0.005 the value measured here on 2026-12-24 (MEASURED), each SSIM at
   least the measured one - 0.05 (a regression in a material, the lights, the
   camera or the export moves them by more);
@@ -25,11 +24,11 @@ fitted one):
   from basis renders): the documented render against the combination at its
   own colours within 1e-4 (measured up to 1.9e-6).
 
-The references are `make demo`'s (out/demo-bunny, out/demo-head: frame 41 at
-192 x 108, 128 shadow-ray samples); where they are missing (a fresh clone)
-the test renders them with oss-compare at the same settings into its work
-folder (OSS_COMPARE, which CTest sets; the ground truth's seeds come from the
-plan, so the images are the demo's), about a minute on 2 cores.
+The references are rendered by oss-compare (OSS_COMPARE, which CTest sets;
+the ground truth's seeds come from the plan) into the work folder, with a
+reference cache there, so a rerun renders nothing: about 25 s on 2 cores.
+--reference names other references instead (make demo's out/demo-{scene},
+192 x 108, box-filtered by 2; the MEASURED values are the test's own).
 
 Skipped (status 77, the reason printed) without Blender, Chromium, node or
 web/node_modules (three, puppeteer-core, @babylonjs/core).
@@ -48,32 +47,39 @@ from test_threejs import finish  # tests/web: the tests' end (FAIL lines and sta
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 SKIP = 77
-# (object display RMSE, SSIM) at 96 x 54, frame 41, measured 2026-12-24 (Blender 3.4.1,
-# Chromium 156, three.js r187, Babylon.js 9.37.1, SwiftShader); OSS measured again with
-# its ambient entry (RE_IndirectDiffuse; without it 0.2230 / 0.027 and 0.1230 / 0.172).
+# (object display RMSE, SSIM) at 96 x 54, frame 41, against the test's own
+# references (REFERENCE_ARGS), measured 2026-12-24 (Blender 3.4.1, Chromium 156,
+# three.js r187, Babylon.js 9.37.1, SwiftShader). "oss_fitted" is checked only
+# with a --reference folder that holds make demo's fit (fit/oss-fitted.json).
+# The references' own noise: the bunny's against the demo's 192 x 108 one
+# box-filtered by 2, display RMSE 0.0154 over the object; the head's 0.0352,
+# most of it on the silhouette (1087 object pixels here, 1114 there).
 MEASURED = {
-    "bunny": {"oss": (0.0872, 0.869), "oss_fitted": (0.0872, 0.869), "standard": (0.0341, 0.947),
-              "standard_gain": (0.0329, 0.947), "sss": (0.2548, 0.399), "sss_fit": (0.0302, 0.945),
-              "babylon_pbr": (0.0355, 0.945), "babylon": (0.0619, 0.788), "babylon_fit": (0.0318, 0.934)},
-    "head": {"oss": (0.0749, 0.642), "oss_fitted": (0.0749, 0.642), "standard": (0.0680, 0.678),
-             "standard_gain": (0.0679, 0.678), "sss": (0.1231, 0.436), "sss_fit": (0.0612, 0.728),
-             "babylon_pbr": (0.0782, 0.646), "babylon": (0.0849, 0.608), "babylon_fit": (0.0778, 0.647)},
+    "bunny": {"oss": (0.0319, 0.912), "oss_fitted": (0.0319, 0.912), "standard": (0.0327, 0.912),
+              "standard_gain": (0.0312, 0.912), "sss": (0.2487, 0.391), "sss_fit": (0.0290, 0.910),
+              "babylon_pbr": (0.0348, 0.913), "babylon": (0.0616, 0.764), "babylon_fit": (0.0313, 0.904)},
+    "head": {"oss": (0.0759, 0.631), "oss_fitted": (0.0759, 0.631), "standard": (0.0842, 0.645),
+             "standard_gain": (0.0840, 0.640), "sss": (0.1334, 0.419), "sss_fit": (0.0773, 0.691),
+             "babylon_pbr": (0.0729, 0.635), "babylon": (0.0822, 0.599), "babylon_fit": (0.0728, 0.637)},
 }
 FITTED = {"standard_gain": "standard", "sss_fit": "sss", "babylon_fit": "babylon"}
 
 
 SCENES, FRAME = ("bunny", "head"), 41
-# make demo's reference settings (GNUmakefile DEMO_SMALL), so that a reference
-# rendered here is the demo's image.
-REFERENCE_ARGS = ["--models", "groundtruth", "--engines", "eevee", "--resolution", "192x108",
+# The test's own references: make demo's reference settings (GNUmakefile
+# DEMO_SMALL: 128 shadow-ray samples) at the test's 96 x 54, a quarter of the
+# demo's pixels. Kept in the work folder's reference cache, so that a rerun
+# renders nothing.
+REFERENCE_ARGS = ["--models", "groundtruth", "--engines", "eevee", "--resolution", "96x54",
                   "--groundtruth-samples", "128", "--reference", "shadow-rays"]
 
 
 def references(pattern, work):
-    """The folder pattern ({scene}) of the Cycles references: `pattern`'s if
-    every scene has its frame there, else rendered into `work` by oss-compare."""
+    """The folder pattern ({scene}) of the Cycles references: `pattern`'s
+    (--reference) where given and every scene has its frame there, else
+    rendered into `work` by oss-compare with REFERENCE_ARGS."""
     name = f"groundtruth_cycles_{FRAME:04d}.exr"
-    if all(os.path.isfile(os.path.join(pattern.format(scene=s), "exr", name)) for s in SCENES):
+    if pattern and all(os.path.isfile(os.path.join(pattern.format(scene=s), "exr", name)) for s in SCENES):
         return pattern
     compare = os.environ.get("OSS_COMPARE")
     if not compare or not os.access(compare, os.X_OK):
@@ -82,9 +88,10 @@ def references(pattern, work):
         sys.exit(SKIP)
     rendered = os.path.join(work, "reference-{scene}")
     for s in SCENES:
-        print(f"test_head_to_head: rendering the {s}'s reference, frame {FRAME} (no {pattern.format(scene=s)})",
+        print(f"test_head_to_head: the {s}'s reference, frame {FRAME} (oss-compare, {work}/reference-cache)",
               flush=True)
         r = subprocess.run([compare, "--scene", s, "--frames", str(FRAME), *REFERENCE_ARGS, "--no-report",
+                            "--reference-cache", os.path.join(work, "reference-cache"),
                             "--out", rendered.format(scene=s)])
         if r.returncode != 0:
             raise SystemExit(f"FAIL: oss-compare exited with {r.returncode} rendering the {s}'s reference")
@@ -97,7 +104,9 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--blender", default="blender")
     ap.add_argument("--chromium", default="/usr/bin/chromium")
-    ap.add_argument("--reference", default=os.path.join(ROOT, "out", "demo-{scene}"))
+    ap.add_argument("--reference", default=None,
+                    help="a folder pattern ({scene}) of oss-compare outputs with frame 41's reference, such as "
+                         "out/demo-{scene} (the MEASURED values are those of the test's own references)")
     args = ap.parse_args()
     if not os.path.isdir(os.path.join(ROOT, "web", "node_modules", "@babylonjs", "core")):
         print("SKIP: web/node_modules/@babylonjs/core is missing: make deps runs 'npm ci' in web/")
