@@ -30,14 +30,15 @@ add_custom_command(
   VERBATIM)
 
 add_library(oss_glsl STATIC src/generator.cpp src/generator_library.cpp src/names.cpp src/library.cpp src/shader_inputs.cpp src/scene_lights.cpp
-                            src/identifiers.cpp src/ocio_transform.cpp src/material_library.cpp ${OSS_GLSL_EMBEDDED})
+                            src/identifiers.cpp src/ocio_transform.cpp src/ocio_glsl_es.cpp src/ocio_es_tokens.cpp
+                            src/material_library.cpp ${OSS_GLSL_EMBEDDED})
 add_library(oss::glsl ALIAS oss_glsl)
 target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(oss_glsl PUBLIC oss::core PRIVATE PkgConfig::OCIO)
 oss_warnings(oss_glsl)
 # The three.js target (oss/threejs.h): an ES module around the node functions.
-target_sources(oss_glsl PRIVATE src/threejs.cpp)
+target_sources(oss_glsl PRIVATE src/threejs.cpp src/threejs_fragment.cpp)
 
 add_executable(oss-glsl tools/oss_glsl.cpp src/library_file.cpp)  # files written by oss/output_files.h
 target_include_directories(oss-glsl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
