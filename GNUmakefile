@@ -115,7 +115,8 @@ check: build
 # scene-lit models, the paper's OSS (oss-exact) and Principled with
 # subsurface, with --fit on frames 1, 41 and 81 and frames 21, 61 (back-lit)
 # and 101 held out, small (192x108, references at 128 samples), and the reference of back-lit frame 41
-# cross-checked with Mitsuba 3 (--mitsuba-frame: 96x54, oss_compare.crosscheck). Writes
+# cross-checked with Mitsuba 3 (--mitsuba-frame: 96x54, 4 seeds of 128 samples in both renderers,
+# oss_compare.crosscheck). Writes
 # docs/fit_bunny.png and docs/fit_head.png (the held-out back-lit frames) and
 # docs/fidelity_bunny.png, docs/fidelity_head.png (object error against EEVEE
 # frame time relative to Principled-SSS). Prints the reports' paths, the
@@ -125,7 +126,7 @@ DEMO_SCENES := bunny head
 DEMO_MODELS := --models brdf,bssrdf,oss,oss-exact,principled-sss,groundtruth --engines eevee \
                --fit --fit-frames 1,41,81 --frames 1-120:20
 DEMO_SMALL := --resolution 192x108 --samples 16 --groundtruth-samples 128 --reference-cache out/reference-cache \
-              --mitsuba-frame 41
+              --mitsuba-frame 41 --mitsuba-samples 128
 demo: build
 	PYTHONPATH=$(BUILD_DIR)/plugin $(PYTHON) plugin/oss_table.py --preset paper_skin-paper
 	@for s in $(DEMO_SCENES); do \

@@ -126,8 +126,18 @@ def _mesh_object(scene, name, spec):
     obj = bpy.data.objects.new(name, mesh)
     scene.collection.objects.link(obj)
     if spec.subdivision:
+        # Applied once, here: Blender evaluates a Subdivision Surface modifier
+        # again whenever a material slot changes, which the comparison does
+        # for every model's render and the capture for each of its ten input
+        # renders (0.9 s a time on the bunny, measured with Blender 3.4.1).
         mod = obj.modifiers.new("Subdivision", "SUBSURF")
         mod.levels = mod.render_levels = spec.subdivision
+        subdivided = bpy.data.meshes.new_from_object(obj.evaluated_get(bpy.context.evaluated_depsgraph_get()))
+        obj.modifiers.remove(mod)
+        obj.data = subdivided
+        bpy.data.meshes.remove(mesh)
+        subdivided.name = name
+        mesh = subdivided
     # Scaled and placed on the evaluated mesh (subdivision shrinks a mesh a
     # little; scaling commutes with it, so one pass is exact).
     ev = _evaluated_vertices(obj)

@@ -411,6 +411,9 @@ def _run(job, args):
             print(f"oss-compare: error: {str(exc).strip().splitlines()[0]}", file=sys.stderr)
             return 2
         print(f"oss-compare: report {index}")
+        floor = report.noise_floor_text(job)
+        if floor:
+            print(floor)
         print(report.timing_text(job))
     return 1 if failures else 0
 

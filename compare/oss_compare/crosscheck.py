@@ -40,7 +40,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 # within 1.3% of each other; Blender 4.x's point light is a sphere.
 LIGHT_FRACTION = 0.1
 SEEDS = 4
-CYCLES_SAMPLES = 256  # per seed: a plain reference needs about 4x the samples of a shadow-ray one
+CYCLES_SAMPLES = 256  # per seed at most (oss-compare: fewer where --mitsuba-samples is fewer)
 MAX_WIDTH = 96        # the frame is scaled down to this width at most
 TOLERANCE = 0.05      # |ratio - 1| within this, plus 3 sigma, on the object
 NOISY = 0.05          # a ratio's error above this makes the verdict "inconclusive"
@@ -248,11 +248,16 @@ def for_job(job, blender, addon_dir, scenes_dir):
     done = load(base)
     if done and done.get("job") == signature(plan, job.mitsuba_frame, job.mitsuba_samples):
         return done
+    # Cycles' reference takes the Mitsuba samples up to CYCLES_SAMPLES: its
+    # shadow rays reach the lights from every scattering event, so at equal
+    # samples its error is the smaller (make demo's bunny, frame 41, 256
+    # samples: +- 0.28% of its mean against Mitsuba's +- 0.61%).
+    cycles_samples = min(CYCLES_SAMPLES, job.mitsuba_samples)
     print(f"oss-compare: the Mitsuba cross-check of frame {job.mitsuba_frame} ({SEEDS} seeds of "
-          f"{job.mitsuba_samples} samples)", flush=True)
+          f"{job.mitsuba_samples} samples, the Cycles reference's of {cycles_samples})", flush=True)
     failed = os.path.join(base, "failed.txt")
     try:
-        result = run(plan, blender, job.mitsuba_frame, base, job.mitsuba_samples)
+        result = run(plan, blender, job.mitsuba_frame, base, job.mitsuba_samples, cycles_samples=cycles_samples)
     except (CrossCheckError, OSError, RuntimeError, ValueError) as exc:
         why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         print(f"oss-compare: the Mitsuba cross-check failed: {why}", file=sys.stderr, flush=True)

@@ -124,6 +124,32 @@ def _floor_summary(job, floor):
                 held_out=dict(mean_metrics(part), frames=[f["frame"] for f in part]) if part else None)
 
 
+def noise_floor_text(job):
+    """The printed line of the ground truth's noise floor (metrics.json's
+    noise_floor_summary: one half of its samples against the other, over the
+    object, every frame and the held-out ones), or None without it."""
+    try:
+        with open(os.path.join(job.out, "metrics.json")) as f:
+            summary = json.load(f).get("noise_floor_summary")
+    except (OSError, ValueError):
+        return None
+    if not summary:
+        return None
+
+    def part(s):
+        obj = s.get("object") or {}
+        frames = ", ".join(str(f) for f in s["frames"])
+        ssim, rmse = obj.get("ssim"), obj.get("rmse_display")
+        return (f"frames {frames}: object SSIM {'-' if ssim is None else f'{ssim:.3f}'}, display RMSE "
+                f"{'-' if rmse is None else f'{rmse:.4f}'}")
+
+    text = (f"oss-compare: the ground truth's noise floor (one half of its {job.groundtruth_samples} samples "
+            f"against the other), {part(summary)}")
+    if summary.get("held_out"):
+        text += f"; held out, {part(summary['held_out'])}"
+    return text
+
+
 def _fidelity(job, summary, rows, floor):
     """{engine: fidelity.for_engine's entry} of every engine of the run, with its plot written."""
     out = {}

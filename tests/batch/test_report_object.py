@@ -204,6 +204,12 @@ def test_the_report_has_object_metrics_and_fidelity_against_cost(tmp_path):
     for m in data["per_frame"] + data["noise_floor"]:
         assert set(m["object"]) == {"ssim", "rmse_display", "pixels", "ssim_pixels"}
     assert data["noise_floor_summary"]["object"]["ssim"] == data["noise_floor"][0]["object"]["ssim"]
+    # oss-compare prints the floor after the report: the object's SSIM and display RMSE, every frame.
+    floor = data["noise_floor_summary"]["object"]
+    assert report.noise_floor_text(job) == (
+        f"oss-compare: the ground truth's noise floor (one half of its {job.groundtruth_samples} samples against "
+        f"the other), frames {', '.join(str(f['frame']) for f in data['noise_floor'])}: object SSIM "
+        f"{floor['ssim']:.3f}, display RMSE {floor['rmse_display']:.4f}")
     assert data["object_mask"] == {"full_frame_alpha_above": 0.5, "object_alpha_at_least": 0.999, "ssim_window": 7}
     # The truth's noise: the halves differ by 2 x 0.01 N(0, 1) per channel, so the mean's RMSE is about 0.01.
     assert data["groundtruth_noise_rmse_object"][0] == pytest.approx(0.01, rel=0.1)
