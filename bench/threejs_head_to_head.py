@@ -240,8 +240,8 @@ def main():
     with open(os.path.join(work, "config.json"), "w") as f:
         json.dump(config, f, indent=1)
     r = subprocess.run([node, os.path.join(web, "run_page.mjs"), "--work", work, "--chromium", args.chromium,
-                        "--page", "page/head_to_head.html", "--width", str(args.width), "--height", str(args.height),
-                        "--timeout", "900"])
+                        "--page", "page/index.html?module=head_to_head", "--width", str(args.width),
+                        "--height", str(args.height), "--timeout", "900"])
     if r.returncode == 77:
         skip("Chromium could not start (reason above)", args.skip_status)
     if r.returncode != 0:

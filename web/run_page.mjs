@@ -3,7 +3,7 @@
 // on 127.0.0.1, opens the page, calls its window.ossRun() and writes what it
 // returns into the work folder.
 //
-//   node web/run_page.mjs --work DIR [--page page/parity.html (under web/)] [--screenshot OUT.png]
+//   node web/run_page.mjs --work DIR [--page 'page/index.html?module=parity' (under web/)] [--screenshot OUT.png]
 //        [--width W --height H] [--chromium /usr/bin/chromium] [--timeout S]
 //
 // The page reads DIR/config.json (as /work/config.json). ossRun() returns
@@ -21,7 +21,7 @@ import puppeteer from 'puppeteer-core';
 const WEB = dirname(fileURLToPath(import.meta.url));
 
 function parseArgs(argv) {
-  const a = { page: 'page/parity.html', chromium: '/usr/bin/chromium', width: 960, height: 640, timeout: 300 };
+  const a = { page: 'page/index.html?module=parity', chromium: '/usr/bin/chromium', width: 960, height: 640, timeout: 300 };
   for (let i = 0; i < argv.length; ++i) {
     const k = argv[i];
     const v = () => { if (i + 1 >= argv.length) throw new Error(`${k} needs a value`); return argv[++i]; };

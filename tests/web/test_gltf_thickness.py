@@ -362,7 +362,8 @@ def main():
         json.dump({"module": "skin.js", "gltf": "thickness.glb", "gltf_texture": "thickness_texture.glb",
                    "raster": RASTER, "fov": FOV, "offset": OFFSET,
                    "lights": LIGHTS}, f, indent=1)
-    report = tj.run_page(node, work, args.chromium, RASTER, RASTER, args.screenshot, page="page/gltf_thickness.html")
+    report = tj.run_page(node, work, args.chromium, RASTER, RASTER, args.screenshot,
+                         page="page/index.html?module=gltf_thickness")
     print(f"browser {report['browser']}, three r{report['three']}, {report['unmasked_renderer']}; meshes "
           + ", ".join(f"{m['name']} ({m['vertices']} vertices: {', '.join(m['attributes'])})"
                       for m in report["meshes"]))

@@ -148,7 +148,7 @@ def finish(failures):
 
 
 def run_page(node, work, chromium, width, height, screenshot=None, page=None):
-    """web/run_page.mjs over `work` (its config.json; page: web/page/parity.html
+    """web/run_page.mjs over `work` (its config.json; page: web/page/index.html?module=parity,
     unless given) in headless Chromium: its report.json, or a skip (Chromium
     could not start) or a failure."""
     cmd = [node, os.path.join(ROOT, "web", "run_page.mjs"), "--work", work, "--chromium", chromium,
