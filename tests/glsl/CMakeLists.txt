@@ -46,34 +46,28 @@ oss_warnings(test_mediump)
 gtest_discover_tests(test_mediump TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 LABELS integration)
 
-add_test(NAME glsl.library
-         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_library.py)
+oss_pytest(glsl.library test_library.py -q)
 set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)
 
 # Every generated combination (272 cases) and, below, every OCIO view on every
 # target (77): glslangValidator only, but 39 s and 30 s alone on 2 cores.
-add_test(NAME glsl.generated
-         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_generated.py)
+oss_pytest(glsl.generated test_generated.py -q)
 set_tests_properties(glsl.generated PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS integration)
 
-add_test(NAME glsl.ocio_views
-         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_ocio_views.py)
+oss_pytest(glsl.ocio_views test_ocio_views.py -q)
 set_tests_properties(glsl.ocio_views PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS integration)
 
-add_test(NAME glsl.output_files
-         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py)
+oss_pytest(glsl.output_files test_output_files.py -q)
 set_tests_properties(glsl.output_files PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" TIMEOUT 300
                      LABELS unit)
 
 # What oss-glsl refuses, with one line (issue 25): bounded input, empty
 # values, colours, OCIO options, escaped messages, snippets sharing a shader.
-add_test(NAME glsl.cli_hardening
-         COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_hardening.py)
+oss_pytest(glsl.cli_hardening test_cli_hardening.py -q)
 set_tests_properties(glsl.cli_hardening PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)
 
 if(TARGET oss_python)
-  add_test(NAME glsl.python
-           COMMAND ${OSS_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_api.py)
+  oss_pytest(glsl.python test_python_api.py -q)
   set_tests_properties(glsl.python PROPERTIES ENVIRONMENT
                        "OSS_GLSL=$<TARGET_FILE:oss-glsl>;PYTHONPATH=$<TARGET_FILE_DIR:oss_python>" LABELS unit)
 endif()
