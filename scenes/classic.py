@@ -126,10 +126,12 @@ def _mesh_object(scene, name, spec):
     obj = bpy.data.objects.new(name, mesh)
     scene.collection.objects.link(obj)
     if spec.subdivision:
-        # Applied once, here: Blender evaluates a Subdivision Surface modifier
-        # again whenever a material slot changes, which the comparison does
-        # for every model's render and the capture for each of its ten input
-        # renders (0.9 s a time on the bunny, measured with Blender 3.4.1).
+        # Applied once, here: each render (bpy.ops.render.render) evaluates
+        # the modifier stack again from scratch in its own depsgraph, and the
+        # comparison renders every model and the capture ten input images a
+        # frame (0.9 s a render on the bunny with the bake's transfer after
+        # the subdivision, against 0.04 s for a viewport depsgraph update;
+        # measured with Blender 3.4.1).
         mod = obj.modifiers.new("Subdivision", "SUBSURF")
         mod.levels = mod.render_levels = spec.subdivision
         subdivided = bpy.data.meshes.new_from_object(obj.evaluated_get(bpy.context.evaluated_depsgraph_get()))
