@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import scene_util as su
+from oss_material.nodes import scene as scene_nodes  # noqa: E402
 
 ENGINES = su.ENGINES
 W, H = 64, 48
@@ -245,6 +246,18 @@ SPHERE_T = 0.002  # m: a thin shell, so that light through the sphere shows
 PLAIN_TOL = {su.CYCLES: 1e-3, su.EEVEE: 3e-3}
 
 
+# EEVEE 3.x through the body (nodes/scene.py, eevee_graphs): the shadow maps
+# pass the transmittance's mean and the Translucent BSDF gives each channel
+# its hue back, so the channels' ratios to the core agree (measured 1e-6
+# apart on 3.4.1; the hashed shadow is the same for all three), and their
+# level is the filtered shadow map's: 0.96 to 1.19 over the three lights and
+# both models, against 0.46 (red) to 9.7 (blue) with the mean alone. Where
+# EEVEE keeps Cycles' graph (nodes/scene.py, EEVEE_BRANCH false: Blender 4.x)
+# the channels are measured apart (printed).
+EEVEE_HUE_BOUND = 0.01 if scene_nodes.EEVEE_BRANCH else None
+EEVEE_THROUGH_RANGE = (0.75, 1.33)
+
+
 def _lit_bound(engine, want, N, L, P, light, vis):
     """Per pixel and channel, the largest |got - want| the engine's storage
     and light integration allow for a Diffuse or Translucent BSDF: PLAIN_TOL
@@ -326,6 +339,13 @@ def test_lambert_and_translucent_terms_match_the_core(world, engine, model):
             if lit_through.sum() > 10:
                 r = got[lit_through].sum() / want[lit_through].sum()
                 through[f"{light.name} through the sphere ({int(lit_through.sum())} px)"] = float(r)
+                rgb = got[lit_through].sum(0) / want[lit_through].sum(0)
+                through.update({f"{light.name} through, {c}": float(v) for c, v in zip("RGB", rgb)})
+                if engine == su.EEVEE and EEVEE_HUE_BOUND is not None:
+                    # nodes/scene.py, crossing_hue: each channel its own
+                    # attenuation (without it: 0.48, 1.19, 5.17 for OSS).
+                    assert rgb.max() / rgb.min() - 1.0 < EEVEE_HUE_BOUND, (model, light.name, rgb)
+                    assert EEVEE_THROUGH_RANGE[0] < r < EEVEE_THROUGH_RANGE[1], (model, light.name, r)
                 if engine == "CYCLES":
                     worst[light.name + " through"] = float(err[lit_through].max())
         RESULTS[f"core, no specular, {model} {engine}"] = ", ".join(f"{k} {v:.1e}" for k, v in worst.items())

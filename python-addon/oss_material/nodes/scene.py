@@ -24,7 +24,8 @@ one crossing, this is the core's term with the thickness at the crossing; a
 torso (t ~ 0.2 m) stays opaque, an ear lets red light through, and the body's
 shadows on other objects are attenuated alike. Without a bake (t = 0) the body
 is opaque to shadow rays. Cycles applies the colour per channel; EEVEE's
-hashed shadow maps (the material's shadow mode) apply its mean.
+hashed shadow maps (the material's shadow mode) apply its mean, and EEVEE's
+own graph gives the Translucent BSDF the hue back (eevee_graphs).
 
 EEVEE's branch (issue 22, part 4): each BSDF closure costs EEVEE's light
 loop a pass over the lights (bench/eevee_closure_cost.py), and EEVEE draws the
@@ -202,11 +203,26 @@ def through_body(g, shader, transmittance, t_mm):
 EEVEE_GRAPHS = ("full", "opaque", "front")
 
 
-def eevee_graphs(g, lit_side, translucent, transmit, t_mm):
+def eevee_graphs(g, lit_side, translucent_colour, transmit, t_mm):
     """{graph name: shader} of EEVEE_GRAPHS, from the lit side's closure, the
-    Translucent BSDF and the shadow rays' transmittance (through_body)."""
+    Translucent BSDF's colour and the shadow rays' transmittance
+    (through_body). EEVEE's hashed shadow maps pass the mean of the
+    transmittance's channels, so EEVEE's Translucent BSDF takes the hue of the
+    crossing back, `transmit / mean(transmit)`: on a closed mesh whose far side
+    is lit through the body, the light arrives with each channel's own
+    attenuation, as in Cycles and the core. The crossing's thickness is taken
+    as the far-side point's own (the bake is the chord through the point);
+    the factor is 1 without a bake (t = 0, transmit 1) and at most 3."""
+    translucent = _bsdf(g, "ShaderNodeBsdfTranslucent", g.vmul(translucent_colour, crossing_hue(g, transmit)))
     both = _add(g, lit_side, translucent)
     return {"full": through_body(g, both, transmit, t_mm), "opaque": both, "front": lit_side}
+
+
+def crossing_hue(g, transmit):
+    """transmit / mean(transmit), per channel (Blender's safe divide: 0 where
+    every channel is 0, where far_side_gate has closed the term anyway)."""
+    mean = g.div(_channel_sum(g, transmit), 3.0)
+    return g.vmath("DIVIDE", transmit, g.combine(mean, mean, mean))
 
 
 def _add(g, *shaders):
@@ -236,7 +252,7 @@ def oss(g, s, p):
     if not EEVEE_BRANCH:
         return through_body(g, shader, transmit, t_mm)
     return through_body(g, shader, transmit, t_mm), \
-        eevee_graphs(g, eevee_principled(g, lambert, lobe), translucent, transmit, t_mm)
+        eevee_graphs(g, eevee_principled(g, lambert, lobe), g.scale(fd, far), transmit, t_mm)
 
 
 def brdf(g, s, p):
@@ -273,8 +289,8 @@ def bssrdf(g, s, p):
     diffuse, translucent = _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", back)
     both = _add(g, diffuse, translucent)
     shader = through_body(g, both, transmit, t_mm)
-    # EEVEE's full graph is Cycles' (its one Diffuse BSDF is the lit side).
-    return (shader, {"full": shader, "opaque": both, "front": diffuse}) if EEVEE_BRANCH else shader
+    # EEVEE's lit side is Cycles' one Diffuse BSDF.
+    return (shader, eevee_graphs(g, diffuse, back, transmit, t_mm)) if EEVEE_BRANCH else shader
 
 
 MODELS = {"brdf": brdf, "bssrdf": bssrdf, "oss": oss}
