@@ -4,6 +4,8 @@ no other module names a version-specific identifier
 - the node-group interface (NodeTree.inputs/outputs in 3.x,
   NodeTree.interface in 4.0+);
 - the anisotropic glossy lobe (its own node in 3.x, Glossy's in 4.0+);
+- the scene-lit graphs' EEVEE branch (3.x's Principled BSDF only,
+  EEVEE_BRANCH);
 - Cycles' spot cone (with its cosine in 3.x, without in 4.0+);
 - EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
   Next has no soft-shadow switch or shadow map sizes, a material's shadows
@@ -96,6 +98,13 @@ def new_socket(tree, name, in_out, socket_type):
 # axis; 4.0's spot_light_attenuation is the smoothstep alone (measured on 4.3:
 # the 3.x form is 1 / cos brighter, 0.21 for a 70 degree cone).
 CYCLES_SPOT_COSINE = VERSION < (4, 0, 0)
+
+
+# Blender 3.x's EEVEE gets the scene-lit models' own one-closure graph
+# (nodes/scene.py, EEVEE's branch; eevee_principled reads 3.x's Principled
+# BSDF: Principled v2 of 4.0+ has another Fresnel and other inputs); 4.x keeps
+# Cycles' graph (neither form measured there).
+EEVEE_BRANCH = VERSION < (4, 0, 0)
 
 
 # An anisotropic glossy BSDF: 3.x's Anisotropic BSDF, or 4.0's Glossy BSDF,

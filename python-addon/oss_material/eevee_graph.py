@@ -13,6 +13,7 @@ from bpy.app.handlers import persistent
 from . import compat, params
 from .material import EEVEE_GRAPH_KEY, MESHES_KEY, find_node, socket, socket_path, wire_eevee_output
 from .nodes import group as groups
+from .nodes import registry
 
 
 def _users(mat):
@@ -52,21 +53,17 @@ def _mm_per_unit(mat, node):
 
 def far_side_transmittance(native, model, values, t_mm):
     """The largest channel's transmittance through `t_mm` of the far-side
-    term that nodes/scene.py gates (far_side_gate): OSS's exp(-sigma_tr t),
-    the BSSRDF's R_d(t) / R_d(0), from the core's dipole."""
-    sa, ss = tuple(values["sigma_a"]), tuple(values["sigma_s"])
-    if model == "oss":
-        sigma_tr = native.dipole_constants(sigma_a=sa, sigma_s=ss)["sigma_tr"]
-        return max(math.exp(-s * t_mm) for s in sigma_tr)
-    kw = dict(sigma_a=sa, sigma_s=ss, eta=values["eta"])
-    return max(a / b if b > 0.0 else 1.0 for a, b in zip(native.R_d(r=t_mm, **kw), native.R_d(r=0.0, **kw)))
+    term that nodes/scene.py gates (far_side_gate), from the core: the
+    model's own (nodes/<model>.py far_side_transmittance; OSS's
+    exp(-sigma_tr t), the BSSRDF's R_d(t) / R_d(0))."""
+    return registry.MODULES[model].far_side_transmittance(native, values, t_mm)
 
 
 def _optics(native, node, model):
-    """The node's values that the far-side closures read, or None where one
-    is linked, not finite or out of the table's range (the graph's sanitised
-    value would differ)."""
-    names = {"oss": ("sigma_a", "sigma_s", "rho_ts"), "bssrdf": ("sigma_a", "sigma_s", "eta")}[model]
+    """The node's values that the far-side closures read (the model's
+    FAR_SIDE_INPUTS), or None where one is linked, not finite or out of the
+    table's range (the graph's sanitised value would differ)."""
+    names = registry.MODULES[model].FAR_SIDE_INPUTS
     specs = {spec.name: spec for spec in params.material_sockets(native, model, "scene")}
     values = {}
     for name in names:
@@ -106,8 +103,9 @@ def _decide(native, mat, node, meshes):
     the node's values:
       - a mesh without a bake (the thickness reads 0) needs the Translucent
         BSDF (its far side is lit where the shadows let light in), and no
-        Transparent one (through_body's colour is 0 where t = 0); OSS with
-        rho_ts = 0 has a Translucent BSDF of colour 0, and needs none;
+        Transparent one (through_body's colour is 0 where t = 0), where the
+        model's translucent_without_bake says so (OSS with rho_ts = 0 has a
+        Translucent BSDF of colour 0, and needs none);
       - a mesh with a bake needs neither where its thinnest point lets less
         than OPAQUE_TRANSMITTANCE through (far_side_gate is closed on every
         pixel: Translucent colour 0, shadow rays' transmittance below
@@ -118,7 +116,8 @@ def _decide(native, mat, node, meshes):
     from .nodes import scene
     model = groups.group_model(node.node_tree)
     try:
-        values = _optics(native, node, model) if model in ("oss", "bssrdf") else None
+        reads = model in registry.MODULES and native.reads_thickness(model, "scene")
+        values = _optics(native, node, model) if reads else None
         mm = _mm_per_unit(mat, node) if values is not None else None
     except KeyError:  # a group without one of the inputs (made by another version)
         return "full"
@@ -129,7 +128,7 @@ def _decide(native, mat, node, meshes):
             thinnest > 0.0 and far_side_transmittance(native, model, values, thinnest * mm) <
             scene.OPAQUE_TRANSMITTANCE):
         return "full"
-    if unbaked and (model != "oss" or values["rho_ts"] > 0.0):
+    if unbaked and registry.MODULES[model].translucent_without_bake(values):
         return "opaque"
     return "front"
 

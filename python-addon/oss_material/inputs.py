@@ -24,9 +24,10 @@ def node_specs(native, node):
 
 
 def _spec(native, name):
-    for spec in params.material_sockets(native, "oss", "exact") + params.material_sockets(native, "bssrdf", "exact") + \
-            params.material_sockets(native, "brdf", "exact") + params.material_sockets(native, "bssrdf", "scene") + \
-            params.light_sockets() + params.shading_sockets() + [params.tangent_socket()]:
+    """The SocketSpec of the input `name` of any model (oss.MODELS) in any mode, or None."""
+    material = [spec for model in native.MODELS for mode in groups.MODES
+                for spec in params.material_sockets(native, model, mode)]
+    for spec in material + params.light_sockets() + params.shading_sockets() + [params.tangent_socket()]:
         if spec.name == name:
             return spec
     return None

@@ -33,12 +33,16 @@ def test_register_unregister_twenty_times():
 
 
 def test_the_add_on_knows_exactly_the_cores_models(addon):
-    # The menu, the titles and both graphs cover oss.MODELS, no more, no less.
+    # The menu, the titles and the node builders cover oss.MODELS, no more, no
+    # less: each model's module (nodes/<name>.py) builds both modes' graphs.
     import oss
     from oss_material import operators
-    from oss_material.nodes import group, models, scene
+    from oss_material.nodes import group, registry
     core = set(oss.MODELS)
-    assert set(group.TITLES) == set(group.DESCRIPTIONS) == set(models.MODELS) == set(scene.MODELS) == core
+    assert set(group.TITLES) == set(group.DESCRIPTIONS) == set(registry.MODULES) == core
+    for name, module in registry.MODULES.items():
+        assert module.__name__.endswith(f".nodes.{name}")
+        assert all(callable(registry.builder(name, mode)) for mode in group.MODES)
     assert {item[0] for item in operators.MODEL_ITEMS} == core
     # The menu is the registry's (oss.MODEL_INFO): its titles in its menu order,
     # OSS first (the stored enum index of a saved file keeps its meaning).

@@ -23,7 +23,6 @@ import numpy as np
 import pytest
 
 import scene_util as su
-from oss_material.nodes import scene as scene_nodes  # noqa: E402
 
 ENGINES = su.ENGINES
 W, H = 64, 48
@@ -252,9 +251,9 @@ PLAIN_TOL = {su.CYCLES: 1e-3, su.EEVEE: 3e-3}
 # apart on 3.4.1; the hashed shadow is the same for all three), and their
 # level is the filtered shadow map's: 0.96 to 1.19 over the three lights and
 # both models, against 0.46 (red) to 9.7 (blue) with the mean alone. Where
-# EEVEE keeps Cycles' graph (nodes/scene.py, EEVEE_BRANCH false: Blender 4.x)
+# EEVEE keeps Cycles' graph (compat.EEVEE_BRANCH false: Blender 4.x)
 # the channels are measured apart (printed).
-EEVEE_HUE_BOUND = 0.01 if scene_nodes.EEVEE_BRANCH else None
+EEVEE_HUE_BOUND = 0.01 if su.compat.EEVEE_BRANCH else None
 EEVEE_THROUGH_RANGE = (0.75, 1.33)
 
 
@@ -466,7 +465,7 @@ def test_eevee_draws_the_fewest_closures(world, model, case):
     assert mat[materials.EEVEE_GRAPH_KEY] == graph
     # Hashed shadows (shadows that read the shader) only for the shadow rays' Transparent BSDF.
     assert su.compat.shadows_read_shader(mat) == (graph == "full" and model != "brdf")
-    if su.compat.VERSION >= (4, 0, 0):  # scene.EEVEE_BRANCH: one graph for both engines
+    if not su.compat.EEVEE_BRANCH:  # one graph for both engines
         assert set(outputs) == {"ALL"} and not groups.has_eevee_output(tree)
         return
     assert set(outputs) == {"CYCLES", "EEVEE"}
@@ -540,7 +539,7 @@ def test_translucent_closure_without_a_bake(world, model):
         f"closed sphere lit from above: {seam:.1e} of the frame's light ({seam_px} px); floor lit from "
         f"below: {lower:.3g} with it, {float(under_dropped[hit, :3].sum()):.3g} without")
     assert lower > 1.0
-    if su.compat.VERSION >= (4, 0, 0):  # scene.EEVEE_BRANCH: one graph; the shadow mode, opaque in both, alone
+    if not su.compat.EEVEE_BRANCH:  # one graph; the shadow mode, opaque in both, alone
         assert abs(seam) < ADD_REL and np.allclose(under_kept, under_dropped, rtol=ADD_REL, atol=1e-6)
         return
     assert float(under_dropped[hit, :3].sum()) < 1e-3 * lower

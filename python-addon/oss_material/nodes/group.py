@@ -1,18 +1,21 @@
 """Creates (or reuses) the node group of a model in a mode: interface sockets
-from the core's parameter table, and the model's graph. Two modes (README
-"The two modes"): "scene" (the default), the model as Blender BSDFs inside
-Blender's light loop (nodes/scene.py), and "exact", one key light fed by
-drivers and the paper's equations to the letter in Math nodes, emitted
-(nodes/models.py). The group is an ordinary ShaderNodeTree: a .blend saved
-with it renders identically in a Blender without the add-on."""
+from the core's parameter table, and the model's graph, built by its module
+(nodes/<model>.py, found by nodes/registry.py). Two modes (README "The two
+modes"): "scene" (the default), the model as Blender BSDFs inside Blender's
+light loop (its `scene`, from the helpers of nodes/scene.py), and "exact", one
+key light fed by drivers and the paper's equations to the letter in Math
+nodes, emitted (its `exact`, from the terms of nodes/models.py). The group is
+an ordinary ShaderNodeTree: a .blend saved with it renders identically in a
+Blender without the add-on."""
 
 import bpy
 
 from .. import compat
 from .. import params
 from ..native import load as load_native
-from . import models, sanitize, scene
+from . import registry, sanitize
 from .builder import Graph
+from .registry import MODES
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
 GRAPH_VERSION = 9  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output;
@@ -31,8 +34,6 @@ SOCKET_TYPES = {"FLOAT": "NodeSocketFloat", "VECTOR": "NodeSocketVector", "COLOR
 _MODEL_INFO = sorted(load_native().MODEL_INFO, key=lambda row: row["menu_position"])
 TITLES = {row["name"]: row["title"] for row in _MODEL_INFO}
 DESCRIPTIONS = {row["name"]: row["description"] for row in _MODEL_INFO}
-MODES = ("scene", "exact")
-GRAPHS = {"scene": scene.MODELS, "exact": models.MODELS}
 
 
 def group_name(model, mode="scene"):
@@ -127,7 +128,7 @@ def _build(tree, native, model, mode):
     shown = [group_in, group_out, geometry]
     if mode == "exact":
         p["L"] = g.mul(p["light_power"], p["L_per_W"])
-        radiance = GRAPHS[mode][model](g, shading, p)
+        radiance = registry.builder(model, mode)(g, shading, p)
         emission = g.node("ShaderNodeEmission")
         g.feed(emission.inputs["Color"], radiance)
         emission.inputs["Strength"].default_value = 1.0
@@ -135,7 +136,7 @@ def _build(tree, native, model, mode):
         g.feed(group_out.inputs["Radiance"], radiance)
         shown.append(emission)
     else:
-        shaders = GRAPHS[mode][model](g, shading, p)
+        shaders = registry.builder(model, mode)(g, shading, p)
         if isinstance(shaders, tuple):
             shaders, eevee = shaders
             for graph, shader in eevee.items():
@@ -150,8 +151,8 @@ def _build(tree, native, model, mode):
 
 def ensure_group(native, model, mode="scene"):
     """The group of `model` in `mode`, created or rebuilt if missing or outdated."""
-    if model not in models.MODELS:
-        raise ValueError(f"unknown model '{model}': expected one of {', '.join(models.MODELS)}")
+    if model not in registry.MODULES:
+        raise ValueError(f"unknown model '{model}': expected one of {', '.join(registry.MODULES)}")
     if mode not in MODES:
         raise ValueError(f"unknown mode '{mode}': expected one of {', '.join(MODES)}")
     name = group_name(model, mode)

@@ -1,8 +1,10 @@
-"""The three models as node graphs: the same math as the core
-(core/include/oss/*.h) and the shader library (glsl/shaders/*.glsl), built
-from Blender's standard Math and Vector Math nodes so that a saved material
-renders in any Blender, with or without this add-on. The pixel parity tests
-(tests/blender) compare the renders with the core.
+"""The exact mode's terms, shared by the models' graphs (the `exact` and
+`scene` functions of nodes/oss.py, nodes/bssrdf.py, nodes/brdf.py): the same
+math as the core (core/include/oss/*.h) and the shader library
+(glsl/shaders/*.glsl), built from Blender's standard Math and Vector Math
+nodes so that a saved material renders in any Blender, with or without this
+add-on. The pixel parity tests (tests/blender) compare the renders with the
+core.
 
 Every function takes a Graph and sockets (or numbers) and returns a socket.
 Per-material constants (f_d, the dipole constants, the albedo) are computed
@@ -203,64 +205,3 @@ def usable_light(g, p):
     is the clamped power. Valid values pass unchanged (x / 1 = x)."""
     p["L"] = nonneg(g, p["L"])
     p["light_color"] = g.per_channel(lambda c: nonneg(g, c), p["light_color"])
-
-
-# -- node_*.glsl: the three models ---------------------------------------------------------
-
-def brdf(g, s, p):
-    """The paper's BRDF comparison model: Ward + Lambert(R_d(alpha') * texture)."""
-    usable_light(g, p)
-    L, _ = light_vector(g, s["P"], s["N"], p["light_position"])
-    NoL = g.dot(s["N"], L)
-    A = boundary_A(g, p["eta"])
-    albedo = g.per_channel(lambda sa, ss, tex: g.mul(R_d_total_channel(g, dipole_channel(g, sa, ss, A)[0], A), tex),
-                           p["sigma_a"], p["sigma_s"], p["texture_color"])
-    fw = f_ward(g, s["N"], s["T"], L, s["V"], p["alpha_x"], p["alpha_y"], p["rho_s"], p["ward_variant"])
-    lit = g.gt(NoL, 0.0)
-    k = g.prod(lit, p["L"], NoL)
-    return g.per_channel(lambda a, c: g.prod(c, k, g.add(g.mul(a, INV_PI), fw)), albedo, p["light_color"])
-
-
-def bssrdf(g, s, p):
-    """The scaled dipole (paper Sec. 3.2): r = k |x - x_light|, Ft(|NoL|) R_d(r) Ft(NoV) / pi."""
-    usable_light(g, p)
-    L, dist = light_vector(g, s["P"], s["N"], p["light_position"])
-    r = g.mul(p["k"], dist)
-    A = boundary_A(g, p["eta"])
-    ft = g.mul(fresnel_transmittance(g, g.abs(g.dot(s["N"], L)), p["eta"], p["fresnel"]),
-               fresnel_transmittance(g, g.dot(s["N"], s["V"]), p["eta"], p["fresnel"]))
-    scale = g.prod(INV_PI, ft, p["L"])
-
-    def channel(sa, ss, c):
-        return g.prod(c, scale, R_d_channel(g, *dipole_channel(g, sa, ss, A), r))
-
-    return g.per_channel(channel, p["sigma_a"], p["sigma_s"], p["light_color"])
-
-
-def oss(g, s, p):
-    """OSS, paper eqs. (5) and (6); dL in metres (dist * mm_per_unit / 1000) and
-    the translucency through the thickness times exp(-sigma_tr t_mm) (oss.h)."""
-    usable_light(g, p)
-    L, dist = light_vector(g, s["P"], s["N"], p["light_position"])
-    dL = g.mul(dist, g.mul(p["mm_per_unit"], 1e-3))
-    t_mm = thickness_mm(g, p, s["thickness"])
-    NoL = g.dot(s["N"], L)
-    cos_l = g.max(NoL, 0.0)
-    P = P_hg(g, p["g"])
-    Fdr_t, Fdr_b = Fdr(g, p["eta_t"]), Fdr(g, p["eta_b"])
-    fw = g.mul(g.gt(NoL, 0.0),
-               f_ward(g, s["N"], s["T"], L, s["V"], p["alpha_x"], p["alpha_y"], p["rho_s"], p["ward_variant"]))
-    transl = translucency(g, p["rho_ts"], dL, p["dL_min"])
-    diffuse_scale = g.select(g.gt(p["L_all"], 0.5), p["L"], 1.0)
-    spec_k = g.prod(p["L"], cos_l, fw)
-
-    def channel(sa, ss, fs, c):
-        fd = f_d_channel(g, sa, ss, P, p["d"], Fdr_t, Fdr_b)
-        transmit = thickness_transmittance(g, sa, ss, t_mm)
-        diffuse_k = g.mul(g.add(g.mul(p["rho_d"], cos_l), g.mul(transl, transmit)), diffuse_scale)
-        return g.mul(c, g.add(g.mul(fd, diffuse_k), g.mul(fs, spec_k)))
-
-    return g.per_channel(channel, p["sigma_a"], p["sigma_s"], p["f_s"], p["light_color"])
-
-
-MODELS = {"brdf": brdf, "bssrdf": bssrdf, "oss": oss}

@@ -1,7 +1,9 @@
-"""The scene-lit mode: the three models as Blender BSDFs, so that Blender's own
-light loop calls them once per light, with each light's colour, power,
-falloff and shadows, and the world. The per-light forms are the core's
-`radiance_lit` (core/include/oss/models.h):
+"""The scene-lit mode's light-loop helpers: the models as Blender BSDFs, so
+that Blender's own light loop calls them once per light, with each light's
+colour, power, falloff and shadows, and the world. Each model's graph is the
+`scene` function of its module (nodes/oss.py, nodes/bssrdf.py,
+nodes/brdf.py), built from the closures here. The per-light forms are the
+core's `radiance_lit` (core/include/oss/models.h):
 
     OSS:    f_d rho_d / pi NoL+  +  f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+  +  f_s f_ward NoL+
     BRDF:   albedo / pi NoL+  +  f_ward NoL+
@@ -42,16 +44,10 @@ each set of far-side closures the meshes need (EEVEE_GRAPHS): the
 Translucent BSDF only where a bake may let light through or there is no
 bake, the shadow rays' Transparent BSDF only where a bake lets light
 through; the material picks one (material.eevee_graph). Blender 4.x keeps
-the graph above for both engines (EEVEE_BRANCH); there the material's
+the graph above for both engines (compat.EEVEE_BRANCH); there the material's
 shadow mode alone follows the same choice."""
 
-from . import models
 from .. import compat
-
-# Blender 3.x's EEVEE gets its own one-closure graph (eevee_principled reads
-# 3.x's Principled BSDF: Principled v2 of 4.0+ has another Fresnel and other
-# inputs); 4.x keeps Cycles' graph (neither form measured there).
-EEVEE_BRANCH = compat.VERSION < (4, 0, 0)
 
 
 def ward_lobe(g, s, p, color=None):
@@ -88,7 +84,7 @@ def ward_lobe(g, s, p, color=None):
     bsdf = g.node(compat.ANISOTROPIC_BSDF, distribution="BECKMANN")
     # color None: white (the BRDF model); else a colour socket (OSS's f_s).
     g.feed(bsdf.inputs["Color"],
-           _nonnegative(g, g.combine(scale, scale, scale) if color is None else g.scale(color, scale)))
+           nonnegative_color(g, g.combine(scale, scale, scale) if color is None else g.scale(color, scale)))
     g.feed(bsdf.inputs["Roughness"], roughness)
     g.feed(bsdf.inputs["Anisotropy"], anisotropy)
     g.feed(bsdf.inputs["Tangent"], s["T"])
@@ -130,16 +126,16 @@ def _fed(socket):
         tuple(socket.default_value)[:3] if hasattr(socket.default_value, "__len__") else socket.default_value)
 
 
-def _nonnegative(g, color):
+def nonnegative_color(g, color):
     """A BSDF colour never below 0: a value typed or linked out of the
     parameters' ranges must not make negative light."""
     return g.vmath("MAXIMUM", color, (0.0, 0.0, 0.0))
 
 
-def _bsdf(g, kind, color, nonnegative=False):
+def color_bsdf(g, kind, color, nonnegative=False):
     """A BSDF of `color` (already >= 0 when `nonnegative`)."""
     n = g.node(kind)
-    g.feed(n.inputs["Color"], color if nonnegative else _nonnegative(g, color))
+    g.feed(n.inputs["Color"], color if nonnegative else nonnegative_color(g, color))
     return n.outputs[0]
 
 
@@ -213,8 +209,8 @@ def eevee_graphs(g, lit_side, translucent_colour, transmit, t_mm):
     attenuation, as in Cycles and the core. The crossing's thickness is taken
     as the far-side point's own (the bake is the chord through the point);
     the factor is 1 without a bake (t = 0, transmit 1) and at most 3."""
-    translucent = _bsdf(g, "ShaderNodeBsdfTranslucent", g.vmul(translucent_colour, crossing_hue(g, transmit)))
-    both = _add(g, lit_side, translucent)
+    translucent = color_bsdf(g, "ShaderNodeBsdfTranslucent", g.vmul(translucent_colour, crossing_hue(g, transmit)))
+    both = add_shaders(g, lit_side, translucent)
     return {"full": through_body(g, both, transmit, t_mm), "opaque": both, "front": lit_side}
 
 
@@ -225,7 +221,7 @@ def crossing_hue(g, transmit):
     return g.vmath("DIVIDE", transmit, g.combine(mean, mean, mean))
 
 
-def _add(g, *shaders):
+def add_shaders(g, *shaders):
     out = shaders[0]
     for sh in shaders[1:]:
         n = g.node("ShaderNodeAddShader")
@@ -233,64 +229,3 @@ def _add(g, *shaders):
         g.tree.links.new(sh, n.inputs[1])
         out = n.outputs[0]
     return out
-
-
-def oss(g, s, p):
-    """OSS in the light loop (core: OssModel::radiance_lit)."""
-    P = models.P_hg(g, p["g"])
-    Fdr_t, Fdr_b = models.Fdr(g, p["eta_t"]), models.Fdr(g, p["eta_b"])
-    t_mm = models.thickness_mm(g, p, s["thickness"])
-    fd = g.per_channel(lambda sa, ss: models.f_d_channel(g, sa, ss, P, p["d"], Fdr_t, Fdr_b),
-                       p["sigma_a"], p["sigma_s"])
-    transmit = g.per_channel(lambda sa, ss: models.thickness_transmittance(g, sa, ss, t_mm),
-                             p["sigma_a"], p["sigma_s"])
-    far = g.prod(20.0, p["rho_ts"], far_side_gate(g, transmit, t_mm))
-    lambert = _nonnegative(g, g.scale(fd, p["rho_d"]))
-    translucent = _bsdf(g, "ShaderNodeBsdfTranslucent", g.scale(fd, far))
-    lobe = ward_lobe(g, s, p, p["f_s"])
-    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), translucent, lobe)
-    if not EEVEE_BRANCH:
-        return through_body(g, shader, transmit, t_mm)
-    return through_body(g, shader, transmit, t_mm), \
-        eevee_graphs(g, eevee_principled(g, lambert, lobe), g.scale(fd, far), transmit, t_mm)
-
-
-def brdf(g, s, p):
-    """The BRDF model in the light loop (core: BrdfModel::radiance_lit)."""
-    A = models.boundary_A(g, p["eta"])
-    albedo = g.per_channel(
-        lambda sa, ss, tex: g.mul(models.R_d_total_channel(g, models.dipole_channel(g, sa, ss, A)[0], A), tex),
-        p["sigma_a"], p["sigma_s"], p["texture_color"])
-    lambert = _nonnegative(g, albedo)
-    lobe = ward_lobe(g, s, p)
-    shader = _add(g, _bsdf(g, "ShaderNodeBsdfDiffuse", lambert, True), lobe)
-    return (shader, {"full": eevee_principled(g, lambert, lobe)}) if EEVEE_BRANCH else shader
-
-
-def bssrdf(g, s, p):
-    """The scaled dipole in the light loop (core: BssrdfModel::radiance_lit)."""
-    A = models.boundary_A(g, p["eta"])
-    Fdr = models.Fdr(g, p["eta"])
-    NoV = g.dot(s["N"], s["V"])
-    front_k = g.mul(g.sub(1.0, Fdr), models.fresnel_transmittance(g, NoV, p["eta"], p["fresnel"]))
-    t_mm = models.thickness_mm(g, p, s["thickness"])
-    front = g.per_channel(
-        lambda sa, ss: g.mul(front_k, models.R_d_total_channel(g, models.dipole_channel(g, sa, ss, A)[0], A)),
-        p["sigma_a"], p["sigma_s"])
-
-    def profile(sa, ss):
-        # The falloff R_d(t)/R_d(0), alpha' cancelled (core R_d_falloff).
-        _, sigma_tr, z_r, z_v = models.dipole_channel(g, sa, ss, A)
-        return g.div(models.R_d_channel(g, 1.0, sigma_tr, z_r, z_v, t_mm),
-                     models.R_d_channel(g, 1.0, sigma_tr, z_r, z_v, 0.0))
-
-    transmit = g.per_channel(profile, p["sigma_a"], p["sigma_s"])
-    back = g.scale(front, far_side_gate(g, transmit, t_mm))
-    diffuse, translucent = _bsdf(g, "ShaderNodeBsdfDiffuse", front), _bsdf(g, "ShaderNodeBsdfTranslucent", back)
-    both = _add(g, diffuse, translucent)
-    shader = through_body(g, both, transmit, t_mm)
-    # EEVEE's lit side is Cycles' one Diffuse BSDF.
-    return (shader, eevee_graphs(g, diffuse, back, transmit, t_mm)) if EEVEE_BRANCH else shader
-
-
-MODELS = {"brdf": brdf, "bssrdf": bssrdf, "oss": oss}
