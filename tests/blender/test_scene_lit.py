@@ -246,13 +246,13 @@ PLAIN_TOL = {su.CYCLES: 1e-3, su.EEVEE: 3e-3}
 
 
 # EEVEE 3.x through the body (nodes/scene.py, eevee_graphs): the shadow maps
-# pass the transmittance's mean and the Translucent BSDF gives each channel
-# its hue back, so the channels' ratios to the core agree (measured 1e-6
-# apart on 3.4.1; the hashed shadow is the same for all three), and their
-# level is the filtered shadow map's: 0.96 to 1.19 over the three lights and
-# both models, against 0.46 (red) to 9.7 (blue) with the mean alone. Where
-# EEVEE keeps Cycles' graph (compat.EEVEE_BRANCH false: Blender 4.x)
-# the channels are measured apart (printed).
+# pass the transmittance's mean, and the Translucent BSDF takes the crossing's
+# hue S / max(S), so the channels' ratios to the core agree (measured 1e-6
+# apart on 3.4.1; the hashed shadow is the same for all three), against 0.46
+# (red) to 9.7 (blue) without the hue, and their level is mean(S) / max(S)
+# times the filtered shadow map's (measured on the level, printed). Where
+# EEVEE keeps Cycles' graph (compat.EEVEE_BRANCH false: Blender 4.x) the
+# channels are measured apart (printed).
 EEVEE_HUE_BOUND = 0.01 if su.compat.EEVEE_BRANCH else None
 EEVEE_THROUGH_RANGE = (0.75, 1.33)
 
@@ -341,10 +341,12 @@ def test_lambert_and_translucent_terms_match_the_core(world, engine, model):
                 rgb = got[lit_through].sum(0) / want[lit_through].sum(0)
                 through.update({f"{light.name} through, {c}": float(v) for c, v in zip("RGB", rgb)})
                 if engine == su.EEVEE and EEVEE_HUE_BOUND is not None:
-                    # nodes/scene.py, crossing_hue: each channel its own
-                    # attenuation (without it: 0.48, 1.19, 5.17 for OSS).
+                    # nodes/scene.py, crossing_hue: each channel in the
+                    # core's ratios (without it: 0.48, 1.19, 5.17 for OSS).
                     assert rgb.max() / rgb.min() - 1.0 < EEVEE_HUE_BOUND, (model, light.name, rgb)
-                    assert EEVEE_THROUGH_RANGE[0] < r < EEVEE_THROUGH_RANGE[1], (model, light.name, r)
+                    level = r / (S.mean() / S.max())
+                    through[f"{light.name} through, level over mean(S)/max(S)"] = float(level)
+                    assert EEVEE_THROUGH_RANGE[0] < level < EEVEE_THROUGH_RANGE[1], (model, light.name, r, level)
                 if engine == "CYCLES":
                     worst[light.name + " through"] = float(err[lit_through].max())
         RESULTS[f"core, no specular, {model} {engine}"] = ", ".join(f"{k} {v:.1e}" for k, v in worst.items())

@@ -18,8 +18,9 @@ from .builder import Graph
 from .registry import MODES
 
 # Bumped whenever the graph changes; an older group in a file is rebuilt.
-GRAPH_VERSION = 9  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output;
-# 9: EEVEE's graphs by the far-side closures the meshes need (nodes/scene.py EEVEE_GRAPHS)
+GRAPH_VERSION = 10  # 7: labelled, grouped sockets found by identifier; 8: EEVEE's own output;
+# 9: EEVEE's graphs by the far-side closures the meshes need (nodes/scene.py EEVEE_GRAPHS);
+# 10: EEVEE 3.x's Translucent BSDF takes the crossing's hue (nodes/scene.py crossing_hue)
 # The scene-lit group's outputs for EEVEE alone (nodes/scene.py, EEVEE's
 # branch), where the model has them: the material feeds one to a Material
 # Output whose target is EEVEE (EEVEE_OUTPUT, the full graph, unless the

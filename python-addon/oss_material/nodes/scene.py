@@ -203,22 +203,29 @@ def eevee_graphs(g, lit_side, translucent_colour, transmit, t_mm):
     """{graph name: shader} of EEVEE_GRAPHS, from the lit side's closure, the
     Translucent BSDF's colour and the shadow rays' transmittance
     (through_body). EEVEE's hashed shadow maps pass the mean of the
-    transmittance's channels, so EEVEE's Translucent BSDF takes the hue of the
-    crossing back, `transmit / mean(transmit)`: on a closed mesh whose far side
-    is lit through the body, the light arrives with each channel's own
-    attenuation, as in Cycles and the core. The crossing's thickness is taken
-    as the far-side point's own (the bake is the chord through the point);
-    the factor is 1 without a bake (t = 0, transmit 1) and at most 3."""
+    transmittance's channels, grey, so EEVEE's Translucent BSDF takes the
+    crossing's hue, `crossing_hue`: a lamp's light through the body arrives
+    with each channel in the core's ratios, at mean / max of its level. The
+    factor is 1 in the largest channel and below it in the others, not
+    transmit / mean (the core's level too), because EEVEE lights the
+    Translucent BSDF with the world unshadowed by the body: there a factor
+    above 1 would brighten light that the truth attenuates (measured on the
+    bunny's marble: +0.03 in red, 1.7x the truth's back-lit red, against
+    +0.01 before). So every channel of both the lamps' and the world's far-side
+    light is as close to the core's as without the factor, or closer. The
+    crossing's thickness is taken as the far-side point's own (the bake is
+    the chord through the point); the factor is 1 without a bake (t = 0)."""
     translucent = color_bsdf(g, "ShaderNodeBsdfTranslucent", g.vmul(translucent_colour, crossing_hue(g, transmit)))
     both = add_shaders(g, lit_side, translucent)
     return {"full": through_body(g, both, transmit, t_mm), "opaque": both, "front": lit_side}
 
 
 def crossing_hue(g, transmit):
-    """transmit / mean(transmit), per channel (Blender's safe divide: 0 where
+    """transmit / max(transmit), per channel (Blender's safe divide: 0 where
     every channel is 0, where far_side_gate has closed the term anyway)."""
-    mean = g.div(_channel_sum(g, transmit), 3.0)
-    return g.vmath("DIVIDE", transmit, g.combine(mean, mean, mean))
+    x, y, z = g.split(transmit)
+    top = g.max(g.max(x, y), z)
+    return g.vmath("DIVIDE", transmit, g.combine(top, top, top))
 
 
 def add_shaders(g, *shaders):
