@@ -67,12 +67,13 @@ struct Arrays {
   std::vector<double> thickness_values;
   std::vector<Light> lights;
   std::vector<double> visibility;
+  PointArray world[2];  // E_front, E_back: (n, 3) or (3,); absent: no world light
   FitData data;
 
   Arrays(const py::handle& P, const py::handle& N, const py::handle& T, const py::handle& V,
          const py::handle& target_obj, const std::string& mode_name, const py::handle& lights_obj,
          const py::handle& visibility_obj, const py::handle& thickness_obj, const py::handle& light_position,
-         const py::handle& light_color, const py::handle& L)
+         const py::handle& light_color, const py::handle& L, const py::handle& E_front, const py::handle& E_back)
       : points{to_points("P", P, RowCheck::finite), to_points("N", N, RowCheck::direction),
                to_points("T", T, RowCheck::finite), to_points("V", V, RowCheck::direction)} {
     data.mode = mode_from_name(mode_name);
@@ -101,6 +102,8 @@ struct Arrays {
     // The mode's own lights; the other mode's arguments are errors, not ignored.
     if (data.mode == FitMode::exact) {
       if (!lights_obj.is_none()) throw py::value_error("lights: not read in the exact mode (light_position is)");
+      if (!E_front.is_none() || !E_back.is_none())
+        throw py::value_error("E_front, E_back: not read in the exact mode (one point light, no world light)");
       if (!visibility_obj.is_none())
         throw py::value_error("visibility: not read in the exact mode (one point light, no shadows)");
       if (light_position.is_none())
@@ -122,6 +125,27 @@ struct Arrays {
     for (std::size_t j = 0; j < lights.size(); ++j) validate_light(lights[j], "lights[" + std::to_string(j) + "]");
     read_visibility(visibility_obj, n, lights.size());
     data.lights = SceneLights{lights.data(), lights.size(), visibility.empty() ? nullptr : visibility.data()};
+    read_world(E_front, E_back, n);
+  }
+
+  // The world's irradiance (FitData::E_front, E_back): both or neither.
+  void read_world(const py::handle& E_front, const py::handle& E_back, std::size_t n) {
+    if (E_front.is_none() && E_back.is_none()) return;
+    if (E_front.is_none() || E_back.is_none())
+      throw py::value_error(std::string(E_front.is_none() ? "E_front" : "E_back") +
+                            ": missing: the world's light takes E_front and E_back together");
+    world[0] = to_points("E_front", E_front, RowCheck::irradiance);
+    world[1] = to_points("E_back", E_back, RowCheck::irradiance);
+    for (const PointArray& E : world) {
+      if (E.single) continue;
+      if (E.n != n)
+        throw py::value_error(E.what + " has " + std::to_string(E.n) + " rows, but target has " + std::to_string(n) +
+                              ": expected one row per point, or shape (3,)");
+      const std::size_t bad = E.first_bad(0, n);
+      if (bad != n) E.raise_row(bad);
+    }
+    data.E_front = world[0].view;
+    data.E_back = world[1].view;
   }
 
   static bool is_default_colour(const py::handle& obj) {
@@ -225,7 +249,8 @@ py::dict fit(const Text& model_obj, const MaterialArg& material_obj, const Array
              const VectorOrNone& light_position, const Vector& light_color, const Number& L, const Text& loss,
              const Number& loss_scale, const Number& exposure, const Number& gain, const Integer& max_iterations,
              const Integer& threads, const Integer& block_size, const Number& function_tolerance,
-             const Number& parameter_tolerance, const Number& gradient_tolerance, const Flag& verbose) {
+             const Number& parameter_tolerance, const Number& gradient_tolerance, const Flag& verbose,
+             const ArrayOrNone& E_front, const ArrayOrNone& E_back) {
   const Model model = model_from_name(to_name("model", model_obj));
   const Material& material = to_material("material", material_obj);
   FitOptions o;
@@ -242,7 +267,7 @@ py::dict fit(const Text& model_obj, const MaterialArg& material_obj, const Array
   o.gradient_tolerance = to_real("gradient_tolerance", gradient_tolerance);
   o.verbose = to_bool("verbose", verbose);
   const Arrays arrays(P, N, T, V, target, to_name("mode", mode), lights, visibility, thickness, light_position,
-                      light_color, L);
+                      light_color, L, E_front, E_back);
   FitResult r;
   {
     py::gil_scoped_release release;
@@ -280,14 +305,15 @@ py::dict fit_errors(const Text& model_obj, const MaterialArg& material_obj, cons
                     const ArrayLike& T, const ArrayLike& V, const ArrayLike& target, const LightsOrNone& lights,
                     const ArrayOrNone& visibility, const ArrayOrNone& thickness, const Text& mode,
                     const VectorOrNone& light_position, const Vector& light_color, const Number& L,
-                    const Number& gain_obj, const Number& exposure_obj, const Integer& threads_obj) {
+                    const Number& gain_obj, const Number& exposure_obj, const Integer& threads_obj,
+                    const ArrayOrNone& E_front, const ArrayOrNone& E_back) {
   const Model model = model_from_name(to_name("model", model_obj));
   const Material& material = to_material("material", material_obj);
   const double gain = to_real("gain", gain_obj);
   const double exposure = to_real("exposure", exposure_obj);
   const int threads = to_count("threads", threads_obj, 0);
   const Arrays arrays(P, N, T, V, target, to_name("mode", mode), lights, visibility, thickness, light_position,
-                      light_color, L);
+                      light_color, L, E_front, E_back);
   FitErrors e;
   {
     py::gil_scoped_release release;
@@ -307,11 +333,13 @@ void bind_fit(py::module_& m) {
       "light_position"_a = py::none(), "light_color"_a = white, "L"_a = 1.0, "loss"_a = "huber", "loss_scale"_a = 0.05,
       "exposure"_a = 1.0, "gain"_a = 1.0, "max_iterations"_a = 100, "threads"_a = 0, "block_size"_a = 4096,
       "function_tolerance"_a = 1e-8, "parameter_tolerance"_a = 1e-8, "gradient_tolerance"_a = 1e-10,
-      "verbose"_a = false,
+      "verbose"_a = false, "E_front"_a = py::none(), "E_back"_a = py::none(),
       "Fits a model's free coefficients to target radiance with Levenberg-Marquardt (Ceres Solver; "
       "core/include/oss/fit.h). model: 'oss', 'brdf' or 'bssrdf'; material: the start (oss.Material); P, N, T, "
       "V: the shading points, (n, 3) or (3,); target: (n, 3) linear RGB. mode 'scene': lights (list of "
-      "oss.Light), visibility ((n, lights) or (lights,)), thickness ((n,), scene units); mode 'exact': "
+      "oss.Light), visibility ((n, lights) or (lights,)), thickness ((n,), scene units), and the world's "
+      "light E_front, E_back ((n, 3) or (3,), W/m^2: the irradiance of the hemispheres around N and -N, "
+      "through each model's radiance_ambient; None: no world light); mode 'exact': "
       "light_position, light_color, L. free: parameter names (None: the model's default set, "
       "fit_parameters()). The residual is display-referred (sRGB curve of exposure * radiance, clamped) and "
       "robust (loss 'huber', 'cauchy' or 'none', of scale loss_scale in display units). gain: the bssrdf's "
@@ -321,7 +349,7 @@ void bind_fit(py::module_& m) {
   def(m, "fit_errors", &fit_errors, "model"_a, "material"_a, "P"_a, "N"_a, "T"_a, "V"_a, "target"_a,
       "lights"_a = py::none(), "visibility"_a = py::none(), "thickness"_a = py::none(), "mode"_a = "scene",
       "light_position"_a = py::none(), "light_color"_a = white, "L"_a = 1.0, "gain"_a = 1.0, "exposure"_a = 1.0,
-      "threads"_a = 0,
+      "threads"_a = 0, "E_front"_a = py::none(), "E_back"_a = py::none(),
       "The errors of a material against a target (held-out data), with the arguments of fit(): a dict of "
       "linear (RMSE of gain * radiance - target), display (RMSE after the sRGB curve of exposure * value, "
       "clamped) and pixels.");

@@ -41,7 +41,8 @@ def capture_path(out, frame):
     """Where a run writes the capture of a frame (job.image_path's, for CAPTURE)."""
     return os.path.join(out, "fit", f"capture_{frame:04d}.npz")
 
-VERSION = 3  # 2: the key light of the exact models (meta "key_light"); 3: visibility on the rendered triangles
+VERSION = 4  # 2: the key light of the exact models (meta "key_light"); 3: visibility on the rendered triangles;
+# 4: the world's radiance (meta "world")
 
 
 def _power_of_two_at_least(x):
@@ -254,6 +255,9 @@ def capture(scene, objects, lights, path, folder, frame, region_spheres=(), regi
     key_light: (light object, L_per_W) of the exact models (the one point
     light their node reads, and the factor of its power), recorded as meta
     "key_light" {name, position, color, power, L_per_W, L}; None: no exact fit.
+    Meta "world": the world's radiance (linear RGB) where it is one colour
+    (compat.uniform_world_radiance), which the scene-lit fit adds as the
+    models' ambient light; None for a world with a texture or a sky.
     Cycles at one sample per pixel through the pixel's centre (a box filter
     0.01 wide), no bounces: each pixel's inputs are those of its centre."""
     import numpy as np
@@ -284,7 +288,8 @@ def capture(scene, objects, lights, path, folder, frame, region_spheres=(), regi
     meta = {"format": FORMAT, "version": VERSION, "frame": frame, "width": w, "height": h,
             "camera": scene.camera.name, "lights": light_list, "light_names": [o.name for o in lights],
             "regions": region_names(region_spheres), "ranges": ranges,
-            "blender": compat.blender_name(), "key_light": None}
+            "blender": compat.blender_name(), "key_light": None,
+            "world": compat.uniform_world_radiance(scene.world)}
     if key_light is not None:
         obj, per_w = key_light
         kw = oss_lights.light_kwargs(obj)

@@ -106,9 +106,24 @@ def frame_data(cap, truth, max_points=MAX_POINTS, seed=1):
     out = {k: cap[k][picks] for k in ("P", "N", "T", "V", "thickness", "visibility", "region")}
     out["target"] = flat[cap["index"][picks], :3].astype(np.float64)
     out["lights"] = meta["lights"]
+    out["world"] = world_irradiance(meta, len(picks))
     out["key_light"] = meta.get("key_light")
     out["frame"] = meta["frame"]
     return out
+
+
+def world_irradiance(meta, n):
+    """The world's light at a frame's n points, (n, 3): E_front = E_back =
+    pi L_w for a world of one radiance L_w (meta "world"), the irradiance of
+    either hemisphere of a uniform sky with nothing in the way, which is what
+    EEVEE's Diffuse and Translucent BSDFs take from it (no ambient occlusion;
+    Cycles' truth has the floor and the body in the way: the fit's error
+    there is the renderers' difference). None where the world is not one
+    colour: the fit leaves its light out (fit_rows says so)."""
+    radiance = meta.get("world")
+    if radiance is None:
+        return None
+    return np.tile(np.pi * np.asarray(radiance, dtype=np.float64), (n, 1))
 
 
 def stack(frames):
@@ -123,14 +138,18 @@ def stack(frames):
         row, col = row + n, col + k
     data = {k: np.concatenate([f[k] for f in frames]) for k in ("P", "N", "T", "V", "thickness", "target")}
     data["visibility"] = vis
+    worlds = [f.get("world") for f in frames]
+    data["world"] = None if all(w is None for w in worlds) else np.concatenate(
+        [w if w is not None else np.zeros((len(f["P"]), 3)) for f, w in zip(frames, worlds)])
     data["lights"] = [light for f in frames for light in f["lights"]]
     return data
 
 
 def _arguments(native, data):
+    world = data.get("world")
     return dict(P=data["P"], N=data["N"], T=data["T"], V=data["V"], target=data["target"],
                 lights=[native.Light(**kw) for kw in data["lights"]], visibility=data["visibility"],
-                thickness=data["thickness"])
+                thickness=data["thickness"], E_front=world, E_back=world)
 
 
 def exact_arguments(frames):
@@ -254,6 +273,12 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
     train = [data[f] for f in train_frames]
     test = [data[f] for f in held_out]
     base = job.preset or scene_preset(job.scene)
+    worlds = {f["frame"]: None if f["world"] is None else [round(float(c) / np.pi, 6) for c in f["world"][0]]
+              for f in data.values() if len(f["P"])}
+    unknown = sorted(frame for frame, w in worlds.items() if w is None)
+    log("oss-fit: the world's light, as the models' ambient term: " + (
+        f"radiance {tuple(next(iter(worlds.values())))} (one colour)" if not unknown else
+        f"left out on frames {', '.join(map(str, unknown))}, whose world is not one colour"))
     rows = {}
     for model in models:
         core_model, mode = row_model(model)
@@ -269,6 +294,7 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
                    "boundary": {k: v for k, v in kept.items() if k not in r["free"]},
                    "alpha_starts": [{"alpha": a, "cost": c} for a, c in r["starts"]],
                    "train_frames": list(train_frames), "held_out_frames": list(held_out),
+                   "world": {str(f): w for f, w in sorted(worlds.items())},
                    "train": r["rmse"], "held_out": held, "unfitted": before,
                    "initial_cost": r["initial_cost"], "cost": r["cost"],
                    "iterations": r["iterations"], "converged": r["converged"], "seconds": r["seconds"],

@@ -4,6 +4,7 @@
 #include "oss/fit.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,6 +75,24 @@ ShadingBatch chunk_of(const ShadingBatch& b, std::size_t begin, std::size_t end)
   return c;
 }
 
+// Adds the world's light at points [begin, end) (chunk c of the data) to
+// out[3 (i - begin) + ch]: the models' ambient entry (oss/models.h).
+template <class ModelT>
+void add_ambient(const ModelT& model, const FitData& d, const ShadingBatch& c, std::size_t begin,
+                 double* out) noexcept {
+  constexpr std::size_t kStep = 256;  // points per pass, through a buffer on the stack
+  std::array<double, 3 * kStep> world;
+  for (std::size_t i = 0; i < c.n; i += kStep) {
+    const std::size_t m = std::min(kStep, c.n - i);
+    const auto rows = [&](Vec3View v) {
+      v.data += static_cast<std::ptrdiff_t>(begin + i) * v.point_stride;  // stride 0: the same everywhere
+      return v;
+    };
+    model.radiance_ambient(chunk_of(c, i, i + m), rows(d.E_front), rows(d.E_back), Vec3OutView{world.data(), 3, 1});
+    for (std::size_t k = 0; k < 3 * m; ++k) out[3 * i + k] += world[k];
+  }
+}
+
 // The radiance of points [begin, end) of the data, into out[3 (i - begin) + c].
 template <class ModelT>
 void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, std::size_t end, double* out) noexcept {
@@ -85,6 +104,7 @@ void radiance_chunk(const ModelT& model, const FitData& d, std::size_t begin, st
     SceneLights lights = d.lights;
     if (lights.visibility) lights.visibility += begin * lights.count;
     model.radiance_lit(c, lights, view);
+    if (d.E_front.data) add_ambient(model, d, c, begin, out);
   }
 }
 
@@ -119,6 +139,8 @@ void check_data(const FitData& d) {
       fail("target[" + std::to_string(i) + "] = " + fmt(Vec3(t[0], t[1], t[2])) + ": expected finite numbers");
   }
   if (d.mode == FitMode::exact) {
+    if (d.E_front.data || d.E_back.data)
+      fail("E_front, E_back: not read in the exact mode (one point light, no world light)");
     const std::string problem = point_light_problem(d.light);
     if (!problem.empty()) fail(problem);
     return;
@@ -126,6 +148,17 @@ void check_data(const FitData& d) {
   if (d.lights.count == 0 || !d.lights.lights) fail("lights: none given: the scene-lit mode needs at least one light");
   for (std::size_t j = 0; j < d.lights.count; ++j)
     validate_light(d.lights.lights[j], "lights[" + std::to_string(j) + "]");
+  if (!d.E_front.data != !d.E_back.data) fail("E_front, E_back: give both or neither (the world's light)");
+  for (const auto& [name, E] : {std::pair{"E_front", d.E_front}, std::pair{"E_back", d.E_back}}) {
+    if (!E.data) continue;
+    for (std::size_t i = 0; i < (E.point_stride == 0 ? 1 : d.points.n); ++i) {
+      const Vec3 e = E[i];
+      for (int ch = 0; ch < 3; ++ch)
+        if (!(e[ch] >= 0.0 && e[ch] <= std::numeric_limits<double>::max()))
+          fail(std::string(name) + "[" + std::to_string(i) + "] = " + fmt(e) +
+               ": expected a finite irradiance >= 0 in every channel (W/m^2)");
+    }
+  }
 }
 
 // The model's own check of a material (the dipole's extinction, ...).

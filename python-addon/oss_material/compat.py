@@ -185,6 +185,27 @@ def eevee_uniform_world_probe(scene):
     return True
 
 
+def uniform_world_radiance(world):
+    """The radiance (linear RGB) of a world of one uniform colour: black
+    without a world or with nothing on its output, world.color without nodes,
+    else its Background's Color times Strength; None for a world with a
+    texture, a sky or any other linked node (_world_is_uniform)."""
+    if not _world_is_uniform(world):
+        return None
+    if world is None:
+        return (0.0, 0.0, 0.0)
+    if not has_nodes(world) or world.node_tree is None:
+        return tuple(float(c) for c in world.color)
+    outputs = [n for n in world.node_tree.nodes if n.type == "OUTPUT_WORLD" and n.is_active_output] or \
+              [n for n in world.node_tree.nodes if n.type == "OUTPUT_WORLD"]
+    surface = outputs[0].inputs["Surface"]
+    if not surface.is_linked:
+        return (0.0, 0.0, 0.0)
+    node = surface.links[0].from_node
+    strength = float(node.inputs["Strength"].default_value)
+    return tuple(float(c) * strength for c in node.inputs["Color"].default_value[:3])
+
+
 def _world_is_uniform(world):
     if world is None or not has_nodes(world) or world.node_tree is None:
         return True

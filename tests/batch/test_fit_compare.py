@@ -41,6 +41,7 @@ def test_captures_hold_the_character(fitted):
         meta = c["meta"]
         assert (meta["width"], meta["height"], meta["frame"], meta["camera"]) == (64, 36, frame, "CloseUp")
         assert meta["regions"] == ["face", "hands"] and meta["light_names"] == ["Key"]
+        assert meta["world"] == [0.0, 0.0, 0.0]  # scenes/character.py: a black world of one colour
         # The exact models' key light: L = power / (4 pi R^2) with R the
         # 1.5 m orbit, whose power the scene sets to 4 pi R^2 W: L = 1.
         key = meta["key_light"]
@@ -218,3 +219,24 @@ def test_a_capture_of_another_version_is_refused_and_captured_again(tmp_path):
     assert not cli.is_complete(broken)
     with pytest.raises(ValueError, match=f"capture file '{broken}' cannot be read"):
         capture.load(broken)
+
+
+def test_the_world_enters_the_fit_as_ambient_light():
+    """A capture's world radiance L_w (meta "world") becomes E_front = E_back
+    = pi L_w at each of its points; a frame whose world is not one colour
+    (None) gets none, beside frames that have one."""
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "compare"))
+    from oss_compare import fitting
+    E = fitting.world_irradiance({"world": [0.05, 0.04, 0.03]}, 4)
+    assert E.shape == (4, 3) and np.allclose(E, np.pi * np.array([0.05, 0.04, 0.03]), rtol=0, atol=1e-15)
+    assert fitting.world_irradiance({"world": None}, 4) is None
+
+    def frame(n, world):
+        return {"P": np.zeros((n, 3)), "N": np.tile((0, 0, 1.0), (n, 1)), "T": np.tile((1.0, 0, 0), (n, 1)),
+                "V": np.tile((0, 0, 1.0), (n, 1)), "thickness": np.zeros(n), "target": np.zeros((n, 3)),
+                "visibility": np.ones((n, 1)), "lights": [{"type": "sun"}], "world": world}
+    data = fitting.stack([frame(2, fitting.world_irradiance({"world": [0.1, 0.1, 0.1]}, 2)), frame(3, None)])
+    assert data["world"].shape == (5, 3)
+    assert np.allclose(data["world"][:2], np.pi * 0.1) and np.all(data["world"][2:] == 0.0)
+    assert fitting.stack([frame(2, None)])["world"] is None

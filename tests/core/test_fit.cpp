@@ -30,6 +30,7 @@ constexpr double kRecoveryTolerance = 0.01;
 struct Scene {
   std::size_t n = 0;
   std::vector<double> P, N, T, V, thickness, visibility, target;
+  std::vector<double> E_front, E_back;  // the world's light (with_world); empty: none
   std::vector<oss::Light> lights;
   oss::PointLight key;
   FitMode mode = FitMode::scene;
@@ -101,7 +102,21 @@ struct Scene {
     d.mode = mode;
     d.lights = {lights.data(), lights.size(), visibility.empty() ? nullptr : visibility.data()};
     d.light = key;
+    if (!E_front.empty()) {
+      d.E_front = {E_front.data(), 3, 1};
+      d.E_back = {E_back.data(), 3, 1};
+    }
     return d;
+  }
+
+  // A world's light at every point: a sky brighter above (E_front from the
+  // hemisphere around N) and a bluish ground bounce (E_back), in W/m^2.
+  void with_world() {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double up = 0.5 + 0.5 * N[3 * i + 2];
+      for (double e : {0.3 + 0.2 * up, 0.32 + 0.2 * up, 0.4 + 0.25 * up}) E_front.push_back(e);
+      for (double e : {0.05, 0.06, 0.08 + 0.02 * up}) E_back.push_back(e);
+    }
   }
 
   // The target: the core's radiance of a model for a material, times gain.
@@ -114,6 +129,11 @@ struct Scene {
       model.radiance(d.points, key, out);
     else
       model.radiance_lit(d.points, d.lights, out);
+    if (d.E_front.data) {
+      std::vector<double> world(3 * n);
+      model.radiance_ambient(d.points, d.E_front, d.E_back, oss::Vec3OutView{world.data(), 3, 1});
+      for (std::size_t k = 0; k < world.size(); ++k) target[k] += world[k];
+    }
     for (double& x : target) x *= gain;
   }
 
@@ -514,6 +534,59 @@ TEST(Fit, ErrorsOnHeldOutData) {
   double sum = 0.0;
   for (double t : held.target) sum += 0.25 * t * t;
   EXPECT_NEAR(halved.rmse_linear, std::sqrt(sum / double(held.target.size())), 1e-12);
+}
+
+// The world's light (FitData::E_front, E_back) enters as each model's
+// ambient term: the truth renders with no error only with it, the fit
+// recovers the coefficients through it, and a uniform world (point stride 0)
+// is the same as its value at every point.
+TEST(Fit, WorldLightIsTheAmbientTerm) {
+  SKIP_WITHOUT_CERES();
+  Scene scene(3000, FitMode::scene, 12);
+  scene.with_world();
+  scene.render<oss::OssModel>(oss_truth());
+  oss::FitData without = scene.data();
+  without.E_front = without.E_back = {nullptr, 0, 1};
+  EXPECT_EQ(oss::fit_errors(oss::Model::oss, oss_truth(), scene.data()).rmse_linear, 0.0);
+  EXPECT_GT(oss::fit_errors(oss::Model::oss, oss_truth(), without).rmse_display, 1e-3);
+  expect_recovery(oss::Model::oss, oss_start(), scene, oss_truth(), 1.0, {});
+  // Uniform: stride 0 against the same value in every row.
+  Scene uniform(300, FitMode::scene, 13);
+  uniform.E_front.assign(3 * uniform.n, 0.0);
+  uniform.E_back.assign(3 * uniform.n, 0.0);
+  for (std::size_t i = 0; i < 3 * uniform.n; ++i) {
+    uniform.E_front[i] = 0.4 + 0.05 * double(i % 3);
+    uniform.E_back[i] = 0.1;
+  }
+  uniform.render<oss::BssrdfModel>(oss::make_material("skin1"));
+  oss::FitData once = uniform.data();
+  once.E_front.point_stride = once.E_back.point_stride = 0;
+  EXPECT_EQ(oss::fit_errors(oss::Model::bssrdf, oss::make_material("skin1"), once).rmse_linear, 0.0);
+  // Errors: the exact mode, one of the two, a negative or NaN irradiance.
+  const auto error = [](Scene& s, const std::function<void(oss::FitData&)>& spoil) -> std::string {
+    oss::FitData d = s.data();
+    spoil(d);
+    try {
+      oss::fit_errors(oss::Model::oss, oss::make_material(), d);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  Scene exact(10, FitMode::exact);
+  exact.with_world();
+  EXPECT_EQ(error(exact, [](oss::FitData&) {}),
+            "E_front, E_back: not read in the exact mode (one point light, no world light)");
+  EXPECT_EQ(error(uniform,
+                  [](oss::FitData& d) {
+                    d.E_back = {nullptr, 0, 1};
+                  }),
+            "E_front, E_back: give both or neither (the world's light)");
+  uniform.E_back[3 * 5 + 2] = -0.5;
+  EXPECT_EQ(error(uniform, [](oss::FitData&) {}),
+            "E_back[5] = (0.1, 0.1, -0.5): expected a finite irradiance >= 0 in every channel (W/m^2)");
+  uniform.E_back[3 * 5 + 2] = NAN;
+  EXPECT_NE(error(uniform, [](oss::FitData&) {}).find("E_back[5] = (0.1, 0.1, nan)"), std::string::npos);
 }
 
 TEST(Fit, WithoutCeresTheFitSaysSo) {

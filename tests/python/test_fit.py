@@ -209,7 +209,12 @@ BAD = [  # (changes to GOOD or EXACT, the argument the message must name, a frag
     (dict(block_size=0), "block_size", "expected block_size >= 1"),
     (dict(function_tolerance=-1.0), "function_tolerance", ">= 0"),
     (dict(verbose=1), "verbose", "True or False"),
+    (dict(E_front=(0.1, 0.1, 0.1)), "E_back", "missing: the world's light takes E_front and E_back together"),
+    (dict(E_front=(0.1, -0.1, 0.1), E_back=(0, 0, 0)), "E_front", "expected finite numbers >= 0"),
+    (dict(E_front=np.ones((7, 3)), E_back=(0, 0, 0)), "E_front", "E_front has 7 rows, but target has 8"),
+    (dict(E_front=(0, 0, 0), E_back=_with_row(np.ones((8, 3)), 6, (0, math.nan, 0))), "E_back[6]", ">= 0"),
     # The exact mode.
+    (dict(EXACT, E_front=(0.1, 0.1, 0.1), E_back=(0, 0, 0)), "E_front, E_back", "not read in the exact mode"),
     (dict(EXACT, light_position=None), "light_position", "missing"),
     (dict(EXACT, light_position=(0, 0, math.nan)), "light_position", "light_position"),
     (dict(EXACT, L=-1.0), "L", "L (light intensity)"),
@@ -255,3 +260,25 @@ def test_fit_errors_gain_of_zero_and_threads():
     one = oss.fit_errors(**{k: v for k, v in GOOD.items() if k != "max_iterations"}, threads=1)
     two = oss.fit_errors(**{k: v for k, v in GOOD.items() if k != "max_iterations"}, threads=2)
     assert one == two
+
+
+@needs_ceres
+def test_world_light_is_each_models_ambient_term():
+    """E_front and E_back add the model's radiance_ambient to its lights'
+    radiance (core/include/oss/fit.h, FitData): a target rendered with a
+    world fits back to its coefficient, and one value (3,) is that value at
+    every point."""
+    kw = {k: v for k, v in GOOD.items() if k not in ("max_iterations", "material")}
+    truth = oss.Material("marble")
+    model = oss.make_model("oss", truth)
+    E_f, E_b = np.tile((0.4, 0.42, 0.5), (8, 1)), (0.05, 0.05, 0.06)
+    lit = np.asarray(model.radiance_lit(PTS["P"], PTS["N"], PTS["T"], PTS["V"], LIGHTS, visibility=VIS,
+                                        thickness=THICK))
+    world = np.asarray(model.radiance_ambient(PTS["P"], PTS["N"], PTS["T"], PTS["V"], E_f, E_b, thickness=THICK))
+    kw["target"] = lit + world
+    assert oss.fit_errors(material=truth, **kw, E_front=E_f, E_back=E_b)["linear"] == 0.0
+    assert oss.fit_errors(material=truth, **kw, E_front=E_f[0], E_back=E_b)["linear"] == 0.0
+    assert oss.fit_errors(material=truth, **kw)["linear"] == pytest.approx(
+        float(np.sqrt(np.mean(world ** 2))), rel=1e-9)
+    r = oss.fit(material=oss.Material("marble", rho_d=1.5), **kw, E_front=E_f, E_back=E_b, free=["rho_d"])
+    assert r["values"]["rho_d"] == pytest.approx(truth.rho_d, rel=1e-6)

@@ -89,13 +89,19 @@ double display_curve(double x) noexcept;
 // target's linear RGB radiance per point, point-major: target[3 i + c].
 // Scene-lit: `lights` (SceneLights, oss/models.h; its visibility is
 // point-major, visibility[i * count + j], or nullptr for all visible) and
-// the points' thickness (ShadingBatch::thickness, scene units). Exact: `light`.
+// the points' thickness (ShadingBatch::thickness, scene units), and the
+// world's light: E_front and E_back, the irradiance of the hemispheres around
+// N and -N at each point (the ambient entry radiance_ambient, oss/models.h:
+// what Blender's Diffuse and Translucent BSDFs take from the world; point
+// stride 0: the same everywhere; data nullptr: no world light), added to the
+// lights' radiance. Exact: `light` (the exact mode has no world light).
 struct FitData {
   ShadingBatch points;
   const double* target = nullptr;
   FitMode mode = FitMode::scene;
   SceneLights lights;
   PointLight light;
+  Vec3View E_front{nullptr, 0, 1}, E_back{nullptr, 0, 1};
 };
 
 struct FitOptions {
