@@ -1,24 +1,15 @@
-# The GLSL generator: the shader library (shaders/*.glsl, embedded into the
-# build), the library oss::glsl that assembles it per target, and oss-glsl.
+# The GLSL generator: the shader library (shaders/, embedded into the build),
+# the library oss::glsl that assembles it per target, and oss-glsl.
 # Debian 12's libopencolorio-dev ships a CMake config in /usr/share/cmake whose
 # computed prefix is wrong ("/include"); its pkg-config file is right.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET GLOBAL OpenColorIO)
 
-set(OSS_GLSL_SHADERS
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/ward.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/dipole.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/oss.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/light.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene_light.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_brdf_lit.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_bssrdf_lit.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_oss_lit.glsl
-    ${CMAKE_CURRENT_SOURCE_DIR}/shaders/node_lit_loop.glsl)
+# The shared files at the top of shaders/, each model's own in shaders/<model>/;
+# the generator looks them up by base name, in the order of the model registry
+# (core/src/model_info.cpp), so the embedded list's order is not used.
+file(GLOB OSS_GLSL_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl
+     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*/*.glsl)
 set(OSS_GLSL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 string(REPLACE ";" "|" OSS_GLSL_SHADER_LIST "${OSS_GLSL_SHADERS}")
 add_custom_command(

@@ -1,4 +1,5 @@
-// The shader library (glsl/shaders/*.glsl), embedded at build time.
+// The shader library (glsl/shaders/: the shared files and one folder per
+// model), embedded at build time under each file's base name.
 #pragma once
 
 #include <string_view>

@@ -1,4 +1,4 @@
-// The embedded shader library (glsl/shaders/*.glsl) by file, and the files
+// The embedded shader library (glsl/shaders/) by file name, and the files
 // each model's node function needs in each mode.
 #pragma once
 

@@ -1,10 +1,10 @@
 // The mediump forward pass of the exact mode (point light), line by line as
-// glsl/shaders/*.glsl write it under OSS_MEDIUMP, in C++ over a scalar type
-// M: `Half` (GCC's _Float16: every mediump operation rounded to fp16, as a
-// phone GPU computes mediump; SwiftShader and llvmpipe do not show it) or
-// `float` (the same structure in fp32, which the parity test runs against the
-// generated mediump GLSL compiled at highp, so that a change to the shader's
-// structure without this file fails test_mediump).
+// the shader library (glsl/shaders/) writes it under OSS_MEDIUMP, in C++
+// over a scalar type M: `Half` (GCC's _Float16: every mediump operation
+// rounded to fp16, as a phone GPU computes mediump; SwiftShader and llvmpipe
+// do not show it) or `float` (the same structure in fp32, which the parity
+// test runs against the generated mediump GLSL compiled at highp, so that a
+// change to the shader's structure without this file fails test_mediump).
 //
 // GLSL ES precision rules (ES 3.00 section 4.5.2) mirrored here: an operation
 // takes the highest precision of its operands (a literal has none); the

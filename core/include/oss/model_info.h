@@ -26,7 +26,8 @@ struct ModelInfo {
   // The fit's default free parameters in each mode (oss::default_free).
   std::vector<std::string_view> free_scene, free_exact;
   // The GLSL library's files for the exact and the scene-lit mode, in the
-  // order they are concatenated (glsl/shaders/).
+  // order they are concatenated, by base name (glsl/shaders/ and
+  // glsl/shaders/<model>/).
   std::vector<std::string_view> glsl_exact, glsl_scene;
 
   bool reads_thickness(Mode mode) const noexcept { return mode == Mode::exact ? thickness_exact : thickness_scene; }

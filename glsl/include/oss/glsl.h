@@ -1,4 +1,4 @@
-// The GLSL generator: assembles the shader library (glsl/shaders/*.glsl) into
+// The GLSL generator: assembles the shader library (glsl/shaders/) into
 // a complete forward-pass shader pair, or a snippet of node functions, for a
 // target dialect, with the material's parameters baked as constants or
 // exposed as uniforms; for one key light (the exact mode) or for up to

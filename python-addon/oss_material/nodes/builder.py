@@ -1,6 +1,6 @@
 """A small expression builder over a shader node tree: each operation adds a
 Math or Vector Math node and returns its output socket, so the models read
-like their GLSL (glsl/shaders/*.glsl). Operations on plain numbers are folded
+like their GLSL (glsl/shaders/). Operations on plain numbers are folded
 in Python and add no node."""
 
 import math

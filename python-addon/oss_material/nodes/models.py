@@ -1,5 +1,5 @@
 """The three models as node graphs: the same math as the core
-(core/include/oss/*.h) and the shader library (glsl/shaders/*.glsl), built
+(core/include/oss/*.h) and the shader library (glsl/shaders/), built
 from Blender's standard Math and Vector Math nodes so that a saved material
 renders in any Blender, with or without this add-on. The pixel parity tests
 (tests/blender) compare the renders with the core.
