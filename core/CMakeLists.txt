@@ -3,7 +3,11 @@ find_package(glm REQUIRED)
 # Preset files (src/preset_file.cpp) are JSON, read and written with Debian's
 # header-only nlohmann-json3-dev.
 find_package(nlohmann_json 3 REQUIRED)
-add_library(oss_core STATIC src/params.cpp src/model_info.cpp src/presets.cpp src/models/brdf.cpp src/models/bssrdf.cpp src/models/oss.cpp src/models/material_views.cpp src/lights.cpp src/preset_file.cpp src/format.cpp
+# The models' sources (src/models/: one file per model class of oss/models.h
+# and what they share), found by name, so that a new model's file needs no
+# edit here.
+file(GLOB OSS_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cpp)
+add_library(oss_core STATIC src/params.cpp src/model_info.cpp src/presets.cpp ${OSS_MODEL_SOURCES} src/lights.cpp src/preset_file.cpp src/format.cpp
                      src/message_text.cpp src/input_file.cpp src/output_files.cpp)
 add_library(oss::core ALIAS oss_core)
 target_compile_features(oss_core PUBLIC cxx_std_17)
@@ -22,8 +26,7 @@ oss_warnings(oss_core)
 # selects (a zero-length vector's fallback, the Fresnel's total internal
 # reflection) as branches and vectorises none of them. It changes no value:
 # IEEE rounding, NaN and Inf are kept (tests/core: batch == scalar, bit for bit).
-set_source_files_properties(src/models/brdf.cpp src/models/bssrdf.cpp src/models/oss.cpp
-                            src/models/material_views.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(${OSS_MODEL_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 # The batch loops' exponentials two at a time through glibc's libmvec
 # (_ZGVbN2v_exp, part of glibc since 2.22 on x86-64), within 3 ulp of the
 # scalar exp (src/models/kernels.h, exp_in_place). OFF, or where it does not link,
