@@ -12,8 +12,9 @@ namespace {
 
 // The table parameters a node function reads per pixel: the Float and Color
 // rows of the model and mode whose uniform (oss_<name>) the library's code
-// names (glsl/shaders/node_*.glsl and what they include), in table order. The
-// rest reach the shader through the derived constants below, or as switches.
+// names (glsl/shaders/<model>/node_*.glsl and what they include), in table
+// order. The rest reach the shader through the model's derived constants
+// (shader_constants, oss/models.h), or as switches.
 std::vector<std::string_view> pixel_params(Model m, Lighting l) {
   std::vector<std::string_view> out;
   for (const ParamInfo& p : param_table()) {
@@ -40,54 +41,15 @@ ShaderInput from_table(const Material& m, std::string_view name) {
   return in;
 }
 
-ShaderInput derived(std::string name, const Vec3& v, std::string unit, std::string doc) {
-  return {std::move(name), 3, v, std::move(unit), std::move(doc), true};
-}
-
-ShaderInput derived(std::string name, double v, std::string unit, std::string doc) {
-  return {std::move(name), 1, Vec3(v, 0.0, 0.0), std::move(unit), std::move(doc), true};
-}
-
 }  // namespace
 
 std::vector<ShaderInput> shader_inputs(Model model, const Material& m, bool isotropic, Lighting lighting) {
-  const bool scene = lighting == Lighting::scene;
-  std::vector<ShaderInput> out;
-  switch (model) {
-    case Model::brdf: {
-      const BrdfModel b(m);  // validates
-      out.push_back(
-          derived("albedo", b.albedo(), "", "Lambert albedo R_d(alpha') * texture_color (Jensen 2001, eq. 6)"));
-      break;
-    }
-    case Model::bssrdf: {
-      const BssrdfModel b(m);
-      const DipoleConstants& c = b.constants();
-      out.push_back(derived("alpha", c.alpha, "", "reduced albedo alpha' = sigma_s'/sigma_t' (paper eq. 3)"));
-      out.push_back(derived("sigma_tr", c.sigma_tr, "mm^-1",
-                            "effective transport coefficient sqrt(3 sigma_a sigma_t') (paper eq. 3)"));
-      out.push_back(derived("z_r", c.z_r, "mm", "real source depth 1/sigma_t' (paper eq. 4)"));
-      out.push_back(derived("z_v", c.z_v, "mm", "virtual source height z_r + 4 A D (paper eq. 4)"));
-      if (scene) {
-        out.push_back(
-            derived("Fdr_eta", c.Fdr, "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"));
-        out.push_back(
-            derived("R_d_total", R_d_total(c), "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"));
-        DipoleConstants unit = c;
-        unit.alpha = Vec3(1.0);  // the falloff R_d(r)/R_d(0): alpha' cancels (core R_d_falloff)
-        out.push_back(
-            derived("R_d_0", R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"));
-      }
-      break;
-    }
-    case Model::oss: {
-      const OssModel o(m);
-      out.push_back(derived("f_d", o.f_d(), "", "subsurface colour f_d (paper eq. 5, reading A)"));
-      out.push_back(derived("sigma_tr", o.sigma_tr(), "mm^-1",
-                            "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"));
-      break;
-    }
-  }
+  std::vector<ShaderInput> out = visit_model(model, m, [&](const auto& built) {  // validates
+    std::vector<ShaderInput> derived;
+    for (const DerivedConstant& c : built.shader_constants(lighting))
+      derived.push_back({std::string(c.name), c.components, c.value, std::string(c.unit), std::string(c.doc), true});
+    return derived;
+  });
   for (std::string_view name : pixel_params(model, lighting))
     if (!(isotropic && name == "alpha_y")) out.push_back(from_table(m, name));
   return out;

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
+#include <vector>
 
 #include "oss/dipole.h"
 #include "oss/lights.h"
@@ -85,6 +87,23 @@ struct SceneLights {
   const PreparedLight* prepared = nullptr;
 };
 
+// One per-material constant that a model's shader reads, derived by the core
+// from the material (its shader_constants(mode), below): the GLSL generator
+// declares it as oss_<name> beside the table parameters the shader reads
+// (glsl::shader_inputs, oss/glsl.h), baked or as a uniform.
+struct DerivedConstant {
+  std::string_view name;  // "f_d", "sigma_tr", ...
+  int components;         // 1 (float) or 3 (vec3)
+  Vec3 value;             // .x for a float
+  std::string_view unit;  // "mm^-1", or "" for none
+  std::string_view doc;   // what it is, with the paper's equation
+};
+
+// Every model class below has, beside its radiance entry points,
+//   std::vector<DerivedConstant> shader_constants(Mode mode) const;
+// the constants its node functions (glsl/shaders/<model>/) read in the exact
+// or the scene-lit mode, in the order the shader declares them.
+
 // The scene-lit form of every model (README "The two modes"): a shading
 // function of one light called inside the light loop, radiance
 //   sum_j  visibility_j * E_j * f(L_j),
@@ -125,6 +144,8 @@ class BrdfModel {
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
   Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
   void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
+  // Both modes: albedo.
+  std::vector<DerivedConstant> shader_constants(Mode mode) const;
 
   const Vec3& albedo() const noexcept { return albedo_; }
   const WardParams& ward() const noexcept { return ward_; }
@@ -159,6 +180,8 @@ class BssrdfModel {
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
   Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
   void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
+  // alpha, sigma_tr, z_r, z_v; scene-lit also Fdr_eta, R_d_total, R_d_0.
+  std::vector<DerivedConstant> shader_constants(Mode mode) const;
 
   const DipoleConstants& constants() const noexcept { return dipole_; }
   double k() const noexcept { return k_; }
@@ -198,6 +221,8 @@ class OssModel {
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
   Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
   void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
+  // Both modes: f_d, sigma_tr.
+  std::vector<DerivedConstant> shader_constants(Mode mode) const;
 
   const Vec3& f_d() const noexcept { return f_d_; }
   // The dipole's sigma_tr = sqrt(3 sigma_a (sigma_a + sigma_s')), mm^-1, of

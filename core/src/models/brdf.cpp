@@ -50,4 +50,8 @@ void BrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3Vi
   for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
+std::vector<DerivedConstant> BrdfModel::shader_constants(Mode) const {
+  return {{"albedo", 3, albedo_, "", "Lambert albedo R_d(alpha') * texture_color (Jensen 2001, eq. 6)"}};
+}
+
 }  // namespace oss

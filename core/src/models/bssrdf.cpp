@@ -217,4 +217,25 @@ void BssrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3
   for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
+// The dipole's constants (paper eqs. 3 and 4); the scene-lit shader adds
+// what its lit_factors read: Fdr, the total R_d and the profile at r = 0 for
+// the falloff R_d(r)/R_d(0), in which alpha' cancels (R_d_falloff).
+std::vector<DerivedConstant> BssrdfModel::shader_constants(Mode mode) const {
+  const DipoleConstants& c = dipole_;
+  std::vector<DerivedConstant> out = {
+      {"alpha", 3, c.alpha, "", "reduced albedo alpha' = sigma_s'/sigma_t' (paper eq. 3)"},
+      {"sigma_tr", 3, c.sigma_tr, "mm^-1", "effective transport coefficient sqrt(3 sigma_a sigma_t') (paper eq. 3)"},
+      {"z_r", 3, c.z_r, "mm", "real source depth 1/sigma_t' (paper eq. 4)"},
+      {"z_v", 3, c.z_v, "mm", "virtual source height z_r + 4 A D (paper eq. 4)"}};
+  if (mode == Mode::scene) {
+    DipoleConstants unit = c;
+    unit.alpha = Vec3(1.0);
+    out.push_back(
+        {"Fdr_eta", 1, Vec3(c.Fdr, 0.0, 0.0), "", "diffuse Fresnel reflectance Fdr(eta) of the dipole (paper eq. 4)"});
+    out.push_back({"R_d_total", 3, R_d_total_, "", "total diffuse reflectance R_d of the dipole (MODELS.md, Model 2)"});
+    out.push_back({"R_d_0", 3, R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"});
+  }
+  return out;
+}
+
 }  // namespace oss

@@ -83,4 +83,10 @@ void OssModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3Vie
   for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
+std::vector<DerivedConstant> OssModel::shader_constants(Mode) const {
+  return {{"f_d", 3, f_d_, "", "subsurface colour f_d (paper eq. 5, reading A)"},
+          {"sigma_tr", 3, sigma_tr_, "mm^-1",
+           "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"}};
+}
+
 }  // namespace oss
