@@ -290,10 +290,13 @@ py::array_t<double> radiance_ambient(const ModelT& model, const ArrayLike& P, co
   return out;
 }
 
+// One model class as the Python class ModelT::kClassName, with its
+// docstring ModelT::kClassDoc, its constructor and the radiance entry points.
 template <class ModelT>
-py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc) {
+py::class_<ModelT> bind_model(py::module_& m) {
   using namespace pybind11::literals;
-  py::class_<ModelT> cls(m, name, doc);
+  const std::string name(ModelT::kClassName), doc(ModelT::kClassDoc);
+  py::class_<ModelT> cls(m, name.c_str(), doc.c_str());
   def_init(
       cls, [](const MaterialArg& material) { return ModelT(to_material("material", material)); }, "material"_a);
   def(cls, "radiance", &radiance<ModelT>, "P"_a, "N"_a, "T"_a, "V"_a, "light_position"_a,
@@ -314,6 +317,36 @@ py::class_<ModelT> bind_model(py::module_& m, const char* name, const char* doc)
       "one around -N (W m^-2; pi L each for a uniform ambient radiance L), (n, 3) or (3,), finite and >= 0; "
       "thickness: (n,) scene units, finite and >= 0. Returns (n, 3).");
   return cls;
+}
+
+// A model class's read-only properties beyond the entry points: none but
+// those given here.
+template <class ModelT>
+void bind_properties(py::class_<ModelT>) {}
+
+void bind_properties(py::class_<BrdfModel> cls) {
+  cls.def_property_readonly("albedo", [](const BrdfModel& s) { return to_tuple(s.albedo()); });
+}
+
+void bind_properties(py::class_<BssrdfModel> cls) { cls.def_property_readonly("k", &BssrdfModel::k); }
+
+void bind_properties(py::class_<OssModel> cls) {
+  cls.def_property_readonly("f_d", [](const OssModel& s) { return to_tuple(s.f_d()); });
+}
+
+// Every model class of the list, in its order (oss/models.h, ModelTypes).
+template <class... M>
+void bind_model_classes(py::module_& m, ModelList<M...>) {
+  (bind_properties(bind_model<M>(m)), ...);
+}
+
+// "'brdf', 'bssrdf' or 'oss'": the registry's names, for a docstring.
+std::string quoted_model_names() {
+  const std::vector<ModelInfo>& table = model_table();
+  std::string out;
+  for (std::size_t i = 0; i < table.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == table.size() ? " or " : ", ") + ("'" + std::string(table[i].name) + "'");
+  return out;
 }
 
 }  // namespace
@@ -412,13 +445,9 @@ void bind_models(py::module_& m) {
         std::string(p.doc).c_str());
   }
 
-  bind_model<BrdfModel>(m, "BrdfModel", "The paper's BRDF comparison model: Ward + Lambert(R_d albedo).")
-      .def_property_readonly("albedo", [](const BrdfModel& s) { return to_tuple(s.albedo()); });
-  bind_model<BssrdfModel>(m, "BssrdfModel", "The scaled Jensen dipole BSSRDF, paper eqs. (2)-(4).")
-      .def_property_readonly("k", &BssrdfModel::k);
-  bind_model<OssModel>(m, "OssModel", "The OSS model, paper eqs. (5) and (6).")
-      .def_property_readonly("f_d", [](const OssModel& s) { return to_tuple(s.f_d()); });
+  bind_model_classes(m, ModelTypes{});
 
+  const std::string make_model_doc = "The model named " + quoted_model_names() + " for a material.";
   def(
       m, "make_model",
       [](const Text& model, const MaterialArg& material) -> py::object {
@@ -426,7 +455,7 @@ void bind_models(py::module_& m) {
         const Material& optics = to_material("material", material);
         return visit_model(model_from_name(name), optics, [](auto&& built) { return py::cast(std::move(built)); });
       },
-      "model"_a, "material"_a, "The model named 'brdf', 'bssrdf' or 'oss' for a material.");
+      "model"_a, "material"_a, make_model_doc.c_str());
 }
 
 }  // namespace oss::py_bind

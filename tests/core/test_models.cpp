@@ -5,7 +5,10 @@
 
 #include <iterator>
 #include <limits>
+#include <set>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -307,6 +310,43 @@ TEST(Models, ModelListComesFromTheEnum) {
     EXPECT_EQ(static_cast<std::size_t>(kModels[i]), i);
     EXPECT_EQ(model_from_name(model_name(kModels[i])), kModels[i]);
   }
+}
+
+// visit_model builds the class of ModelTypes whose kModel is the model asked
+// for; the classes' Python names differ.
+TEST(Models, VisitModelBuildsEachModelsClass) {
+  const Material material = make_material("skin1");
+  std::set<std::string_view> names;
+  for (Model m : kModels) {
+    const auto [model, name] = visit_model(m, material, [](const auto& built) {
+      using ModelT = std::decay_t<decltype(built)>;
+      return std::pair(ModelT::kModel, ModelT::kClassName);
+    });
+    EXPECT_EQ(model, m);
+    EXPECT_FALSE(name.empty());
+    names.insert(name);
+  }
+  EXPECT_EQ(names.size(), std::size(kModels));
+}
+
+// Each model's derived shader constants: distinct names, a float (its value
+// in .x, .y and .z 0) or a vec3, each documented.
+TEST(Models, ShaderConstantsAreDocumentedFloatsOrVec3s) {
+  const Material material = make_material("skin1");
+  for (Model m : kModels)
+    for (Mode mode : {Mode::exact, Mode::scene})
+      visit_model(m, material, [&](const auto& built) {
+        std::set<std::string_view> names;
+        for (const DerivedConstant& c : built.shader_constants(mode)) {
+          EXPECT_TRUE(names.insert(c.name).second) << c.name;
+          EXPECT_TRUE(c.components == 1 || c.components == 3) << c.name;
+          if (c.components == 1) {
+            EXPECT_TRUE(c.value.y == 0.0 && c.value.z == 0.0) << c.name;
+          }
+          EXPECT_FALSE(c.doc.empty()) << c.name;
+        }
+        EXPECT_FALSE(names.empty()) << model_name(m);
+      });
 }
 
 }  // namespace

@@ -2,8 +2,11 @@
 // list of models in the project derives from it: the names the parsers
 // accept, the Python module's MODELS and MODEL_INFO, the add-on's menu
 // titles, the fit's default free parameters, and the GLSL library's
-// snippets for each lighting mode. A new model is a new enumerator, a new
-// row here (model_info.cpp), its model class (oss/models.h) and its snippets.
+// snippets for each lighting mode. A new model is a new enumerator and mask
+// bit (oss/params.h) and the parameter rows it reads (params.cpp), a new row
+// here (model_info.cpp), its model class declared in oss/models.h and listed
+// in ModelTypes there, its code in core/src/models/<model>.cpp and its
+// snippets in glsl/shaders/<model>/; the build finds the last two by name.
 #pragma once
 
 #include <string_view>

@@ -6,6 +6,7 @@
 // ever throwing or returning NaN/Inf.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <string_view>
 #include <vector>
@@ -17,10 +18,6 @@
 #include "oss/ward.h"
 
 namespace oss {
-
-// The three models, in the order of the Model enum and of the registry's
-// rows (oss/model_info.h, which tests/core/test_model_info.cpp checks).
-inline constexpr Model kModels[] = {Model::brdf, Model::bssrdf, Model::oss};
 
 // One shading point. P is in scene units; N, V are unit vectors (normalised
 // again here for safety); T is a tangent hint for Ward's anisotropy, made
@@ -100,9 +97,13 @@ struct DerivedConstant {
 };
 
 // Every model class below has, beside its radiance entry points,
+//   static constexpr Model kModel;                // its enumerator
+//   static constexpr std::string_view kClassName;  // its Python class, "OssModel"
+//   static constexpr std::string_view kClassDoc;   // and that class's docstring
 //   std::vector<DerivedConstant> shader_constants(Mode mode) const;
-// the constants its node functions (glsl/shaders/<model>/) read in the exact
-// or the scene-lit mode, in the order the shader declares them.
+// shader_constants: the constants its node functions (glsl/shaders/<model>/)
+// read in the exact or the scene-lit mode, in the order the shader declares
+// them. ModelTypes (below) lists the classes.
 
 // The scene-lit form of every model (README "The two modes"): a shading
 // function of one light called inside the light loop, radiance
@@ -137,6 +138,9 @@ struct DerivedConstant {
 // Ambient: front = albedo/pi, back = 0 (no far side).
 class BrdfModel {
  public:
+  static constexpr Model kModel = Model::brdf;
+  static constexpr std::string_view kClassName = "BrdfModel";
+  static constexpr std::string_view kClassDoc = "The paper's BRDF comparison model: Ward + Lambert(R_d albedo).";
   explicit BrdfModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
@@ -173,6 +177,9 @@ class BrdfModel {
 // Ambient: front = (1 - Fdr) Ft(NoV) R_d / pi, back = front * R_d(t_mm)/R_d(0).
 class BssrdfModel {
  public:
+  static constexpr Model kModel = Model::bssrdf;
+  static constexpr std::string_view kClassName = "BssrdfModel";
+  static constexpr std::string_view kClassDoc = "The scaled Jensen dipole BSSRDF, paper eqs. (2)-(4).";
   explicit BssrdfModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
@@ -214,6 +221,9 @@ class BssrdfModel {
 // Ambient: front = f_d rho_d / pi, back = f_d 20 rho_ts / pi exp(-sigma_tr t_mm).
 class OssModel {
  public:
+  static constexpr Model kModel = Model::oss;
+  static constexpr std::string_view kClassName = "OssModel";
+  static constexpr std::string_view kClassDoc = "The OSS model, paper eqs. (5) and (6).";
   explicit OssModel(const Material& m);
   Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
   void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
@@ -255,20 +265,53 @@ DipoleParams dipole_params(const Material& m) noexcept;
 OssLayer oss_layer(const Material& m) noexcept;
 OssShading oss_shading(const Material& m) noexcept;
 
+// A list of model classes.
+template <class... M>
+struct ModelList {};
+
+// The model classes, in the order of the Model enum and of the registry's
+// rows (oss/model_info.h): what visit_model, kModels and the Python module's
+// classes (plugin/bind_models.cpp) are built from.
+using ModelTypes = ModelList<BrdfModel, BssrdfModel, OssModel>;
+
+namespace models_list {
+
+template <class... M>
+constexpr bool in_enum_order(ModelList<M...>) {
+  std::size_t i = 0;
+  return ((static_cast<std::size_t>(M::kModel) == i++) && ...);
+}
+
+template <class... M>
+constexpr std::array<Model, sizeof...(M)> enumerators(ModelList<M...>) {
+  return {M::kModel...};
+}
+
+template <class F, class First, class... Rest>
+decltype(auto) visit(Model m, const Material& material, F& f, ModelList<First, Rest...>) {
+  if constexpr (sizeof...(Rest) == 0) {
+    return f(First(material));
+  } else {
+    if (m == First::kModel) return f(First(material));
+    return visit(m, material, f, ModelList<Rest...>{});
+  }
+}
+
+}  // namespace models_list
+
+static_assert(models_list::in_enum_order(ModelTypes{}), "ModelTypes lists the classes in the Model enum's order");
+
+// The models, in the order of the Model enum and of the registry's rows
+// (which tests/core/test_model_info.cpp checks).
+inline constexpr auto kModels = models_list::enumerators(ModelTypes{});
+
 // Calls f(model object) with the model `m` built for the material (its
 // constructor validates, throwing std::invalid_argument), and returns what f
-// returns: the one place that maps a Model to its class.
+// returns: the one place that maps a Model to its class (ModelTypes; a value
+// outside the enum gets the last class).
 template <class F>
 decltype(auto) visit_model(Model m, const Material& material, F&& f) {
-  switch (m) {
-    case Model::brdf:
-      return f(BrdfModel(material));
-    case Model::bssrdf:
-      return f(BssrdfModel(material));
-    case Model::oss:
-      break;
-  }
-  return f(OssModel(material));
+  return models_list::visit(m, material, f, ModelTypes{});
 }
 
 }  // namespace oss
