@@ -152,9 +152,10 @@ std::string prelude(const Options& o) {
   return s.str();
 }
 
-// With --isotropic uniforms there is one roughness uniform: alpha_y names alpha_x.
+// With --isotropic uniforms there is one roughness uniform: alpha_y names
+// alpha_x, in the models that read the roughness.
 std::string one_roughness_alias(const Options& o, const std::string& id) {
-  if (!(o.uniforms && o.isotropic) || o.model == Model::bssrdf) return "";
+  if (!(o.uniforms && o.isotropic) || !param_read(param_info("alpha_x"), o.model, mode_bit(lighting(o)))) return "";
   return "#define " + input_identifier(id, "alpha_y") + " " + input_identifier(id, "alpha_x") +
          "  // --isotropic: one roughness\n";
 }
