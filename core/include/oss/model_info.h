@@ -2,8 +2,11 @@
 // list of models in the project derives from it: the names the parsers
 // accept, the Python module's MODELS and MODEL_INFO, the add-on's menu
 // titles, the fit's default free parameters, and the GLSL library's
-// snippets for each lighting mode. A new model is a new enumerator, a new
-// row here (model_info.cpp), its model class (oss/models.h) and its snippets.
+// snippets for each lighting mode. A new model is a new enumerator and mask
+// bit (oss/params.h) and the parameter rows it reads (params.cpp), a new row
+// here (model_info.cpp), its model class declared in oss/models.h and listed
+// in ModelTypes there, its code in core/src/models/<model>.cpp and its
+// snippets in glsl/shaders/<model>/; the build finds the last two by name.
 #pragma once
 
 #include <string_view>
@@ -26,7 +29,8 @@ struct ModelInfo {
   // The fit's default free parameters in each mode (oss::default_free).
   std::vector<std::string_view> free_scene, free_exact;
   // The GLSL library's files for the exact and the scene-lit mode, in the
-  // order they are concatenated (glsl/shaders/).
+  // order they are concatenated, by base name (glsl/shaders/ and
+  // glsl/shaders/<model>/).
   std::vector<std::string_view> glsl_exact, glsl_scene;
 
   bool reads_thickness(Mode mode) const noexcept { return mode == Mode::exact ? thickness_exact : thickness_scene; }

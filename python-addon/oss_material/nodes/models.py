@@ -1,7 +1,7 @@
 """The exact mode's terms, shared by the models' graphs (the `exact` and
 `scene` functions of nodes/oss.py, nodes/bssrdf.py, nodes/brdf.py): the same
 math as the core (core/include/oss/*.h) and the shader library
-(glsl/shaders/*.glsl), built from Blender's standard Math and Vector Math
+(glsl/shaders/), built from Blender's standard Math and Vector Math
 nodes so that a saved material renders in any Blender, with or without this
 add-on. The pixel parity tests (tests/blender) compare the renders with the
 core.
