@@ -1,7 +1,7 @@
 """The paper's BRDF comparison model as node graphs: Ward's lobe (paper eq. 1)
 plus a Lambert term of the dipole's total diffuse reflectance R_d(alpha')
 (Jensen 2001, eq. 6) times a texture colour (core: BrdfModel, models.h;
-glsl/shaders/node_brdf.glsl, node_brdf_lit.glsl). It reads no thickness, so
+glsl/shaders/brdf/node_brdf.glsl, node_brdf_lit.glsl). It reads no thickness, so
 its scene-lit group has one EEVEE graph ("full")."""
 
 from .. import compat

@@ -1,6 +1,6 @@
 """The scaled dipole BSSRDF (paper Sec. 3.2) as node graphs: Jensen's dipole
 R_d(r) (paper eq. 3) at r = k |x - x_light| between two Fresnel
-transmittances (core: BssrdfModel, models.h; glsl/shaders/node_bssrdf.glsl,
+transmittances (core: BssrdfModel, models.h; glsl/shaders/bssrdf/node_bssrdf.glsl,
 node_bssrdf_lit.glsl). Scene-lit, it reads the baked thickness: its far side
 is R_d(t_mm) / R_d(0), so its EEVEE graph is chosen from the meshes
 (eevee_graph.py) with the values below."""

@@ -1,6 +1,6 @@
 """OSS, the paper's subsurface model, as node graphs: f_d (paper eq. 5) times
 the diffuse and translucency terms, and f_s times Ward's lobe (paper eqs. 1
-and 6; core: OssModel, oss.h and models.h; glsl/shaders/node_oss.glsl,
+and 6; core: OssModel, oss.h and models.h; glsl/shaders/oss/node_oss.glsl,
 node_oss_lit.glsl). Both modes read the baked thickness: the translucency
 crosses the body times exp(-sigma_tr t_mm), so its scene-lit EEVEE graph is
 chosen from the meshes (eevee_graph.py) with the values below."""
