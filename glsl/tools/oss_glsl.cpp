@@ -16,6 +16,7 @@
 #include "library_file.h"
 #include "oss/glsl.h"
 #include "oss/message_text.h"
+#include "oss/model_info.h"
 #include "oss/output_files.h"
 #include "oss/preset_file.h"
 #include "oss/presets.h"
@@ -30,7 +31,7 @@ using glsl::kBlenderOcioConfig;
 const char* kUsage = R"(usage: oss-glsl [options]
 Exports a reflectance model of OSS Material as GLSL.
 
-  --model M          brdf | bssrdf | oss (default oss)
+  --model M          MODELS (default oss)
   --target T         gles100 | gles300 | glsl330 | vk450 (default gles300), or threejs:
                      an ES module whose createMaterial() returns a THREE.ShaderMaterial lit
                      by three.js's own lights (docs/threejs.md); -o PATH.js or PATH.mjs
@@ -194,15 +195,20 @@ int run(int argc, char** argv) {
     if (value.empty() && expected) fail(std::string(argv[i - 1]) + " '': expected " + expected);
     return value;
   };
+  const std::string model_choices = "one of: " + model_names_text();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
+      std::string usage = kUsage;  // the model registry's names (oss/model_info.h) for MODELS
+      std::string names;
+      for (const ModelInfo& row : model_table()) names += (names.empty() ? "" : " | ") + std::string(row.name);
+      usage.replace(usage.find("MODELS"), 6, names);
+      std::fputs(usage.c_str(), stdout);
       std::printf("\nBlender's OCIO config: %s\n", kBlenderOcioConfig);
       return 0;
     }
     if (a == "--model") {
-      o.model = model_from_name(value_of(i, "brdf, bssrdf or oss"));
+      o.model = model_from_name(value_of(i, model_choices.c_str()));
       model_given = true;
     } else if (a == "--target") {
       const std::string t = value_of(i, "gles100, gles300, glsl330, vk450 or threejs");
