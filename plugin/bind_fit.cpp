@@ -82,14 +82,7 @@ struct Arrays {
     if (target.ndim() != 2 || target.shape(1) != 3 || target.shape(0) < 1)
       throw py::value_error("target: expected shape (n, 3) with n >= 1, got " + shape_of(target));
     const auto n = static_cast<std::size_t>(target.shape(0));
-    for (const PointArray& a : points) {
-      if (a.single) continue;
-      if (a.n != n)
-        throw py::value_error(a.what + " has " + std::to_string(a.n) + " points, but target has " + std::to_string(n) +
-                              ": expected the same number of rows, or (3,)");
-      const std::size_t bad = a.first_bad(0, n);
-      if (bad != n) a.raise_row(bad);
-    }
+    for (const PointArray& a : points) check_rows(a, n, "points", "the same number of rows, or (3,)");
     const double* t = target.data();
     for (std::size_t i = 0; i < n; ++i)
       if (!(t[3 * i] * 0.0 + t[3 * i + 1] * 0.0 + t[3 * i + 2] * 0.0 == 0.0))  // NaN or Inf
@@ -136,16 +129,20 @@ struct Arrays {
                             ": missing: the world's light takes E_front and E_back together");
     world[0] = to_points("E_front", E_front, RowCheck::irradiance);
     world[1] = to_points("E_back", E_back, RowCheck::irradiance);
-    for (const PointArray& E : world) {
-      if (E.single) continue;
-      if (E.n != n)
-        throw py::value_error(E.what + " has " + std::to_string(E.n) + " rows, but target has " + std::to_string(n) +
-                              ": expected one row per point, or shape (3,)");
-      const std::size_t bad = E.first_bad(0, n);
-      if (bad != n) E.raise_row(bad);
-    }
+    for (const PointArray& E : world) check_rows(E, n, "rows", "one row per point, or shape (3,)");
     data.E_front = world[0].view;
     data.E_back = world[1].view;
+  }
+
+  // An (n, 3) array's row count (the target's n) and every row's check; a
+  // (3,) array is one row for every point.
+  static void check_rows(const PointArray& a, std::size_t n, const char* noun, const char* expected) {
+    if (a.single) return;
+    if (a.n != n)
+      throw py::value_error(a.what + " has " + std::to_string(a.n) + " " + noun + ", but target has " +
+                            std::to_string(n) + ": expected " + expected);
+    const std::size_t bad = a.first_bad(0, n);
+    if (bad != n) a.raise_row(bad);
   }
 
   static bool is_default_colour(const py::handle& obj) {
