@@ -276,9 +276,14 @@ def fit_rows(job, models, train_frames, held_out, truth_path, free=None, log=pri
     worlds = {f["frame"]: None if f["world"] is None else [round(float(c) / np.pi, 6) for c in f["world"][0]]
               for f in data.values() if len(f["P"])}
     unknown = sorted(frame for frame, w in worlds.items() if w is None)
-    log("oss-fit: the world's light, as the models' ambient term: " + (
-        f"radiance {tuple(next(iter(worlds.values())))} (one colour)" if not unknown else
-        f"left out on frames {', '.join(map(str, unknown))}, whose world is not one colour"))
+    known = sorted({tuple(w) for w in worlds.values() if w is not None})
+    if known:
+        log("oss-fit: the world's light, as the models' ambient term: radiance "
+            + ", ".join(map(str, known)) + (f"; left out on frames {', '.join(map(str, unknown))}, whose world is "
+                                            f"not one colour" if unknown else ""))
+    elif unknown:
+        log(f"oss-fit: the world's light is left out (frames {', '.join(map(str, unknown))}: a world that is not "
+            f"one colour)")
     rows = {}
     for model in models:
         core_model, mode = row_model(model)
