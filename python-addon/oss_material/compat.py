@@ -196,9 +196,7 @@ def uniform_world_radiance(world):
         return (0.0, 0.0, 0.0)
     if not has_nodes(world) or world.node_tree is None:
         return tuple(float(c) for c in world.color)
-    outputs = [n for n in world.node_tree.nodes if n.type == "OUTPUT_WORLD" and n.is_active_output] or \
-              [n for n in world.node_tree.nodes if n.type == "OUTPUT_WORLD"]
-    surface = outputs[0].inputs["Surface"]
+    surface = _world_outputs(world.node_tree)[0].inputs["Surface"]
     if not surface.is_linked:
         return (0.0, 0.0, 0.0)
     node = surface.links[0].from_node
@@ -206,12 +204,16 @@ def uniform_world_radiance(world):
     return tuple(float(c) * strength for c in node.inputs["Color"].default_value[:3])
 
 
+def _world_outputs(tree):
+    """The world's active World Output nodes, or all of them when none is active."""
+    return [n for n in tree.nodes if n.type == "OUTPUT_WORLD" and n.is_active_output] or \
+           [n for n in tree.nodes if n.type == "OUTPUT_WORLD"]
+
+
 def _world_is_uniform(world):
     if world is None or not has_nodes(world) or world.node_tree is None:
         return True
-    tree = world.node_tree
-    outputs = [n for n in tree.nodes if n.type == "OUTPUT_WORLD" and n.is_active_output] or \
-              [n for n in tree.nodes if n.type == "OUTPUT_WORLD"]
+    outputs = _world_outputs(world.node_tree)
     if len(outputs) != 1:
         return False
     surface = outputs[0].inputs["Surface"]
