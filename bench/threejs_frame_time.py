@@ -9,7 +9,10 @@ frames interleaved between the cases; a 1-pixel readPixels ends each frame so
 the GPU's (SwiftShader's) work is inside it. Prints the median and the
 fastest frame per case, each scene-lit model's ratio to MeshStandardMaterial
 at every light count, and the cost of each extra light (the least-squares
-slope of the median over the light counts).
+slope of the median over the light counts, and the Theil-Sen slope: the
+median of the six pairwise slopes, which one slow case does not move; seen:
+Standard's 2-light median at 108 ms between 66 and 120, which halved its
+least-squares slope against OSS's).
 
     /usr/bin/python3 bench/threejs_frame_time.py [--oss-glsl build/glsl/oss-glsl] [--frames 10]
 """
@@ -41,6 +44,11 @@ def slope(xs, ys):
     """The least-squares slope of ys over xs: the cost of one more light."""
     mx, my = statistics.mean(xs), statistics.mean(ys)
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+
+def theil_sen(xs, ys):
+    """The median of the slopes between every pair of points (Theil 1950, Sen 1968)."""
+    return statistics.median((ys[j] - ys[i]) / (xs[j] - xs[i]) for i in range(len(xs)) for j in range(i + 1, len(xs)))
 
 
 def main():
@@ -106,10 +114,11 @@ def main():
                   f"fastest {fast[c['id']]:.1f} ms")
     head = "".join(f" {n} light{'s' if n > 1 else ' '}".rjust(18) for n in COUNTS)
     print(f"\nscene-lit, median ms (ratio to MeshStandardMaterial){'':4s}")
-    print(f"{'material':10s}{head} {'per extra light':>16s}")
+    print(f"{'material':10s}{head} {'per extra light: least squares; Theil-Sen':>44s}")
     rows = [*(m for m in models), *BUILTINS]
     ids_of = {kind: [f"{kind}_scene_{n}" if kind in MODELS else f"{kind}_{n}" for n in COUNTS] for kind in rows}
     per = {kind: slope(COUNTS, [med[i] for i in ids_of[kind]]) for kind in rows}
+    robust = {kind: theil_sen(COUNTS, [med[i] for i in ids_of[kind]]) for kind in rows}
     for kind in rows:
         ids = ids_of[kind]
         cells = ""
@@ -117,10 +126,13 @@ def main():
             ratio = med[i] / med[f"standard_{n}"]
             cells += f"{med[i]:9.1f} ({ratio:4.2f}x)".rjust(18)
         print(f"{kind:10s}{cells} {per[kind]:9.1f} ms" +
-              (f" ({per[kind] / per['standard']:.2f}x)" if kind != "standard" else ""))
+              (f" ({per[kind] / per['standard']:.2f}x)" if kind != "standard" else " ".rjust(8))
+              + f"; {robust[kind]:.1f} ms"
+              + (f" ({robust[kind] / robust['standard']:.2f}x)" if kind != "standard" else ""))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"median_ms": med, "fastest_ms": fast, "per_extra_light_ms": per, "load": load,
+            json.dump({"median_ms": med, "fastest_ms": fast, "per_extra_light_ms": per,
+                       "per_extra_light_theil_sen_ms": robust, "load": load,
                        "width": b["width"], "height": b["height"], "coverage": b["coverage"],
                        "browser": report["browser"], "three": report["three"]}, f, indent=1)
     return 0

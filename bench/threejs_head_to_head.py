@@ -66,67 +66,51 @@ import time
 import numpy as np
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "compare")]
+sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "compare"), os.path.join(ROOT, "bench")]
+
+from head_to_head_fits import STEPS, affine, blend, core_fit, display_rmse, fit_display, pick_step  # noqa: E402
 
 # three.js's example webgl_materials_subsurface_scattering.html, r187.
 SSS_EXAMPLE = {"shininess": 500.0, "thicknessDistortion": 0.1, "thicknessAmbient": 0.4,
                "thicknessAttenuation": 0.8, "thicknessPower": 2.0, "thicknessScale": 16.0}
-TIMED = ["standard", "oss", "oss_fitted", "sss"]
-LABELS = {"oss": "OSS scene-lit (preset)", "oss_fitted": "OSS scene-lit, fitted", "standard": "MeshStandardMaterial",
+TIMED = ["standard", "oss", "oss_t100", "sss"]
+LABELS = {"oss": "OSS scene-lit (preset)", "oss_fitted": "OSS scene-lit, fitted (three.js's check)",
+          "standard": "MeshStandardMaterial",
           "standard_gain": "MeshStandardMaterial, RGB gain fitted", "sss": "SubsurfaceScatteringShader",
           "sss_fit": "SubsurfaceScatteringShader, colours fitted", "babylon_pbr": "Babylon.js PBRMaterial",
           "babylon": "Babylon.js PBR, translucency", "babylon_fit": "Babylon.js PBR, translucency, colours fitted"}
-# The frame-time case of each table row (a fitted competitor costs what its material costs).
-TIME_OF = {"standard_gain": "standard", "sss_fit": "sss", "babylon_fit": "babylon"}
+# The frame-time case of each table row (a fitted competitor costs what its material costs; OSS's
+# steps differ in uniforms only).
+TIME_OF = {"standard_gain": "standard", "sss_fit": "sss", "babylon_fit": "babylon", "oss_fitted": "oss_t100"}
+
+
+REPORTED = ("oss", "oss_fitted", "standard", "standard_gain", "sss", "sss_fit", "babylon_pbr", "babylon",
+            "babylon_fit")
+
+
+def summary(res, frames):
+    """{material: {"rmse": the object display RMSE pooled over the held-out
+    back-lit frames of `frames` (pixel-weighted), "ssim": their mean SSIM,
+    "frames"}} of a scene's results (empty without such frames)."""
+    held = [f for f in frames if res["frames"][str(f)]["_fit"]["held_out"] and res["frames"][str(f)]["_fit"]["backlit"]]
+    out = {}
+    for k in REPORTED:
+        rows = [res["frames"][str(f)][k] for f in held if k in res["frames"][str(f)]]
+        if rows and len(rows) == len(held):
+            n = [res["frames"][str(f)]["_fit"]["object_pixels"] for f in held]
+            out[k] = {"rmse": math.sqrt(sum(m["rmse_display"] ** 2 * w for m, w in zip(rows, n)) / sum(n)),
+                      "ssim": sum(m["ssim"] for m in rows) / len(rows), "frames": held}
+    return out
+
+
+def step_id(t):
+    """The page's material id of OSS at step t of three.js's check (t = 0: the preset, "oss")."""
+    return "oss" if t == 0.0 else f"oss_t{round(100 * t)}"
 
 
 def skip(reason, code):
     print(f"threejs_head_to_head: SKIP: {reason}")
     sys.exit(code)
-
-
-def fit_affine(ref, base, dirs):
-    """Per channel, the non-negative coefficients c minimising |base + sum_k
-    c_k (dir_k - base) - ref|^2 over the pixels (n, 3 arrays). Returns (k, 3)."""
-    out = np.zeros((len(dirs), 3))
-    for ch in range(3):
-        A = np.stack([d[:, ch] - base[:, ch] for d in dirs], axis=1)
-        y = ref[:, ch] - base[:, ch]
-        c, *_ = np.linalg.lstsq(A, y, rcond=None)
-        if np.any(c < 0):  # the best with the negative ones at 0
-            keep = c > 0
-            c = np.zeros(len(dirs))
-            if keep.any():
-                c[keep] = np.linalg.lstsq(A[:, keep], y, rcond=None)[0].clip(0)
-        out[:, ch] = c
-    return out
-
-
-def srgb(x):
-    """The sRGB transfer function of x clamped to [0, 1] (Blender's Standard view)."""
-    x = np.clip(x, 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
-
-
-def fit_display(ref, base, dirs):
-    """The coefficients of fit_affine refined to minimise the display RMSE
-    (the sRGB transfer of the clamped value, as the metric's view) over the
-    pixels: scipy's least_squares from the linear fit, bounds c >= 0."""
-    from scipy.optimize import least_squares
-    c0 = fit_affine(ref, base, dirs)
-    target = srgb(ref)
-
-    def residual(x):
-        return (srgb(affine(base, dirs, x.reshape(c0.shape))) - target).ravel()
-    r = least_squares(residual, np.maximum(c0, 1e-6).ravel(), bounds=(0.0, np.inf))
-    return r.x.reshape(c0.shape)
-
-
-def affine(base, dirs, c):
-    """base + sum_k c_k (dir_k - base) on the RGB channels (an alpha channel kept as base's)."""
-    out = base.copy()
-    out[..., :3] += sum(c[k] * (d[..., :3] - base[..., :3]) for k, d in enumerate(dirs))
-    return out
 
 
 def downsample(img, w, h):
@@ -157,7 +141,11 @@ def main():
     ap.add_argument("--blender", default=shutil.which("blender") or "blender")
     ap.add_argument("--chromium", default="/usr/bin/chromium")
     ap.add_argument("--scenes", default="bunny,head")
-    ap.add_argument("--frames-list", default="1,41", help="frames (1: front-lit, 41: back-lit)")
+    ap.add_argument("--frames-list", default="1,21,41,61",
+                    help="frames reported (1: front-lit; 21, 41, 61: back-lit)")
+    ap.add_argument("--train-frames", default=None,
+                    help="frames the fits see (the competitors' colours, three.js's check of OSS's fit); "
+                         "default: the fit file's training frames (make demo: 1, 41, 81), else --frames-list")
     ap.add_argument("--width", type=int, default=192)
     ap.add_argument("--height", type=int, default=108)
     ap.add_argument("--reference", default=os.path.join(ROOT, "out", "demo-{scene}"),
@@ -186,14 +174,21 @@ def main():
     babylon = not args.no_babylon and os.path.isdir(os.path.join(web, "node_modules", "@babylonjs", "core"))
     if not babylon and not args.no_babylon:
         print("threejs_head_to_head: Babylon.js left out: web/node_modules/@babylonjs/core is missing (make deps)")
+    import oss
+
+    train_of, core = {}, {}
+    for s in scenes:
+        fitted = os.path.join(args.reference.format(scene=s), "fit", "oss-fitted.json")
+        core[s] = core_fit(oss, fitted) if os.path.exists(fitted) else None
+        given = [int(f) for f in args.train_frames.split(",") if f] if args.train_frames else None
+        train_of[s] = given or (core[s][3] if core[s] and core[s][3] else list(frames))
     refs = {}
     for s in scenes:
-        for f in frames:
+        for f in sorted(set(frames) | set(train_of[s])):
             p = os.path.join(args.reference.format(scene=s), "exr", f"groundtruth_cycles_{f:04d}.exr")
             if not os.path.exists(p):
                 skip(f"no Cycles reference {p} (oss-compare's run of the scene: docs/compare.md)", args.skip_status)
             refs[s, f] = p
-    import oss
     from oss_compare import images, metrics
 
     work = os.path.abspath(args.work) if args.work else tempfile.mkdtemp(prefix="oss-h2h-")
@@ -204,11 +199,15 @@ def main():
               "time": {"width": args.time_width, "height": args.time_height, "frames": args.time_frames,
                        "warmup": 2, "materials": TIMED}}
     params = {}
+
+    def rendered(s):
+        return sorted(set(frames) | set(train_of[s]))
     for s in scenes:
         glb, js = os.path.join(work, f"{s}.glb"), os.path.join(work, f"{s}.json")
         subprocess.run([args.blender, "-b", "--factory-startup", "--python-use-system-env", "--python-exit-code", "1",
                         "--python", os.path.join(ROOT, "bench", "export_classic_gltf.py"), "--", s, glb, js,
-                        str(args.width), str(args.height), *map(str, frames)], check=True, stdout=subprocess.DEVNULL)
+                        str(args.width), str(args.height), *map(str, rendered(s))], check=True,
+                       stdout=subprocess.DEVNULL)
         with open(js) as f:
             exp = json.load(f)
         preset = exp["preset"]
@@ -219,23 +218,30 @@ def main():
         modules = {"oss": f"{s}_oss.js"}
         subprocess.run([args.oss_glsl, "--target", "threejs", "--model", "oss", "--preset", preset, "--lights", "8",
                         "-o", os.path.join(work, modules["oss"])], check=True)
-        fitted = os.path.join(args.reference.format(scene=s), "fit", "oss-fitted.json")
-        if os.path.exists(fitted):
-            modules["oss_fitted"] = f"{s}_oss_fitted.js"
-            subprocess.run([args.oss_glsl, "--target", "threejs", "--model", "oss", "--preset-file", fitted,
-                            "--lights", "8", "-o", os.path.join(work, modules["oss_fitted"])], check=True)
+        if core[s]:  # OSS's steps toward the core's fit, for three.js's own check
+            base, fitted_values, _, _ = core[s]
+            for t in STEPS:
+                sid = step_id(t)
+                pf = os.path.join(work, f"{s}_{sid}.json")
+                oss.save_preset_file(pf, oss.Material(**blend(oss.Material(base).to_dict(), fitted_values, t)), "oss",
+                                     "scene", name=f"{base} oss fitted, t = {t:g}", base_preset=base)
+                modules[sid] = f"{s}_{sid}.js"
+                subprocess.run([args.oss_glsl, "--target", "threejs", "--model", "oss", "--preset-file", pf,
+                                "--lights", "8", "-o", os.path.join(work, modules[sid])], check=True)
         standard = {"color": rd, "roughness": math.sqrt(m.alpha_x)}
         sss = dict(SSS_EXAMPLE, diffuse=rd, thicknessColor=rd, sigma=sigma)
         bab = {"albedo": rd, "tint": [1.0, 1.0, 1.0], "roughness": math.sqrt(m.alpha_x),
                "diffusionDistance": [x / exp["mm_per_unit"] for x in ld]}
         params[s] = {"preset": preset, "R_d": rd, "l_d_mm": list(ld), "standard": standard, "sss": sss, "babylon": bab,
-                     "oss_fitted": fitted if "oss_fitted" in modules else None}
+                     "oss_fitted": core[s] and os.path.join(args.reference.format(scene=s), "fit",
+                                                            "oss-fitted.json"),
+                     "train_frames": train_of[s]}
         config["scenes"].append({"name": s, "glb": f"{s}.glb", "oss": modules, "standard": standard, "sss": sss,
                                  "babylon": bab, "world_grey": exp["world_grey"],
-                                 "views": {str(f): exp["frames"][str(f)] for f in frames},
+                                 "views": {str(f): exp["frames"][str(f)] for f in rendered(s)},
                                  "time_frame": next((f for f in frames if exp["frames"][str(f)]["backlit"]),
                                                     frames[0])})
-        params[s]["lights"] = {str(f): exp["frames"][str(f)]["lights"] for f in frames}
+        params[s]["lights"] = {str(f): exp["frames"][str(f)]["lights"] for f in rendered(s)}
     t_export = time.time() - t0
     with open(os.path.join(work, "config.json"), "w") as f:
         json.dump(config, f, indent=1)
@@ -260,47 +266,65 @@ def main():
                "renderer": report.get("unmasked_renderer"),
                "scenes": {}, "params": params}
     sheet_rows = []
+    kinds = ("oss", *(step_id(t) for t in STEPS), "standard", "standard_1", "standard_0", "sss", "sss_d", "sss_t",
+             "sss_0", "babylon", "babylon_pbr", "babylon_a", "babylon_t", "babylon_0", "babylon_d", "babylon_s")
     for s in scenes:
         T = report["times"][s]
         med = {k: statistics.median(v) for k, v in T["frames"].items()}
         res = {"mesh": report["scenes"][s], "time": {"frame": T["frame"], "width": T["width"], "height": T["height"],
                                                      "frames": len(T["frames"]["standard"]), "median_ms": med,
                                                      "ratio": {k: v / med["standard"] for k, v in med.items()}},
-               "frames": {}}
-        for f in frames:
+               "train_frames": train_of[s], "frames": {}}
+        seen = {}
+        for f in rendered(s):
             ref = downsample(images.load(refs[s, f]), W, H)
             mask = metrics.object_mask(ref)
-            ref_disp = images.to_display(ref.astype(np.float32))
-            img = {k: read(f"{s}_{f}_{k}") for k in ("oss", "oss_fitted", "standard", "standard_1", "standard_0",
-                                                     "sss", "sss_d", "sss_t", "sss_0",
-                                                     "babylon", "babylon_pbr", "babylon_a", "babylon_t", "babylon_0",
-                                                     "babylon_d", "babylon_s")
+            img = {k: read(f"{s}_{f}_{k}") for k in kinds
                    if os.path.exists(os.path.join(work, "out", f"{s}_{f}_{k}.f32"))}
-            px = {k: v[mask][:, :3] for k, v in img.items()}
-            target = ref[mask][:, :3]
-            # Linearity of the basis (the documented render against the combination at its own colour).
+            seen[f] = {"ref": ref, "mask": mask, "ref_disp": images.to_display(ref.astype(np.float32)), "img": img}
+        train = train_of[s]
+
+        def pooled(key, seen=seen, train=train):
+            """The object pixels of `key` over the training frames (the reference: key None)."""
+            return np.concatenate([(seen[f]["ref"] if key is None else seen[f]["img"][key])[seen[f]["mask"]][:, :3]
+                                   for f in train])
+        # The competitors' colours, fitted once over the training frames.
+        target = pooled(None)
+        g = fit_display(target, pooled("standard_0"), [pooled("standard_1")])
+        c = fit_display(target, pooled("sss_0"), [pooled("sss_d"), pooled("sss_t")])
+        fits = {"standard_gain": g[0].tolist(), "sss_diffuse": c[0].tolist(), "sss_thicknessColor": c[1].tolist()}
+        if babylon:
+            # RGB weights of Babylon's diffuse reflection (translucency off, albedo white) and of its
+            # transmitted light (translucency on, tint white, albedo black) over the specular alone
+            # (albedo black): the span of albedo x (1 - translucencyIntensity) and the tint.
+            bb = fit_display(target, pooled("babylon_s"), [pooled("babylon_d"), pooled("babylon_t")])
+            fits.update(babylon_albedo=bb[0].tolist(), babylon_tint=bb[1].tolist())
+        # OSS: three.js's own check of the steps toward the core's fit.
+        if core[s]:
+            errs = {t: {f: display_rmse(seen[f]["img"][step_id(t)], seen[f]["ref_disp"], seen[f]["mask"],
+                                        images.to_display) for f in train} for t in (0.0, *STEPS)}
+            kept = pick_step(errs, train)
+            fits["oss_check"] = {"kept_t": kept, "eevee_kept_t": core[s][2],
+                                 "train_errors": {str(t): {str(f): e for f, e in v.items()} for t, v in errs.items()}}
+        res["fits"] = fits
+        for f in rendered(s):
+            img, mask, ref_disp = seen[f]["img"], seen[f]["mask"], seen[f]["ref_disp"]
             rd = np.array(params[s]["R_d"])
+            # Linearity of the basis (the documented render against the combination at its own colour).
             lin_std = affine(img["standard_0"], [img["standard_1"]], np.array([rd]))
             lin_sss = affine(img["sss_0"], [img["sss_d"], img["sss_t"]], np.array([rd, rd]))
             lin_err = max(np.abs(lin_std - img["standard"])[mask].max(), np.abs(lin_sss - img["sss"])[mask].max())
-            g = fit_display(target, px["standard_0"], [px["standard_1"]])
-            c = fit_display(target, px["sss_0"], [px["sss_d"], px["sss_t"]])
             img["standard_gain"] = affine(img["standard_0"], [img["standard_1"]], g)
             img["sss_fit"] = affine(img["sss_0"], [img["sss_d"], img["sss_t"]], c)
-            fits = {"standard_gain": g[0].tolist(), "sss_diffuse": c[0].tolist(), "sss_thicknessColor": c[1].tolist()}
+            if core[s]:
+                img["oss_fitted"] = img[step_id(fits["oss_check"]["kept_t"])]
             if "babylon" in img:
-                # Fitted: RGB weights of Babylon's diffuse reflection (translucency off, albedo white) and
-                # of its transmitted light (translucency on, tint white, albedo black) over the specular
-                # alone (albedo black): the span of albedo x (1 - translucencyIntensity) and the tint.
-                bb = fit_display(target, px["babylon_s"], [px["babylon_d"], px["babylon_t"]])
                 img["babylon_fit"] = affine(img["babylon_s"], [img["babylon_d"], img["babylon_t"]], bb)
                 lin_bab = affine(img["babylon_0"], [img["babylon_a"], img["babylon_t"]], np.array([rd, np.ones(3)]))
                 lin_err = max(lin_err, np.abs(lin_bab - img["babylon"])[mask].max(),
                               np.abs(img["babylon_0"] - img["babylon_s"])[mask].max())
-                fits.update(babylon_albedo=bb[0].tolist(), babylon_tint=bb[1].tolist())
             row, out = [label(ref_disp, f"Cycles {s} {f}")], {}
-            for k in ("oss", "oss_fitted", "standard", "standard_gain", "sss", "sss_fit", "babylon_pbr", "babylon",
-                      "babylon_fit"):
+            for k in REPORTED:
                 if k not in img:
                     continue
                 rgba = img[k].astype(np.float32)
@@ -313,10 +337,14 @@ def main():
                 row.append(label(disp, k))
             black = float(np.sqrt(np.mean(ref_disp[mask] ** 2)))  # a black object's display RMSE
             out["_fit"] = {**fits, "linearity_max_abs": float(lin_err), "black_rmse": black,
-                           "object_pixels": int(mask.sum()), "reference_mean_linear": target.mean(axis=0).tolist(),
-                           "backlit": config["scenes"][scenes.index(s)]["views"][str(f)]["backlit"]}
+                           "object_pixels": int(mask.sum()),
+                           "reference_mean_linear": seen[f]["ref"][mask][:, :3].mean(axis=0).tolist(),
+                           "backlit": config["scenes"][scenes.index(s)]["views"][str(f)]["backlit"],
+                           "held_out": f not in train}
             res["frames"][str(f)] = out
-            sheet_rows.append(np.concatenate(row, axis=1))
+            if f in frames:
+                sheet_rows.append(np.concatenate(row, axis=1))
+        res["held_out_backlit"] = summary(res, frames)
         results["scenes"][s] = res
     results["seconds"] = {"export": t_export, "total": time.time() - t0}
 
@@ -330,25 +358,48 @@ def main():
         for f in frames:
             fr = res["frames"][str(f)]
             lit = "back-lit" if fr["_fit"]["backlit"] else "front-lit"
+            lit += ", held out" if fr["_fit"]["held_out"] else ""
             for k, mm in fr.items():
                 if k.startswith("_"):
                     continue
                 ratio = res["time"]["ratio"][TIME_OF.get(k, k)]
                 lines.append(f"| {s} {f} ({lit}) | {LABELS[k]} | {ratio:.2f}x | {mm['rmse_display']:.4f} | "
                              f"{mm['ssim']:.3f} |")
+    held = {s: results["scenes"][s]["held_out_backlit"] for s in scenes}
+    if any(held.values()):
+        lines += ["", "Held-out back-lit frames (" + "; ".join(
+            f"{s} {', '.join(map(str, next(iter(h.values()))['frames']))}" for s, h in held.items() if h)
+            + "), object display RMSE pooled over them / mean object SSIM:", "",
+            "| material | " + " | ".join(s for s in scenes if held[s]) + " | frame time / Standard |",
+            "|---|" + "---|" * (sum(1 for s in scenes if held[s]) + 1)]
+        for k in REPORTED:
+            if not all(k in held[s] for s in scenes if held[s]):
+                continue
+            cells = [f"{held[s][k]['rmse']:.4f} / {held[s][k]['ssim']:.3f}" for s in scenes if held[s]]
+            times = "; ".join(f"{results['scenes'][s]['time']['ratio'][TIME_OF.get(k, k)]:.2f}x" for s in scenes
+                              if held[s])
+            lines.append(f"| {LABELS[k]} | " + " | ".join(cells) + f" | {times} |")
     lines.append("")
     for s in scenes:
-        med = results["scenes"][s]["time"]["median_ms"]
+        res = results["scenes"][s]
+        med, fit = res["time"]["median_ms"], res["fits"]
         lines.append(f"{s}: median frame ms " + ", ".join(f"{k} {v:.1f}" for k, v in med.items()))
+        lines.append(f"{s}, fitted over frames {', '.join(map(str, res['train_frames']))}: Standard gain "
+                     f"{np.round(fit['standard_gain'], 3).tolist()}, SSS diffuse "
+                     f"{np.round(fit['sss_diffuse'], 3).tolist()}, thicknessColor "
+                     f"{np.round(fit['sss_thicknessColor'], 3).tolist()}"
+                     + (f", Babylon albedo {np.round(fit['babylon_albedo'], 3).tolist()}, tint "
+                        f"{np.round(fit['babylon_tint'], 3).tolist()}" if "babylon_albedo" in fit else ""))
+        if "oss_check" in fit:
+            chk = fit["oss_check"]
+            lines.append(f"{s}: OSS fitted, three.js's check kept t = {chk['kept_t']:g} (EEVEE's check in "
+                         f"oss-compare: t = {chk['eevee_kept_t']}); display RMSE on the training frames per t: "
+                         + "; ".join(f"t {t}: " + ", ".join(f"{e:.4f}" for e in v.values())
+                                     for t, v in chk["train_errors"].items()))
         for f in frames:
-            fit = results["scenes"][s]["frames"][str(f)]["_fit"]
-            lines.append(f"{s} {f}: fitted Standard gain {np.round(fit['standard_gain'], 3).tolist()}, SSS diffuse "
-                         f"{np.round(fit['sss_diffuse'], 3).tolist()}, thicknessColor "
-                         f"{np.round(fit['sss_thicknessColor'], 3).tolist()}"
-                         + (f", Babylon albedo {np.round(fit['babylon_albedo'], 3).tolist()}, tint "
-                            f"{np.round(fit['babylon_tint'], 3).tolist()}" if "babylon_albedo" in fit else "")
-                         + f"; {fit['object_pixels']} object pixels; "
-                         f"basis linearity largest |error| {fit['linearity_max_abs']:.1e}")
+            fr = res["frames"][str(f)]["_fit"]
+            lines.append(f"{s} {f}: {fr['object_pixels']} object pixels; basis linearity largest |error| "
+                         f"{fr['linearity_max_abs']:.1e}")
     table = "\n".join(lines)
     print(table)
     os.makedirs(args.out, exist_ok=True)

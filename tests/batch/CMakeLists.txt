@@ -49,6 +49,11 @@ set_tests_properties(batch.hue PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_
                      LABELS unit TIMEOUT 120)
 # The preset grid (oss_compare.preset_grid, make docs-images) through a
 # stand-in oss-compare: its runs, its table and its grid.
+# The head-to-head's fits (bench/head_to_head_fits.py): the core's fit rebuilt
+# from an oss-compare fit file, three.js's step check, the colour fits.
+oss_pytest(batch.head_to_head_fits test_head_to_head_fits.py -q -rs)
+set_tests_properties(batch.head_to_head_fits PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
+                     LABELS unit TIMEOUT 60)
 oss_pytest(batch.preset_grid test_preset_grid.py -q -rs)
 set_tests_properties(batch.preset_grid PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>"
                      LABELS unit TIMEOUT 300)

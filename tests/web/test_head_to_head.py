@@ -22,7 +22,13 @@ Babylon.js PBR with and without translucency and the fitted one):
   (the fit minimises the sRGB display error that the metric measures);
 - the renders are affine in the fitted colours (the fitted images are built
   from basis renders): the documented render against the combination at its
-  own colours within 1e-4 (measured up to 1.9e-6).
+  own colours within 1e-4 (measured up to 1.9e-6);
+- three.js's check of OSS's fit (bench/head_to_head_fits.py): with the test's
+  own references, a stand-in fit file (the preset's rho_d and rho_ts times
+  FIT_SCALE, as oss-compare writes one, EEVEE's check having kept t = 0)
+  stands in fit/; the check renders the steps toward it and keeps one whose
+  error on the training frame (41) is no higher than the preset's, and the
+  row "OSS fitted" is that step.
 
 The references are rendered by oss-compare (OSS_COMPARE, which CTest sets;
 the ground truth's seeds come from the plan) into the work folder, with a
@@ -98,6 +104,26 @@ def references(pattern, work):
     return rendered
 
 
+FIT_SCALE = {"rho_d": 1.15, "rho_ts": 3.0}
+
+
+def stand_in_fit(folder, scene):
+    """fit/oss-fitted.json in the test's own reference folder: the scene's
+    preset with FIT_SCALE as the core's fit, EEVEE's check at t = 0."""
+    sys.path[:0] = [os.path.join(ROOT, "compare"), os.path.join(ROOT, "python-addon")]
+    from oss_compare.job import scene_preset
+    from oss_material.native import load
+    oss = load()
+    base = scene_preset(scene)
+    m = oss.Material(base)
+    values = {k: getattr(m, k) * f for k, f in FIT_SCALE.items()}
+    os.makedirs(os.path.join(folder, "fit"), exist_ok=True)
+    oss.save_preset_file(os.path.join(folder, "fit", "oss-fitted.json"), m, "oss", "scene",
+                         name=f"{base} oss fitted", base_preset=base,
+                         fit={"free": list(values), "values": values, "train_frames": [FRAME],
+                              "render_check": {"kept_t": 0.0}})
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--oss-glsl", required=True)
@@ -113,7 +139,11 @@ def main():
         sys.exit(SKIP)
     work = os.path.abspath(args.work)
     out = os.path.join(work, "out-sheet")
+    given = args.reference
     args.reference = references(args.reference, work)
+    if args.reference != given:  # the test's own references: never a user's folder
+        for scene in SCENES:
+            stand_in_fit(args.reference.format(scene=scene), scene)
     cmd = [sys.executable, os.path.join(ROOT, "bench", "threejs_head_to_head.py"), "--oss-glsl", args.oss_glsl,
            "--blender", args.blender, "--chromium", args.chromium, "--reference", args.reference,
            "--scenes", "bunny,head", "--frames-list", "41", "--width", "96", "--height", "54",
@@ -142,6 +172,20 @@ def main():
         if not fit["linearity_max_abs"] <= 1e-4:
             failures.append(f"{scene}: the renders are not affine in the fitted colours "
                             f"({fit['linearity_max_abs']:.2e})")
+        chk = sc["fits"].get("oss_check")
+        if chk:
+            train = chk["train_errors"]
+            print(f"{scene}: three.js's check of OSS's fit kept t = {chk['kept_t']:g}; training-frame errors "
+                  + ", ".join(f"t {t}: {e[str(FRAME)]:.4f}" for t, e in train.items()))
+            if chk["kept_t"] not in (0.0, 0.25, 0.5, 1.0):
+                failures.append(f"{scene}: the check kept t = {chk['kept_t']}")
+            elif not fr["oss_fitted"]["rmse_display"] <= fr["oss"]["rmse_display"] + 1e-9:
+                failures.append(f"{scene}: OSS fitted ({fr['oss_fitted']['rmse_display']:.4f}) renders worse than "
+                                f"the preset ({fr['oss']['rmse_display']:.4f}) on its training frame")
+            elif abs(fr["oss_fitted"]["rmse_display"] - train[str(chk["kept_t"])][str(FRAME)]) > 1e-6:
+                failures.append(f"{scene}: the row OSS fitted is not the kept step")
+        elif res["params"][scene]["oss_fitted"] is None and given is None:
+            failures.append(f"{scene}: the stand-in fit was not checked")
         for k, (rmse0, ssim0) in want.items():
             m = fr.get(k)
             if m is None and k == "oss_fitted" and not res["params"][scene]["oss_fitted"]:
