@@ -14,7 +14,7 @@ median of the six pairwise slopes, which one slow case does not move; seen:
 Standard's 2-light median at 108 ms between 66 and 120, which halved its
 least-squares slope against OSS's).
 
-    /usr/bin/python3 bench/threejs_frame_time.py [--oss-glsl build/glsl/oss-glsl] [--frames 10]
+    /usr/bin/python3 bench/threejs_frame_time.py [--oss-glsl build/glsl/oss-glsl] [--frames 30]
 """
 
 import argparse
@@ -54,7 +54,7 @@ def theil_sen(xs, ys):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--oss-glsl", default=os.path.join(ROOT, "build", "glsl", "oss-glsl"))
-    ap.add_argument("--frames", type=int, default=10)
+    ap.add_argument("--frames", type=int, default=30)
     ap.add_argument("--width", type=int, default=1280)
     ap.add_argument("--height", type=int, default=720)
     ap.add_argument("--models", default=",".join(MODELS), help="comma-separated models (default: all three)")

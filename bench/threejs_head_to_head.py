@@ -150,7 +150,7 @@ def main():
     ap.add_argument("--height", type=int, default=108)
     ap.add_argument("--reference", default=os.path.join(ROOT, "out", "demo-{scene}"),
                     help="oss-compare's run folder per scene ({scene}): exr/groundtruth_cycles_NNNN.exr, fit/")
-    ap.add_argument("--time-frames", type=int, default=10, help="frames per material for the frame time")
+    ap.add_argument("--time-frames", type=int, default=30, help="frames per material for the frame time")
     ap.add_argument("--time-width", type=int, default=960)
     ap.add_argument("--time-height", type=int, default=540)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "head-to-head"))
