@@ -157,9 +157,11 @@ struct OssBlock {
       run2(b, begin, m, light, out);
   }
 
+  // Inlined into run2 and run4, so that run4's AVX2 target reaches the
+  // loops (a function of its own would be compiled for SSE2 alone).
   template <int W>
-  void variant(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-               double (*out)[kBlock]) const noexcept {
+  [[gnu::always_inline]] void variant(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                      double (*out)[kBlock]) const noexcept {
     switch (ward.variant) {
       case WardVariant::duer:
         return run<WardVariant::duer, W>(b, begin, m, light, out);
