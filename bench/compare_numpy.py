@@ -3,8 +3,11 @@ straightforward numpy implementation of the same formulas (numpy_models.py),
 timed in one process on the same inputs, one core each. Prints the ratio
 numpy time / C++ time per model; the target is at least 10x for every model
 (issue 22; the core's batch loops are structure-of-arrays blocks with the
-exponentials through glibc's libmvec, core/src/models/kernels.h). The machine is
-often shared: run it two or three times and read each run's ratios.
+exponentials through glibc's libmvec, core/src/models/kernels.h). The C++ and
+the numpy repetitions alternate and each keeps its best: the project's
+virtual machine runs at speeds that differ by up to 2.5x for seconds at a
+time, which a block of C++ runs followed by a block of numpy runs would
+read as a ratio.
 
     PYTHONPATH=build/plugin /usr/bin/python3 bench/compare_numpy.py [--n N] [--repeat R]
 """
@@ -24,19 +27,22 @@ import oss  # noqa: E402
 TARGET = 10.0
 
 
-def best_time(fn, repeat):
-    best = float("inf")
+def best_times(fns, repeat):
+    """The best wall time of each function over `repeat` rounds, the
+    functions called in turn within each round."""
+    best = [float("inf")] * len(fns)
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
+        for k, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - t0)
     return best
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=1_000_000, help="shading points per batch (default 1e6)")
-    ap.add_argument("--repeat", type=int, default=5, help="timed repetitions; the best is kept (default 5)")
+    ap.add_argument("--repeat", type=int, default=9, help="timed rounds; the best is kept (default 9)")
     ap.add_argument("--preset", default="skin1")
     args = ap.parse_args(argv)
     if args.n < 1 or args.repeat < 1:
@@ -59,8 +65,9 @@ def main(argv=None):
         cpp = model.radiance(P, N, T, V, light, color, L)
         ref = numpy_models.MODELS[name](material, P, N, T, V, light, color, L)
         diff = float(np.max(np.abs(cpp - ref) / np.maximum(np.abs(ref), 1e-300)))
-        t_cpp = best_time(lambda: model.radiance(P, N, T, V, light, color, L), args.repeat)
-        t_np = best_time(lambda: numpy_models.MODELS[name](material, P, N, T, V, light, color, L), args.repeat)
+        t_cpp, t_np = best_times([lambda: model.radiance(P, N, T, V, light, color, L),
+                                  lambda: numpy_models.MODELS[name](material, P, N, T, V, light, color, L)],
+                                 args.repeat)
         ratio = t_np / t_cpp
         worst = min(worst, ratio)
         print(f"{name:8s} {t_cpp * 1e3:9.2f} {t_np * 1e3:9.2f} {ratio:6.1f}x  {diff:.1e}")

@@ -26,7 +26,10 @@ oss_warnings(oss_core)
 # selects (a zero-length vector's fallback, the Fresnel's total internal
 # reflection) as branches and vectorises none of them. It changes no value:
 # IEEE rounding, NaN and Inf are kept (tests/core: batch == scalar, bit for bit).
-set_source_files_properties(${OSS_MODEL_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# -ffp-contract=off: the AVX-512 loops (kernels.h, wide_block_width 8) would
+# otherwise fuse multiplies and adds (GNU C++'s default contraction), and
+# round differently from the SSE2 and AVX2 ones, which have no FMA.
+set_source_files_properties(${OSS_MODEL_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 # The batch loops' exponentials two at a time through glibc's libmvec
 # (_ZGVbN2v_exp, part of glibc since 2.22 on x86-64), within 3 ulp of the
 # scalar exp (src/models/kernels.h, exp_in_place). OFF, or where it does not link,

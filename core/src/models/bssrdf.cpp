@@ -55,7 +55,9 @@ struct BssrdfBlock {
   // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
-    if (block_width() == 4)
+    if (wide_block_width() == 8)
+      run8(b, begin, m, light, out);
+    else if (wide_block_width() == 4)
       run4(b, begin, m, light, out);
     else
       run2(b, begin, m, light, out);
@@ -78,8 +80,19 @@ struct BssrdfBlock {
     else
       run<FresnelMode::exact, 4>(b, begin, m, light, out);
   }
+  [[gnu::target("avx512f")]] void run8(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                       double (*out)[kBlock]) const noexcept {
+    if (mode == FresnelMode::schlick)
+      run<FresnelMode::schlick, 8>(b, begin, m, light, out);
+    else
+      run<FresnelMode::exact, 8>(b, begin, m, light, out);
+  }
 #else
   void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+            double (*out)[kBlock]) const noexcept {
+    run2(b, begin, m, light, out);
+  }
+  void run8(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
             double (*out)[kBlock]) const noexcept {
     run2(b, begin, m, light, out);
   }

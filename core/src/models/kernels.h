@@ -27,6 +27,7 @@
 // four (the AVX2 variant).
 extern "C" __m128d _ZGVbN2v_exp(__m128d);
 extern "C" [[gnu::target("avx2")]] __m256d _ZGVdN4v_exp(__m256d);
+extern "C" [[gnu::target("avx512f")]] __m512d _ZGVeN8v_exp(__m512d);
 #endif
 
 namespace oss::models_detail {
@@ -97,19 +98,34 @@ inline void exp2_in_place(double* x, std::size_t n) noexcept {
 [[gnu::target("avx2")]] inline void exp4_in_place(double* x, std::size_t n) noexcept {
   for (std::size_t i = 0; i < n; i += 4) _mm256_storeu_pd(x + i, _ZGVdN4v_exp(_mm256_loadu_pd(x + i)));
 }
-// 4 lanes (AVX2 loops and exp) where the CPU has AVX2, 2 (SSE2) otherwise.
+[[gnu::target("avx512f")]] inline void exp8_in_place(double* x, std::size_t n) noexcept {
+  for (std::size_t i = 0; i < n; i += 8) _mm512_storeu_pd(x + i, _ZGVeN8v_exp(_mm512_loadu_pd(x + i)));
+}
+// 4 lanes (AVX2 loops and exp) where the CPU has AVX2, 2 (SSE2) otherwise:
+// OSS's and the BRDF's blocks.
 inline int block_width() noexcept {
   static const int w = __builtin_cpu_supports("avx2") ? 4 : 2;
   return w;
 }
+// The scaled BSSRDF's blocks: 8 lanes (AVX-512 loops and exp) where the CPU
+// has AVX-512F, else block_width(). Measured per 10^6 points on the
+// project's machine (an AVX-512 AMD EPYC): the BSSRDF 33 ms in AVX2, 22 in
+// AVX-512; OSS's block 25.5 ms in AVX2 but 39 in AVX-512, so it keeps 4.
+inline int wide_block_width() noexcept {
+  static const int w = __builtin_cpu_supports("avx512f") ? 8 : block_width();
+  return w;
+}
 #else
 inline int block_width() noexcept { return 2; }
+inline int wide_block_width() noexcept { return 2; }
 #endif
 
 template <int W>
 [[gnu::always_inline]] inline void exp_in_place(double* x, std::size_t n) noexcept {
 #if OSS_VECTOR_EXP
-  if constexpr (W == 4)
+  if constexpr (W == 8)
+    exp8_in_place(x, n);
+  else if constexpr (W == 4)
     exp4_in_place(x, n);
   else
     exp2_in_place(x, n);
@@ -130,7 +146,7 @@ inline Vec3 thickness_transmittance_lanes(const Vec3& sigma_tr, double t_mm) noe
   return {x[0], x[1], x[2]};
 }
 
-constexpr std::size_t kBlock = 64;  // points per block (a multiple of 4)
+constexpr std::size_t kBlock = 64;  // points per block (a multiple of 8)
 
 // OSS's eq. (6) over blocks of points, as BssrdfBlock: the same arithmetic,
 // in the same order, as geometry() above, make_tangent_frame() and f_ward()
