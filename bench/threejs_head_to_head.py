@@ -16,8 +16,13 @@ oss-compare (out/demo-<scene>/exr/groundtruth_cycles_<frame>.exr).
      the attribute `_thickness`; it reads the ambient light through its
      ambient entry (core radiance_ambient: the Lambert term under E_front and
      the translucency term under E_back, both pi x 0.05 here);
-   - oss fitted: the same with `--preset-file out/demo-<scene>/fit/oss-fitted.json`
-     (where it exists: oss-compare's fit of the scene-lit OSS to the reference);
+   - oss fitted (where out/demo-<scene>/fit/oss-fitted.json exists: oss-compare's
+     fit of the scene-lit OSS to the reference): the core's fit, t = 1, and the
+     steps t = 1/2, 1/4 toward it from the preset, each its own module; the row
+     is the first step that renders no worse than the preset on every training
+     frame in three.js, else the preset (head_to_head_fits.py: the rule of
+     oss-compare's render check, compare/oss_compare/render_check.py, which
+     checks EEVEE's renders);
    - standard: MeshStandardMaterial, colour the medium's total diffuse
      reflectance R_d (oss.R_d_total, Jensen 2001 eq. 6), roughness
      sqrt(Ward alpha) (GGX's alpha is roughness^2), metalness 0; it reads the
@@ -31,8 +36,9 @@ oss-compare (out/demo-<scene>/exr/groundtruth_cycles_<frame>.exr).
      longest mean free path; the map is one channel, the colour is
      thicknessColor's); it reads the ambient light (Phong's diffuse, and
      thicknessAmbient per light);
-   - fitted competitors (cheap: least squares over the reference's object
-     mask of the display values, sRGB of the clamped linear radiance, from a
+   - fitted competitors, over the training frames pooled (--train-frames;
+     default the fit file's, make demo's 1, 41 and 81) (cheap: least squares
+     over the reference's object mask of the display values, sRGB of the clamped linear radiance, from a
      linear least-squares start, scipy's least_squares, coefficients >= 0):
      "standard gain" the colour
      (one RGB gain on MeshStandardMaterial's colour), "sss fit" diffuse and
@@ -45,11 +51,14 @@ oss-compare (out/demo-<scene>/exr/groundtruth_cycles_<frame>.exr).
    ending each frame, as bench/threejs_frame_time.py), and the object display
    RMSE and SSIM against the reference of the same frame (reference alpha >=
    0.999 the mask; both through Blender's OCIO sRGB Standard view,
-   oss_compare.images.to_display; SSIM as oss_compare.metrics.object_metrics).
-   Writes table.md, results.json and sheet.png into --out.
+   oss_compare.images.to_display; SSIM as oss_compare.metrics.object_metrics),
+   per frame, and pooled over the held-out back-lit frames (those of
+   --frames-list that no fit saw). Writes table.md, results.json and sheet.png
+   into --out.
 
     PYTHONPATH=build/plugin:python-addon:compare /usr/bin/python3 bench/threejs_head_to_head.py \\
-        [--scenes bunny,head] [--frames-list 1,41] [--width 192 --height 108] [--out out/head-to-head]
+        [--scenes bunny,head] [--frames-list 1,21,41,61] [--train-frames 1,41,81] [--width 192 --height 108] \\
+        [--out out/head-to-head]
 """
 
 import argparse
