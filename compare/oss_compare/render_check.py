@@ -6,9 +6,11 @@ raise the rendered one. After the fit, each fitted row is rendered on the
 training frames and its error on each of them, the object's
 display-referred RMSE against the ground truth pooled over the run's engines
 (oss_compare.metrics), is set against its unfitted row's. Where it is
-higher on any training frame, the values step back along the segment from
+higher on any training frame, the values step back along the path from
 the unfitted values to the fitted ones (a backtracking line search on
-rendered frames: t = 1, 1/2, 1/4, then 0, the unfitted values themselves),
+rendered frames: t = 1, 1/2, 1/4, then 0, the unfitted values themselves;
+`blend`: geometric in each value positive at both ends, the models' scales
+and coefficients, linear in the others),
 each step rendered on the training frames, and the first step that renders
 no worse than the unfitted row on every training frame is kept: a fit may
 not buy its front-lit frames with its back-lit ones (on the head, one that
@@ -27,9 +29,21 @@ from . import images, metrics
 STEPS = (1.0, 0.5, 0.25, 0.0)
 
 
+def _between(base, value, t):
+    """base^(1 - t) value^t where both are positive, else base + t (value - base).
+    The fit's values are scales and coefficients (rho_d, d, sigma_s, alpha,
+    ...) whose effects multiply: on the head a straight segment from the
+    preset (rho_d 0.51, sigma_s 0.74 /mm) to the fit (9.98, 0.016) rendered
+    its half step 4.7x worse than either end (three.js, 0.43 against 0.092
+    and 0.069 on frame 1), the geometric one between them (0.088)."""
+    if base > 0.0 and value > 0.0:
+        return base ** (1.0 - t) * value ** t
+    return base + t * (value - base)
+
+
 def blend(unfitted, fitted, t):
-    """Material.to_dict() values at t along the segment from `unfitted`
-    (t = 0) to `fitted` (t = 1): numbers and RGB triples interpolated,
+    """Material.to_dict() values at t along the path from `unfitted` (t =
+    0) to `fitted` (t = 1): numbers and RGB triples per value (_between),
     everything else (enums, flags) the fitted row's."""
     out = {}
     for key, value in fitted.items():
@@ -37,9 +51,9 @@ def blend(unfitted, fitted, t):
         if isinstance(value, bool) or isinstance(value, str):
             out[key] = value
         elif isinstance(value, (int, float)) and isinstance(base, (int, float)) and not isinstance(base, bool):
-            out[key] = type(value)(base + t * (value - base)) if isinstance(value, float) else value
+            out[key] = type(value)(_between(base, value, t)) if isinstance(value, float) else value
         elif isinstance(value, (list, tuple)) and isinstance(base, (list, tuple)) and len(value) == len(base):
-            out[key] = [b + t * (v - b) for b, v in zip(base, value)]
+            out[key] = [_between(b, v, t) for b, v in zip(base, value)]
         else:
             out[key] = value
     return out

@@ -53,9 +53,9 @@ def test_core_fit_with_eevee_keeping_the_preset_still_gives_the_core_fit(tmp_pat
     path, _ = _fit_file(tmp_path, 0.0, values=oss.Material("marble").to_dict())
     _, values, kept, _ = h.core_fit(oss, path)
     assert kept == 0.0 and values["rho_d"] == pytest.approx(2.5, rel=1e-12)
-    # The half step lies halfway between the preset and the fit (render_check's segment).
+    # The half step lies between the preset and the fit as render_check's path puts it (geometric).
     half = h.blend(oss.Material("marble").to_dict(), values, 0.5)
-    assert half["rho_d"] == pytest.approx((oss.Material("marble").rho_d + 2.5) / 2, rel=1e-12)
+    assert half["rho_d"] == pytest.approx((oss.Material("marble").rho_d * 2.5) ** 0.5, rel=1e-12)
     assert half["ward_variant"] == "original"
 
 

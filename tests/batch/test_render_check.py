@@ -63,10 +63,14 @@ def _renderer(job, error_of, calls):
 
 
 def test_blend_interpolates_numbers_and_colours_and_keeps_the_rest():
-    a = {"sigma_s": (1.0, 2.0, 3.0), "alpha_x": 0.3, "ward_variant": "original", "L_all": False}
-    b = {"sigma_s": (3.0, 2.0, 1.0), "alpha_x": 0.1, "ward_variant": "duer", "L_all": True}
+    a = {"sigma_s": (1.0, 2.0, 3.0), "alpha_x": 0.3, "ward_variant": "original", "L_all": False, "d": 0.0,
+         "g": -0.5}
+    b = {"sigma_s": (3.0, 2.0, 1.0), "alpha_x": 0.1, "ward_variant": "duer", "L_all": True, "d": 4.0, "g": 0.5}
     m = render_check.blend(a, b, 0.25)
-    assert m["sigma_s"] == pytest.approx([1.5, 2.0, 2.5]) and m["alpha_x"] == pytest.approx(0.25)
+    # Positive at both ends: geometric (a^0.75 b^0.25); else linear.
+    assert m["sigma_s"] == pytest.approx([3.0 ** 0.25, 2.0, 3.0 ** 0.75]) and m["alpha_x"] == pytest.approx(
+        0.3 ** 0.75 * 0.1 ** 0.25)
+    assert m["d"] == pytest.approx(1.0) and m["g"] == pytest.approx(-0.25)
     assert m["ward_variant"] == "duer" and m["L_all"] is True
     assert render_check.blend(a, b, 0.0)["sigma_s"] == pytest.approx(a["sigma_s"])
     assert render_check.blend(a, b, 1.0)["sigma_s"] == pytest.approx(b["sigma_s"])
@@ -117,9 +121,9 @@ def test_a_fit_that_renders_worse_steps_back_until_no_worse(tmp_path):
     # The unfitted marble's sigma_s is 2.19; the error grows past 2.7.
     entry, record, calls, unfitted = _check(tmp_path, 4.0, lambda s: 0.02 + 0.2 * max(0.0, s - 2.7))
     ts = [s["t"] for s in record["steps"]]
-    assert ts == [1.0, 0.5, 0.25]  # 4.0 worse, 3.095 worse, 2.6425 no worse than unfitted
+    assert ts == [1.0, 0.5, 0.25]  # 4.0 worse, 2.96 worse, 2.546 no worse than unfitted
     assert record["kept_t"] == 0.25
-    assert entry["values"]["sigma_s"][0] == pytest.approx(unfitted["sigma_s"][0] + 0.25 * (4.0 - 2.19))
+    assert entry["values"]["sigma_s"][0] == pytest.approx(unfitted["sigma_s"][0] ** 0.75 * 4.0 ** 0.25)
     assert record["steps"][-1]["error"] <= record["unfitted"] + 1e-12
     assert calls == [(2, False), (2, True), (2, True)]
     native = load()
