@@ -1,5 +1,5 @@
 // The models' shared kernels (internal to core/src/models/): the shading
-// geometry, the vectorised exponentials, OSS's block (shared with the BRDF,
+// geometry, OSS's block (shared with the BRDF,
 // which is its Ward lobe plus a Lambert term), the scene-lit light loop, the
 // exact mode's light, and the batch and ambient loops. Each model's unit
 // (brdf.cpp, bssrdf.cpp, oss.cpp) includes this one header, so that the
@@ -7,7 +7,7 @@
 // same bits: the BRDF's and the scene-lit forms are inline per-point
 // kernels; the exact mode of the scaled BSSRDF and of OSS runs in blocks of
 // points (BssrdfBlock in bssrdf.cpp, OssBlock here: structure of arrays,
-// vectorised, the exponentials through libmvec), a scalar point being a
+// vectorised, the exponentials through libmvec: vector_exp.h), a scalar point being a
 // block of one. Compiled with -fno-trapping-math (core/CMakeLists.txt).
 #pragma once
 
@@ -19,16 +19,7 @@
 #include <string>
 
 #include "oss/models.h"
-
-#if OSS_VECTOR_EXP
-#include <immintrin.h>
-// glibc's libmvec (GLIBC_2.22): exp of two doubles (the SSE2 variant of the
-// x86-64 vector ABI, ifunc-dispatched to SSE4.1 code where present) and of
-// four (the AVX2 variant).
-extern "C" __m128d _ZGVbN2v_exp(__m128d);
-extern "C" [[gnu::target("avx2")]] __m256d _ZGVdN4v_exp(__m256d);
-extern "C" [[gnu::target("avx512f")]] __m512d _ZGVeN8v_exp(__m512d);
-#endif
+#include "vector_exp.h"
 
 namespace oss::models_detail {
 
@@ -81,69 +72,6 @@ inline Geometry geometry(const ShadingPoint& s, const PointLight& light) noexcep
   // A light at the shaded point has no direction; take the normal (NoL = 1).
   g.L = safe_normalize(to_light, g.N);
   return g;
-}
-
-// exp(x[i]) in place for i in [0, n), n a multiple of W. With
-// OSS_VECTOR_EXP (glibc's libmvec, core/CMakeLists.txt) W at a time by
-// libmvec's vector exp of GCC's `omp declare simd` ABI (_ZGVbN2v_exp,
-// _ZGVdN4v_exp on AVX2): within 3 ulp of the scalar std::exp (measured over
-// [-708, 709]: 55% equal, 43% 1 ulp, 2% 2-3 ulp), exact at 0, +-Inf and NaN.
-// Every caller, scalar point or batch, goes through the same W (chosen once
-// per process, block_width()), so a point's value does not depend on where
-// it falls in a batch, nor on the thread count.
-#if OSS_VECTOR_EXP
-inline void exp2_in_place(double* x, std::size_t n) noexcept {
-  for (std::size_t i = 0; i < n; i += 2) _mm_storeu_pd(x + i, _ZGVbN2v_exp(_mm_loadu_pd(x + i)));
-}
-[[gnu::target("avx2")]] inline void exp4_in_place(double* x, std::size_t n) noexcept {
-  for (std::size_t i = 0; i < n; i += 4) _mm256_storeu_pd(x + i, _ZGVdN4v_exp(_mm256_loadu_pd(x + i)));
-}
-[[gnu::target("avx512f")]] inline void exp8_in_place(double* x, std::size_t n) noexcept {
-  for (std::size_t i = 0; i < n; i += 8) _mm512_storeu_pd(x + i, _ZGVeN8v_exp(_mm512_loadu_pd(x + i)));
-}
-// 4 lanes (AVX2 loops and exp) where the CPU has AVX2, 2 (SSE2) otherwise:
-// OSS's and the BRDF's blocks.
-inline int block_width() noexcept {
-  static const int w = __builtin_cpu_supports("avx2") ? 4 : 2;
-  return w;
-}
-// The scaled BSSRDF's blocks: 8 lanes (AVX-512 loops and exp) where the CPU
-// has AVX-512F, else block_width(). Measured per 10^6 points on the
-// project's machine (an AVX-512 AMD EPYC): the BSSRDF 33 ms in AVX2, 22 in
-// AVX-512; OSS's block 25.5 ms in AVX2 but 39 in AVX-512, so it keeps 4.
-inline int wide_block_width() noexcept {
-  static const int w = __builtin_cpu_supports("avx512f") ? 8 : block_width();
-  return w;
-}
-#else
-inline int block_width() noexcept { return 2; }
-inline int wide_block_width() noexcept { return 2; }
-#endif
-
-template <int W>
-[[gnu::always_inline]] inline void exp_in_place(double* x, std::size_t n) noexcept {
-#if OSS_VECTOR_EXP
-  if constexpr (W == 8)
-    exp8_in_place(x, n);
-  else if constexpr (W == 4)
-    exp4_in_place(x, n);
-  else
-    exp2_in_place(x, n);
-#else
-  for (std::size_t i = 0; i < n; ++i) x[i] = std::exp(x[i]);
-#endif
-}
-
-// thickness_transmittance() (oss/oss.h) with its three exponentials in one
-// exp_in_place() call: the scene-lit OSS's, scalar and batch alike.
-inline Vec3 thickness_transmittance_lanes(const Vec3& sigma_tr, double t_mm) noexcept {
-  const double t = t_mm > 0.0 ? std::min(t_mm, std::numeric_limits<double>::max()) : 0.0;
-  alignas(32) double x[4] = {-sigma_tr.x * t, -sigma_tr.y * t, -sigma_tr.z * t, 0.0};
-  if (block_width() == 4)
-    exp_in_place<4>(x, 4);
-  else
-    exp_in_place<2>(x, 4);
-  return {x[0], x[1], x[2]};
 }
 
 constexpr std::size_t kBlock = 64;  // points per block (a multiple of 8)
