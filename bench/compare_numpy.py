@@ -3,7 +3,7 @@ straightforward numpy implementation of the same formulas (numpy_models.py),
 timed in one process on the same inputs, one core each. Prints the ratio
 numpy time / C++ time per model; the target is at least 10x for every model
 (issue 22; the core's batch loops are structure-of-arrays blocks with the
-exponentials through glibc's libmvec, core/src/models/kernels.h). The C++ and
+exponentials through glibc's libmvec, core/src/models/vector_exp.h). The C++ and
 the numpy repetitions alternate and each keeps its best: the project's
 virtual machine runs at speeds that differ by up to 2.5x for seconds at a
 time, which a block of C++ runs followed by a block of numpy runs would

@@ -26,13 +26,13 @@ oss_warnings(oss_core)
 # selects (a zero-length vector's fallback, the Fresnel's total internal
 # reflection) as branches and vectorises none of them. It changes no value:
 # IEEE rounding, NaN and Inf are kept (tests/core: batch == scalar, bit for bit).
-# -ffp-contract=off: the AVX-512 loops (kernels.h, wide_block_width 8) would
+# -ffp-contract=off: the AVX-512 loops (vector_exp.h, wide_block_width 8) would
 # otherwise fuse multiplies and adds (GNU C++'s default contraction), and
 # round differently from the SSE2 and AVX2 ones, which have no FMA.
 set_source_files_properties(${OSS_MODEL_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 # The batch loops' exponentials two at a time through glibc's libmvec
 # (_ZGVbN2v_exp, part of glibc since 2.22 on x86-64), within 3 ulp of the
-# scalar exp (src/models/kernels.h, exp_in_place). OFF, or where it does not link,
+# scalar exp (src/models/vector_exp.h, exp_in_place). OFF, or where it does not link,
 # they are std::exp one at a time.
 option(OSS_VECTOR_EXP "Batch exponentials through glibc's libmvec (x86-64)" ON)
 if(OSS_VECTOR_EXP)
