@@ -3,20 +3,18 @@
 - the competitors' cheap colour fits (each render is affine in its colours,
   so a fitted image is a combination of basis renders of the same page run);
 - OSS's fit for three.js: oss-compare's fit file holds the core's own fit
-  (its "values", the t = 1 end of the render check's segment) and the
+  (its "values", the t = 1 end of the render check's path) and the
   values that EEVEE's render check kept (compare/oss_compare/render_check.py).
   The three.js module is a view of the core (web.threejs_parity: within 4e-6),
   so three.js gets the same check in its own renders: the steps t = 1, 1/2,
-  1/4 along the segment from the preset (t = 0) to the core's fit, and the
+  1/4 along the path from the preset (t = 0) to the core's fit, and the
   first that renders no worse than the preset on every training frame
-  (oss_compare.render_check's rule and segment, in three.js's renders).
+  (oss_compare.render_check's rule and path, in three.js's renders).
 """
-
-import math
 
 import numpy as np
 from oss_compare.render_check import STEPS as CHECK_STEPS
-from oss_compare.render_check import blend  # noqa: F401 (the bench's steps: the same segment as EEVEE's check)
+from oss_compare.render_check import blend  # noqa: F401 (the bench's steps: the same path as EEVEE's check)
 
 STEPS = tuple(t for t in CHECK_STEPS if t > 0.0)  # 1, 1/2, 1/4; t = 0 is the preset
 
@@ -93,12 +91,6 @@ def core_fit(native, path):
 
 def _numbers(values):
     return {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in values.items() if not isinstance(v, (bool, str))}
-
-
-def display_rmse(img, ref_disp, mask, to_display):
-    """The object's display RMSE of a linear RGBA render against the reference's display values."""
-    d = to_display(img.astype(np.float32))[mask][:, :3] - ref_disp[mask][:, :3]
-    return math.sqrt(float(np.mean(d * d)))
 
 
 def pick_step(errors, train):

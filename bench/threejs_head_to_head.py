@@ -77,7 +77,7 @@ import numpy as np
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path[:0] = [os.path.join(ROOT, "python-addon"), os.path.join(ROOT, "compare"), os.path.join(ROOT, "bench")]
 
-from head_to_head_fits import STEPS, affine, blend, core_fit, display_rmse, fit_display, pick_step  # noqa: E402
+from head_to_head_fits import STEPS, affine, blend, core_fit, fit_display, pick_step  # noqa: E402
 
 # three.js's example webgl_materials_subsurface_scattering.html, r187.
 SSS_EXAMPLE = {"shininess": 500.0, "thicknessDistortion": 0.1, "thicknessAmbient": 0.4,
@@ -169,7 +169,16 @@ def main():
     args = ap.parse_args()
     web = os.path.join(ROOT, "web")
     scenes = [s for s in args.scenes.split(",") if s]
-    frames = [int(f) for f in args.frames_list.split(",") if f]
+    def frame_list(text, option):
+        try:
+            out = [int(f) for f in text.split(",") if f.strip()]
+        except ValueError:
+            ap.error(f"{option} {text!r}: expected frame numbers separated by commas, such as 1,21,41")
+        if not out or min(out) < 1:
+            ap.error(f"{option} {text!r}: expected frame numbers of 1 or more")
+        return out
+    frames = frame_list(args.frames_list, "--frames-list")
+    given = frame_list(args.train_frames, "--train-frames") if args.train_frames is not None else None
     if not shutil.which(args.blender):
         skip(f"no Blender ({args.blender})", args.skip_status)
     if not os.path.exists(args.chromium):
@@ -189,7 +198,6 @@ def main():
     for s in scenes:
         fitted = os.path.join(args.reference.format(scene=s), "fit", "oss-fitted.json")
         core[s] = core_fit(oss, fitted) if os.path.exists(fitted) else None
-        given = [int(f) for f in args.train_frames.split(",") if f] if args.train_frames else None
         train_of[s] = given or (core[s][3] if core[s] and core[s][3] else list(frames))
     refs = {}
     for s in scenes:
@@ -310,8 +318,10 @@ def main():
             fits.update(babylon_albedo=bb[0].tolist(), babylon_tint=bb[1].tolist())
         # OSS: three.js's own check of the steps toward the core's fit.
         if core[s]:
-            errs = {t: {f: display_rmse(seen[f]["img"][step_id(t)], seen[f]["ref_disp"], seen[f]["mask"],
-                                        images.to_display) for f in train} for t in (0.0, *STEPS)}
+            def rmse(t, f, seen=seen):  # the table's own figure (metrics.object_metrics)
+                im = images.to_display(seen[f]["img"][step_id(t)].astype(np.float32))
+                return metrics.object_metrics(im, seen[f]["ref_disp"], seen[f]["mask"])["rmse_display"]
+            errs = {t: {f: rmse(t, f) for f in train} for t in (0.0, *STEPS)}
             kept = pick_step(errs, train)
             fits["oss_check"] = {"kept_t": kept, "eevee_kept_t": core[s][2],
                                  "train_errors": {str(t): {str(f): e for f, e in v.items()} for t, v in errs.items()}}
