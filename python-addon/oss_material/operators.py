@@ -80,6 +80,29 @@ def _active_node(context):
     return mat, node
 
 
+def _selected_meshes(context):
+    """The selected objects (the active one where none is selected), all meshes."""
+    objects = list(context.selected_objects) or ([context.object] if context.object else [])
+    if not objects:
+        raise materials.OssError("no object selected")
+    others = [o.name for o in objects if o.type != "MESH"]
+    if others:
+        raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+    return objects
+
+
+def _lit_by(light):
+    """What lights a new material, for the operator's report."""
+    return f"key light '{light.name}'" if light else "the scene's lights"
+
+
+def _socket_values(native, model, material, mode):
+    """The socket values of `material` for a group of `model` in `mode`."""
+    values = params.socket_values(native, model, material, mode)
+    values.pop("mm_per_unit", None)  # driven by the scene's unit scale
+    return values
+
+
 class OSS_OT_assign_material(bpy.types.Operator):
     """Assign an OSS material (model, preset, mode) to the selected meshes"""
     bl_idname = "oss.assign_material"
@@ -98,19 +121,13 @@ class OSS_OT_assign_material(bpy.types.Operator):
     def execute(self, context):
         native = _native()
         _check_preset(native, self.preset)
-        objects = list(context.selected_objects) or ([context.object] if context.object else [])
-        if not objects:
-            raise materials.OssError("no object selected")
-        others = [o.name for o in objects if o.type != "MESH"]
-        if others:
-            raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+        objects = _selected_meshes(context)
         light = _resolve_light(context, self.light) if self.mode == "exact" else None
         mat = materials.new_material(native, self.model, self.preset, light, mode=self.mode, scene=context.scene)
         for obj in objects:
             materials.assign(obj, mat, self.replace)
         eevee_graph.refresh_eevee_graph(native, mat)  # EEVEE's closures for these meshes and their bakes
-        lit = f"key light '{light.name}'" if light else "the scene's lights"
-        self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), lit by {lit}")
+        self.report({"INFO"}, f"assigned '{mat.name}' to {len(objects)} object(s), lit by {_lit_by(light)}")
         return {"FINISHED"}
 
 
@@ -128,9 +145,7 @@ class OSS_OT_apply_preset(bpy.types.Operator):
         _check_preset(native, self.preset)
         mat, node = _active_node(context)
         model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
-        values = params.socket_values(native, model, native.Material(self.preset), mode)
-        values.pop("mm_per_unit", None)  # driven by the scene's unit scale
-        materials.set_values(node, values)
+        materials.set_values(node, _socket_values(native, model, native.Material(self.preset), mode))
         mat["oss_preset"] = self.preset
         eevee_graph.refresh_eevee_graph(native, mat)  # the far side's closures follow the values
         return {"FINISHED"}
@@ -240,6 +255,13 @@ class OSS_OT_export_glsl(bpy.types.Operator, ExportHelper):
 # one ValueError naming the file and the key, reported like any other).
 
 
+class PresetFileBrowser:
+    """The file browser's settings of the preset-file operators: JSON files."""
+    filename_ext = ".json"
+
+    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
+
+
 def _load_preset_file(native, filepath):
     if not filepath:
         raise materials.OssError("no preset file given (filepath)")
@@ -247,21 +269,11 @@ def _load_preset_file(native, filepath):
     return path, native.load_preset_file(path)
 
 
-def _preset_file_values(native, preset, model, mode):
-    """The socket values of a preset file's material for a group of `model` in `mode`."""
-    values = params.socket_values(native, model, preset.material, mode)
-    values.pop("mm_per_unit", None)  # driven by the scene's unit scale
-    return values
-
-
-class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper):
+class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper, PresetFileBrowser):
     """Assign an OSS material from a fitted preset file (its model, mode and values) to the selected meshes"""
     bl_idname = "oss.assign_preset_file"
     bl_label = "Assign OSS Preset File"
     bl_options = {"REGISTER", "UNDO"}
-    filename_ext = ".json"
-
-    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
     light: StringProperty(name="Light", default="",
                           description="A preset file of the exact mode: the key light object (default: the "
                                       "scene's key light)")
@@ -272,14 +284,9 @@ class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         native = _native()
         path, preset = _load_preset_file(native, self.filepath)
-        objects = list(context.selected_objects) or ([context.object] if context.object else [])
-        if not objects:
-            raise materials.OssError("no object selected")
-        others = [o.name for o in objects if o.type != "MESH"]
-        if others:
-            raise materials.OssError(f"not meshes: {', '.join(others)}; OSS Material is assigned to meshes only")
+        objects = _selected_meshes(context)
         light = _resolve_light(context, self.light) if preset.mode == "exact" else None
-        values = _preset_file_values(native, preset, preset.model, preset.mode)
+        values = _socket_values(native, preset.model, preset.material, preset.mode)
         suffix = f"{preset.model}, exact" if preset.mode == "exact" else preset.model
         mat = materials.new_material(native, preset.model, preset.base_preset or "", light,
                                      name=f"OSS {preset.name or 'preset file'} ({suffix})", mode=preset.mode,
@@ -293,19 +300,16 @@ class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper):
         except Exception:
             bpy.data.materials.remove(mat)  # nothing is left half made
             raise
-        lit = f"key light '{light.name}'" if light else "the scene's lights"
-        self.report({"INFO"}, f"assigned '{mat.name}' from {path} to {len(objects)} object(s), lit by {lit}")
+        self.report({"INFO"}, f"assigned '{mat.name}' from {path} to {len(objects)} object(s), "
+                              f"lit by {_lit_by(light)}")
         return {"FINISHED"}
 
 
-class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper):
+class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper, PresetFileBrowser):
     """Set the active OSS material's parameters from a fitted preset file of its model"""
     bl_idname = "oss.apply_preset_file"
     bl_label = "Apply OSS Preset File"
     bl_options = {"REGISTER", "UNDO"}
-    filename_ext = ".json"
-
-    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
 
     @reports_errors
     def execute(self, context):
@@ -316,7 +320,7 @@ class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper):
         if preset.model != model:
             raise materials.OssError(f"preset file '{path}' is for the model '{preset.model}', and '{mat.name}' "
                                      f"is '{model}': use Assign OSS Preset File for a new material")
-        materials.set_values(node, _preset_file_values(native, preset, model, mode))
+        materials.set_values(node, _socket_values(native, model, preset.material, mode))
         mat["oss_preset"] = preset.base_preset or ""
         mat["oss_preset_file"] = path
         eevee_graph.refresh_eevee_graph(native, mat)
@@ -325,13 +329,10 @@ class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper):
         return {"FINISHED"}
 
 
-class OSS_OT_save_preset_file(bpy.types.Operator, ExportHelper):
+class OSS_OT_save_preset_file(bpy.types.Operator, ExportHelper, PresetFileBrowser):
     """Save the active OSS material's model, mode and values as a preset file"""
     bl_idname = "oss.save_preset_file"
     bl_label = "Save OSS Preset File"
-    filename_ext = ".json"
-
-    filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
 
     @reports_errors
     def execute(self, context):
