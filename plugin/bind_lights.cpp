@@ -8,24 +8,10 @@
 namespace oss::py_bind {
 namespace {
 
-const char* light_type_name(LightType t) {
-  switch (t) {
-    case LightType::spot:
-      return "spot";
-    case LightType::sun:
-      return "sun";
-    case LightType::point:
-      break;
-  }
-  return "point";
-}
-
 LightType type_from(const py::handle& obj) {
   const std::string name = to_name("type", obj);
-  if (name == "point") return LightType::point;
-  if (name == "spot") return LightType::spot;
-  if (name == "sun") return LightType::sun;
-  throw py::value_error("light type '" + name + "': expected one of point, spot, sun");
+  if (const auto t = value_in(kLightTypes, name)) return *t;
+  throw py::value_error("light type '" + name + "': expected one of " + names_in(kLightTypes));
 }
 
 }  // namespace
@@ -56,7 +42,7 @@ void bind_lights(py::module_& m) {
       "type"_a = "point", "position"_a = py::make_tuple(0.0, 0.0, 1.0), "direction"_a = py::make_tuple(0.0, 0.0, -1.0),
       "color"_a = py::make_tuple(1.0, 1.0, 1.0), "power"_a = 1000.0, "spot_size"_a = kPi / 4.0, "spot_blend"_a = 0.15,
       "spot_cosine"_a = true);
-  cls.def_property_readonly("type", [](const Light& l) { return light_type_name(l.type); })
+  cls.def_property_readonly("type", [](const Light& l) { return std::string(name_in(kLightTypes, l.type)); })
       .def_property_readonly("position", [](const Light& l) { return to_tuple(l.position); })
       .def_property_readonly("direction", [](const Light& l) { return to_tuple(l.direction); })
       .def_property_readonly("color", [](const Light& l) { return to_tuple(l.color); })
@@ -84,7 +70,8 @@ void bind_lights(py::module_& m) {
       "Direction L toward the light, distance, and irradiance E at P (Blender's falloff). P finite, N a "
       "non-zero direction; a light that problem() rejects raises ValueError.");
   def(cls, "__repr__", [](const Light& l) {
-    return std::string("oss.Light(type='") + light_type_name(l.type) + "', power=" + fmt_real(l.power) + ")";
+    return std::string("oss.Light(type='") + std::string(name_in(kLightTypes, l.type)) +
+           "', power=" + fmt_real(l.power) + ")";
   });
 }
 

@@ -16,6 +16,7 @@
 #include <variant>
 
 #include "fit_free_set.h"
+#include "oss/enum_names.h"
 #include "oss/format.h"
 #include "oss/model_info.h"
 
@@ -171,22 +172,16 @@ void check_material(Model model, const Material& m) {
 
 // --- names -------------------------------------------------------------------
 
-std::string_view fit_loss_name(FitLoss l) noexcept {
-  switch (l) {
-    case FitLoss::huber:
-      return "huber";
-    case FitLoss::cauchy:
-      return "cauchy";
-    case FitLoss::none:
-      return "none";
-  }
-  return "huber";
-}
+namespace {
+constexpr EnumName<FitLoss> kLosses[] = {
+    {FitLoss::huber, "huber"}, {FitLoss::cauchy, "cauchy"}, {FitLoss::none, "none"}};
+}  // namespace
+
+std::string_view fit_loss_name(FitLoss l) noexcept { return name_in(kLosses, l); }
 
 FitLoss fit_loss_from_name(std::string_view name) {
-  for (FitLoss l : {FitLoss::huber, FitLoss::cauchy, FitLoss::none})
-    if (fit_loss_name(l) == name) return l;
-  fail("loss = '" + std::string(name) + "': expected one of: huber, cauchy, none");
+  if (const auto l = value_in(kLosses, name)) return *l;
+  fail("loss = '" + std::string(name) + "': expected one of: " + names_in(kLosses));
 }
 
 double display_curve(double x) noexcept { return srgb_encode(x); }

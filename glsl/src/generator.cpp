@@ -10,6 +10,7 @@
 
 #include "library.h"
 #include "ocio_transform.h"
+#include "oss/enum_names.h"
 #include "oss/glsl.h"
 #include "oss/models.h"
 #include "scene_lights.h"
@@ -73,19 +74,12 @@ std::string rename_identifiers(std::string_view text, const std::map<std::string
 
 bool is_es(Target t) { return t == Target::gles100 || t == Target::gles300; }
 
-std::string version_line(Target t) {
-  switch (t) {
-    case Target::gles100:
-      return "#version 100\n";
-    case Target::gles300:
-      return "#version 300 es\n";
-    case Target::glsl330:
-      return "#version 330 core\n";
-    case Target::vk450:
-      break;
-  }
-  return "#version 450\n";
-}
+constexpr EnumName<Target> kVersionLines[] = {{Target::gles100, "#version 100\n"},
+                                              {Target::gles300, "#version 300 es\n"},
+                                              {Target::glsl330, "#version 330 core\n"},
+                                              {Target::vk450, "#version 450\n"}};
+
+std::string version_line(Target t) { return std::string(name_in(kVersionLines, t)); }
 
 // The defines every library file expects (see the "Expects" line atop each),
 // but the material's switches (prelude below).

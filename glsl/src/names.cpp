@@ -3,45 +3,40 @@
 #include <stdexcept>
 #include <string>
 
+#include "oss/enum_names.h"
 #include "oss/glsl.h"
 
 namespace oss::glsl {
 
-std::string_view target_name(Target t) noexcept {
-  switch (t) {
-    case Target::gles100:
-      return "gles100";
-    case Target::gles300:
-      return "gles300";
-    case Target::glsl330:
-      return "glsl330";
-    case Target::vk450:
-      return "vk450";
-  }
-  return "gles300";
-}
+namespace {
+
+constexpr EnumName<Target> kTargets[] = {
+    {Target::gles100, "gles100"}, {Target::gles300, "gles300"}, {Target::glsl330, "glsl330"}, {Target::vk450, "vk450"}};
+constexpr EnumName<LightType> kLights[] = {{LightType::point, "point"}, {LightType::directional, "directional"}};
+constexpr EnumName<Precision> kPrecisions[] = {{Precision::highp, "highp"}, {Precision::mediump, "mediump"}};
+
+}  // namespace
+
+std::string_view target_name(Target t) noexcept { return name_in(kTargets, t); }
 
 Target target_from_name(std::string_view name) {
-  for (Target t : {Target::gles100, Target::gles300, Target::glsl330, Target::vk450})
-    if (target_name(t) == name) return t;
-  throw std::invalid_argument("unknown target '" + std::string(name) +
-                              "': expected one of: gles100, gles300, glsl330, vk450");
+  if (const auto t = value_in(kTargets, name)) return *t;
+  throw std::invalid_argument("unknown target '" + std::string(name) + "': expected one of: " + names_in(kTargets));
 }
 
-std::string_view light_name(LightType l) noexcept { return l == LightType::point ? "point" : "directional"; }
+std::string_view light_name(LightType l) noexcept { return name_in(kLights, l); }
 
 LightType light_from_name(std::string_view name) {
-  if (name == "point") return LightType::point;
-  if (name == "directional") return LightType::directional;
-  throw std::invalid_argument("unknown light type '" + std::string(name) + "': expected point or directional");
+  if (const auto l = value_in(kLights, name)) return *l;
+  throw std::invalid_argument("unknown light type '" + std::string(name) + "': expected " + names_in(kLights, " or "));
 }
 
-std::string_view precision_name(Precision p) noexcept { return p == Precision::highp ? "highp" : "mediump"; }
+std::string_view precision_name(Precision p) noexcept { return name_in(kPrecisions, p); }
 
 Precision precision_from_name(std::string_view name) {
-  if (name == "highp") return Precision::highp;
-  if (name == "mediump") return Precision::mediump;
-  throw std::invalid_argument("unknown precision '" + std::string(name) + "': expected highp or mediump");
+  if (const auto p = value_in(kPrecisions, name)) return *p;
+  throw std::invalid_argument("unknown precision '" + std::string(name) + "': expected " +
+                              names_in(kPrecisions, " or "));
 }
 
 }  // namespace oss::glsl

@@ -26,10 +26,16 @@
 #include <string>
 
 #include "oss/common.h"
+#include "oss/enum_names.h"
 
 namespace oss {
 
 enum class LightType { point, spot, sun };
+
+// The light types as the Python module and the add-on spell them (oss.Light's
+// `type`, Blender's light types in lower case).
+inline constexpr EnumName<LightType> kLightTypes[] = {
+    {LightType::point, "point"}, {LightType::spot, "spot"}, {LightType::sun, "sun"}};
 
 // An amount of light (a colour channel, a power, an intensity) that a light
 // may have: finite and >= 0. Written so that NaN fails.

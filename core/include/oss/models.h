@@ -96,14 +96,31 @@ struct DerivedConstant {
   std::string_view doc;   // what it is, with the paper's equation
 };
 
-// Every model class below has, beside its radiance entry points,
+// What every model class below declares, OSS_MODEL_ENTRY_POINTS(Class,
+// enumerator, docstring), each defined in core/src/models/<model>.cpp:
 //   static constexpr Model kModel;                // its enumerator
 //   static constexpr std::string_view kClassName;  // its Python class, "OssModel"
 //   static constexpr std::string_view kClassDoc;   // and that class's docstring
+//   explicit Class(const Material& m);            // validates (std::invalid_argument)
+//   radiance(point or batch, PointLight)           // the exact mode
+//   radiance_lit(point or batch, SceneLights)      // the scene-lit mode
+//   radiance_ambient(point or batch, E_front, E_back)
 //   std::vector<DerivedConstant> shader_constants(Mode mode) const;
 // shader_constants: the constants its node functions (glsl/shaders/<model>/)
 // read in the exact or the scene-lit mode, in the order the shader declares
 // them. ModelTypes (below) lists the classes.
+#define OSS_MODEL_ENTRY_POINTS(Class, enumerator, doc)                                                             \
+  static constexpr Model kModel = enumerator;                                                                      \
+  static constexpr std::string_view kClassName = #Class;                                                           \
+  static constexpr std::string_view kClassDoc = doc;                                                               \
+  explicit Class(const Material& m);                                                                               \
+  Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;                                    \
+  void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;                   \
+  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;                              \
+  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;             \
+  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;            \
+  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept; \
+  std::vector<DerivedConstant> shader_constants(Mode mode) const
 
 // The scene-lit form of every model (README "The two modes"): a shading
 // function of one light called inside the light loop, radiance
@@ -138,18 +155,8 @@ struct DerivedConstant {
 // Ambient: front = albedo/pi, back = 0 (no far side).
 class BrdfModel {
  public:
-  static constexpr Model kModel = Model::brdf;
-  static constexpr std::string_view kClassName = "BrdfModel";
-  static constexpr std::string_view kClassDoc = "The paper's BRDF comparison model: Ward + Lambert(R_d albedo).";
-  explicit BrdfModel(const Material& m);
-  Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
-  void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
-  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
-  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
-  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
-  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
-  // Both modes: albedo.
-  std::vector<DerivedConstant> shader_constants(Mode mode) const;
+  OSS_MODEL_ENTRY_POINTS(BrdfModel, Model::brdf, "The paper's BRDF comparison model: Ward + Lambert(R_d albedo).");
+  // shader_constants, both modes: albedo.
 
   const Vec3& albedo() const noexcept { return albedo_; }
   const WardParams& ward() const noexcept { return ward_; }
@@ -177,18 +184,8 @@ class BrdfModel {
 // Ambient: front = (1 - Fdr) Ft(NoV) R_d / pi, back = front * R_d(t_mm)/R_d(0).
 class BssrdfModel {
  public:
-  static constexpr Model kModel = Model::bssrdf;
-  static constexpr std::string_view kClassName = "BssrdfModel";
-  static constexpr std::string_view kClassDoc = "The scaled Jensen dipole BSSRDF, paper eqs. (2)-(4).";
-  explicit BssrdfModel(const Material& m);
-  Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
-  void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
-  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
-  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
-  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
-  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
-  // alpha, sigma_tr, z_r, z_v; scene-lit also Fdr_eta, R_d_total, R_d_0.
-  std::vector<DerivedConstant> shader_constants(Mode mode) const;
+  OSS_MODEL_ENTRY_POINTS(BssrdfModel, Model::bssrdf, "The scaled Jensen dipole BSSRDF, paper eqs. (2)-(4).");
+  // shader_constants: alpha, sigma_tr, z_r, z_v; scene-lit also Fdr_eta, R_d_total, R_d_0.
 
   const DipoleConstants& constants() const noexcept { return dipole_; }
   double k() const noexcept { return k_; }
@@ -221,18 +218,8 @@ class BssrdfModel {
 // Ambient: front = f_d rho_d / pi, back = f_d 20 rho_ts / pi exp(-sigma_tr t_mm).
 class OssModel {
  public:
-  static constexpr Model kModel = Model::oss;
-  static constexpr std::string_view kClassName = "OssModel";
-  static constexpr std::string_view kClassDoc = "The OSS model, paper eqs. (5) and (6).";
-  explicit OssModel(const Material& m);
-  Vec3 radiance(const ShadingPoint& s, const PointLight& light) const noexcept;
-  void radiance(const ShadingBatch& b, const PointLight& light, Vec3OutView out) const noexcept;
-  Vec3 radiance_lit(const ShadingPoint& s, const SceneLights& lights) const noexcept;
-  void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;
-  Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;
-  void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept;
-  // Both modes: f_d, sigma_tr.
-  std::vector<DerivedConstant> shader_constants(Mode mode) const;
+  OSS_MODEL_ENTRY_POINTS(OssModel, Model::oss, "The OSS model, paper eqs. (5) and (6).");
+  // shader_constants, both modes: f_d, sigma_tr.
 
   const Vec3& f_d() const noexcept { return f_d_; }
   // The dipole's sigma_tr = sqrt(3 sigma_a (sigma_a + sigma_s')), mm^-1, of

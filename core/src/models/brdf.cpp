@@ -35,19 +35,12 @@ Vec3 BrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) c
   });
 }
 
-void BrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
+OSS_MODEL_BATCH_ENTRY_POINTS(BrdfModel)
 
 // The ambient entry: radiance_lit's Lambert term albedo / pi NoL+ with NoL+ E
 // -> E_front; no far side, no Ward lobe (oss/models.h).
 Vec3 BrdfModel::radiance_ambient(const ShadingPoint&, const Vec3& E_front, const Vec3&) const noexcept {
   return ambient_sum(albedo_ * kInvPi, Vec3(0.0), E_front, Vec3(0.0));
-}
-
-void BrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                 Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
 std::vector<DerivedConstant> BrdfModel::shader_constants(Mode) const {

@@ -55,48 +55,18 @@ struct BssrdfBlock {
   // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
-    if (wide_block_width() == 8)
-      run8(b, begin, m, light, out);
-    else if (wide_block_width() == 4)
-      run4(b, begin, m, light, out);
-    else
-      run2(b, begin, m, light, out);
+    run_lanes(wide_block_width(), *this, b, begin, m, light, out);
   }
 
-  // The block's code for W lanes: compiled for SSE2 (W = 2) and AVX2 (W = 4,
-  // without FMA: no contraction, the same roundings).
-  void run2(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick)
-      run<FresnelMode::schlick, 2>(b, begin, m, light, out);
-    else
-      run<FresnelMode::exact, 2>(b, begin, m, light, out);
-  }
-#if OSS_VECTOR_EXP
-  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+  // The block's code for W lanes (run_lanes, vector_exp.h).
+  template <int W>
+  [[gnu::always_inline]] void lanes(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                                     double (*out)[kBlock]) const noexcept {
     if (mode == FresnelMode::schlick)
-      run<FresnelMode::schlick, 4>(b, begin, m, light, out);
+      run<FresnelMode::schlick, W>(b, begin, m, light, out);
     else
-      run<FresnelMode::exact, 4>(b, begin, m, light, out);
+      run<FresnelMode::exact, W>(b, begin, m, light, out);
   }
-  [[gnu::target("avx512f")]] void run8(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                                       double (*out)[kBlock]) const noexcept {
-    if (mode == FresnelMode::schlick)
-      run<FresnelMode::schlick, 8>(b, begin, m, light, out);
-    else
-      run<FresnelMode::exact, 8>(b, begin, m, light, out);
-  }
-#else
-  void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    run2(b, begin, m, light, out);
-  }
-  void run8(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    run2(b, begin, m, light, out);
-  }
-#endif
 
   template <FresnelMode Mode, int W>
   [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
@@ -215,19 +185,12 @@ Vec3 BssrdfModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights)
   });
 }
 
-void BssrdfModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
+OSS_MODEL_BATCH_ENTRY_POINTS(BssrdfModel)
 
 // The ambient entry: radiance_lit's front NoL+ + back (-NoL)+ with the
 // cosine-weighted light replaced by E_front and E_back (oss/models.h).
 Vec3 BssrdfModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
   return ambient_of(*this, s, E_front, E_back);
-}
-
-void BssrdfModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                   Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
 // The dipole's constants (paper eqs. 3 and 4); the scene-lit shader adds

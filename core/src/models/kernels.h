@@ -95,17 +95,13 @@ struct OssBlock {
 
   void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
                   double (*out)[kBlock]) const noexcept {
-    if (block_width() == 4)
-      run4(b, begin, m, light, out);
-    else
-      run2(b, begin, m, light, out);
+    run_lanes(block_width(), *this, b, begin, m, light, out);
   }
 
-  // Inlined into run2 and run4, so that run4's AVX2 target reaches the
-  // loops (a function of its own would be compiled for SSE2 alone).
+  // The block's code for W lanes (run_lanes, vector_exp.h).
   template <int W>
-  [[gnu::always_inline]] void variant(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                                      double (*out)[kBlock]) const noexcept {
+  [[gnu::always_inline]] void lanes(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
+                                    double (*out)[kBlock]) const noexcept {
     switch (ward.variant) {
       case WardVariant::duer:
         return run<WardVariant::duer, W>(b, begin, m, light, out);
@@ -116,21 +112,6 @@ struct OssBlock {
         return run<WardVariant::original, W>(b, begin, m, light, out);
     }
   }
-  void run2(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    variant<2>(b, begin, m, light, out);
-  }
-#if OSS_VECTOR_EXP
-  [[gnu::target("avx2")]] void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                                    double (*out)[kBlock]) const noexcept {
-    variant<4>(b, begin, m, light, out);
-  }
-#else
-  void run4(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-            double (*out)[kBlock]) const noexcept {
-    run2(b, begin, m, light, out);
-  }
-#endif
 
   template <WardVariant Variant, int W>
   [[gnu::always_inline]] void run(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
@@ -434,3 +415,15 @@ void for_each_point_ambient(const Model& model, const ShadingBatch& b, Vec3View 
   for (std::size_t i = 0; i < b.n; ++i) out.set(i, model.radiance_ambient(b[i], E_front[i], E_back[i]));
 }
 }  // namespace oss::models_detail
+
+// The batch entry points every model defines the same way, point by point
+// from its scalar radiance_lit() and radiance_ambient() (oss/models.h):
+// OSS_MODEL_BATCH_ENTRY_POINTS(OssModel) in the model's .cpp.
+#define OSS_MODEL_BATCH_ENTRY_POINTS(Class)                                                                    \
+  void Class::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept { \
+    models_detail::for_each_point_lit(*this, b, lights, out);                                                  \
+  }                                                                                                            \
+  void Class::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out)      \
+      const noexcept {                                                                                         \
+    models_detail::for_each_point_ambient(*this, b, E_front, E_back, out);                                     \
+  }

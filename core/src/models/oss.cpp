@@ -67,20 +67,13 @@ Vec3 OssModel::radiance_lit(const ShadingPoint& s, const SceneLights& lights) co
   });
 }
 
-void OssModel::radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept {
-  for_each_point_lit(*this, b, lights, out);
-}
+OSS_MODEL_BATCH_ENTRY_POINTS(OssModel)
 
 // The ambient entry: radiance_lit's diffuse terms, f_d rho_d / pi NoL+ and
 // f_d 20 rho_ts / pi exp(-sigma_tr t_mm) (-NoL)+, with the cosine-weighted
 // light replaced by E_front and E_back; no Ward lobe (oss/models.h).
 Vec3 OssModel::radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept {
   return ambient_of(*this, s, E_front, E_back);
-}
-
-void OssModel::radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back,
-                                Vec3OutView out) const noexcept {
-  for_each_point_ambient(*this, b, E_front, E_back, out);
 }
 
 std::vector<DerivedConstant> OssModel::shader_constants(Mode) const {

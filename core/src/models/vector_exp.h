@@ -73,6 +73,37 @@ template <int W>
 #endif
 }
 
+// Calls block.template lanes<W>(args...) with W = `width` (2, 4 or 8: from
+// block_width() or wide_block_width()), each width compiled for its own
+// instruction set: SSE2, AVX2 (without FMA: no contraction, the same
+// roundings) and AVX-512F. A block's lanes<W> is always_inline, so that the
+// target reaches its loops (a function of its own would be compiled for
+// SSE2 alone).
+template <class Block, class... Args>
+void lanes2(const Block& block, const Args&... args) noexcept {
+  block.template lanes<2>(args...);
+}
+#if OSS_VECTOR_EXP
+template <class Block, class... Args>
+[[gnu::target("avx2")]] void lanes4(const Block& block, const Args&... args) noexcept {
+  block.template lanes<4>(args...);
+}
+template <class Block, class... Args>
+[[gnu::target("avx512f")]] void lanes8(const Block& block, const Args&... args) noexcept {
+  block.template lanes<8>(args...);
+}
+#endif
+
+template <class Block, class... Args>
+void run_lanes(int width, const Block& block, const Args&... args) noexcept {
+#if OSS_VECTOR_EXP
+  if (width == 8) return lanes8(block, args...);
+  if (width == 4) return lanes4(block, args...);
+#endif
+  (void)width;
+  lanes2(block, args...);
+}
+
 // thickness_transmittance() (oss/oss.h) with its three exponentials in one
 // exp_in_place() call: the scene-lit OSS's, scalar and batch alike.
 inline Vec3 thickness_transmittance_lanes(const Vec3& sigma_tr, double t_mm) noexcept {
