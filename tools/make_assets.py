@@ -200,8 +200,8 @@ def main():
                 title = f"{name} ({groups.TITLES[model]}{', exact' if mode == 'exact' else ''}, fitted)"
                 mat = materials.new_material(native, model, preset.base_preset or "", key if mode == "exact" else None,
                                              name=title, mode=mode, scene=scene)
-                materials.set_values(materials.find_node(mat), operators._preset_file_values(native, preset, model,
-                                                                                              mode))
+                materials.set_values(materials.find_node(mat),
+                                     operators.preset_values(native, model, preset.material, mode))
                 mat["oss_preset_file"] = os.path.basename(path)
                 catalog = assets.FITTED
                 tags = dict.fromkeys(["OSS", groups.TITLES[model], "fitted", mode] +

@@ -96,10 +96,12 @@ def _lit_by(light):
     return f"key light '{light.name}'" if light else "the scene's lights"
 
 
-def _socket_values(native, model, material, mode):
-    """The socket values of `material` for a group of `model` in `mode`."""
+def preset_values(native, model, material, mode):
+    """The socket values that a preset's (or a preset file's) `material` sets on
+    a group of `model` in `mode`: all but mm_per_unit, which the scene's unit
+    scale drives."""
     values = params.socket_values(native, model, material, mode)
-    values.pop("mm_per_unit", None)  # driven by the scene's unit scale
+    values.pop("mm_per_unit", None)
     return values
 
 
@@ -145,7 +147,7 @@ class OSS_OT_apply_preset(bpy.types.Operator):
         _check_preset(native, self.preset)
         mat, node = _active_node(context)
         model, mode = groups.group_model(node.node_tree), groups.group_mode(node.node_tree)
-        materials.set_values(node, _socket_values(native, model, native.Material(self.preset), mode))
+        materials.set_values(node, preset_values(native, model, native.Material(self.preset), mode))
         mat["oss_preset"] = self.preset
         eevee_graph.refresh_eevee_graph(native, mat)  # the far side's closures follow the values
         return {"FINISHED"}
@@ -286,7 +288,7 @@ class OSS_OT_assign_preset_file(bpy.types.Operator, ImportHelper, PresetFileBrow
         path, preset = _load_preset_file(native, self.filepath)
         objects = _selected_meshes(context)
         light = _resolve_light(context, self.light) if preset.mode == "exact" else None
-        values = _socket_values(native, preset.model, preset.material, preset.mode)
+        values = preset_values(native, preset.model, preset.material, preset.mode)
         suffix = f"{preset.model}, exact" if preset.mode == "exact" else preset.model
         mat = materials.new_material(native, preset.model, preset.base_preset or "", light,
                                      name=f"OSS {preset.name or 'preset file'} ({suffix})", mode=preset.mode,
@@ -320,7 +322,7 @@ class OSS_OT_apply_preset_file(bpy.types.Operator, ImportHelper, PresetFileBrows
         if preset.model != model:
             raise materials.OssError(f"preset file '{path}' is for the model '{preset.model}', and '{mat.name}' "
                                      f"is '{model}': use Assign OSS Preset File for a new material")
-        materials.set_values(node, _socket_values(native, model, preset.material, mode))
+        materials.set_values(node, preset_values(native, model, preset.material, mode))
         mat["oss_preset"] = preset.base_preset or ""
         mat["oss_preset_file"] = path
         eevee_graph.refresh_eevee_graph(native, mat)
