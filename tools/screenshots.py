@@ -73,6 +73,12 @@ def _shoot(window, area, name):
     print(f"screenshots: {path} ({os.path.getsize(path) // 1024} KiB)", flush=True)
 
 
+def _show(area, editor, ui_type):
+    """Turns `area` into another editor (`editor` an Area.type, `ui_type` its Area.ui_type)."""
+    area.type = editor
+    area.ui_type = ui_type
+
+
 def _shrink(path):
     """Scales the PNG down to ARGS.width (OpenImageIO, Debian's python3-openimageio)."""
     import OpenImageIO as oiio
@@ -93,6 +99,18 @@ def step(func):
 
 
 STATE = {}
+
+
+def shot(name, then=None, delay=None):
+    """Adds the step that writes the screenshot `name` of the big area, then
+    turns that area into the editor `then` ((Area.type, Area.ui_type)) where
+    given, and waits `delay` seconds."""
+    def shoot():
+        _shoot(STATE["window"], STATE["big"], name)
+        if then is not None:
+            _show(STATE["big"], *then)
+        return delay
+    return step(shoot)
 
 
 @step
@@ -140,13 +158,7 @@ def panel():
     return 2.0
 
 
-@step
-def panel_shot():
-    _shoot(STATE["window"], STATE["big"], "ui_panel.png")
-    big = STATE["big"]
-    big.type = "NODE_EDITOR"
-    big.ui_type = "ShaderNodeTree"
-    return 1.5
+shot("ui_panel.png", then=("NODE_EDITOR", "ShaderNodeTree"), delay=1.5)
 
 
 @step
@@ -162,34 +174,31 @@ def node():
     return 1.0
 
 
+def _in_editor():
+    """An override for operators of the big area's editor (its main region)."""
+    big = STATE["big"]
+    region = next(r for r in big.regions if r.type == "WINDOW")
+    return bpy.context.temp_override(window=STATE["window"], area=big, region=region)
+
+
 @step
 def node_frame():
-    window, big = STATE["window"], STATE["big"]
-    region = next(r for r in big.regions if r.type == "WINDOW")
-    with bpy.context.temp_override(window=window, area=big, region=region):
+    with _in_editor():
         bpy.ops.node.view_selected()
-    big.tag_redraw()
+    STATE["big"].tag_redraw()
     return 1.0
 
 
 @step
 def node_zoom():
-    window, big = STATE["window"], STATE["big"]
-    region = next(r for r in big.regions if r.type == "WINDOW")
-    with bpy.context.temp_override(window=window, area=big, region=region):
+    with _in_editor():
         for _ in range(3):
             bpy.ops.view2d.zoom_in()
-    big.tag_redraw()
+    STATE["big"].tag_redraw()
     return 1.5
 
 
-@step
-def node_shot():
-    _shoot(STATE["window"], STATE["big"], "ui_node.png")
-    big = STATE["big"]
-    big.type = "FILE_BROWSER"
-    big.ui_type = "ASSETS"
-    return 1.0
+shot("ui_node.png", then=("FILE_BROWSER", "ASSETS"), delay=1.0)
 
 
 @step
@@ -199,10 +208,7 @@ def browser():
     return 4.0  # previews load in a job
 
 
-@step
-def browser_shot():
-    _shoot(STATE["window"], STATE["big"], "ui_asset_browser.png")
-    return None
+shot("ui_asset_browser.png")
 
 
 def _run():
