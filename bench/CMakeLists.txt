@@ -8,6 +8,7 @@ oss_warnings(oss_bench)
 # timed program; see fit_bench.cpp).
 add_executable(oss_fit_bench fit_bench.cpp)
 target_link_libraries(oss_fit_bench PRIVATE oss::fit)
+target_include_directories(oss_fit_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)  # fit_scene.h
 oss_warnings(oss_fit_bench)
 
 if(TARGET oss_egl)

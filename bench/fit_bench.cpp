@@ -3,14 +3,12 @@
 // one long call that Google Benchmark would only repeat.
 //
 // Data: 10^6 shading points on three spheres seen by three cameras, lit by
-// three lights (point key, sun fill, spot behind) with random shadows and a
-// thickness; the target is the OSS model's own scene-lit radiance for known
-// coefficients, with 2% Gaussian noise per pixel channel (a reference is never
-// exact). The fit starts 20-30% off in every free coefficient and runs
-// Levenberg-Marquardt with the default options (Huber loss, blocks of 4096
-// pixels). The free set is the 10 scalar unknowns: the OSS model's
-// default set (rho_d, rho_ts, rho_s, f_s, d, alpha_x, alpha_y: 8 unknowns,
-// f_s's red channel held, oss/fit.h) plus mm_per_unit (the thickness's
+// three lights (point key, sun fill, spot behind; the exact mode: one point
+// light) with random shadows and a thickness (tests/core/fit_scene.h); the target is the OSS model's own scene-lit
+// radiance for known coefficients, with 2% Gaussian noise per pixel channel (a reference is never exact). The fit
+// starts 20-30% off in every free coefficient and runs Levenberg-Marquardt with the default options (Huber loss, blocks
+// of 4096 pixels). The free set is the 10 scalar unknowns: the OSS model's default set (rho_d, rho_ts, rho_s,
+// f_s, d, alpha_x, alpha_y: 8 unknowns, f_s's red channel held, oss/fit.h) plus mm_per_unit (the thickness's
 // attenuation of the translucent term) and eta_b (the bottom boundary's
 // Fdr in eq. (5)); --free takes another comma-separated set of these names
 // (--free default: the model's default set of 8).
@@ -33,78 +31,16 @@
 #include <thread>
 #include <vector>
 
+#include "fit_scene.h"
 #include "oss/fit.h"
 
 namespace {
 
 using oss::Vec3;
 
-struct Data {
-  std::size_t n;
-  std::vector<double> P, N, T, V, thickness, visibility, target;
-  std::vector<oss::Light> lights;
-  oss::PointLight key{{0.8, -1.2, 1.2}, {1.0, 0.95, 0.9}, 2.0};
-  oss::FitMode mode;
-
-  Data(std::size_t count, oss::FitMode m) : n(count), mode(m) {
-    std::mt19937_64 gen(1);
-    std::normal_distribution<double> normal;
-    std::uniform_real_distribution<double> uniform(0.0, 1.0);
-    const Vec3 centres[3] = {{-1.1, 0.0, 0.0}, {0.0, 0.2, 0.1}, {1.0, -0.1, -0.2}};
-    const double radii[3] = {0.5, 0.6, 0.4};
-    const Vec3 cameras[3] = {{0.0, -4.0, 1.0}, {3.0, -3.0, 2.0}, {-3.0, -2.0, -1.0}};
-    for (auto* a : {&P, &N, &T, &V}) a->reserve(3 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t s = i % 3;
-      const Vec3 cam = cameras[(i / 3) % 3];
-      Vec3 nrm, p, v;
-      do {
-        nrm = glm::normalize(Vec3(normal(gen), normal(gen), normal(gen)));
-        p = centres[s] + radii[s] * nrm;
-        v = glm::normalize(cam - p);
-      } while (glm::dot(nrm, v) < 0.05);
-      Vec3 t = glm::cross(glm::normalize(Vec3(0.3 * double(s), 0.2, 1.0)), nrm);
-      t = glm::dot(t, t) < 1e-8 ? Vec3(1.0, 0.0, 0.0) : glm::normalize(t);
-      for (int c = 0; c < 3; ++c) {
-        P.push_back(p[c]);
-        N.push_back(nrm[c]);
-        T.push_back(t[c]);
-        V.push_back(v[c]);
-      }
-      thickness.push_back(0.0003 + 0.0037 * uniform(gen));
-    }
-    oss::Light key_light, fill, back;
-    key_light.position = {2.0, -3.0, 3.0};
-    key_light.power = 700.0;
-    key_light.color = {1.0, 0.95, 0.9};
-    fill.type = oss::LightType::sun;
-    fill.direction = glm::normalize(Vec3(1.0, 0.6, -0.4));
-    fill.power = 0.6;
-    fill.color = {0.8, 0.9, 1.0};
-    back.type = oss::LightType::spot;
-    back.position = {0.0, 3.5, 0.5};
-    back.direction = glm::normalize(-back.position);
-    back.spot_size = 1.6;
-    back.power = 1500.0;
-    lights = {key_light, fill, back};
-    visibility.reserve(n * lights.size());
-    for (std::size_t i = 0; i < n * lights.size(); ++i) {
-      const double u = uniform(gen);
-      visibility.push_back(u < 0.8 ? 1.0 : u < 0.9 ? 0.0 : uniform(gen));
-    }
-    target.assign(3 * n, 0.0);
-  }
-
-  oss::FitData data() const {
-    oss::FitData d;
-    d.points = {n, {P.data(), 3, 1}, {N.data(), 3, 1}, {T.data(), 3, 1}, {V.data(), 3, 1}, thickness.data()};
-    d.target = target.data();
-    d.mode = mode;
-    d.lights = {lights.data(), lights.size(), visibility.data()};
-    d.light = key;
-    return d;
-  }
-};
+// The points, lights and shadows of test_fit's recovery tests (fit_scene.h);
+// the exact mode's one point light, the scene-lit mode's three.
+using Data = oss_test::Scene;
 
 double value(const oss::ParamValue& v, int c) {
   if (auto* x = std::get_if<double>(&v)) return *x;
@@ -136,13 +72,7 @@ int run(std::size_t pixels, int threads, oss::FitMode mode, const std::vector<st
                                                            {"eta_b", 1.45 * 0.8}});
   Data data(pixels, mode);
   {
-    const oss::OssModel model(truth);
-    const oss::FitData d = data.data();
-    const oss::Vec3OutView out{data.target.data(), 3, 1};
-    if (mode == oss::FitMode::exact)
-      model.radiance(d.points, d.light, out);
-    else
-      model.radiance_lit(d.points, d.lights, out);
+    data.render<oss::OssModel>(truth);
     std::mt19937_64 gen(2);
     std::normal_distribution<double> noise(0.0, 0.02);
     for (double& x : data.target) x *= 1.0 + noise(gen);

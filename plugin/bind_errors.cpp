@@ -26,59 +26,51 @@ template <class E>
   throw;
 }
 
-void translate(std::exception_ptr p) {
+// If p holds one of Es (tried in order: a derived type before its base),
+// throws it again escaped; else returns.
+template <class E, class... Es>
+void again_if(const std::exception_ptr& p) {
   try {
-    if (p) std::rethrow_exception(p);
+    std::rethrow_exception(p);
+  } catch (const E& e) {
+    again(e);
+  } catch (...) {
+  }
+  if constexpr (sizeof...(Es) > 0) again_if<Es...>(p);
+}
+
+// A type that again() cannot make from a message (pybind11's base of its
+// own exceptions, or any library's type): std::runtime_error, escaped, as
+// pybind11 makes RuntimeError of it; as it is where its message is UTF-8.
+template <class E>
+void escape_other(const std::exception_ptr& p) {
+  try {
+    std::rethrow_exception(p);
+  } catch (const E& e) {
+    if (!is_utf8(e.what())) throw std::runtime_error(escape_non_utf8(e.what()));
+    throw;
+  } catch (...) {
+  }
+}
+
+void translate(std::exception_ptr p) {
+  if (!p) return;
+  try {
+    std::rethrow_exception(p);
   } catch (const py::error_already_set&) {
     throw;  // already a Python exception
-  } catch (const py::value_error& e) {
-    again(e);
-  } catch (const py::type_error& e) {
-    again(e);
-  } catch (const py::index_error& e) {
-    again(e);
-  } catch (const py::key_error& e) {
-    again(e);
-  } catch (const py::attribute_error& e) {
-    again(e);
-  } catch (const py::import_error& e) {
-    again(e);
-  } catch (const py::buffer_error& e) {
-    again(e);
-  } catch (const py::stop_iteration& e) {
-    again(e);
-  } catch (const py::cast_error& e) {
-    again(e);
-  } catch (const py::reference_cast_error& e) {
-    again(e);
-  } catch (const py::builtin_exception& e) {
-    if (!is_utf8(e.what())) throw std::runtime_error(escape_non_utf8(e.what()));
-    throw;
   } catch (const std::bad_alloc&) {
     throw;
-  } catch (const std::invalid_argument& e) {
-    again(e);
-  } catch (const std::domain_error& e) {
-    again(e);
-  } catch (const std::length_error& e) {
-    again(e);
-  } catch (const std::out_of_range& e) {
-    again(e);
-  } catch (const std::logic_error& e) {
-    again(e);
-  } catch (const std::range_error& e) {
-    again(e);
-  } catch (const std::overflow_error& e) {
-    again(e);
-  } catch (const std::underflow_error& e) {
-    again(e);
-  } catch (const std::runtime_error& e) {
-    again(e);
-  } catch (const std::exception& e) {
-    // Any other (a library's own exception type): pybind11 makes it RuntimeError too.
-    if (!is_utf8(e.what())) throw std::runtime_error(escape_non_utf8(e.what()));
-    throw;
+  } catch (...) {
   }
+  // pybind11's types first: each is also a std::runtime_error.
+  again_if<py::value_error, py::type_error, py::index_error, py::key_error, py::attribute_error, py::import_error,
+           py::buffer_error, py::stop_iteration, py::cast_error, py::reference_cast_error>(p);
+  escape_other<py::builtin_exception>(p);
+  again_if<std::invalid_argument, std::domain_error, std::length_error, std::out_of_range, std::logic_error,
+           std::range_error, std::overflow_error, std::underflow_error, std::runtime_error>(p);
+  escape_other<std::exception>(p);
+  std::rethrow_exception(p);  // not a std::exception: pybind11's own translation
 }
 
 }  // namespace

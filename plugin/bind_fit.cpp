@@ -270,32 +270,18 @@ py::dict fit(const Text& model_obj, const MaterialArg& material_obj, const Array
     py::gil_scoped_release release;
     r = oss::fit(model, material, arrays.data, o);
   }
-  py::dict d;
-  d["model"] = std::string(model_name(model));
-  d["mode"] = std::string(mode_name(arrays.data.mode));
-  d["material"] = py::cast(r.material);
-  d["free"] = py::cast(r.free);
-  d["values"] = values_dict(r.values);
-  d["start"] = values_dict(r.start);
-  d["gain"] = r.gain;
-  d["cost"] = r.final_cost;
-  d["initial_cost"] = r.initial_cost;
-  d["iterations"] = r.iterations;
-  d["successful_steps"] = r.successful_steps;
-  d["seconds"] = r.seconds;
-  d["converged"] = r.converged;
-  d["termination"] = r.termination;
-  d["rmse"] = errors_dict(r.train);
-  d["unknowns"] = r.unknowns;
-  d["threads"] = r.threads;
-  py::dict timing;
-  timing["residual_evaluations"] = r.residual_evaluations;
-  timing["residual_seconds"] = r.residual_seconds;
-  timing["jacobian_evaluations"] = r.jacobian_evaluations;
-  timing["jacobian_seconds"] = r.jacobian_seconds;
-  timing["residual_blocks"] = r.residual_blocks;
-  d["timing"] = timing;
-  return d;
+  using namespace pybind11::literals;
+  return py::dict(
+      "model"_a = std::string(model_name(model)), "mode"_a = std::string(mode_name(arrays.data.mode)),
+      "material"_a = py::cast(r.material), "free"_a = py::cast(r.free), "values"_a = values_dict(r.values),
+      "start"_a = values_dict(r.start), "gain"_a = r.gain, "cost"_a = r.final_cost, "initial_cost"_a = r.initial_cost,
+      "iterations"_a = r.iterations, "successful_steps"_a = r.successful_steps, "seconds"_a = r.seconds,
+      "converged"_a = r.converged, "termination"_a = r.termination, "rmse"_a = errors_dict(r.train),
+      "unknowns"_a = r.unknowns, "threads"_a = r.threads,
+      "timing"_a =
+          py::dict("residual_evaluations"_a = r.residual_evaluations, "residual_seconds"_a = r.residual_seconds,
+                   "jacobian_evaluations"_a = r.jacobian_evaluations, "jacobian_seconds"_a = r.jacobian_seconds,
+                   "residual_blocks"_a = r.residual_blocks));
 }
 
 py::dict fit_errors(const Text& model_obj, const MaterialArg& material_obj, const ArrayLike& P, const ArrayLike& N,

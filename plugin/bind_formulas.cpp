@@ -46,6 +46,18 @@ OssLayer layer_from(const py::handle& sigma_a, const py::handle& sigma_s, const 
       {{"sigma_a", sigma_a}, {"sigma_s", sigma_s}, {"g", g}, {"d", d}, {"eta_t", eta_t}, {"eta_b", eta_b}}));
 }
 
+// A formula of the OSS layer, eq. (5): `name`(sigma_a, sigma_s, g, d, eta_t,
+// eta_b), each defaulting to the parameter table's default.
+void def_layer_formula(py::module_& m, const char* name, Vec3 (*formula)(const OssLayer&), const char* doc) {
+  using namespace pybind11::literals;
+  def(
+      m, name,
+      [formula](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d, const Number& eta_t,
+                const Number& eta_b) { return to_tuple(formula(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b))); },
+      "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"), "g"_a = default_of("g"),
+      "d"_a = default_of("d"), "eta_t"_a = default_of("eta_t"), "eta_b"_a = default_of("eta_b"), doc);
+}
+
 // R_d(r) of each radius, r >= 0 mm (Inf allowed: R_d = 0 there).
 py::object R_d_of(const DipoleConstants& c, const py::handle& r) {
   if (!py::isinstance<py::array>(r) && (PyUnicode_Check(r.ptr()) || !PySequence_Check(r.ptr())))
@@ -185,20 +197,8 @@ void bind_formulas(py::module_& m) {
       "sigma_a and sigma_s' (mm^-1) of a mean free path l_d (mm, > 0) and a reduced albedo alpha' "
       "(dipole_constants' alpha, 0 <= alpha' < 1), per channel: the inverse of mean_free_path.");
 
-  def(
-      m, "f_d",
-      [](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d, const Number& eta_t,
-         const Number& eta_b) { return to_tuple(f_d(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b))); },
-      "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"), "g"_a = default_of("g"),
-      "d"_a = default_of("d"), "eta_t"_a = default_of("eta_t"), "eta_b"_a = default_of("eta_b"),
-      "OSS subsurface colour, paper eq. (5), reading A.");
-  def(
-      m, "f_d_exact",
-      [](const Colour& sigma_a, const Colour& sigma_s, const Number& g, const Number& d, const Number& eta_t,
-         const Number& eta_b) { return to_tuple(f_d_exact(layer_from(sigma_a, sigma_s, g, d, eta_t, eta_b))); },
-      "sigma_a"_a = default_of("sigma_a"), "sigma_s"_a = default_of("sigma_s"), "g"_a = default_of("g"),
-      "d"_a = default_of("d"), "eta_t"_a = default_of("eta_t"), "eta_b"_a = default_of("eta_b"),
-      "Reading E of eq. (5), the exact-exponential oracle.");
+  def_layer_formula(m, "f_d", f_d, "OSS subsurface colour, paper eq. (5), reading A.");
+  def_layer_formula(m, "f_d_exact", f_d_exact, "Reading E of eq. (5), the exact-exponential oracle.");
   def(
       m, "translucency",
       [](const Number& dL, const Number& rho_ts, const Number& dL_min) {

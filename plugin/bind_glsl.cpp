@@ -102,15 +102,10 @@ void bind_glsl(py::module_& m) {
         d["reads_thickness"] = s.reads_thickness;
         py::list textures;
         for (const auto& t : s.textures) {
-          py::dict td;
-          td["sampler"] = t.sampler;
-          td["width"] = t.width;
-          td["height"] = t.height;
-          td["depth"] = t.depth;
-          td["channels"] = t.channels;
-          td["interpolation"] = t.linear ? "linear" : "nearest";
-          td["values"] = py::bytes(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(float));
-          textures.append(td);
+          textures.append(py::dict(
+              "sampler"_a = t.sampler, "width"_a = t.width, "height"_a = t.height, "depth"_a = t.depth,
+              "channels"_a = t.channels, "interpolation"_a = t.linear ? "linear" : "nearest",
+              "values"_a = py::bytes(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(float))));
         }
         d["textures"] = textures;
         return d;
@@ -142,13 +137,9 @@ void bind_glsl(py::module_& m) {
         d["reads_thickness"] = lib.reads_thickness;
         py::list mats;
         for (const auto& e : lib.materials) {
-          py::dict md;
-          md["name"] = e.name;
-          md["identifier"] = e.identifier;
-          md["model"] = std::string(model_name(e.model));
-          md["node_function"] = e.node_function;
-          md["index"] = e.index;
-          mats.append(md);
+          mats.append(py::dict("name"_a = e.name, "identifier"_a = e.identifier,
+                               "model"_a = std::string(model_name(e.model)), "node_function"_a = e.node_function,
+                               "index"_a = e.index));
         }
         d["materials"] = mats;
         return d;

@@ -14,16 +14,18 @@ LightType type_from(const py::handle& obj) {
   throw py::value_error("light type '" + name + "': expected one of " + names_in(kLightTypes));
 }
 
+constexpr const char* kLightDoc =
+    "A scene light with Blender's falloff: Light(type='point'|'spot'|'sun', position, "
+    "direction (the way it shines), color, power (W; sun: W/m^2), spot_size (rad), "
+    "spot_blend, spot_cosine: the cone's mask times its cosine, as Cycles 3.x; False: Cycles "
+    "4.0+). Values are not checked here, only their types: problem() says what "
+    "is wrong, and radiance_lit() raises or skips such lights.";
+
 }  // namespace
 
 void bind_lights(py::module_& m) {
   using namespace pybind11::literals;
-  py::class_<Light> cls(m, "Light",
-                        "A scene light with Blender's falloff: Light(type='point'|'spot'|'sun', position, "
-                        "direction (the way it shines), color, power (W; sun: W/m^2), spot_size (rad), "
-                        "spot_blend, spot_cosine: the cone's mask times its cosine, as Cycles 3.x; False: Cycles "
-                        "4.0+). Values are not checked here, only their types: problem() says what "
-                        "is wrong, and radiance_lit() raises or skips such lights.");
+  py::class_<Light> cls(m, "Light", kLightDoc);
   def_init(
       cls,
       [](const Text& type, const Vector& position, const Vector& direction, const Vector& color, const Number& power,

@@ -44,16 +44,23 @@ std::string resolve(const std::string& requested) {
   io_fail(requested, ELOOP, "following its symlink");
 }
 
-void write_fd(int fd, std::string_view bytes, const std::string& path) {
+// Writes all of `bytes` to fd, again after EINTR and after short writes:
+// 0, or the errno of the write that failed.
+int write_fully(int fd, std::string_view bytes) noexcept {
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      io_fail(path, errno, "writing");
+      return errno;
     }
     done += static_cast<std::size_t>(n);
   }
+  return 0;
+}
+
+void write_fd(int fd, std::string_view bytes, const std::string& path) {
+  if (const int err = write_fully(fd, bytes)) io_fail(path, err, "writing");
 }
 
 enum class Kind { replace, direct };
@@ -159,15 +166,8 @@ struct FolderLocks {
 }  // namespace
 
 void write_all(int fd, std::string_view bytes, const std::string& what) {
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw OutputError(what, "writing", errno, "cannot write to " + what + ": " + std::strerror(errno));
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  if (const int err = write_fully(fd, bytes))
+    throw OutputError(what, "writing", err, "cannot write to " + what + ": " + std::strerror(err));
 }
 
 void write_file_set(const std::vector<std::pair<std::string, std::string>>& files) {

@@ -10,25 +10,16 @@
 #include <string>
 
 #include "oss/input_file.h"
+#include "temp_dir_test.h"
 
 namespace oss {
 namespace {
 
 namespace fs = std::filesystem;
 
-class InputFileTest : public ::testing::Test {
+class InputFileTest : public oss_test::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "oss-input-test-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name, const std::string& bytes) const {
-    const std::string p = (dir_ / name).string();
-    std::ofstream(p, std::ios::binary) << bytes;
-    return p;
-  }
+  InputFileTest() : TempDirTest("oss-input-test-") {}
   // The message of a refused read.
   static std::string error_of(const std::string& path, std::size_t limit = kMaxInputFileBytes) {
     try {
@@ -38,21 +29,20 @@ class InputFileTest : public ::testing::Test {
     }
     return "(read)";
   }
-  fs::path dir_;
 };
 
 TEST_F(InputFileTest, TheLimitIs64MiB) { EXPECT_EQ(kMaxInputFileBytes, 67108864u); }
 
 TEST_F(InputFileTest, AFileAtTheLimitIsRead) {
-  EXPECT_EQ(read_input_file(file("a", "0123456789"), "list 'L'", "a list", 10), "0123456789");
-  EXPECT_EQ(read_input_file(file("e", ""), "list 'L'", "a list", 10), "");
+  EXPECT_EQ(read_input_file(write_file("a", "0123456789"), "list 'L'", "a list", 10), "0123456789");
+  EXPECT_EQ(read_input_file(write_file("e", ""), "list 'L'", "a list", 10), "");
 }
 
 TEST_F(InputFileTest, ALargerFileIsRefusedByItsSize) {
-  EXPECT_EQ(error_of(file("b", "0123456789A"), 10), "list 'L': is 11 bytes: expected a list of at most 10 bytes");
+  EXPECT_EQ(error_of(write_file("b", "0123456789A"), 10), "list 'L': is 11 bytes: expected a list of at most 10 bytes");
   // 64 MiB + 1, sparse: refused before a byte is read.
   const std::string big = (dir_ / "big").string();
-  fs::resize_file(file("big", ""), kMaxInputFileBytes + 1);
+  fs::resize_file(write_file("big", ""), kMaxInputFileBytes + 1);
   EXPECT_EQ(error_of(big), "list 'L': is 67108865 bytes: expected a list of at most 67108864 bytes (64 MiB)");
 }
 

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <set>
+#include <stdexcept>
 #include <string>
 
 #include "oss/fit.h"
@@ -12,6 +14,20 @@
 #include "oss/presets.h"
 
 using namespace oss;
+
+namespace {
+
+// The message of the std::invalid_argument that f throws ("no error": none).
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
 
 TEST(ModelInfo, OneRowPerModelInEnumOrderWithDistinctNamesAndMenuPlaces) {
   const auto& table = model_table();
@@ -35,12 +51,8 @@ TEST(ModelInfo, OneRowPerModelInEnumOrderWithDistinctNamesAndMenuPlaces) {
 }
 
 TEST(ModelInfo, UnknownNameListsTheRegistrysNames) {
-  try {
-    model_from_name("lambert");
-    FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "unknown model 'lambert': expected one of: brdf, bssrdf, oss");
-  }
+  EXPECT_EQ(error_of([] { (void)model_from_name("lambert"); }),
+            "unknown model 'lambert': expected one of: brdf, bssrdf, oss");
 }
 
 TEST(ModelInfo, ReadsThicknessMeansTheThicknessChangesTheRadianceInThatMode) {
@@ -75,12 +87,7 @@ TEST(ModelInfo, ReadsThicknessMeansTheThicknessChangesTheRadianceInThatMode) {
 
 TEST(ModelInfo, ModeNamesParseBackAndAnUnknownOneIsNamed) {
   for (Mode mode : {Mode::exact, Mode::scene}) EXPECT_EQ(mode_from_name(mode_name(mode)), mode);
-  try {
-    mode_from_name("lit");
-    FAIL() << "no error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "mode = 'lit': expected 'scene' or 'exact'");
-  }
+  EXPECT_EQ(error_of([] { (void)mode_from_name("lit"); }), "mode = 'lit': expected 'scene' or 'exact'");
 }
 
 TEST(ModelInfo, TextureInputMeansTheModelReadsTheTextureColour) {

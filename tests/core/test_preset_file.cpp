@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "oss/models.h"
 #include "oss/preset_file.h"
 #include "oss/presets.h"
+#include "temp_dir_test.h"
 
 namespace oss {
 namespace {
@@ -31,22 +33,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // A fresh folder per test, removed after it.
-class PresetFileTest : public ::testing::Test {
+class PresetFileTest : public oss_test::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "oss-preset-test-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  std::string write_text(const std::string& name, const std::string& text) const {
-    const std::string p = path(name);
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
+  PresetFileTest() : TempDirTest("oss-preset-test-") {}
 
   static std::string read_text(const std::string& p) {
     std::ifstream in(p, std::ios::binary);
@@ -62,8 +51,6 @@ class PresetFileTest : public ::testing::Test {
     std::sort(names.begin(), names.end());
     return names;
   }
-
-  fs::path dir_;
 };
 
 // Bit-exact equality of every parameter a preset file of `model` holds.
@@ -195,7 +182,7 @@ TEST_F(PresetFileTest, RandomInRangeMaterialsRoundTripBitExact) {
 }
 
 TEST_F(PresetFileTest, AHandWrittenFileReadsAsTheTableSays) {
-  const std::string p = write_text("hand.json", R"({
+  const std::string p = write_file("hand.json", R"({
     "format": "oss-preset", "version": 1, "name": "fitted skin", "model": "oss", "mode": "exact",
     "base_preset": "skin1",
     "values": {"eta": 1.4, "rho_d": 0.75, "f_s": [1, 0.5, 0.25], "ward_variant": "duer", "L_all": true},
@@ -345,11 +332,11 @@ TEST_F(PresetFileTest, EveryBadFileIsOneLineNamingTheFileAndTheKey) {
        "is not valid JSON: number overflow parsing '1e999'"},
   };
   for (const BadCase& c : cases) {
-    const std::string p = write_text("bad.json", c.text);
+    const std::string p = write_file("bad.json", c.text);
     EXPECT_EQ(error_of(p), c.message) << c.what << ":\n" << c.text;
   }
   // The good file the cases are made from reads.
-  EXPECT_EQ(read_preset_file(write_text("good.json", kGood)).material.rho_d, 0.5);
+  EXPECT_EQ(read_preset_file(write_file("good.json", kGood)).material.rho_d, 0.5);
 }
 
 TEST_F(PresetFileTest, ATruncatedWrittenFileIsAParseErrorWithItsPosition) {
@@ -357,7 +344,7 @@ TEST_F(PresetFileTest, ATruncatedWrittenFileIsAParseErrorWithItsPosition) {
   write_preset_file(path("full.json"), in);
   const std::string text = read_text(path("full.json"));
   for (std::size_t cut : {text.size() / 3, text.size() / 2, text.size() - 2}) {
-    const std::string msg = error_of(write_text("cut.json", text.substr(0, cut)));
+    const std::string msg = error_of(write_file("cut.json", text.substr(0, cut)));
     EXPECT_EQ(msg.rfind("is not valid JSON: parse error at line ", 0), 0u) << msg;
   }
 }
@@ -402,36 +389,43 @@ TEST_F(PresetFileTest, WritingRefusesABadPresetBeforeTouchingTheFile) {
   const std::string p = path("kept.json");
   write_preset_file(p, skin("old"));
   const std::string before = read_text(p);
-  auto message_of = [&](const PresetFile& f) -> std::string {
-    try {
-      write_preset_file(p, f);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "written";
-  };
   const std::string head = "preset file '" + p + "': ";
-  PresetFile bad = skin("new");
-  bad.material.rho_d = 11;
-  EXPECT_EQ(message_of(bad), head + "parameter 'rho_d' = 11 is out of range: expected 0 <= rho_d <= 10");
-  bad = skin("new");
-  bad.mode = "lit";
-  EXPECT_EQ(message_of(bad), head + "mode 'lit': expected \"scene\" or \"exact\"");
-  bad = skin("new");
-  bad.base_preset = "skin3";
-  EXPECT_EQ(message_of(bad).rfind(head + "unknown preset 'skin3'; known presets: apple", 0), 0u);
-  bad = skin("new");
-  bad.fit_json = "[1]";
-  EXPECT_EQ(message_of(bad), head + "fit: expected a JSON object, got an array ([1])");
-  bad = skin("new");
-  bad.fit_json = "{\"a\":";
-  EXPECT_EQ(message_of(bad).rfind(head + "fit is not valid JSON: ", 0), 0u);
-  bad = skin("bad \xff utf-8");
-  EXPECT_EQ(message_of(bad), head + "name 'bad \xff utf-8': expected text in UTF-8");
-  bad = skin("new");
-  bad.model = Model::brdf;  // the dipole's albedo needs an extinction (OSS's eq. 5 does not)
-  bad.material.sigma_a = bad.material.sigma_s = Vec3(0.0);
-  EXPECT_EQ(message_of(bad).rfind(head + "parameters 'sigma_a' + 'sigma_s' = 0 in channel R", 0), 0u);
+  // Each case: what spoils a good preset, and the message (or, where it
+  // lists the table or quotes the parser, the start of the message).
+  struct Case {
+    std::function<void(PresetFile&)> spoil;
+    std::string message;
+    bool whole;
+  };
+  const std::vector<Case> cases = {
+      {[](PresetFile& f) { f.material.rho_d = 11; },
+       "parameter 'rho_d' = 11 is out of range: expected 0 <= rho_d <= 10", true},
+      {[](PresetFile& f) { f.mode = "lit"; }, "mode 'lit': expected \"scene\" or \"exact\"", true},
+      {[](PresetFile& f) { f.base_preset = "skin3"; }, "unknown preset 'skin3'; known presets: apple", false},
+      {[](PresetFile& f) { f.fit_json = "[1]"; }, "fit: expected a JSON object, got an array ([1])", true},
+      {[](PresetFile& f) { f.fit_json = "{\"a\":"; }, "fit is not valid JSON: ", false},
+      {[](PresetFile& f) { f.name = "bad \xff utf-8"; }, "name 'bad \xff utf-8': expected text in UTF-8", true},
+      // The dipole's albedo needs an extinction (OSS's eq. 5 does not).
+      {[](PresetFile& f) {
+         f.model = Model::brdf;
+         f.material.sigma_a = f.material.sigma_s = Vec3(0.0);
+       },
+       "parameters 'sigma_a' + 'sigma_s' = 0 in channel R", false},
+  };
+  for (const Case& c : cases) {
+    PresetFile bad = skin("new");
+    c.spoil(bad);
+    std::string message = "written";
+    try {
+      write_preset_file(p, bad);
+    } catch (const std::invalid_argument& e) {
+      message = e.what();
+    }
+    if (c.whole)
+      EXPECT_EQ(message, head + c.message);
+    else
+      EXPECT_EQ(message.rfind(head + c.message, 0), 0u) << message;
+  }
   EXPECT_EQ(read_text(p), before);
   EXPECT_EQ(listing(), std::vector<std::string>{"kept.json"});
 }

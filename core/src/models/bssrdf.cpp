@@ -76,27 +76,13 @@ struct BssrdfBlock {
     const std::size_t me = (m + W - 1) / W * W;
     for (std::size_t i = 0; i < me; ++i) {
       const std::size_t j = begin + (i < m ? i : 0);
-      const Vec3 P = b.P[j], N = b.N[j], V = b.V[j];
-      in[0][i] = P.x, in[1][i] = P.y, in[2][i] = P.z;
-      in[3][i] = N.x, in[4][i] = N.y, in[5][i] = N.z;
-      in[6][i] = V.x, in[7][i] = V.y, in[8][i] = V.z;
+      put3(in, 0, i, b.P[j]), put3(in, 3, i, b.N[j]), put3(in, 6, i, b.V[j]);
     }
     alignas(32) double r[kBlock], pre[kBlock];
     const double lx = light.position.x, ly = light.position.y, lz = light.position.z;
 #pragma omp simd
     for (std::size_t i = 0; i < me; ++i) {
-      // geometry(): safe_normalize of N (fallback +z) and V (fallback N).
-      double nx = in[3][i], ny = in[4][i], nz = in[5][i];
-      unit_or(nx, ny, nz, 0.0, 0.0, 1.0);
-      double vx = in[6][i], vy = in[7][i], vz = in[8][i];
-      unit_or(vx, vy, vz, nx, ny, nz);
-      const double tx = lx - in[0][i], ty = ly - in[1][i], tz = lz - in[2][i];
-      const double t2 = dot3(tx, ty, tz, tx, ty, tz);
-      const double dist = std::sqrt(t2);
-      const bool t_ok = t2 > 1e-300;
-      // A light at the shaded point has no direction; take the normal (NoL = 1).
-      const double qx = tx / dist, qy = ty / dist, qz = tz / dist;
-      const double Lx = t_ok ? qx : nx, Ly = t_ok ? qy : ny, Lz = t_ok ? qz : nz;
+      const auto [nx, ny, nz, vx, vy, vz, Lx, Ly, Lz, dist] = lane_geometry(in, 6, i, lx, ly, lz);
       // The scaled distance, mm; k = 0 gives r = 0 also for a light at infinity.
       const double kd = k * dist;
       r[i] = k > 0.0 ? kd : 0.0;

@@ -49,13 +49,16 @@ inline void require_extinction(const Material& m) {
 
 // geometry()'s safe_normalize: (x, y, z) / its length, or the fallback
 // (fx, fy, fz) where its squared length is at most 1e-300. Divided
-// unconditionally and selected after: branch-free, so vectorised.
-[[gnu::always_inline]] inline void unit_or(double& x, double& y, double& z, double fx, double fy, double fz) noexcept {
+// unconditionally and selected after: branch-free, so vectorised. Returns
+// the length (the light's distance, for the direction toward it).
+[[gnu::always_inline]] inline double unit_or(double& x, double& y, double& z, double fx, double fy,
+                                             double fz) noexcept {
   const double l2 = dot3(x, y, z, x, y, z);
   const double l = std::sqrt(l2);
   const bool ok = l2 > 1e-300;
   const double qx = x / l, qy = y / l, qz = z / l;
   x = ok ? qx : fx, y = ok ? qy : fy, z = ok ? qz : fz;
+  return l;
 }
 
 struct Geometry {
@@ -75,6 +78,31 @@ inline Geometry geometry(const ShadingPoint& s, const PointLight& light) noexcep
 }
 
 constexpr std::size_t kBlock = 64;  // points per block (a multiple of 8)
+
+// A block's inputs hold one row per coordinate: P in rows 0-2, N in 3-5,
+// then each block's own (V; OssBlock: T, V, thickness). put3: a vector's
+// three rows of lane i.
+[[gnu::always_inline]] inline void put3(double (*in)[kBlock], int row, std::size_t i, const Vec3& x) noexcept {
+  in[row][i] = x.x, in[row + 1][i] = x.y, in[row + 2][i] = x.z;
+}
+
+// geometry() for lane i of a block: N (fallback +z) and V (rows v to v + 2,
+// fallback N) made unit, and L, the unit direction from P to the light at
+// (lx, ly, lz), with its distance.
+struct LaneGeometry {
+  double nx, ny, nz, vx, vy, vz, Lx, Ly, Lz, dist;
+};
+
+[[gnu::always_inline]] inline LaneGeometry lane_geometry(double (*in)[kBlock], int v, std::size_t i, double lx,
+                                                         double ly, double lz) noexcept {
+  LaneGeometry g{in[3][i],     in[4][i],      in[5][i],      in[v][i],      in[v + 1][i],
+                 in[v + 2][i], lx - in[0][i], ly - in[1][i], lz - in[2][i], 0.0};
+  unit_or(g.nx, g.ny, g.nz, 0.0, 0.0, 1.0);
+  unit_or(g.vx, g.vy, g.vz, g.nx, g.ny, g.nz);
+  // A light at the shaded point has no direction; take the normal (NoL = 1).
+  g.dist = unit_or(g.Lx, g.Ly, g.Lz, g.nx, g.ny, g.nz);
+  return g;
+}
 
 // OSS's eq. (6) over blocks of points, as BssrdfBlock: the same arithmetic,
 // in the same order, as geometry() above, make_tangent_frame() and f_ward()
@@ -121,11 +149,7 @@ struct OssBlock {
     const std::size_t me = (m + W - 1) / W * W;
     for (std::size_t i = 0; i < me; ++i) {
       const std::size_t j = begin + (i < m ? i : 0);
-      const Vec3 P = b.P[j], N = b.N[j], T = b.T[j], V = b.V[j];
-      in[0][i] = P.x, in[1][i] = P.y, in[2][i] = P.z;
-      in[3][i] = N.x, in[4][i] = N.y, in[5][i] = N.z;
-      in[6][i] = T.x, in[7][i] = T.y, in[8][i] = T.z;
-      in[9][i] = V.x, in[10][i] = V.y, in[11][i] = V.z;
+      put3(in, 0, i, b.P[j]), put3(in, 3, i, b.N[j]), put3(in, 6, i, b.T[j]), put3(in, 9, i, b.V[j]);
       in[12][i] = b.thickness ? b.thickness[j] : 0.0;
     }
     const double lx = light.position.x, ly = light.position.y, lz = light.position.z;
@@ -139,18 +163,7 @@ struct OssBlock {
     alignas(32) double ex[4][kBlock], pre[kBlock], cosl[kBlock], trans[kBlock], nol[kBlock];
 #pragma omp simd
     for (std::size_t i = 0; i < me; ++i) {
-      // geometry(): safe_normalize of N (fallback +z) and V (fallback N).
-      double nx = in[3][i], ny = in[4][i], nz = in[5][i];
-      unit_or(nx, ny, nz, 0.0, 0.0, 1.0);
-      double vx = in[9][i], vy = in[10][i], vz = in[11][i];
-      unit_or(vx, vy, vz, nx, ny, nz);
-      const double tx = lx - in[0][i], ty = ly - in[1][i], tz = lz - in[2][i];
-      const double t2 = dot3(tx, ty, tz, tx, ty, tz);
-      const double dist = std::sqrt(t2);
-      const bool t_ok = t2 > 1e-300;
-      const double qx = tx / dist, qy = ty / dist, qz = tz / dist;
-      // A light at the shaded point has no direction; take the normal (NoL = 1).
-      const double Lx = t_ok ? qx : nx, Ly = t_ok ? qy : ny, Lz = t_ok ? qz : nz;
+      const auto [nx, ny, nz, vx, vy, vz, Lx, Ly, Lz, dist] = lane_geometry(in, 9, i, lx, ly, lz);
       const double NoL = dot3(nx, ny, nz, Lx, Ly, Lz);
       const double NoV = dot3(nx, ny, nz, vx, vy, vz);
       // make_tangent_frame(N, T): Gram-Schmidt, or Duff et al.'s basis.
