@@ -17,13 +17,7 @@
 // then draws the lit meshes into the canvas (the test's screenshot).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
-
-function toBase64(floats) {
-  const bytes = new Uint8Array(floats.buffer, floats.byteOffset, floats.byteLength);
-  let s = '';
-  for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-  return btoa(s);
-}
+import { floatTarget, readFloats, toBase64 } from './readback.js';
 
 const GBUF_FRAGMENT = `
 varying vec3 vViewPosition;
@@ -70,18 +64,8 @@ window.ossRun = async () => {
   }
   const cam = new THREE.PerspectiveCamera(config.fov, 1, 0.01, 10);
   cam.updateMatrixWorld();
-  const target = new THREE.WebGLRenderTarget(W, W, { type: THREE.FloatType, format: THREE.RGBAFormat,
-    minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter, depthBuffer: true });
-  const read = () => {
-    renderer.setRenderTarget(target);
-    renderer.setClearColor(0x000000, 0);
-    renderer.clear();
-    renderer.render(scene, cam);
-    const out = new Float32Array(W * W * 4);
-    renderer.readRenderTargetPixels(target, 0, 0, W, W, out);
-    renderer.setRenderTarget(null);
-    return toBase64(out);
-  };
+  const target = floatTarget(W, W);
+  const read = () => toBase64(readFloats(renderer, scene, cam, target));
   const report = { meshes: meshes.map((m) => ({ name: m.name, attributes: Object.keys(m.geometry.attributes),
     vertices: m.geometry.attributes.position.count })), errors };
   const outputs = { lit: read() };

@@ -21,14 +21,8 @@
 // irradiance pi x grey (what an unoccluded uniform sky of that radiance gives).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { floatTarget, readFloats, toBase64 } from './readback.js';
 import { SubsurfaceScatteringShader } from 'three/addons/shaders/SubsurfaceScatteringShader.js';
-
-function toBase64(floats) {
-  const bytes = new Uint8Array(floats.buffer, floats.byteOffset, floats.byteLength);
-  let s = '';
-  for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-  return btoa(s);
-}
 
 // The glTF's thickness texture (8-bit G x factor, scene units) as the SSS
 // shader's translucency map: R = exp(-sigma t), sigma per scene unit.
@@ -236,18 +230,8 @@ window.ossRun = async () => {
   renderer.setSize(W, H);
   document.getElementById('view').appendChild(renderer.domElement);
   const gl = renderer.getContext();
-  const target = new THREE.WebGLRenderTarget(W, H, { type: THREE.FloatType, format: THREE.RGBAFormat,
-    minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter, depthBuffer: true });
-  const read = (scene, cam) => {
-    renderer.setRenderTarget(target);
-    renderer.setClearColor(0x000000, 0);
-    renderer.clear();
-    renderer.render(scene, cam);
-    const out = new Float32Array(W * H * 4);
-    renderer.readRenderTargetPixels(target, 0, 0, W, H, out);
-    renderer.setRenderTarget(null);
-    return toBase64(out);
-  };
+  const target = floatTarget(W, H);
+  const read = (scene, cam) => toBase64(readFloats(renderer, scene, cam, target));
   const outputs = {};
   const report = { three: THREE.REVISION, errors, scenes: {}, times: {} };
   for (const sc of config.scenes) {

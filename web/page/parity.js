@@ -13,15 +13,9 @@
 // with config.bench, times frames at 1920x1080 instead.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { floatTarget, readFloats, toBase64 } from './readback.js';
 
 const errors = [];
-
-function toBase64(floats) {
-  const bytes = new Uint8Array(floats.buffer, floats.byteOffset, floats.byteLength);
-  let s = '';
-  for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-  return btoa(s);
-}
 
 async function fetchFloats(url) {
   const r = await fetch(url);
@@ -34,11 +28,6 @@ function dataTexture(data, w, h) {
   t.minFilter = t.magFilter = THREE.NearestFilter;
   t.needsUpdate = true;
   return t;
-}
-
-function floatTarget(w, h) {
-  return new THREE.WebGLRenderTarget(w, h, { type: THREE.FloatType, format: THREE.RGBAFormat,
-    minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter, depthBuffer: true });
 }
 
 // three.js lights from the config (linear colours, three.js's units: candela, lux;
@@ -116,17 +105,6 @@ void main() {
 #endif
 }`;
 
-function render(renderer, scene, cam, target) {
-  renderer.setRenderTarget(target);
-  renderer.setClearColor(0x000000, 0);
-  renderer.clear();
-  renderer.render(scene, cam);
-  const out = new Float32Array(target.width * target.height * 4);
-  renderer.readRenderTargetPixels(target, 0, 0, target.width, target.height, out);
-  renderer.setRenderTarget(null);
-  return out;
-}
-
 async function parity(renderer, config, modules, meshes, outputs, report) {
   const P = config.points;
   const tex = {};
@@ -151,7 +129,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
     const plane = new THREE.Mesh(new THREE.PlaneGeometry(4, 4), material);
     plane.position.set(0, 0, -1);
     scene.add(plane);
-    outputs[`${c.id}_points`] = toBase64(render(renderer, scene, cam, pointsTarget));
+    outputs[`${c.id}_points`] = toBase64(readFloats(renderer, scene, cam, pointsTarget));
     const t1 = performance.now();
     // Rasterised: the material on each mesh.
     const meshMaterial = mod.createMaterial(c.options || {});
@@ -162,7 +140,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
       const mesh = new THREE.Mesh(m.geometry, meshMaterial);
       mesh.position.set(...m.center);
       s.add(mesh);
-      outputs[`${c.id}_${id}`] = toBase64(render(renderer, s, cam, rasterTarget));
+      outputs[`${c.id}_${id}`] = toBase64(readFloats(renderer, s, cam, rasterTarget));
       if (c.shadow && id === c.shadow.mesh) {
         // The same with three.js's shadow map: light c.shadow.light casts, an occluder
         // (seen by the shadow camera only, layer 1) hides the mesh from it.
@@ -180,7 +158,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
         occluder.castShadow = true;
         occluder.layers.set(1);
         s.add(occluder);
-        outputs[`${c.id}_${id}_shadowed`] = toBase64(render(renderer, s, cam, rasterTarget));
+        outputs[`${c.id}_${id}_shadowed`] = toBase64(readFloats(renderer, s, cam, rasterTarget));
         renderer.shadowMap.enabled = false;
       }
     }
@@ -201,7 +179,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
       const mesh = new THREE.Mesh(m.geometry, material);
       mesh.position.set(...m.center);
       s.add(mesh);
-      outputs[`lambert_${what}`] = toBase64(render(renderer, s, cam, rasterTarget));
+      outputs[`lambert_${what}`] = toBase64(readFloats(renderer, s, cam, rasterTarget));
     }
   }
   // The reference's inputs: the position and normal that the material's
@@ -215,7 +193,7 @@ async function parity(renderer, config, modules, meshes, outputs, report) {
       const mesh = new THREE.Mesh(m.geometry, g);
       mesh.position.set(...m.center);
       s.add(mesh);
-      outputs[`gbuf_${id}_${what}`] = toBase64(render(renderer, s, cam, rasterTarget));
+      outputs[`gbuf_${id}_${what}`] = toBase64(readFloats(renderer, s, cam, rasterTarget));
     }
   }
 }
