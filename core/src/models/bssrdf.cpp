@@ -52,11 +52,8 @@ struct BssrdfBlock {
     return 1.0 - (sin2_t >= 1.0 ? 1.0 : fr);
   }
 
-  // Points [begin, begin + m) of b (m <= kBlock) for `light`: out[c][i].
-  void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                  double (*out)[kBlock]) const noexcept {
-    run_lanes(wide_block_width(), *this, b, begin, m, light, out);
-  }
+  // The lanes that for_each_block runs it at (vector_exp.h).
+  static int width() noexcept { return wide_block_width(); }
 
   // The block's code for W lanes (run_lanes, vector_exp.h).
   template <int W>
@@ -121,10 +118,7 @@ struct BssrdfBlock {
 
   // One point, through the same block code.
   Vec3 point(const ShadingPoint& s, const PointLight& light) const noexcept {
-    const ShadingBatch one{1, {&s.P.x, 3, 1}, {&s.N.x, 3, 1}, {&s.T.x, 3, 1}, {&s.V.x, 3, 1}, nullptr};
-    alignas(16) double out[3][kBlock];
-    (*this)(one, 0, 1, light, out);
-    return {out[0][0], out[1][0], out[2][0]};
+    return block_point(*this, s, light, nullptr);
   }
 };
 

@@ -86,6 +86,18 @@ constexpr std::size_t kBlock = 64;  // points per block (a multiple of 8)
   in[row][i] = x.x, in[row + 1][i] = x.y, in[row + 2][i] = x.z;
 }
 
+// One point through a block (OssBlock, BssrdfBlock) at its width (the
+// scalar entry points: the same values as in a batch); thickness: the
+// point's, or null where the block reads none.
+template <class Block>
+Vec3 block_point(const Block& block, const ShadingPoint& s, const PointLight& light, const double* thickness) noexcept {
+  const ShadingBatch one{1, {&s.P.x, 3, 1}, {&s.N.x, 3, 1}, {&s.T.x, 3, 1}, {&s.V.x, 3, 1}, thickness};
+  alignas(32) double out[3][kBlock];
+  double(*const rows)[kBlock] = out;  // run_lanes's arguments are const references
+  run_lanes(Block::width(), block, one, 0, 1, light, rows);
+  return {out[0][0], out[1][0], out[2][0]};
+}
+
 // geometry() for lane i of a block: N (fallback +z) and V (rows v to v + 2,
 // fallback N) made unit, and L, the unit direction from P to the light at
 // (lx, ly, lz), with its distance.
@@ -121,10 +133,8 @@ struct OssBlock {
   // Ward's lobe; sh, fd, sigma_tr and mm_per_unit are then unused.
   const Vec3* brdf_albedo = nullptr;
 
-  void operator()(const ShadingBatch& b, std::size_t begin, std::size_t m, const PointLight& light,
-                  double (*out)[kBlock]) const noexcept {
-    run_lanes(block_width(), *this, b, begin, m, light, out);
-  }
+  // The lanes that for_each_block runs it at (vector_exp.h).
+  static int width() noexcept { return block_width(); }
 
   // The block's code for W lanes (run_lanes, vector_exp.h).
   template <int W>
@@ -250,10 +260,7 @@ struct OssBlock {
 
   // One point, through the same block code.
   Vec3 point(const ShadingPoint& s, const PointLight& light) const noexcept {
-    const ShadingBatch one{1, {&s.P.x, 3, 1}, {&s.N.x, 3, 1}, {&s.T.x, 3, 1}, {&s.V.x, 3, 1}, &s.thickness};
-    alignas(32) double out[3][kBlock];
-    (*this)(one, 0, 1, light, out);
-    return {out[0][0], out[1][0], out[2][0]};
+    return block_point(*this, s, light, &s.thickness);
   }
 };
 
@@ -355,9 +362,10 @@ void for_each_block(const ShadingBatch& b, const PointLight& light, Vec3OutView 
     return;
   }
   alignas(32) double v[3][kBlock];
+  double(*const rows)[kBlock] = v;  // run_lanes's arguments are const references
   for (std::size_t begin = 0; begin < b.n; begin += kBlock) {
     const std::size_t m = std::min(kBlock, b.n - begin);
-    block(b, begin, m, light, v);
+    run_lanes(Block::width(), block, b, begin, m, light, rows);  // points [begin, begin + m): v[c][i]
     for (std::size_t i = 0; i < m; ++i) {
       const Vec3 r(v[0][i], v[1][i], v[2][i]);
       out.set(begin + i, r.x * 0.0 + r.y * 0.0 + r.z * 0.0 == 0.0 ? r : exact.finish(b[begin + i], r));
