@@ -104,13 +104,7 @@ int main(int argc, char** argv) {
   glGenBuffers(5, buffers);
   const std::vector<float>* attribs[] = {&mesh.position, &mesh.normal, &mesh.tangent, &mesh.uv};
   const int sizes[] = {3, 3, 4, 2};
-  for (GLuint a = 0; a < 4; ++a) {
-    glBindBuffer(GL_ARRAY_BUFFER, buffers[a]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(attribs[a]->size() * sizeof(float)), attribs[a]->data(),
-                 GL_STATIC_DRAW);
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
-  }
+  for (GLuint a = 0; a < 4; ++a) gles::attribute_buffer(buffers[a], a, sizes[a], *attribs[a]);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[4]);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.index.size() * sizeof(unsigned)),
                mesh.index.data(), GL_STATIC_DRAW);

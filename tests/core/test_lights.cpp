@@ -42,35 +42,19 @@ void expect_finite_non_negative(const Vec3& v, const std::string& what) {
     EXPECT_TRUE(std::isfinite(v[c]) && v[c] >= 0.0) << what << ", channel " << c << " = " << v[c];
 }
 
+// Lights in Light's field order (type, position, direction, colour, power,
+// spot size and blend), the fields a type does not read left at Light's defaults.
 Light point_light(const Vec3& position, const Vec3& color, double power) {
-  Light l;
-  l.type = LightType::point;
-  l.position = position;
-  l.color = color;
-  l.power = power;
-  return l;
+  return {LightType::point, position, Light{}.direction, color, power};
 }
 
 Light spot_light(const Vec3& position, const Vec3& direction, double size, double blend, const Vec3& color = Vec3(1.0),
                  double power = 1000.0) {
-  Light l;
-  l.type = LightType::spot;
-  l.position = position;
-  l.direction = direction;
-  l.spot_size = size;
-  l.spot_blend = blend;
-  l.color = color;
-  l.power = power;
-  return l;
+  return {LightType::spot, position, direction, color, power, size, blend};
 }
 
 Light sun_light(const Vec3& direction, const Vec3& color, double strength) {
-  Light l;
-  l.type = LightType::sun;
-  l.direction = direction;
-  l.color = color;
-  l.power = strength;
-  return l;
+  return {LightType::sun, Light{}.position, direction, color, strength};
 }
 
 // Blender's point falloff, transcribed from lights.h's measured formula.

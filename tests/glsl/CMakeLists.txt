@@ -15,36 +15,35 @@ target_include_directories(oss_egl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(oss_egl PUBLIC PkgConfig::OSS_GLES)
 oss_warnings(oss_egl)
 
-add_executable(test_gles_parity test_gles_parity.cpp test_gles_lit_parity.cpp parity_harness.cpp)
-target_link_libraries(test_gles_parity PRIVATE oss::glsl oss_egl PkgConfig::OCIO GTest::gtest_main)
-oss_warnings(test_gles_parity)
-gtest_discover_tests(test_gles_parity TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
+# One GoogleTest executable that draws on EGL: its SOURCES and the harness,
+# linked with the generator, the EGL context and LIBS; its cases are
+# glsl.<suite>.<case> (integration), each with TIMEOUT where given.
+function(oss_gles_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} parity_harness.cpp)
+  target_link_libraries(${name} PRIVATE oss::glsl oss_egl ${ARG_LIBS} GTest::gtest_main)
+  oss_warnings(${name})
+  set(properties LABELS integration)
+  if(ARG_TIMEOUT)
+    list(APPEND properties TIMEOUT ${ARG_TIMEOUT})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+endfunction()
 
-add_executable(test_gles_ranges test_gles_ranges.cpp parity_harness.cpp)
-target_link_libraries(test_gles_ranges PRIVATE oss::glsl oss_egl GTest::gtest_main)
-oss_warnings(test_gles_ranges)
-gtest_discover_tests(test_gles_ranges TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600 LABELS integration)
+oss_gles_test(test_gles_parity SOURCES test_gles_parity.cpp test_gles_lit_parity.cpp LIBS PkgConfig::OCIO)
+oss_gles_test(test_gles_ranges SOURCES test_gles_ranges.cpp TIMEOUT 600)
 
 # The shader library of many materials (issue 11 item 3): twelve mixed
 # materials in one shader (library12.txt), run on EGL against the core.
-add_executable(test_gles_library test_gles_library.cpp parity_harness.cpp
-                                 ${PROJECT_SOURCE_DIR}/glsl/src/library_file.cpp)
+oss_gles_test(test_gles_library SOURCES test_gles_library.cpp ${PROJECT_SOURCE_DIR}/glsl/src/library_file.cpp)
 target_include_directories(test_gles_library PRIVATE ${PROJECT_SOURCE_DIR}/glsl/src)
 target_compile_definitions(test_gles_library PRIVATE OSS_LIBRARY12="${CMAKE_CURRENT_SOURCE_DIR}/library12.txt")
-target_link_libraries(test_gles_library PRIVATE oss::glsl oss_egl GTest::gtest_main)
-oss_warnings(test_gles_library)
-gtest_discover_tests(test_gles_library TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration)
 
 # Half precision (issue 11 item 4): the fp16 emulation of the mediump shaders
 # (mediump_emulation.h, GCC's _Float16), its parity with the generated
 # shaders, the one-display-step sweep over every model and preset, and the
 # export's fp16 range check.
-add_executable(test_mediump test_mediump.cpp parity_harness.cpp)
-target_link_libraries(test_mediump PRIVATE oss::glsl oss_egl GTest::gtest_main)
-oss_warnings(test_mediump)
-gtest_discover_tests(test_mediump TEST_PREFIX "glsl." DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600 LABELS integration)
+oss_gles_test(test_mediump SOURCES test_mediump.cpp TIMEOUT 600)
 
 oss_pytest(glsl.library test_library.py -q)
 set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)

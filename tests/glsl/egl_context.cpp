@@ -52,20 +52,28 @@ std::string EglContext::renderer() const {
 
 namespace {
 
+// Where `object`'s `status` (a shader's GL_COMPILE_STATUS, a program's
+// GL_LINK_STATUS) is false, deletes it and throws std::runtime_error with
+// `what` and its info log.
+template <class GetStatus, class GetLog, class Delete>
+void throw_unless(GLuint object, GLenum status, GetStatus get_status, GetLog get_log, Delete destroy,
+                  const std::string& what) {
+  GLint ok = 0;
+  get_status(object, status, &ok);
+  if (ok) return;
+  char log[4096];
+  get_log(object, sizeof log, nullptr, log);
+  destroy(object);
+  throw std::runtime_error(what + log);
+}
+
 GLuint compile(GLenum stage, const std::string& source) {
   const GLuint s = glCreateShader(stage);
   const char* text = source.c_str();
   glShaderSource(s, 1, &text, nullptr);
   glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    glDeleteShader(s);
-    throw std::runtime_error(std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") +
-                             " shader does not compile: " + log);
-  }
+  throw_unless(s, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader,
+               std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: ");
   return s;
 }
 
@@ -82,15 +90,15 @@ GLuint link_program(const std::string& vertex, const std::string& fragment,
   glLinkProgram(p);
   glDeleteShader(vs);
   glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetProgramInfoLog(p, sizeof log, nullptr, log);
-    glDeleteProgram(p);
-    throw std::runtime_error(std::string("program does not link: ") + log);
-  }
+  throw_unless(p, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram, "program does not link: ");
   return p;
+}
+
+void attribute_buffer(GLuint buffer, GLuint index, GLint size, const std::vector<float>& data) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(index);
+  glVertexAttribPointer(index, size, GL_FLOAT, GL_FALSE, 0, nullptr);
 }
 
 FloatTarget::FloatTarget(int width, int height) : width_(width), height_(height) {

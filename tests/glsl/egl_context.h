@@ -35,6 +35,10 @@ class EglContext {
 GLuint link_program(const std::string& vertex, const std::string& fragment,
                     const std::vector<std::pair<GLuint, const char*>>& attributes);
 
+// Fills `buffer` with `data` (GL_STATIC_DRAW) and enables vertex attribute
+// `index` reading it, `size` floats a vertex.
+void attribute_buffer(GLuint buffer, GLuint index, GLint size, const std::vector<float>& data);
+
 // An RGBA32F render target of width x height, bound as the draw framebuffer.
 class FloatTarget {
  public:

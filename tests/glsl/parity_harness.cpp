@@ -1,6 +1,8 @@
 #include "parity_harness.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 
@@ -8,7 +10,10 @@ namespace oss::parity {
 
 std::unique_ptr<gles::EglContext> GlesTest::context_;
 
-void GlesTest::SetUpTestSuite() { context_ = std::make_unique<gles::EglContext>(); }
+void GlesTest::SetUpTestSuite() {
+  context_ = std::make_unique<gles::EglContext>();
+  if (context_->ok()) std::printf("GL: %s\n", context_->renderer().c_str());
+}
 
 void GlesTest::TearDownTestSuite() { context_.reset(); }
 
@@ -36,6 +41,14 @@ const std::vector<std::pair<GLuint, const char*>>& point_attributes() {
   static const std::vector<std::pair<GLuint, const char*>> kAttributes = {
       {0, "a_position"}, {1, "a_normal"}, {2, "a_tangent"}, {3, "a_pixel"}, {4, "a_thickness"}};
   return kAttributes;
+}
+
+GLuint use_point_program(const glsl::Options& o, const std::string& fragment) {
+  const GLuint program = gles::link_program(point_vertex_shader(o.target), fragment, point_attributes());
+  glUseProgram(program);
+  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
+  if (o.uniforms) set_material_uniforms(program, o);
+  return program;
 }
 
 ShadingPoint Points::point(int i, const Vec3& camera) const {
@@ -71,13 +84,7 @@ PointBuffers::PointBuffers(const Points& p) {
   glGenBuffers(5, buffers_);
   const std::vector<float>* arrays[] = {&p.P, &p.N, &p.T, &p.pixel, &p.thickness};
   const GLint sizes[] = {3, 3, 3, 2, 1};
-  for (GLuint a = 0; a < 5; ++a) {
-    glBindBuffer(GL_ARRAY_BUFFER, buffers_[a]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(arrays[a]->size() * sizeof(float)), arrays[a]->data(),
-                 GL_STATIC_DRAW);
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
-  }
+  for (GLuint a = 0; a < 5; ++a) gles::attribute_buffer(buffers_[a], a, sizes[a], *arrays[a]);
 }
 
 PointBuffers::~PointBuffers() {
@@ -94,6 +101,22 @@ void set_material_uniforms(GLuint program, const glsl::Options& o) {
     else
       glUniform3f(loc, static_cast<float>(in.value.x), static_cast<float>(in.value.y), static_cast<float>(in.value.z));
   }
+}
+
+void set_key_light(GLuint program, glsl::LightType type, const float light[3], float distance) {
+  if (type == glsl::LightType::point) {
+    glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, light);
+  } else {
+    glUniform3fv(glGetUniformLocation(program, "oss_light_direction"), 1, light);
+    glUniform1f(glGetUniformLocation(program, "oss_light_distance"), distance);
+  }
+}
+
+PointLight key_light(glsl::LightType type, const float light[3], const Vec3& color, double L, float distance,
+                     const Vec3& P) {
+  const Vec3 v(light[0], light[1], light[2]);
+  if (type == glsl::LightType::point) return {v, color, L};
+  return {P + static_cast<double>(distance) * glm::normalize(v), color, L};
 }
 
 void set_light_uniforms(GLuint program, const Scene& scene) {
@@ -142,6 +165,39 @@ CoreRadianceLit core_radiance_lit(Model model, const Material& material) {
   return visit_model(model, material, [](auto m) -> CoreRadianceLit {
     return [m](const ShadingPoint& s, const SceneLights& l) { return m.radiance_lit(s, l); };
   });
+}
+
+void Result::check(int i, const float* px, const Vec3& want, bool conditioned, const Tolerance& tol,
+                   const std::function<std::string()>& where) {
+  for (int ch = 0; ch < 3; ++ch) {
+    const double got = px[ch];
+    if (!std::isfinite(got) || got < 0.0) {
+      ++non_finite;
+      if (++failures == 1) first_failure = "non-finite or negative pixel " + std::to_string(i);
+      continue;
+    }
+    if (!conditioned) continue;
+    const double err = std::abs(got - want[ch]);
+    const double rel = tol.absolute ? err : err / std::max(std::abs(want[ch]), 1e-3);
+    char buf[200];
+    if (rel > max_rel) {
+      max_rel = rel;
+      std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g", i, ch, got, want[ch]);
+      worst = buf + where();
+    }
+    const double limit = tol.absolute ? tol.abs : tol.rel * std::abs(want[ch]) + tol.abs;
+    if (err > limit && ++failures == 1) {
+      std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
+      first_failure = buf;
+    }
+  }
+  conditioned ? ++compared : ++finite_only;
+}
+
+void expect_mediump_reported(const Result& r, const std::string& what, int width) {
+  std::printf("%-*s max rel error %.2e (mediump, reported; %s)\n", width, what.c_str(), r.max_rel, r.worst.c_str());
+  EXPECT_EQ(r.non_finite, 0) << what << ": " << r.first_failure;
+  EXPECT_LT(r.max_rel, 0.1) << what << ": " << r.worst;
 }
 
 }  // namespace oss::parity

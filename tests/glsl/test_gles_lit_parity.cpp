@@ -26,6 +26,7 @@ namespace {
 
 using parity::kHeight;
 using parity::kWidth;
+using parity::Result;
 using parity::Scene;
 using parity::set_light_uniforms;
 
@@ -39,12 +40,7 @@ constexpr double kMinCos = 0.02;
 constexpr double kMinSpotEdge = 5e-3;
 
 Light point_light(Vec3 position, Vec3 color, double power) {
-  Light l;
-  l.type = LightType::point;
-  l.position = position;
-  l.color = color;
-  l.power = power;
-  return l;
+  return {LightType::point, position, Light{}.direction, color, power};
 }
 
 // A point, a spot, a sun and a second point (inside the cloud of points, so
@@ -52,21 +48,10 @@ Light point_light(Vec3 position, Vec3 color, double power) {
 Scene four_lights() {
   Scene s;
   s.lights.push_back(point_light({0.5, 1.5, 2.0}, {1.0, 0.9, 0.8}, 300.0));
-  Light spot;
-  spot.type = LightType::spot;
-  spot.position = {-0.4, 2.6, 1.2};
-  spot.direction = {0.4, -2.6, -1.2};  // toward the origin
-  spot.color = {0.6, 0.8, 1.0};
-  spot.power = 800.0;
-  spot.spot_size = 1.0;  // rad: cos(size/2) = 0.878
-  spot.spot_blend = 0.3;
-  s.lights.push_back(spot);
-  Light sun;
-  sun.type = LightType::sun;
-  sun.direction = {0.3, -0.5, -0.8};
-  sun.color = {1.0, 0.95, 0.9};
-  sun.power = 3.0;  // W m^-2
-  s.lights.push_back(sun);
+  // The spot toward the origin, 800 W, size 1 rad (cos(size/2) = 0.878), blend 0.3.
+  s.lights.push_back({LightType::spot, {-0.4, 2.6, 1.2}, {0.4, -2.6, -1.2}, {0.6, 0.8, 1.0}, 800.0, 1.0, 0.3});
+  // The sun, strength 3 W m^-2.
+  s.lights.push_back({LightType::sun, Light{}.position, {0.3, -0.5, -0.8}, {1.0, 0.95, 0.9}, 3.0});
   s.lights.push_back(point_light({0.3, -0.2, -0.4}, {1.0, 0.5, 0.3}, 40.0));
   s.shadow = {1.0, 0.6, 0.35, 0.0};
   s.count = 4;
@@ -139,13 +124,6 @@ std::string describe(const LitCase& c) {
   return s;
 }
 
-struct Result {
-  double max_rel = 0.0;  // over well-conditioned points
-  std::string worst;
-  long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
-  std::string first_failure;
-};
-
 // Whether every light that reaches P is away from the ill-conditioned places.
 bool conditioned(const ShadingPoint& s, const Scene& scene) {
   const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
@@ -164,31 +142,16 @@ bool conditioned(const ShadingPoint& s, const Scene& scene) {
 
 Result run_case(const LitCase& c) {
   const Scene scene = c.ten_of_twelve ? ten_of_twelve() : four_lights();
-  glsl::Options o;
-  o.model = c.model;
-  o.target = c.target;
-  o.uniforms = c.uniforms;
-  o.isotropic = c.isotropic;
-  o.thickness = c.thickness;
-  o.precision = c.precision;
+  glsl::Options o = parity::case_options(c);
   o.lights = static_cast<int>(scene.lights.size());
-  o.material = make_material(c.preset, c.params);
-  const glsl::Shader shader = glsl::generate(o);
-  const GLuint program =
-      gles::link_program(parity::point_vertex_shader(c.target), shader.fragment, parity::point_attributes());
-  glUseProgram(program);
-  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-  if (c.uniforms) parity::set_material_uniforms(program, o);
+  const GLuint program = parity::use_point_program(o, glsl::generate(o).fragment);
   set_light_uniforms(program, scene);
   const Vec3 camera(0.3, 0.5, 4.0);
   glUniform3f(glGetUniformLocation(program, "oss_camera_position"), 0.3f, 0.5f, 4.0f);
   gles::FloatTarget target(kWidth, kHeight);
   const parity::Points pts = parity::random_points(23, c.thickness_max);
   const parity::PointBuffers buffers(pts);
-  glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-  const std::vector<float> px = target.read();
+  const std::vector<float> px = parity::draw_points(target);
   glDeleteProgram(program);
 
   // The core, with the same usable lights (as double) and shadow factors.
@@ -199,30 +162,11 @@ Result run_case(const LitCase& c) {
   for (int i = 0; i < kWidth * kHeight; ++i) {
     const ShadingPoint s = pts.point(i, camera);
     const Vec3 want = core(s, lights);
-    const bool good = conditioned(s, usable);
-    for (int ch = 0; ch < 3; ++ch) {
-      const double got = px[4 * i + ch];
-      if (!std::isfinite(got) || got < 0.0) {
-        ++r.non_finite;
-        if (++r.failures == 1) r.first_failure = "non-finite or negative pixel " + std::to_string(i);
-        continue;
-      }
-      if (!good) continue;
-      const double err = std::abs(got - want[ch]);
-      const double rel = err / std::max(std::abs(want[ch]), 1e-3);
-      char buf[200];
-      if (rel > r.max_rel) {
-        r.max_rel = rel;
-        std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g, thickness %.4g", i, ch, got,
-                      want[ch], s.thickness);
-        r.worst = buf;
-      }
-      if (err > kRelTol * std::abs(want[ch]) + kAbsTol && ++r.failures == 1) {
-        std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
-        r.first_failure = buf;
-      }
-    }
-    good ? ++r.compared : ++r.finite_only;
+    r.check(i, &px[4 * i], want, conditioned(s, usable), {kRelTol, kAbsTol}, [&] {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, ", thickness %.4g", s.thickness);
+      return std::string(buf);
+    });
   }
   return r;
 }
@@ -249,25 +193,17 @@ TEST_F(GlesLitParity, EveryModelTargetAndModeMatchesRadianceLit) {
 }
 
 TEST_F(GlesLitParity, PresetsVariantsAndUnits) {
+  const ParamList balanced = {{"ward_variant", std::string("balanced")}, {"alpha_x", 0.1}, {"d", 2.0}};
+  const ParamList duer = {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}};
   std::vector<LitCase> cases = {
       {Model::oss, glsl::Target::gles300, false, false, "marble"},
-      {Model::oss,
-       glsl::Target::gles100,
-       true,
-       true,
-       "ketchup",
-       {{"ward_variant", std::string("balanced")}, {"alpha_x", 0.1}, {"d", 2.0}}},
+      {Model::oss, glsl::Target::gles100, true, true, "ketchup", balanced},
       // A scene in centimetres: thickness 0-2 units = 0-20 mm.
       {Model::oss, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
       {Model::bssrdf, glsl::Target::gles300, true, false, "skin2", {{"mm_per_unit", 10.0}}, 2.0f},
       {Model::bssrdf, glsl::Target::gles100, false, true, "apple", {{"fresnel", std::string("schlick")}}},
       {Model::bssrdf, glsl::Target::gles300, false, false, "ketchup"},
-      {Model::brdf,
-       glsl::Target::gles100,
-       false,
-       false,
-       "white_coated",
-       {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
+      {Model::brdf, glsl::Target::gles100, false, false, "white_coated", duer},
   };
   LitCase iso{Model::oss, glsl::Target::gles300, true, true, "marble"};
   iso.isotropic = true;
@@ -288,11 +224,7 @@ TEST_F(GlesLitParity, MediumPrecisionIsFiniteAndReported) {
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
       LitCase c{m, t, false};
       c.precision = glsl::Precision::mediump;
-      const Result r = run_case(c);
-      std::printf("%-52s max rel error %.2e (mediump, reported; %s)\n", describe(c).c_str(), r.max_rel,
-                  r.worst.c_str());
-      EXPECT_EQ(r.non_finite, 0) << describe(c) << ": " << r.first_failure;
-      EXPECT_LT(r.max_rel, 0.1) << describe(c) << ": " << r.worst;
+      parity::expect_mediump_reported(run_case(c), describe(c), 52);
     }
 }
 

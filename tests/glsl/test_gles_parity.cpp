@@ -10,9 +10,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <functional>
-#include <memory>
-#include <random>
 
 #include "egl_context.h"
 #include "oss/glsl.h"
@@ -24,6 +21,7 @@ namespace {
 
 using parity::kHeight;
 using parity::kWidth;
+using parity::Result;
 
 constexpr double kRelTol = 1e-4, kAbsTol = 1e-7;
 // Inputs whose cosines are this close to 0 are compared for finiteness only:
@@ -89,48 +87,21 @@ std::vector<GLuint> upload_textures(GLuint program, const std::vector<glsl::Ocio
   return ids;
 }
 
-struct Result {
-  double max_rel = 0.0;  // over well-conditioned points
-  std::string worst;     // where max_rel is reached
-  long compared = 0, finite_only = 0, failures = 0, non_finite = 0;
-  std::string first_failure;
-};
-
 Result run_case(const Case& c) {
-  glsl::Options o;
-  o.model = c.model;
-  o.target = c.target;
-  o.uniforms = c.uniforms;
+  glsl::Options o = parity::case_options(c);
   o.light = c.light;
-  o.precision = c.precision;
-  o.isotropic = c.isotropic;
-  o.thickness = c.thickness;
-  o.material = make_material(c.preset, c.params);
   if (c.ocio) o.ocio = glsl::OcioOptions{kBlenderOcioConfig, "Standard", ""};
   const glsl::Shader shader = glsl::generate(o);
-  const GLuint program =
-      gles::link_program(parity::point_vertex_shader(c.target), shader.fragment, parity::point_attributes());
-  glUseProgram(program);
-  glUniform2f(glGetUniformLocation(program, "u_viewport"), kWidth, kHeight);
-  if (c.uniforms) parity::set_material_uniforms(program, o);
+  const GLuint program = parity::use_point_program(o, shader.fragment);
   // The render target first: creating it binds its texture on unit 0.
   gles::FloatTarget target(kWidth, kHeight);
   const std::vector<GLuint> textures = upload_textures(program, shader.textures);
   const auto cpu = c.ocio ? ocio_cpu() : nullptr;
+  // With OCIO the display-referred values are compared absolutely.
+  const parity::Tolerance tol = cpu ? parity::Tolerance{0.0, kOcioAbsTol, true} : parity::Tolerance{kRelTol, kAbsTol};
 
   const parity::Points pts = parity::random_points(11, c.thickness_max);
-  std::function<Vec3(const ShadingPoint&, const PointLight&)> core;
-  switch (c.model) {
-    case Model::brdf:
-      core = [m = BrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
-      break;
-    case Model::bssrdf:
-      core = [m = BssrdfModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
-      break;
-    case Model::oss:
-      core = [m = OssModel(o.material)](auto& s, auto& l) { return m.radiance(s, l); };
-      break;
-  }
+  const parity::CoreRadiance core = parity::core_radiance(c.model, o.material);
   const parity::PointBuffers buffers(pts);
 
   const float camera[3] = {0.3f, 0.5f, 4.0f};
@@ -145,24 +116,12 @@ Result run_case(const Case& c) {
   const float distance = 1.7f;  // directional light: the distance term
   Result r;
   for (const auto& lp : lights) {
-    if (c.light == glsl::LightType::point) {
-      glUniform3fv(glGetUniformLocation(program, "oss_light_position"), 1, lp);
-    } else {
-      glUniform3fv(glGetUniformLocation(program, "oss_light_direction"), 1, lp);
-      glUniform1f(glGetUniformLocation(program, "oss_light_distance"), distance);
-    }
-    glClearColor(-1.0f, -1.0f, -1.0f, -1.0f);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glDrawArrays(GL_POINTS, 0, kWidth * kHeight);
-    const std::vector<float> px = target.read();
-
-    const Vec3 light_vec(lp[0], lp[1], lp[2]);
+    parity::set_key_light(program, c.light, lp, distance);
+    const std::vector<float> px = parity::draw_points(target);
     const Vec3 cam(camera[0], camera[1], camera[2]);
     for (int i = 0; i < kWidth * kHeight; ++i) {
       const ShadingPoint s = pts.point(i, cam);
-      PointLight light{light_vec, Vec3(color[0], color[1], color[2]), L};
-      if (c.light == glsl::LightType::directional)
-        light.position = s.P + static_cast<double>(distance) * glm::normalize(light_vec);
+      const PointLight light = parity::key_light(c.light, lp, Vec3(color[0], color[1], color[2]), L, distance, s.P);
       Vec3 want = core(s, light);
       const Vec3 N = glm::normalize(s.N), V = glm::normalize(s.V);
       const Vec3 Ld = glm::normalize(light.position - s.P);
@@ -172,31 +131,12 @@ Result run_case(const Case& c) {
         cpu->applyRGB(rgb);
         want = Vec3(rgb[0], rgb[1], rgb[2]);
       }
-      for (int ch = 0; ch < 3; ++ch) {
-        const double got = px[4 * i + ch];
-        if (!std::isfinite(got) || got < 0.0) {
-          ++r.non_finite;
-          if (++r.failures == 1) r.first_failure = "non-finite or negative pixel " + std::to_string(i);
-          continue;
-        }
-        if (!conditioned) continue;
-        const double err = std::abs(got - want[ch]);
-        const double rel = cpu ? err : err / std::max(std::abs(want[ch]), 1e-3);
-        if (rel > r.max_rel) {
-          r.max_rel = rel;
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.7g, core %.7g; NoL %.4f NoV %.4f light %d", i,
-                        ch, got, want[ch], glm::dot(N, Ld), glm::dot(N, V), static_cast<int>(&lp - lights));
-          r.worst = buf;
-        }
-        const double tol = cpu ? kOcioAbsTol : kRelTol * std::abs(want[ch]) + kAbsTol;
-        if (err > tol && ++r.failures == 1) {
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "point %d channel %d: shader %.9g, core %.9g", i, ch, got, want[ch]);
-          r.first_failure = buf;
-        }
-      }
-      conditioned ? ++r.compared : ++r.finite_only;
+      r.check(i, &px[4 * i], want, conditioned, tol, [&] {
+        char buf[80];
+        std::snprintf(buf, sizeof buf, "; NoL %.4f NoV %.4f light %d", glm::dot(N, Ld), glm::dot(N, V),
+                      static_cast<int>(&lp - lights));
+        return std::string(buf);
+      });
     }
   }
   glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
@@ -204,19 +144,7 @@ Result run_case(const Case& c) {
   return r;
 }
 
-class GlesParity : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    context_ = std::make_unique<gles::EglContext>();
-    if (context_->ok()) std::printf("GL: %s\n", context_->renderer().c_str());
-  }
-  static void TearDownTestSuite() { context_.reset(); }
-  void SetUp() override {
-    if (!context_->ok()) GTEST_SKIP() << "no headless OpenGL ES context: " << context_->error();
-  }
-  static std::unique_ptr<gles::EglContext> context_;
-};
-std::unique_ptr<gles::EglContext> GlesParity::context_;
+class GlesParity : public parity::GlesTest {};
 
 std::string describe(const Case& c) {
   return std::string(model_name(c.model)) + " " + std::string(glsl::target_name(c.target)) +
@@ -225,51 +153,34 @@ std::string describe(const Case& c) {
          c.preset + (c.thickness_max > 0.0f ? " thickness" : "") + (c.thickness ? "" : " --no-thickness");
 }
 
+// Runs `c`, prints its error (after `what`) and expects no failure.
+Result expect_match(const Case& c, const char* what = "") {
+  const Result r = run_case(c);
+  std::printf("%-40s %smax rel error %.2e over %ld points (%ld near-grazing: finite only)\n", describe(c).c_str(), what,
+              r.max_rel, r.compared, r.finite_only);
+  EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
+  return r;
+}
+
 TEST_F(GlesParity, EveryModelTargetModeAndLightMatchesTheCore) {
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100})
       for (bool uniforms : {false, true})
-        for (glsl::LightType l : {glsl::LightType::point, glsl::LightType::directional}) {
-          const Case c{m, t, uniforms, l};
-          const Result r = run_case(c);
-          std::printf("%-40s max rel error %.2e over %ld points (%ld near-grazing: finite only)\n", describe(c).c_str(),
-                      r.max_rel, r.compared, r.finite_only);
-          EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
-          EXPECT_GT(r.compared, 10000);
-        }
+        for (glsl::LightType l : {glsl::LightType::point, glsl::LightType::directional})
+          EXPECT_GT(expect_match({m, t, uniforms, l}).compared, 10000);
 }
 
 TEST_F(GlesParity, PresetsVariantsAndSwitches) {
+  constexpr glsl::Precision highp = glsl::Precision::highp;
+  const ParamList balanced = {{"ward_variant", std::string("balanced")}, {"L_all", 1.0}, {"alpha_x", 0.1}, {"d", 2.0}};
+  const ParamList duer = {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}};
+  const ParamList schlick = {{"fresnel", std::string("schlick")}, {"k", 3.0}};
   std::vector<Case> cases = {
-      {Model::oss, glsl::Target::gles300, false, glsl::LightType::point, glsl::Precision::highp, "marble"},
-      {Model::oss,
-       glsl::Target::gles300,
-       true,
-       glsl::LightType::point,
-       glsl::Precision::highp,
-       "ketchup",
-       {{"ward_variant", std::string("balanced")}, {"L_all", 1.0}, {"alpha_x", 0.1}, {"d", 2.0}}},
-      {Model::brdf,
-       glsl::Target::gles100,
-       false,
-       glsl::LightType::point,
-       glsl::Precision::highp,
-       "white_coated",
-       {{"ward_variant", std::string("duer")}, {"texture_color", Vec3(0.8, 0.5, 0.3)}}},
-      {Model::bssrdf,
-       glsl::Target::gles300,
-       false,
-       glsl::LightType::point,
-       glsl::Precision::highp,
-       "skin2",
-       {{"fresnel", std::string("schlick")}, {"k", 3.0}}},
-      {Model::bssrdf,
-       glsl::Target::gles100,
-       true,
-       glsl::LightType::directional,
-       glsl::Precision::highp,
-       "apple",
-       {{"k", 0.5}}},
+      {Model::oss, glsl::Target::gles300, false, glsl::LightType::point, highp, "marble"},
+      {Model::oss, glsl::Target::gles300, true, glsl::LightType::point, highp, "ketchup", balanced},
+      {Model::brdf, glsl::Target::gles100, false, glsl::LightType::point, highp, "white_coated", duer},
+      {Model::bssrdf, glsl::Target::gles300, false, glsl::LightType::point, highp, "skin2", schlick},
+      {Model::bssrdf, glsl::Target::gles100, true, glsl::LightType::directional, highp, "apple", {{"k", 0.5}}},
   };
   Case iso_oss{Model::oss, glsl::Target::gles300, true, glsl::LightType::point};
   iso_oss.isotropic = true;
@@ -278,15 +189,11 @@ TEST_F(GlesParity, PresetsVariantsAndSwitches) {
   iso_brdf.preset = "marble";
   cases.push_back(iso_oss);
   cases.push_back(iso_brdf);
-  Case paper_form{Model::oss, glsl::Target::gles100,  true, glsl::LightType::point, glsl::Precision::highp,
+  Case paper_form{Model::oss, glsl::Target::gles100,  true, glsl::LightType::point, highp,
                   "skin2",    {{"mm_per_unit", 50.0}}};
   paper_form.thickness = false;  // node_oss_oss: thickness 0
   cases.push_back(paper_form);
-  for (const Case& c : cases) {
-    const Result r = run_case(c);
-    std::printf("%-40s max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel, r.compared);
-    EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
-  }
+  for (const Case& c : cases) expect_match(c);
 }
 
 TEST_F(GlesParity, ExactModeWithMmPerUnitAndThicknessMatchesTheCore) {
@@ -300,24 +207,13 @@ TEST_F(GlesParity, ExactModeWithMmPerUnitAndThicknessMatchesTheCore) {
         c.params = {{"mm_per_unit", 10.0}};
         if (m == Model::oss) c.params.push_back({"dL_min", 0.005});
         c.thickness_max = 2.0f;
-        const Result r = run_case(c);
-        std::printf("%-40s mm_per_unit 10: max rel error %.2e over %ld points\n", describe(c).c_str(), r.max_rel,
-                    r.compared);
-        EXPECT_EQ(r.failures, 0) << describe(c) << ": " << r.first_failure;
-        EXPECT_GT(r.compared, 10000);
+        EXPECT_GT(expect_match(c, "mm_per_unit 10: ").compared, 10000);
       }
-  Case directional{Model::oss,
-                   glsl::Target::gles300,
-                   true,
-                   glsl::LightType::directional,
-                   glsl::Precision::highp,
-                   "marble",
-                   {{"mm_per_unit", 25.4}, {"dL_min", 0.01}}};
+  Case directional{Model::oss, glsl::Target::gles300, true, glsl::LightType::directional};
+  directional.preset = "marble";
+  directional.params = {{"mm_per_unit", 25.4}, {"dL_min", 0.01}};
   directional.thickness_max = 1.0f;
-  const Result r = run_case(directional);
-  std::printf("%-40s mm_per_unit 25.4: max rel error %.2e over %ld points\n", describe(directional).c_str(), r.max_rel,
-              r.compared);
-  EXPECT_EQ(r.failures, 0) << describe(directional) << ": " << r.first_failure;
+  expect_match(directional, "mm_per_unit 25.4: ");
 }
 
 TEST_F(GlesParity, OcioStandardViewMatchesOcioCpu) {
@@ -341,12 +237,8 @@ TEST_F(GlesParity, MediumPrecisionIsFiniteAndReported) {
   for (Model m : {Model::brdf, Model::bssrdf, Model::oss})
     for (glsl::Target t : {glsl::Target::gles300, glsl::Target::gles100}) {
       Case c{m, t, false, glsl::LightType::point, glsl::Precision::mediump};
-      Result r = run_case(c);
-      std::printf("%-40s max rel error %.2e (mediump, reported; %s)\n", describe(c).c_str(), r.max_rel,
-                  r.worst.c_str());
       // Non-finite or negative pixels are failures; the highp tolerance is not.
-      EXPECT_EQ(r.non_finite, 0) << describe(c) << ": " << r.first_failure;
-      EXPECT_LT(r.max_rel, 0.1) << describe(c) << ": " << r.worst;
+      parity::expect_mediump_reported(run_case(c), describe(c), 40);
     }
 }
 
