@@ -16,6 +16,15 @@ option(OSS_BUILD_PYTHON "Build the pybind11 module 'oss'" ON)
 # python3 on PATH may be another build without numpy/pytest.
 set(OSS_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python interpreter the module is built for")
 
+# ccache, where installed (make deps does), so that a fresh clone's build and
+# the chroots' builds reuse the objects of an earlier build of the same
+# sources; CCACHE_BASEDIR makes the clone's absolute paths relative, so that
+# another clone's folder hits the same entries (docs/development.md, "Building").
+find_program(OSS_CCACHE ccache)
+if(OSS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${OSS_CCACHE})
+endif()
+
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 

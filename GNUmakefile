@@ -35,7 +35,7 @@ PYTHON := /usr/bin/python3
 DEB_PACKAGES := cmake make g++ pkg-config libglm-dev pybind11-dev python3-dev python3-numpy \
                 python3-pytest libgtest-dev libbenchmark-dev libopencolorio-dev \
                 glslang-tools spirv-tools libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri python3-venv \
-                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev clang-format \
+                blender xvfb xauth python3-openimageio python3-matplotlib python3-skimage libembree-dev python3-dask python3-distributed libceres-dev nlohmann-json3-dev clang-format ccache \
                 chromium
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)

@@ -106,3 +106,5 @@ else()
   add_test(NAME batch.skipped COMMAND ${CMAKE_COMMAND} -E echo "skipped: blender not found (run make deps)")
   set_tests_properties(batch.skipped PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:" LABELS integration)
 endif()
+
+oss_test_costs()

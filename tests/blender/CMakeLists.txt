@@ -102,3 +102,5 @@ endif()
 # test: CTest 3.25 drops a folder's LABELS on tests with a WORKING_DIRECTORY.
 get_property(blender_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${blender_tests} PROPERTIES LABELS integration)
+
+oss_test_costs()

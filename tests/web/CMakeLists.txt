@@ -49,3 +49,5 @@ if(OSS_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:oss_python>;OSS_COMPARE=${PROJECT_BINARY_DIR}/bin/oss-compare"
                        SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "integration;web")
 endif()
+
+oss_test_costs()
