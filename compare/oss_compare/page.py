@@ -9,6 +9,7 @@ import statistics
 from .images import DISPLAY
 from .metrics import OBJECT_ALPHA, SSIM_WINDOW, mean_metrics
 
+e = html.escape  # what every section escapes its text with
 DIFF_GAIN = 4.0  # |image - truth| x DIFF_GAIN in diff/
 FLOOR = "ground truth halves (noise floor)"
 METRIC_HEAD = ("<th>RMSE</th><th>RMSE, exposure matched</th><th>scale</th><th>PSNR dB</th><th>SSIM</th>"
@@ -44,7 +45,6 @@ def failures_html(failures):
 
 def _held_out_html(job, summary, floor):
     """The held-out table of --fit, with the noise floor of those frames."""
-    e = html.escape
     held = [s for s in summary if s.get("held_out")]
     if not held:
         return []
@@ -65,7 +65,6 @@ def _held_out_html(job, summary, floor):
 
 def _regions_html(job, summary, floor):
     """The per-region table (face, hands) where the run has the fit's captures."""
-    e = html.escape
     regional = [(s, name, m) for s in summary for name, m in s["regions"].items()]
     if not regional:
         return []
@@ -86,7 +85,6 @@ def _regions_html(job, summary, floor):
 
 def _fits_html(job):
     """The fitted values of --fit's rows."""
-    e = html.escape
     fits = [(row, v["fit"]) for row, v in job.preset_file_materials.items() if row.endswith("-fitted") and v.get("fit")]
     if not fits:
         return []
@@ -107,7 +105,6 @@ def _fits_html(job):
 
 def fidelity_html(fidelity):
     """Fidelity against cost: per engine the plot and its numbers, or why there is none."""
-    e = html.escape
     if not fidelity:
         return []
     parts = ["<h2>Fidelity against cost</h2><p>Object SSIM and object display RMSE (see above) against "
@@ -135,7 +132,6 @@ def fidelity_html(fidelity):
 
 
 def _intro(job, setup, noise, noise_object):
-    e = html.escape
     parts = ["<!doctype html><meta charset='utf-8'><title>OSS Material comparison</title>",
              "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
              "td,th{border:1px solid #999;padding:3px 8px;text-align:right}img{max-width:100%}</style>",
@@ -158,7 +154,6 @@ def _intro(job, setup, noise, noise_object):
 
 
 def _summary_html(summary, floor):
-    e = html.escape
     parts = ["<h2>Against the ground truth (character pixels)</h2><p>RMSE in linear RGB, also after "
              "the best single exposure scale (the scale beside it); PSNR (peak 1) and SSIM "
              "(scikit-image) display-referred, view Standard. " + OBJECT_NOTE + " The last row is the noise "
@@ -174,7 +169,6 @@ def _summary_html(summary, floor):
 
 
 def _timing_html(rows, missing):
-    e = html.escape
     parts = []
     if rows:
         parts.append("<h2>Timing (seconds per frame)</h2><table><tr><th>model</th><th>engine</th><th>frames</th>"
@@ -196,7 +190,6 @@ def _timing_html(rows, missing):
 
 
 def _bakes_html(bakes):
-    e = html.escape
     if not bakes:
         return []
     parts = ["<h2>Thickness bake</h2><p>Before its first image, each Blender process that renders a "

@@ -30,6 +30,8 @@ import time
 import numpy as np
 import pytest
 
+from proc_util import alive, pid_cmdline, pid_stat, temporaries
+
 pytest.importorskip("distributed", reason="python3-distributed is missing (make deps installs it)")
 
 OSS_COMPARE = os.environ.get("OSS_COMPARE", "oss-compare")
@@ -67,33 +69,14 @@ def images(out):
     return sorted(os.path.relpath(os.path.join(d, f), exr) for d, _, fs in os.walk(exr) for f in fs)
 
 
-def temporaries(out):
-    return [os.path.join(d, f) for d, _, fs in os.walk(out) for f in fs if ".tmp" in f or f.startswith(".plan-")]
-
-
-# -- processes, by pid and start time (a pid may be reused) --
-
-def _stat(pid):
-    """/proc/PID/stat after the command name: [state, ppid, ...]; [19] is the start time. None if gone."""
-    try:
-        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-
-
-def _cmdline(pid):
-    try:
-        return open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode(errors="replace")
-    except OSError:
-        return ""
-
+# -- processes, by pid and start time (a pid may be reused; proc_util) --
 
 def descendants(roots):
     """{(pid, start): (ppid, cmdline)} of the live processes below the roots."""
     table = {}
     for name in os.listdir("/proc"):
         if name.isdigit():
-            st = _stat(int(name))
+            st = pid_stat(int(name))
             if st and st[0] not in "ZX":
                 table[int(name)] = (int(st[1]), st[19])
     found, frontier, known = {}, set(roots), set(roots)
@@ -101,13 +84,8 @@ def descendants(roots):
         frontier = {pid for pid, (ppid, _) in table.items() if ppid in frontier and pid not in known}
         known |= frontier
         for pid in frontier:
-            found[(pid, table[pid][1])] = (table[pid][0], _cmdline(pid))
+            found[(pid, table[pid][1])] = (table[pid][0], pid_cmdline(pid))
     return found
-
-
-def alive(pid, started):
-    st = _stat(pid)
-    return st is not None and st[19] == started and st[0] not in "ZX"
 
 
 class Census(threading.Thread):
@@ -159,6 +137,16 @@ def start(args, env=None):
                             start_new_session=True, env=env)
 
 
+def start_fault_run(out, slow):
+    """The fault run on a LocalCluster of 2 workers into `out`, the images that
+    `slow` names slowed (OSS_COMPARE_SLOW_IN), and a Census of its processes,
+    started: (proc, census)."""
+    proc = start([*FAULT, "--scheduler", "local:2", "--out", out], env=dict(os.environ, OSS_COMPARE_SLOW_IN=slow))
+    census = Census(proc.pid)
+    census.start()
+    return proc, census
+
+
 # -- the tests --
 
 def test_local_cluster_renders_the_same_images_and_metrics_as_one_process(tmp_path):
@@ -205,10 +193,7 @@ def test_a_killed_blender_and_a_killed_dask_worker_are_retried_elsewhere(tmp_pat
     out = str(tmp_path / "cmp")
     # Each principled image sleeps 3 s inside the image (after OSS_START, before
     # its render): the moments to kill a Blender mid-image and a worker mid-run.
-    env = dict(os.environ, OSS_COMPARE_SLOW_IN="principled:cycles:*:3")
-    proc = start([*FAULT, "--scheduler", "local:2", "--out", out], env=env)
-    census = Census(proc.pid)
-    census.start()
+    proc, census = start_fault_run(out, "principled:cycles:*:3")
     log, killed_blender, killed_worker = [], None, None
     for line in proc.stdout:
         log.append(line)
@@ -265,10 +250,7 @@ def test_an_image_that_always_crashes_fails_for_good_and_the_report_lists_it(tmp
 
 def test_sigterm_of_oss_compare_cancels_the_cluster_and_its_blenders(tmp_path):
     out = str(tmp_path / "cmp")
-    env = dict(os.environ, OSS_COMPARE_SLOW_IN="principled:cycles:*:30")
-    proc = start([*FAULT, "--scheduler", "local:2", "--out", out], env=env)
-    census = Census(proc.pid)
-    census.start()
+    proc, census = start_fault_run(out, "principled:cycles:*:30")
     log = []
     for line in proc.stdout:
         log.append(line)

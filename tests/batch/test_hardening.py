@@ -12,6 +12,8 @@ import time
 
 import pytest
 
+from proc_util import alive, pid_cmdline, pid_stat, temporaries
+
 OSS_COMPARE = os.environ.get("OSS_COMPARE", "oss-compare")
 SMALL = ["--resolution", "48x27", "--samples", "1", "--groundtruth-samples", "2"]
 
@@ -31,27 +33,10 @@ def processes_with(marker):
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
             continue
-        try:
-            cmd = open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode(errors="replace")
-            state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if marker in cmd and state != "Z":
+        cmd, st = pid_cmdline(pid), pid_stat(pid)
+        if st is not None and marker in cmd and st[0] != "Z":
             found.append((int(pid), cmd))
     return found
-
-
-def _stat(pid):
-    """/proc/PID/stat after the command name: [state, ppid, ...]; [19] is the start time. None if gone."""
-    try:
-        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-
-
-def temporaries(out):
-    """Every temporary or plan file left anywhere in the output folder."""
-    return [os.path.join(d, f) for d, _, fs in os.walk(out) for f in fs if ".tmp" in f or f.startswith(".plan-")]
 
 
 def dead_pid():
@@ -126,15 +111,12 @@ def test_kill_9_of_oss_compare_kills_its_blender_and_the_rerun_cleans_up(tmp_pat
     blender = []
     for line in proc.stdout:
         if line.startswith("["):  # the first image is logged; Blender is at work on the next
-            blender = [(pid, _stat(pid)[19]) for pid, cmd in processes_with(out)
-                       if "blender" in cmd and pid != proc.pid and _stat(pid)]
+            blender = [(pid, pid_stat(pid)[19]) for pid, cmd in processes_with(out)
+                       if "blender" in cmd and pid != proc.pid and pid_stat(pid)]
             break
     assert blender, "no Blender process of the run was found"
     os.kill(proc.pid, signal.SIGKILL)  # oss-compare alone, not its process group
     proc.wait()
-    def alive(pid, started):  # by pid and start time (a pid may be reused meanwhile); a zombie is dead
-        st = _stat(pid)
-        return st is not None and st[19] == started and st[0] not in "ZX"
     # A killed Blender takes a moment to free its memory (its cmdline is empty by then).
     deadline = time.monotonic() + 5
     while (processes_with(out) or any(alive(*b) for b in blender)) and time.monotonic() < deadline:

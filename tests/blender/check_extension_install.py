@@ -29,6 +29,9 @@ import zipfile
 
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import install_util  # noqa: E402  (beside this file: bpy only)
+
 MODULE = "bl_ext.user_default.oss_material"
 NATIVE = "oss" + importlib.machinery.EXTENSION_SUFFIXES[0]  # this Python's ABI
 
@@ -112,19 +115,7 @@ def render(installed, png):
     assert native.__file__ == os.path.join(installed, NATIVE), \
         f"native module not from the extension: {native.__file__}"
     assert "oss" not in sys.modules, "a development module 'oss' was imported"
-    bpy.ops.mesh.primitive_uv_sphere_add()
-    light = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "POINT"))
-    light.location = (2.0, -2.0, 3.0)
-    bpy.context.scene.collection.objects.link(light)
-    assert bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key") == {"FINISHED"}
-    scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False
-    scene.render.resolution_x, scene.render.resolution_y = 32, 32
-    scene.render.filepath = png
-    bpy.ops.render.render(write_still=True)
-    sphere = bpy.context.object
+    sphere = install_util.render_skin1_sphere(png)
     assert sphere.active_material.name.startswith("OSS"), sphere.active_material.name
     pixels = bpy.data.images.load(png).pixels
     centre = pixels[(16 * 32 + 16) * 4:(16 * 32 + 16) * 4 + 3]  # the sphere, seen by the default camera

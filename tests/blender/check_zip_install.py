@@ -10,6 +10,9 @@ import sys
 
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import install_util  # noqa: E402  (beside this file: bpy only)
+
 zip_path = sys.argv[sys.argv.index("--") + 1]
 user_scripts = os.environ["BLENDER_USER_SCRIPTS"]
 assert "oss" not in sys.modules
@@ -26,19 +29,8 @@ from oss_material.native import load  # noqa: E402
 native = load()
 assert native.__file__.startswith(installed), f"native module not from the zip: {native.__file__}"
 
-bpy.ops.mesh.primitive_uv_sphere_add()
-sphere = bpy.context.object
-light = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "POINT"))
-light.location = (2.0, -2.0, 3.0)
-bpy.context.scene.collection.objects.link(light)
-assert bpy.ops.oss.assign_material(model="oss", preset="skin1", light="Key") == {"FINISHED"}
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.samples = 1
-scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise
-scene.render.resolution_x, scene.render.resolution_y = 32, 32
-scene.render.filepath = os.path.join(user_scripts, "render.png")
-bpy.ops.render.render(write_still=True)
-assert os.path.getsize(scene.render.filepath) > 0
+png = os.path.join(user_scripts, "render.png")
+install_util.render_skin1_sphere(png)
+assert os.path.getsize(png) > 0
 bpy.ops.preferences.addon_disable(module="oss_material")
 print("check_zip_install: installed, enabled, assigned and rendered from", zip_path)

@@ -55,6 +55,24 @@ def registered_addon(width=32, height=24):
     mod.unregister()
 
 
+def registered_world(width, height, prepare=None):
+    """A pytest fixture body: the test scene (build) as dict(scene,
+    objects=[sphere, plane], key) with the add-on registered, unregistered
+    afterwards; prepare(scene, key), if given, adjusts the scene first."""
+    scene, sphere, plane, key = build(width, height)
+    if prepare is not None:
+        prepare(scene, key)
+    mod = use_addon()
+    mod.register()
+    yield dict(scene=scene, objects=[sphere, plane], key=key)
+    mod.unregister()
+
+
+def assign_world(world, **kwargs):
+    """assign() on the objects of a registered_world."""
+    return assign(world["objects"], **kwargs)
+
+
 def assign(objects, **kwargs):
     """bpy.ops.oss.assign_material on `objects` (the first one active), into
     the active slot; returns the material."""
@@ -74,27 +92,48 @@ def empty_scene():
     return bpy.context.scene
 
 
+def smooth_sphere(name, **kwargs):
+    """A UV sphere (bpy.ops.mesh.primitive_uv_sphere_add(**kwargs)) named
+    `name`, shaded smooth; it is the active object."""
+    bpy.ops.mesh.primitive_uv_sphere_add(**kwargs)
+    sphere = bpy.context.object
+    sphere.name = name
+    bpy.ops.object.shade_smooth()
+    return sphere
+
+
+def key_light(scene, location, energy=1000.0, color=None):
+    """The point light "Key" (object and data) of `energy` W at `location`,
+    in `scene`."""
+    light_data = bpy.data.lights.new("Key", "POINT")
+    light_data.energy = energy
+    if color is not None:
+        light_data.color = color
+    light = bpy.data.objects.new("Key", light_data)
+    light.location = location
+    scene.collection.objects.link(light)
+    return light
+
+
+def camera(scene, location, rotation):
+    """The camera "Camera" at `location`, turned by the Euler angles
+    `rotation`: the scene's camera."""
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = location
+    cam.rotation_euler = rotation
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    return cam
+
+
 def build(width=64, height=48):
     scene = empty_scene()
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=1.0, location=(0.0, 0.0, 1.0))
-    sphere = bpy.context.object
-    sphere.name = "Sphere"
-    bpy.ops.object.shade_smooth()
+    sphere = smooth_sphere("Sphere", segments=48, ring_count=24, radius=1.0, location=(0.0, 0.0, 1.0))
     bpy.ops.mesh.primitive_plane_add(size=8.0, location=(0.0, 0.0, 0.0))
     plane = bpy.context.object
     plane.name = "Plane"
-    light_data = bpy.data.lights.new("Key", "POINT")
-    light_data.energy = 1000.0
-    light_data.color = (1.0, 0.9, 0.8)
-    light = bpy.data.objects.new("Key", light_data)
-    light.location = (1.5, -1.0, 2.5)
-    scene.collection.objects.link(light)
-    cam_data = bpy.data.cameras.new("Camera")
-    cam = bpy.data.objects.new("Camera", cam_data)
-    cam.location = (0.0, -5.0, 2.2)
-    cam.rotation_euler = (math.radians(80), 0.0, 0.0)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
+    light = key_light(scene, (1.5, -1.0, 2.5), color=(1.0, 0.9, 0.8))
+    camera(scene, (0.0, -5.0, 2.2), (math.radians(80), 0.0, 0.0))
     r = scene.render
     r.resolution_x, r.resolution_y, r.resolution_percentage = width, height, 100
     r.filter_size = 0.01

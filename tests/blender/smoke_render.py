@@ -17,6 +17,7 @@ import traceback
 
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # scene_util (Blender's --python adds no folder)
 WIDTH, HEIGHT = 32, 24
 
 
@@ -31,23 +32,12 @@ def eevee_engine():
 
 
 def build_scene():
+    import scene_util as su  # the Blender tests' scene helpers, beside this file
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0, location=(0.0, 0.0, 0.0))
-    sphere = bpy.context.object
-    sphere.name = "Sphere"
-    bpy.ops.object.shade_smooth()
-    light_data = bpy.data.lights.new("Key", "POINT")
-    light_data.energy = 1000.0
-    light = bpy.data.objects.new("Key", light_data)
-    light.location = (2.0, -2.0, 3.0)
-    scene.collection.objects.link(light)
-    cam_data = bpy.data.cameras.new("Camera")
-    cam = bpy.data.objects.new("Camera", cam_data)
-    cam.location = (0.0, -5.0, 0.0)
-    cam.rotation_euler = (math.pi / 2, 0.0, 0.0)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
+    sphere = su.smooth_sphere("Sphere", segments=32, ring_count=16, radius=1.0, location=(0.0, 0.0, 0.0))
+    su.key_light(scene, (2.0, -2.0, 3.0))
+    su.camera(scene, (0.0, -5.0, 0.0), (math.pi / 2, 0.0, 0.0))
     from oss_material import compat
     scene.world = compat.new_world("World", (0.0, 0.0, 0.0))
     r = scene.render

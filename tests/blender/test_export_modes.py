@@ -32,15 +32,10 @@ ENGINES = su.ENGINES
 
 @pytest.fixture
 def addon():
-    scene, sphere, plane, key = su.build(32, 24)
-    mod = su.use_addon()
-    mod.register()
-    yield dict(scene=scene, objects=[sphere, plane], key=key)
-    mod.unregister()
+    yield from su.registered_world(32, 24)
 
 
-def _assign(world, **kwargs):
-    return su.assign(world["objects"], **kwargs)
+_assign = su.assign_world
 
 
 def _validate(path, target):

@@ -15,20 +15,18 @@ import scene_util as su
 ENGINES = su.ENGINES
 
 
-@pytest.fixture
-def addon():
-    scene, sphere, plane, key = su.build(48, 36)
+def _hard_shadows(scene, key):
     key.data.shadow_soft_size = 0.0
     su.compat.eevee_hard_shadows(scene)
     scene.cycles.light_sampling_threshold = 0.0
-    mod = su.use_addon()
-    mod.register()
-    yield dict(scene=scene, objects=[sphere, plane], key=key)
-    mod.unregister()
 
 
-def _assign(world, **kwargs):
-    return su.assign(world["objects"], **kwargs)
+@pytest.fixture
+def addon():
+    yield from su.registered_world(48, 36, prepare=_hard_shadows)
+
+
+_assign = su.assign_world
 
 
 def _render(world, engine, path):

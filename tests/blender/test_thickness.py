@@ -285,22 +285,28 @@ SIDE = 0.05     # the shell's side: 5 cm
 RAY_ROUNDING = 1e-4
 
 
+def _evaluated_values(obj, dg, name=ATTR):
+    """(attribute `name`'s first channel (n,), object-space positions (n, 3))
+    at the vertices of the mesh as `dg` evaluates it."""
+    obj_eval = obj.evaluated_get(dg)
+    me = obj_eval.to_mesh()
+    try:
+        attr = me.attributes[name]
+        rgba = np.empty(4 * len(attr.data), dtype=np.float32)
+        attr.data.foreach_get("color", rgba)
+        co = np.empty(3 * len(me.vertices), dtype=np.float64)
+        me.vertices.foreach_get("co", co)
+    finally:
+        obj_eval.to_mesh_clear()
+    return rgba[0::4].astype(np.float64), co.reshape(-1, 3)
+
+
 def _evaluated(th, obj, name=ATTR):
     """(thickness (n,), object-space positions (n, 3)) at the vertices of the
     mesh as renders evaluate it (render levels): what the renderers read."""
     dg = bpy.context.evaluated_depsgraph_get()
     with th._render_stack(obj, dg, True):
-        obj_eval = obj.evaluated_get(dg)
-        me = obj_eval.to_mesh()
-        try:
-            attr = me.attributes[name]
-            rgba = np.empty(4 * len(attr.data), dtype=np.float32)
-            attr.data.foreach_get("color", rgba)
-            co = np.empty(3 * len(me.vertices), dtype=np.float64)
-            me.vertices.foreach_get("co", co)
-        finally:
-            obj_eval.to_mesh_clear()
-    return rgba[0::4].astype(np.float64), co.reshape(-1, 3)
+        return _evaluated_values(obj, dg, name)
 
 
 def _cage_bake(th, obj, cone_angle=CONE, rays=32):
@@ -515,16 +521,7 @@ def test_subdivided_blob_is_its_chords(th):
 
 
 def _viewport_values(obj, name=ATTR):
-    dg = bpy.context.evaluated_depsgraph_get()
-    obj_eval = obj.evaluated_get(dg)
-    me = obj_eval.to_mesh()
-    try:
-        attr = me.attributes[name]
-        rgba = np.empty(4 * len(attr.data), dtype=np.float32)
-        attr.data.foreach_get("color", rgba)
-    finally:
-        obj_eval.to_mesh_clear()
-    return rgba[0::4].astype(np.float64)
+    return _evaluated_values(obj, bpy.context.evaluated_depsgraph_get(), name)[0]
 
 
 def test_no_modifiers_bakes_the_mesh_itself(th):
