@@ -22,6 +22,7 @@ add_custom_command(
 
 add_library(oss_glsl STATIC src/generator.cpp src/generator_library.cpp src/names.cpp src/library.cpp src/shader_inputs.cpp src/scene_lights.cpp
                             src/identifiers.cpp src/ocio_transform.cpp src/ocio_glsl_es.cpp src/ocio_es_tokens.cpp
+                            src/ocio_es_types.cpp src/ocio_es_expressions.cpp
                             src/material_library.cpp ${OSS_GLSL_EMBEDDED})
 add_library(oss::glsl ALIAS oss_glsl)
 target_include_directories(oss_glsl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
