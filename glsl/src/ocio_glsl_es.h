@@ -1,5 +1,6 @@
 // GLSL ES checks of the shader text that OpenColorIO writes for the ES
-// targets (ocio_glsl_es.cpp, ocio_es_tokens.cpp; used by ocio_transform.cpp).
+// targets (ocio_glsl_es.cpp, ocio_es_expressions.cpp, ocio_es_types.cpp,
+// ocio_es_tokens.cpp; used by ocio_transform.cpp).
 //
 // OCIO writes one GLSL for all its languages and tests it on desktop GLSL,
 // where an int operand beside a float one is converted implicitly (GLSL 1.20

@@ -832,8 +832,11 @@ TEST(LightsTable, MmPerUnitRow) {
   EXPECT_EQ(p.type, ParamType::Float);
   EXPECT_EQ(p.default_value.x, 1000.0);
   EXPECT_EQ(p.unit, "mm/unit");
-  EXPECT_EQ(p.models, static_cast<unsigned>(kModelOss | kModelBssrdf));
+  EXPECT_EQ(p.models, model_bit(Model::oss) | model_bit(Model::bssrdf));
   EXPECT_EQ(p.modes, static_cast<unsigned>(kModeAll));
+  // The scaled BSSRDF reads it for the thickness, which its exact mode has not.
+  EXPECT_EQ(p.read_exact, model_bit(Model::oss));
+  EXPECT_EQ(p.read_scene, model_bit(Model::oss) | model_bit(Model::bssrdf));
   EXPECT_TRUE(p.min_exclusive);
   EXPECT_EQ(p.min, 0.0);
   EXPECT_EQ(make_material().mm_per_unit, 1000.0);

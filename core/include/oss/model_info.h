@@ -1,12 +1,14 @@
 // The model registry: one row per reflectance model (oss::Model), and every
 // list of models in the project derives from it: the names the parsers
-// accept, the Python module's MODELS and MODEL_INFO, the add-on's menu
-// titles, the fit's default free parameters, and the GLSL library's
-// snippets for each lighting mode. A new model is a new enumerator and mask
-// bit (oss/params.h) and the parameter rows it reads (params.cpp), a new row
-// here (model_info.cpp), its model class declared in oss/models.h and listed
-// in ModelTypes there, its code in core/src/models/<model>.cpp and its
-// snippets in glsl/shaders/<model>/; the build finds the last two by name.
+// accept, the parameters each reads (the parameter table's masks), the
+// Python module's MODELS and MODEL_INFO, the add-on's menu titles, the fit's
+// default free parameters, and the GLSL library's snippets for each lighting
+// mode. Each model's row is its class's info(), in its own
+// core/src/models/<model>.cpp; model_table() lists them in ModelTypes'
+// order. A new model is a new enumerator, class declaration and ModelTypes
+// entry (oss/models.h), its code and row in core/src/models/<model>.cpp and
+// its snippets in glsl/shaders/<model>/; the build finds the last two by name
+// (docs/development.md, "Adding a model").
 #pragma once
 
 #include <string_view>
@@ -32,6 +34,10 @@ struct ModelInfo {
   // order they are concatenated, by base name (glsl/shaders/ and
   // glsl/shaders/<model>/).
   std::vector<std::string_view> glsl_exact, glsl_scene;
+  // The parameters (oss/params.h) it reads in the exact and in the scene-lit
+  // mode: the parameter table's read_exact and read_scene masks come from
+  // these, and tests/core/test_table_rows.cpp checks them against the model.
+  std::vector<std::string_view> reads_exact, reads_scene;
 
   bool reads_thickness(Mode mode) const noexcept { return mode == Mode::exact ? thickness_exact : thickness_scene; }
   const std::vector<std::string_view>& default_free(Mode mode) const noexcept {
@@ -40,7 +46,14 @@ struct ModelInfo {
   const std::vector<std::string_view>& glsl_files(Mode mode) const noexcept {
     return mode == Mode::exact ? glsl_exact : glsl_scene;
   }
+  const std::vector<std::string_view>& reads(Mode mode) const noexcept {
+    return mode == Mode::exact ? reads_exact : reads_scene;
+  }
 };
+
+// The one light loop of the scene-lit mode, last in every model's scene-lit
+// files (glsl/shaders/node_lit_loop.glsl).
+inline constexpr std::string_view kLightLoopGlsl = "node_lit_loop.glsl";
 
 // The rows, in the order of the Model enum (and of kModels, oss/models.h).
 const std::vector<ModelInfo>& model_table();

@@ -19,6 +19,12 @@
 
 namespace oss {
 
+// The reflectance models (declared in oss/params.h), one enumerator per class
+// below, in ModelTypes' order.
+enum class Model { brdf, bssrdf, oss };
+
+struct ModelInfo;  // its registry row (oss/model_info.h)
+
 // One shading point. P is in scene units; N, V are unit vectors (normalised
 // again here for safety); T is a tangent hint for Ward's anisotropy, made
 // orthogonal to N (any vector not parallel to N works; a zero T, or one
@@ -106,6 +112,7 @@ struct DerivedConstant {
 //   radiance_lit(point or batch, SceneLights)      // the scene-lit mode
 //   radiance_ambient(point or batch, E_front, E_back)
 //   std::vector<DerivedConstant> shader_constants(Mode mode) const;
+//   static const ModelInfo& info();                // its registry row (oss/model_info.h)
 // shader_constants: the constants its node functions (glsl/shaders/<model>/)
 // read in the exact or the scene-lit mode, in the order the shader declares
 // them. ModelTypes (below) lists the classes.
@@ -120,7 +127,8 @@ struct DerivedConstant {
   void radiance_lit(const ShadingBatch& b, const SceneLights& lights, Vec3OutView out) const noexcept;             \
   Vec3 radiance_ambient(const ShadingPoint& s, const Vec3& E_front, const Vec3& E_back) const noexcept;            \
   void radiance_ambient(const ShadingBatch& b, Vec3View E_front, Vec3View E_back, Vec3OutView out) const noexcept; \
-  std::vector<DerivedConstant> shader_constants(Mode mode) const
+  std::vector<DerivedConstant> shader_constants(Mode mode) const;                                                  \
+  static const ModelInfo& info()
 
 // The scene-lit form of every model (README "The two modes"): a shading
 // function of one light called inside the light loop, radiance

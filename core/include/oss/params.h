@@ -1,8 +1,9 @@
 // The parameter table: the single description of every material parameter
-// (name, type, unit, default, range, one-line doc, the models that read it).
-// Node sockets, GLSL uniforms, Python keyword arguments and the docs are
-// generated from it; adding a parameter touches this header's Material struct
-// and the table in params.cpp, nothing else.
+// (name, type, unit, default, range, one-line doc; the models that read it
+// come from the models' registry rows). Node sockets, GLSL uniforms, Python
+// keyword arguments and the docs are generated from it; adding a parameter
+// touches this header's Material struct, the table in params.cpp and the
+// registry rows (core/src/models/<model>.cpp) of the models that read it.
 #pragma once
 
 #include <string>
@@ -17,17 +18,11 @@
 
 namespace oss {
 
-// The three reflectance models of the paper.
-enum class Model { brdf, bssrdf, oss };
+// The reflectance models: the enumerators are in oss/models.h, beside the
+// model classes.
+enum class Model;
 
-// Bit mask of the models that read a parameter.
-enum ModelMask : unsigned {
-  kModelBrdf = 1u << 0,
-  kModelBssrdf = 1u << 1,
-  kModelOss = 1u << 2,
-  kModelAll = kModelBrdf | kModelBssrdf | kModelOss,
-};
-
+// A model's bit in the masks of the models that read a parameter.
 inline unsigned model_bit(Model m) noexcept { return 1u << static_cast<unsigned>(m); }
 
 // The two ways a material is lit (README "The two modes"): exact, one key
@@ -100,21 +95,23 @@ struct ParamInfo {
   double max;             // inclusive
   bool min_exclusive;
   std::string_view choices;  // Enum only: "a|b|c", in index order
-  unsigned models;           // ModelMask
   std::string_view doc;
   std::string_view follows;  // a parameter whose value this one takes unless set
   ParamField field;
-  unsigned modes = kModeAll;  // ModeMask
-  // Models (of `models`) that read it in the scene-lit mode only: the scaled
-  // BSSRDF reads mm_per_unit for the thickness, which its exact mode has not.
-  unsigned scene_only_models = 0;  // ModelMask
+  // What reads it, from the models' registry rows (ModelInfo::reads_exact and
+  // reads_scene, oss/model_info.h), not from this table's rows: the models
+  // (model_bit masks) that read it in the exact and in the scene-lit mode
+  // (the scaled BSSRDF reads mm_per_unit for the thickness, which its exact
+  // mode has not), their union, and the modes (ModeMask) in which any reads it.
+  unsigned read_exact = 0, read_scene = 0;
+  unsigned models = 0, modes = 0;
 };
 
-// Whether a model reads a parameter in a mode (kModeExact or kModeScene):
-// the row's models and modes, less its scene-only models in the exact mode.
+// Whether a model reads a parameter in a mode (kModeExact, kModeScene, or
+// kModeAll: in either).
 inline bool param_read(const ParamInfo& p, Model m, unsigned mode) noexcept {
   const unsigned bit = model_bit(m);
-  return (p.models & bit) && (p.modes & mode) && !(mode == kModeExact && (p.scene_only_models & bit));
+  return ((mode & kModeExact) && (p.read_exact & bit)) || ((mode & kModeScene) && (p.read_scene & bit));
 }
 
 // The table, in a fixed order (the order of sockets and uniforms).

@@ -27,7 +27,7 @@
 #include <string_view>
 #include <vector>
 
-#include "oss/params.h"
+#include "oss/models.h"  // Model, Material
 
 namespace oss {
 

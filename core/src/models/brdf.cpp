@@ -1,6 +1,7 @@
 // The BRDF model (oss/models.h): Ward's lobe and a Lambert term of the
 // dipole's total diffuse reflectance, through OssBlock's BRDF form (kernels.h).
 #include "kernels.h"
+#include "oss/model_info.h"
 
 namespace oss {
 
@@ -45,6 +46,26 @@ Vec3 BrdfModel::radiance_ambient(const ShadingPoint&, const Vec3& E_front, const
 
 std::vector<DerivedConstant> BrdfModel::shader_constants(Mode) const {
   return {{"albedo", 3, albedo_, "", "Lambert albedo R_d(alpha') * texture_color (Jensen 2001, eq. 6)"}};
+}
+
+// The registry's row (oss/model_info.h).
+const ModelInfo& BrdfModel::info() {
+  static const ModelInfo row{
+      Model::brdf,
+      "brdf",
+      "BRDF",
+      "Ward specular + Lambert with the dipole's total diffuse reflectance",
+      /*thickness_exact=*/false,
+      /*thickness_scene=*/false,
+      /*texture_input=*/true,
+      /*menu_position=*/2,
+      /*free_scene=*/{"rho_s", "alpha", "texture_scale"},
+      /*free_exact=*/{"rho_s", "alpha", "texture_scale"},
+      /*glsl_exact=*/{"common.glsl", "ward.glsl", "light.glsl", "node_brdf.glsl"},
+      /*glsl_scene=*/{"common.glsl", "ward.glsl", "scene_light.glsl", "node_brdf_lit.glsl", kLightLoopGlsl},
+      /*reads_exact=*/{"sigma_a", "sigma_s", "eta", "alpha_x", "alpha_y", "rho_s", "ward_variant", "texture_color"},
+      /*reads_scene=*/{"sigma_a", "sigma_s", "eta", "alpha_x", "alpha_y", "rho_s", "ward_variant", "texture_color"}};
+  return row;
 }
 
 }  // namespace oss

@@ -1,6 +1,7 @@
 // The scaled BSSRDF (oss/models.h): Jensen's dipole with the scaled light
 // distance, its exact mode in blocks of points (BssrdfBlock).
 #include "kernels.h"
+#include "oss/model_info.h"
 
 namespace oss {
 namespace {
@@ -192,6 +193,20 @@ std::vector<DerivedConstant> BssrdfModel::shader_constants(Mode mode) const {
     out.push_back({"R_d_0", 3, R_d(unit, 0.0), "mm^-2", "dipole profile R_d(r = 0) for alpha' = 1 (paper eq. 3)"});
   }
   return out;
+}
+
+// The registry's row (oss/model_info.h).
+const ModelInfo& BssrdfModel::info() {
+  static const ModelInfo row{
+      Model::bssrdf, "bssrdf", "Scaled BSSRDF", "Jensen 2001 dipole with the scaled light distance",
+      /*thickness_exact=*/false, /*thickness_scene=*/true, /*texture_input=*/false, /*menu_position=*/1,
+      /*free_scene=*/{"mm_per_unit", "gain"}, /*free_exact=*/{"k", "gain"},
+      /*glsl_exact=*/{"common.glsl", "dipole.glsl", "light.glsl", "node_bssrdf.glsl"},
+      /*glsl_scene=*/{"common.glsl", "dipole.glsl", "scene_light.glsl", "node_bssrdf_lit.glsl", kLightLoopGlsl},
+      // k scales the light distance of the exact mode; mm_per_unit, the thickness of the scene-lit one.
+      /*reads_exact=*/{"sigma_a", "sigma_s", "eta", "k", "fresnel"},
+      /*reads_scene=*/{"sigma_a", "sigma_s", "eta", "fresnel", "mm_per_unit"}};
+  return row;
 }
 
 }  // namespace oss

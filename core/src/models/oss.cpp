@@ -1,6 +1,7 @@
 // The OSS model (oss/models.h): paper eqs. (5) and (6), its exact mode
 // through OssBlock (kernels.h) and its split (OssExact).
 #include "kernels.h"
+#include "oss/model_info.h"
 
 namespace oss {
 namespace {
@@ -80,6 +81,31 @@ std::vector<DerivedConstant> OssModel::shader_constants(Mode) const {
   return {{"f_d", 3, f_d_, "", "subsurface colour f_d (paper eq. 5, reading A)"},
           {"sigma_tr", 3, sigma_tr_, "mm^-1",
            "thickness attenuation sqrt(3 sigma_a sigma_t') (core thickness_transmittance)"}};
+}
+
+// The registry's row (oss/model_info.h).
+const ModelInfo& OssModel::info() {
+  static const ModelInfo row{
+      Model::oss,
+      "oss",
+      "OSS",
+      "The paper's subsurface model (eqs. 5 and 6)",
+      /*thickness_exact=*/true,
+      /*thickness_scene=*/true,
+      /*texture_input=*/false,
+      /*menu_position=*/0,
+      /*free_scene=*/{"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"},
+      /*free_exact=*/{"rho_d", "rho_ts", "rho_s", "f_s", "d", "alpha_x", "alpha_y"},
+      /*glsl_exact=*/{"common.glsl", "ward.glsl", "oss.glsl", "light.glsl", "node_oss.glsl"},
+      /*glsl_scene=*/{"common.glsl", "ward.glsl", "oss.glsl", "scene_light.glsl", "node_oss_lit.glsl", kLightLoopGlsl},
+      // dL_min and L_all belong to eq. (6)'s one key light, which the scene-lit mode replaces.
+      /*reads_exact=*/
+      {"sigma_a", "sigma_s", "eta_t", "eta_b", "g", "d", "alpha_x", "alpha_y", "rho_s", "ward_variant", "rho_d",
+       "rho_ts", "f_s", "dL_min", "L_all", "mm_per_unit"},
+      /*reads_scene=*/
+      {"sigma_a", "sigma_s", "eta_t", "eta_b", "g", "d", "alpha_x", "alpha_y", "rho_s", "ward_variant", "rho_d",
+       "rho_ts", "f_s", "mm_per_unit"}};
+  return row;
 }
 
 }  // namespace oss

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "oss/params.h"
+#include "oss/models.h"  // Model, Material
 
 namespace oss::glsl {
 
