@@ -94,7 +94,9 @@ def shader_ball(size, samples):
     r.image_settings.file_format = "PNG"
     r.image_settings.color_mode = "RGBA"
     scene.eevee.taa_render_samples = samples
-    compat.eevee_uniform_world_probe(scene)  # a grey world: the same previews, 2 s less each
+    # A grey world's probe at its smallest: 2 s less a preview in EEVEE 3.x-4.1
+    # (the same pixels), 0.9 s in EEVEE Next (within 1.4% on a glossy metal).
+    compat.eevee_uniform_world_probe(scene, exact=False)
     scene.unit_settings.scale_length = 1.0
     thickness.bake_thickness(ball, rays=16)
     return scene, ball

@@ -10,8 +10,10 @@ no other module names a version-specific identifier
 - EEVEE's engine id (BLENDER_EEVEE_NEXT in 4.2-4.5) and its settings (EEVEE
   Next has no soft-shadow switch or shadow map sizes, a material's shadows
   read its shader with use_transparent_shadow, not shadow_method, and the
-  Material Output's Thickness shapes its translucency; 3.x-4.1 bake the
-  world's cubemap for every render, eevee_uniform_world_probe);
+  Material Output's Thickness shapes its translucency; every version bakes
+  the world's probe for every render, 3.x-4.1 with a scene setting, EEVEE
+  Next with a world one, eevee_uniform_world_probe; EEVEE Next allocates a
+  shadow pool, eevee_shadow_pool);
 - 5.x: an action's F-curves are in its slot's channelbag, and
   Material.use_nodes is deprecated;
 - 5.x: an image format's media type comes before its file format (multilayer
@@ -169,20 +171,49 @@ def eevee_hard_shadows(scene, map_size="2048"):
         scene.eevee.shadow_cascade_size = map_size
 
 
-def eevee_uniform_world_probe(scene):
-    """EEVEE 3.x-4.1 bakes the world's reflection cubemap again for every
-    render, 512 px a face by default: about 2 s on llvmpipe, for a 32-px render
-    of one sphere. A world of one uniform colour (no world, or a Background
-    node with nothing linked into it) has a uniform cubemap at any size, so
-    this takes the smallest, 64 px (measured here: a glossy metallic sphere
-    under a grey world renders bit for bit the same, in 0.1 s instead of
-    2.3 s). Returns whether it changed the setting; a world with a texture or
-    a sky, and EEVEE Next (whose sphere probes start at 128 px and saved
-    nothing measurable), are left as they are."""
-    if EEVEE_NEXT or not _world_is_uniform(scene.world):
+def eevee_uniform_world_probe(scene, exact=True):
+    """EEVEE bakes the world's light probe again for every render: 3.x-4.1
+    its reflection cubemap (scene.eevee.gi_cubemap_resolution, 512 px a face
+    by default: about 2 s on llvmpipe for a 32-px render of one sphere), EEVEE
+    Next its world sphere probe (world.probe_resolution, 1024 px by default:
+    0.7 s of a 1.5 s 64x48 render on 4.3.2, 0.9 s of 1.9 s on 5.2.2). A world
+    of one uniform colour (no world, or a Background node with nothing linked
+    into it) has a uniform probe at any size, so 3.x-4.1 take the smallest,
+    64 px. EEVEE Next takes its smallest, 128 px, only for a black world,
+    whose probe is black at any size (the same pixels, bit for bit): under a
+    grey one its smaller probe changed a glossy metallic sphere by up to 1.4%
+    on 5.2.2, so it takes 128 px under a grey world only when not `exact`
+    (a preview, not a measurement). Returns whether it changed a setting; a
+    world with a texture or a sky is left as it is, and so is EEVEE Next
+    without a world (it has no world probe to size)."""
+    if not _world_is_uniform(scene.world):
         return False
-    scene.eevee.gi_cubemap_resolution = "64"
+    if EEVEE_NEXT:
+        if scene.world is None or (exact and any(uniform_world_radiance(scene.world))):
+            return False
+        scene.world.probe_resolution = "128"
+    else:
+        scene.eevee.gi_cubemap_resolution = "64"
     return True
+
+
+def eevee_world_probe_size(scene):
+    """The size in pixels of the world probe that EEVEE bakes for every
+    render (eevee_uniform_world_probe): 3.x-4.1's cubemap face, EEVEE Next's
+    world sphere probe (None without a world)."""
+    if EEVEE_NEXT:
+        return None if scene.world is None else int(scene.world.probe_resolution)
+    return int(scene.eevee.gi_cubemap_resolution)
+
+
+def eevee_shadow_pool(scene, megabytes):
+    """EEVEE Next's shadows are pages of a pool allocated for every render,
+    512 MB by default. At the tests' sizes (64x48 px) 64 MB holds every page:
+    the same pixels, bit for bit, and about 0.4 s less a render on llvmpipe
+    (4.3.2: 1.5 to 1.1 s; 5.2.2: 1.1 to 0.7 s). 3.x-4.1 have no pool (their
+    maps are sized by eevee_hard_shadows)."""
+    if EEVEE_NEXT:
+        scene.eevee.shadow_pool_size = str(megabytes)
 
 
 def uniform_world_radiance(world):

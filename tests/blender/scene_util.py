@@ -148,6 +148,7 @@ def build(width=64, height=48):
     scene.cycles.pixel_filter_type = "BOX"
     scene.cycles.max_bounces = 0
     scene.eevee.taa_render_samples = 1
+    compat.eevee_shadow_pool(scene, 64)  # the same pixels at the tests' sizes, faster
     scene.world = compat.new_world("World", (0.0, 0.0, 0.0))
     return scene, sphere, plane, light
 

@@ -7,6 +7,7 @@ import os
 import subprocess
 
 import bpy
+import numpy as np
 import pytest
 
 import scene_util as su
@@ -52,29 +53,65 @@ def test_the_add_on_knows_exactly_the_cores_models(addon):
 
 
 def test_the_world_probe_is_made_small_only_for_a_uniform_world():
-    # compat.eevee_uniform_world_probe: EEVEE 3.x-4.1 bakes the world's cubemap
-    # in every render; a uniform world's is the same at 64 px. A textured world
-    # keeps its size, and EEVEE Next is left as it is.
+    # compat.eevee_uniform_world_probe: EEVEE bakes the world's probe in every
+    # render; 3.x-4.1 take 64 px for any uniform world, EEVEE Next 128 px for
+    # a black one only. A textured world keeps its size, and so does EEVEE
+    # Next without a world.
     from oss_material import compat
+    smallest = 128 if compat.EEVEE_NEXT else 64
     scene = bpy.data.scenes.new("probe")
     try:
-        before = scene.eevee.gi_cubemap_resolution
-        scene.world = compat.new_world("probe uniform", (0.2, 0.3, 0.4))
+        scene.world = compat.new_world("probe grey", (0.2, 0.3, 0.4))
+        before = compat.eevee_world_probe_size(scene)
+        assert before > smallest
         assert compat.eevee_uniform_world_probe(scene) == (not compat.EEVEE_NEXT)
-        assert scene.eevee.gi_cubemap_resolution == ("64" if not compat.EEVEE_NEXT else before)
-        scene.eevee.gi_cubemap_resolution = before
+        assert compat.eevee_world_probe_size(scene) == (before if compat.EEVEE_NEXT else smallest)
+        assert compat.eevee_uniform_world_probe(scene, exact=False)  # a preview's: any uniform world
+        assert compat.eevee_world_probe_size(scene) == smallest
+        scene.eevee.gi_cubemap_resolution = "512"  # 3.x-4.1's default
+        scene.world = compat.new_world("probe black", (0.0, 0.0, 0.0))
+        assert compat.eevee_uniform_world_probe(scene)
+        assert compat.eevee_world_probe_size(scene) == smallest
+        scene.eevee.gi_cubemap_resolution = "512"
         sky = compat.new_world("probe sky", (0.0, 0.0, 0.0))
         compat.enable_nodes(sky)
         background = next(n for n in sky.node_tree.nodes if n.type == "BACKGROUND")
         texture = sky.node_tree.nodes.new("ShaderNodeTexSky")
         sky.node_tree.links.new(texture.outputs["Color"], background.inputs["Color"])
         scene.world = sky
+        sky_before = compat.eevee_world_probe_size(scene)
         assert not compat.eevee_uniform_world_probe(scene)
-        assert scene.eevee.gi_cubemap_resolution == before
+        assert compat.eevee_world_probe_size(scene) == sky_before
         scene.world = None
         assert compat.eevee_uniform_world_probe(scene) == (not compat.EEVEE_NEXT)
     finally:
         bpy.data.scenes.remove(scene)
+
+
+def test_the_small_probe_and_shadow_pool_render_the_same_pixels(addon, tmp_path):
+    # What makes them safe in the tests' scenes: the parity scene (a black
+    # world) with OSS under its key light renders the same pixels, bit for
+    # bit, with the world probe and EEVEE Next's shadow pool at their defaults
+    # and at the sizes the tests use (the smallest probe; 64 MB, set by
+    # scene_util.build).
+    from oss_material import compat
+    scene = bpy.context.scene
+    su.assign([bpy.data.objects["Sphere"], bpy.data.objects["Plane"]], model="oss", preset="skin1", mode="scene")
+
+    def render(tag):
+        scene.render.engine = su.EEVEE
+        scene.render.filepath = str(tmp_path / f"{tag}.exr")
+        bpy.ops.render.render(write_still=True)  # not su.render, which sizes the probe itself
+        return su.read_combined(scene.render.filepath)
+
+    compat.eevee_shadow_pool(scene, 512)  # EEVEE Next's default
+    default = render("default")
+    assert compat.eevee_uniform_world_probe(scene)
+    compat.eevee_shadow_pool(scene, 64)
+    small = render("small")
+    hit = small[:, 3] > 0.5
+    assert hit.sum() > 200 and small[hit, :3].max() > 0.05  # lit
+    np.testing.assert_array_equal(small, default)
 
 
 def test_enabling_twice_is_a_clear_error(addon):

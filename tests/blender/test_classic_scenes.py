@@ -43,11 +43,18 @@ def _need(name):
 _built = {}
 
 
-@pytest.fixture(params=NAMES)
-def built(request):
+@pytest.fixture(scope="module", params=NAMES)
+def scene_name(request):
+    """The scene's name; module scope, so that pytest runs each scene's tests
+    together and `built` builds each scene once (a dragon is 3 s)."""
+    return request.param
+
+
+@pytest.fixture
+def built(scene_name):
     """(name, classic.build(name)), built once while no other test replaced
     the file (the worker's tests below load scenes of their own)."""
-    name = request.param
+    name = scene_name
     _need(name)
     objs = _built.get(name)
     try:

@@ -28,6 +28,7 @@ KNOWN = [
     r"\.use_nodes\b",                                 # deprecated in 5.x (compat.enable_nodes)
     r"\bpanorama_type\b",                            # the camera's panorama (Cycles' own in 3.x)
     r"\bis_modifier\b",                              # a Geometry Nodes group's modifier flag (4.0+)
+    r"\bprobe_resolution\b|\bshadow_pool_size\b",     # EEVEE Next's world probe and shadow pool
 ]
 
 
