@@ -44,6 +44,18 @@ target_compile_definitions(test_gles_library PRIVATE OSS_LIBRARY12="${CMAKE_CURR
 # shaders, the one-display-step sweep over every model and preset, and the
 # export's fp16 range check.
 oss_gles_test(test_mediump SOURCES test_mediump.cpp TIMEOUT 600)
+# The fp16 emulation's conversions (GCC's _Float16) in F16C instructions where
+# the building machine, which runs the tests, has them: the same rounding
+# (round to nearest even) as libgcc's calls, which they replace.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS -mf16c)
+check_cxx_source_runs([[
+int main() { __builtin_cpu_init(); volatile float f = 1.0f / 3.0f; volatile _Float16 h = f;
+             return __builtin_cpu_supports("f16c") && static_cast<float>(h) > 0.33f ? 0 : 1; }]] OSS_HAVE_F16C)
+unset(CMAKE_REQUIRED_FLAGS)
+if(OSS_HAVE_F16C)
+  target_compile_options(test_mediump PRIVATE -mf16c)
+endif()
 
 oss_pytest(glsl.library test_library.py -q)
 set_tests_properties(glsl.library PROPERTIES ENVIRONMENT "OSS_GLSL=$<TARGET_FILE:oss-glsl>" LABELS unit)
