@@ -92,13 +92,18 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # Every test on the host (Blender 3.4 among them), then, as root, the Blender
-# tests on 4.3 and 5.2 (test-blenders); each Blender group's count is printed.
+# tests on 4.3 and 5.2 (test-blenders), the two chroots side by side: their
+# starts and ends, a build and a few Blenders at a time, leave cores idle that
+# the other one's tests take (measured: 690 s side by side, 846 s one after the
+# other). Each chroot's output comes whole when it ends; each Blender group's
+# count is printed.
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(TEST_JOBS); status=$$?; \
 	  $(CURDIR)/tools/test-counts . '^blender\.' --label "host $$(blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 ifeq ($(IS_ROOT),yes)
-	$(MAKE) --no-print-directory test-blenders
+	@echo "make test: the Blender tests on 4.3 and 5.2 side by side (test-blenders); each one's output when it ends"
+	$(MAKE) --no-print-directory -j 2 --output-sync=target test-blenders
 else
 	@echo "make test: skipped test-blenders (Blender 4.3 and 5.2): tools/blender-chroot needs root" \
 	  "(debootstrap, chroot, mount); run 'sudo make test-blenders'"
