@@ -179,7 +179,9 @@ def eevee_uniform_world_probe(scene, exact=True):
     0.7 s of a 1.5 s 64x48 render on 4.3.2, 0.9 s of 1.9 s on 5.2.2). A world
     of one uniform colour (no world, or a Background node with nothing linked
     into it) has a uniform probe at any size, so 3.x-4.1 take the smallest,
-    64 px. EEVEE Next takes its smallest, 128 px, only for a black world,
+    64 px (measured on 3.4.1: the parity scene's pixels bit for bit; a glossy
+    metallic sphere under a grey world 9 of its 3072 values apart, by at most
+    5e-4, 0.12%). EEVEE Next takes its smallest, 128 px, only for a black world,
     whose probe is black at any size (the same pixels, bit for bit): under a
     grey one its smaller probe changed a glossy metallic sphere by up to 1.4%
     on 5.2.2, so it takes 128 px under a grey world only when not `exact`
