@@ -94,8 +94,8 @@ def shader_ball(size, samples):
     r.image_settings.file_format = "PNG"
     r.image_settings.color_mode = "RGBA"
     scene.eevee.taa_render_samples = samples
-    # A grey world's probe at its smallest: 2 s less a preview in EEVEE 3.x-4.1
-    # (the same pixels), 0.9 s in EEVEE Next (within 1.4% on a glossy metal).
+    # A grey world's probe at its smallest: 2 s less a preview in EEVEE 3.x-4.1,
+    # 0.9 s in EEVEE Next (a glossy metal within 5e-4 and 1.4% of the default).
     compat.eevee_uniform_world_probe(scene, exact=False)
     scene.unit_settings.scale_length = 1.0
     thickness.bake_thickness(ball, rays=16)
