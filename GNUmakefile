@@ -19,15 +19,18 @@
 #                       4.3 and 5.2 (root; cached Debian chroots, tools/blender-chroot; run by
 #                       make test as root)
 # Variables: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS (the build's),
-# TEST_JOBS (CTest's, default JOBS + 1).
+# TEST_JOBS (the host's CTest, default JOBS), CHROOT_TEST_JOBS (each chroot's CTest, default 1).
 
 BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
-# One test more than cores: a Blender test spends much of its time in one
-# thread (start-up, EEVEE's shader compilation, Python), so a third test
-# keeps both cores busy (docs/development.md, "Test time").
-TEST_JOBS ?= $(shell echo $$(( $(JOBS) + 1 )))
+# As many tests as cores: a Blender test's Cycles and llvmpipe threads take
+# every core, and more tests at once than cores cost time in threads that
+# wait on each other (docs/development.md, "Tests": measured on 2 cores).
+TEST_JOBS ?= $(JOBS)
+# The two chroots run side by side, one test at a time each: two Blenders
+# on the cores, as on the host (551 s for both, against 699 s at three each).
+CHROOT_TEST_JOBS ?= 1
 # Debian's Python: the one Blender embeds, with Debian's numpy and pytest.
 PYTHON := /usr/bin/python3
 
@@ -92,18 +95,14 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # Every test on the host (Blender 3.4 among them), then, as root, the Blender
-# tests on 4.3 and 5.2 (test-blenders), the two chroots side by side: their
-# starts and ends, a build and a few Blenders at a time, leave cores idle that
-# the other one's tests take (measured: 690 s side by side, 846 s one after the
-# other). Each chroot's output comes whole when it ends; each Blender group's
-# count is printed.
+# tests on 4.3 and 5.2 (test-blenders, the two chroots side by side). Each
+# Blender group's count is printed.
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(TEST_JOBS); status=$$?; \
 	  $(CURDIR)/tools/test-counts . '^blender\.' --label "host $$(blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 ifeq ($(IS_ROOT),yes)
-	@echo "make test: the Blender tests on 4.3 and 5.2 side by side (test-blenders); each one's output when it ends"
-	$(MAKE) --no-print-directory -j 2 --output-sync=target test-blenders
+	@$(MAKE) --no-print-directory test-blenders
 else
 	@echo "make test: skipped test-blenders (Blender 4.3 and 5.2): tools/blender-chroot needs root" \
 	  "(debootstrap, chroot, mount); run 'sudo make test-blenders'"
@@ -210,7 +209,12 @@ BLENDER_CHROOT := tools/blender-chroot
 BLENDER_SUITE_TARGETS := $(addprefix test-blender-,$(BLENDER_SUITES))
 .PHONY: $(BLENDER_SUITE_TARGETS)
 
-test-blenders: $(BLENDER_SUITE_TARGETS)
+# The suites side by side, each one's output whole when it ends: their starts
+# and ends (a build, the smoke renders) leave cores idle that the other one's
+# tests take (docs/development.md, "Tests").
+test-blenders:
+	@echo "test-blenders: the Blender tests on $(BLENDER_SUITES) side by side; each one's output when it ends"
+	@$(MAKE) --no-print-directory -j 2 --output-sync=target $(BLENDER_SUITE_TARGETS)
 
 $(BLENDER_SUITE_TARGETS): test-blender-%:
 	$(BLENDER_CHROOT) ensure $*
@@ -224,7 +228,7 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	$(BLENDER_CHROOT) run $* -- build-$*/bin/oss-compare --scene character --models $(COMPARE_SMOKE_MODELS) \
 	  --engines eevee,cycles --frames 1 --resolution 48x27 --samples 1 --groundtruth-samples 4 \
 	  --out build-$*/compare-smoke
-	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(TEST_JOBS) -R '^blender\.'; \
+	@$(BLENDER_CHROOT) run $* -- ctest --test-dir build-$* --output-on-failure -j $(CHROOT_TEST_JOBS) -R '^blender\.'; \
 	  status=$$?; tools/test-counts build-$* '^blender\.' --label "$* $$($(BLENDER_CHROOT) run $* -- blender --version 2>/dev/null | head -n1): "; \
 	  exit $$status
 
