@@ -2,8 +2,9 @@
 material against the same node graph with parts of it taken out, and
 against Principled without and with subsurface and the exact OSS, all
 rendered interleaved frame by frame in one Blender process (ratios from one
-session). The character close up (as bench/compare_timing.py), EEVEE, 16
-samples, with the thickness bake. Each variant is the OSS material's node
+session). The character close up (as bench/compare_timing.py; --scene
+picks a classic scene instead: bunny, dragon or head), EEVEE, 16 samples,
+with the thickness bake. Each variant is the OSS material's node
 group, copied and edited:
 
   oss before (one graph)  the graph before EEVEE's branch, as Cycles
@@ -26,6 +27,12 @@ group, copied and edited:
   new, no translucent     ... and without the Translucent BSDF
   new, specular node      EEVEE's branch with an EEVEE Specular BSDF in
                           place of its Principled BSDF (its cost)
+  new, constant far side  EEVEE's full graph with constant colours for the
+                          Translucent and Transparent BSDFs (without the
+                          node math that feeds them: its cost)
+  new, far-side diffuse   EEVEE's branch with a Diffuse BSDF of reversed
+                          normal in place of its Translucent BSDF (the same
+                          light through another closure: its cost)
   eevee opaque graph      the group's "opaque" output: Principled +
                           Translucent, opaque shadows (meshes without a bake)
   oss (add-on's graph)    the add-on's material as the assign and bake
@@ -43,7 +50,7 @@ subsurface.
 
     PYTHONPATH=build/plugin blender -b --factory-startup --python-use-system-env --python-exit-code 1 \\
         --python bench/eevee_closure_cost.py -- [--resolution 960x540] [--frames 1,31,61,91] [--preset-file F]
-        [--rows "eevee full graph;oss (add-on's graph);principled"]
+        [--rows "eevee full graph;oss (add-on's graph);principled"] [--scene head]
 """
 
 import argparse
@@ -66,6 +73,8 @@ def parse_args():
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file")
     ap.add_argument("--rows", help="the rows to render, labels separated by \";\" (default: all)")
+    ap.add_argument("--scene", default="character",
+                    help="oss-compare's scene: character (its close-up, the default), bunny, dragon or head")
     return ap.parse_args(argv)
 
 
@@ -124,6 +133,34 @@ def specular_node(mat, tree, compat):
     tree.nodes.remove(principled)
 
 
+def far_side_diffuse(mat, tree, compat):
+    """EEVEE's branch with its Translucent BSDF replaced by a Diffuse BSDF
+    whose normal is the surface's reversed: the same light, (-NoL)+ / pi
+    times the colour, through a Diffuse closure (its cost)."""
+    geometry = tree.nodes.new("ShaderNodeNewGeometry")
+    flip = tree.nodes.new("ShaderNodeVectorMath")
+    flip.operation = "SCALE"
+    flip.inputs["Scale"].default_value = -1.0
+    tree.links.new(geometry.outputs["Normal"], flip.inputs[0])
+    for translucent in [n for n in tree.nodes if n.bl_idname == "ShaderNodeBsdfTranslucent"]:
+        diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+        tree.links.new(_source(translucent.inputs["Color"]), diffuse.inputs["Color"])
+        tree.links.new(flip.outputs["Vector"], diffuse.inputs["Normal"])
+        for link in list(translucent.outputs[0].links):
+            tree.links.new(diffuse.outputs[0], link.to_socket)
+        tree.nodes.remove(translucent)
+
+
+def constant_far_side(mat, tree, compat):
+    """EEVEE's branch with its Translucent BSDF's colour and the shadow
+    rays' transmittance unlinked (constants): the closures without the
+    node math that feeds them (the far side's math, its cost)."""
+    for n in tree.nodes:
+        if n.bl_idname in ("ShaderNodeBsdfTranslucent", "ShaderNodeBsdfTransparent") and n.inputs["Color"].links:
+            tree.links.remove(n.inputs["Color"].links[0])
+            n.inputs["Color"].default_value = (0.05, 0.02, 0.01, 1.0)
+
+
 def emission_only(mat, tree, compat):
     opaque_shadows(mat, tree, compat)
     diffuse = first(tree, "ShaderNodeBsdfDiffuse")
@@ -139,6 +176,7 @@ def main():
     args = parse_args()
     sys.path[:0] = [os.path.join(ROOT, d) for d in ("compare", "python-addon", "scenes")]
     import character
+    import classic
     import oss_material
     from oss_material import compat, eevee_graph, material as materials
     from oss_material.native import load
@@ -148,14 +186,15 @@ def main():
     oss_material.register()
     res = tuple(int(x) for x in args.resolution.split("x"))
     frames = [int(f) for f in args.frames.split(",")]
-    objs = worker._load_scene({"scene": "character", "camera": "closeup", "resolution": res, "frames": frames},
+    objs = worker._load_scene({"scene": args.scene, "camera": "closeup", "resolution": res, "frames": frames},
                               character)
     scene = objs["scene"]
     scene.render.engine = compat.EEVEE
     scene.eevee.taa_render_samples = args.samples
     files = {"oss": json.load(open(args.preset_file))} if args.preset_file else None
-    mats = row_materials.Materials(native, "skin1", objs["light"], character.MM_PER_UNIT, objs["light_radius"], None,
-                                   files)
+    mm_per_unit = character.MM_PER_UNIT if args.scene == "character" else classic.MM_PER_UNIT
+    mats = row_materials.Materials(native, objs.get("preset", "skin1"), objs["light"], mm_per_unit,
+                                   objs["light_radius"], None, files)
     targets = objs["meshes"]
     for obj in targets:
         obj.data.materials.clear()
@@ -214,6 +253,8 @@ def main():
               "new, no translucent": lambda: variant("new no translucent", without("ShaderNodeBsdfTranslucent"),
                                                      new=True),
               "new, specular node": lambda: variant("specular node", specular_node, new=True),
+              "new, far-side diffuse": lambda: variant("far-side diffuse", far_side_diffuse, new=True),
+              "new, constant far side": lambda: variant("constant far side", constant_far_side, new=True),
               "eevee opaque graph": lambda: graph("opaque graph", "opaque"),
               "oss (add-on's graph)": addon_graph,
               "oss-exact": lambda: mats.get("oss-exact"),
@@ -247,7 +288,8 @@ def main():
             bpy.ops.render.render(write_still=False)
             times[label].append(time.perf_counter() - t0)
     med = {k: statistics.median(v) for k, v in times.items()}
-    print(f"\n{compat.blender_name()}, EEVEE, close-up {args.resolution}, {args.samples} samples, frames "
+    view = "close-up" if args.scene == "character" else args.scene
+    print(f"\n{compat.blender_name()}, EEVEE, {view} {args.resolution}, {args.samples} samples, frames "
           f"{args.frames}, one process" + (f", OSS values of {args.preset_file}" if args.preset_file else "")
           + ": median seconds per frame, and / principled-sss")
     for label in rows:
