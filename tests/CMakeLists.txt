@@ -30,7 +30,9 @@ set(OSS_TEST_COSTS
     blender.hostile_inputs 120
     blender.assets 119
     web.head_to_head 116
-    blender.classic_scenes 107)
+    blender.classic_scenes 107
+    batch.hardening_cache 100
+    batch.hardening 55)
 function(oss_test_costs)
   set(pairs ${OSS_TEST_COSTS})
   while(pairs)

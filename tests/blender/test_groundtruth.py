@@ -214,8 +214,10 @@ def _sphere_regions(px):
 
 REGIONS = ("frame", "lit half", "far half")
 # Plain path tracing finds the light only by paths that leave the medium and
-# hit it: 16 seeds of 1024 samples bring its error of the mean to about 1%.
-PLAIN_SEEDS, PLAIN_SPP, SETUP_SEEDS, SETUP_SPP = 16, 1024, 8, 128
+# hit it: 16 seeds of 512 samples bring its error of the mean to 1.1% to 2.3%
+# of the regions' means (measured on 3.4, 4.3 and 5.2; 0.8% to 1.7% at 1024),
+# under the 5% that _compare requires to tell a 15% error.
+PLAIN_SEEDS, PLAIN_SPP, SETUP_SEEDS, SETUP_SPP = 16, 512, 8, 128
 # The eta 1.3 sphere's renders, which (c) and the Mitsuba cross-check
 # (tests/batch/test_mitsuba_crosscheck.py) both read: 16 seeds of the
 # reference at 64 samples (as many samples as SETUP_SEEDS x SETUP_SPP) and of
@@ -324,9 +326,12 @@ def test_with_eta_1_3_the_reference_is_within_its_bending_bias_of_plain_path_tra
 SLAB_MM, SLAB_MU_T = 10.0, 0.5           # 1 cm thick, extinction 0.5 / mm: optical thickness 5
 SLABS = [(1.33, 0.9), (1.33, 0.99), (1.5, 0.9), (1.5, 0.99)]
 # Samples per pixel of each face: the transmittance of albedo 0.9 (0.05) takes
-# 4x those of the reflectance for an error of the mean near 1/4 %; 8 seeds,
-# so that the error itself is known to about 25%.
-SLAB_SEEDS, SLAB_SPP, PANO = 8, {"R": 32, "T": 128}, (64, 32)
+# 4x those of the reflectance for an error of the mean near 1/4 %; that of
+# albedo 0.99 (0.24), half as many (its error of the mean 0.18% to 0.31% at
+# 64 samples on 3.4, 4.3 and 5.2; 0.11% to 0.26% at 128), under the 0.5% that
+# the test requires to tell a 2% error; 8 seeds, so that the error itself is
+# known to about 25%.
+SLAB_SEEDS, SLAB_SPP, PANO = 8, {"R": 32, "T": 128, "T bright": 64}, (64, 32)
 
 
 def _adding_doubling(eta, albedo):
@@ -425,7 +430,7 @@ def test_a_slab_reflects_and_transmits_as_adding_doubling_says(tmp_path, eta, al
     want = dict(zip("RT", _adding_doubling(eta, albedo)))
     for side in "RT":
         scene = _slab_scene(side, _medium(eta, albedo))
-        scene.cycles.samples = SLAB_SPP[side]
+        scene.cycles.samples = SLAB_SPP["T bright" if side == "T" and albedo > 0.95 else side]
         mean, error = _mean_and_error(_seeds(scene, str(tmp_path), side, SLAB_SEEDS, _flux(side)))
         ratio = mean / want[side]
         print(f"slab eta {eta} albedo {albedo} {'reflectance' if side == 'R' else 'transmittance'}: "
