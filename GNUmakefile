@@ -201,7 +201,10 @@ docs-images: build
 # tools/blender-chroot (under /var/cache/oss-material/chroots, outside the clone):
 # the module is built inside each with that chroot's Python into build-SUITE/,
 # then the smoke render, a tiny oss-compare run with every model and CTest's
-# blender.* tests run there. Root only; `make test` runs it as root.
+# blender.* tests run there (so the sphere's shared plain path tracing at the
+# 512 samples that blender.groundtruth's (c) needs, not the 1536 of the
+# Mitsuba cross-check, which runs on the host). Root only; `make test` runs
+# it as root.
 BLENDER_SUITES ?= trixie sid
 # The tiny oss-compare run in each chroot: every model, both engines.
 COMPARE_SMOKE_MODELS := brdf,bssrdf,oss,brdf-exact,bssrdf-exact,oss-exact,principled,principled-sss,groundtruth
@@ -220,7 +223,7 @@ $(BLENDER_SUITE_TARGETS): test-blender-%:
 	$(BLENDER_CHROOT) ensure $*
 	$(BLENDER_CHROOT) info $*
 	$(BLENDER_CHROOT) run $* -- cmake -S . -B build-$* -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
-	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF
+	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF -DOSS_SPHERE_PLAIN_SPP=512
 	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_python oss-glsl addon
 	$(BLENDER_CHROOT) run $* -- env PYTHONPATH=$(CURDIR)/python-addon:$(CURDIR)/build-$*/plugin \
 	  blender -b --factory-startup --python-use-system-env --python-exit-code 1 \
@@ -298,7 +301,7 @@ endif
 $(addprefix addon-module-,$(ADDON_EXTENSION_SUITES)): addon-module-%:
 	$(BLENDER_CHROOT) ensure $*
 	$(BLENDER_CHROOT) run $* -- cmake -S . -B build-$* -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
-	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF
+	  -DOSS_PYTHON=/usr/bin/python3 -DOSS_BUILD_TESTS=ON -DOSS_BUILD_BENCH=OFF -DOSS_SPHERE_PLAIN_SPP=512
 	$(BLENDER_CHROOT) run $* -- cmake --build build-$* -j $(JOBS) --target oss_addon_python
 
 # The modules are copied into the repository first, which the chroots see at

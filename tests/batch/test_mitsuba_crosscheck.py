@@ -47,6 +47,9 @@ BLENDER = os.environ.get("OSS_BLENDER", "blender")
 # Mitsuba finds the light only by paths that leave the medium and hit it: 16
 # seeds of 1024 samples bring its error of the mean to about 1% (a minute).
 MITSUBA_SPP = 1024
+# Cycles' plain path tracing of the shared renders: its far half's error of
+# the mean below 3% (1024 samples gave 3.05%).
+PLAIN_SPP = 1536
 REGIONS = ("frame", "lit half", "far half")
 
 
@@ -80,10 +83,14 @@ def _sphere_renders(tmp_path_factory):
                        check=True, env=env, cwd=os.path.join(ROOT, "tests", "blender"), stdout=subprocess.DEVNULL)
     try:
         with open(os.path.join(folder, "renders.json")) as f:
-            return folder, json.load(f)
+            record = json.load(f)
     except OSError as exc:
         pytest.fail(f"OSS_SPHERE_RENDERS {folder!r}: no renders.json ({exc.strerror}); the fixture "
                     "blender.sphere_renders (tests/blender/mitsuba_sphere.py) writes it")
+    if record.get("plain_spp", 0) < PLAIN_SPP:
+        pytest.fail(f"OSS_SPHERE_RENDERS {folder!r}: plain path tracing at {record.get('plain_spp')} samples; the "
+                    f"cross-check's far half needs {PLAIN_SPP} (CMake's OSS_SPHERE_PLAIN_SPP)")
+    return folder, record
 
 
 @pytest.fixture(scope="module")

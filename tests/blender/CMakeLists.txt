@@ -37,9 +37,13 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
   # The eta 1.3 sphere's Cycles renders (reference and plain path tracing, 16
   # seeds) and Mitsuba description, rendered once for the two tests that read
   # them: blender.groundtruth's (c) and batch.mitsuba (OSS_SPHERE_RENDERS).
+  # Plain path tracing's samples: the cross-check's 1536 by default; a build
+  # that runs the blender.* tests alone (make test-blenders' chroots) takes
+  # the 512 that (c) needs (test_groundtruth.py, SHARED_PLAIN_SPP_MIN).
+  set(OSS_SPHERE_PLAIN_SPP 1536 CACHE STRING "samples of blender.sphere_renders' plain path tracing (at least 512)")
   add_test(NAME blender.sphere_renders
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${CMAKE_CURRENT_SOURCE_DIR}/mitsuba_sphere.py --
-                   ${PROJECT_BINARY_DIR}/tests/sphere_renders)
+                   ${PROJECT_BINARY_DIR}/tests/sphere_renders --plain-spp ${OSS_SPHERE_PLAIN_SPP})
   set_tests_properties(blender.sphere_renders PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/compare:${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 FIXTURES_SETUP sphere_renders)

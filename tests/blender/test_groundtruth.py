@@ -223,25 +223,34 @@ PLAIN_SEEDS, PLAIN_SPP, SETUP_SEEDS, SETUP_SPP = 16, 512, 8, 128
 # reference at 64 samples (as many samples as SETUP_SEEDS x SETUP_SPP) and of
 # plain path tracing at 1536 (the cross-check's far half needs its error of
 # the mean below 3%: 1024 gave 3.05%). CTest renders them once, in the fixture
-# blender.sphere_renders (mitsuba_sphere.py), into OSS_SPHERE_RENDERS.
+# blender.sphere_renders (mitsuba_sphere.py), into OSS_SPHERE_RENDERS. A build
+# that runs (c) alone (the chroots of make test-blenders, which run only the
+# blender.* tests) renders plain path tracing at SHARED_PLAIN_SPP_MIN, which
+# (c) needs (its far half's error of the mean 1.6% to 1.9% at 1536, so about
+# 3% at 512, under the 5% that _compare requires): the CMake cache variable
+# OSS_SPHERE_PLAIN_SPP.
 SHARED_SEEDS, SHARED_REFERENCE_SPP, SHARED_PLAIN_SPP, SHARED_ETA = 16, 64, 1536, 1.3
+SHARED_PLAIN_SPP_MIN = 512
 
 
-def write_sphere_renders(folder):
+def write_sphere_renders(folder, plain_spp=SHARED_PLAIN_SPP):
     """The eta 1.3 sphere into `folder`: its Mitsuba description
     (oss_compare.mitsuba_export: scene.json, mesh0.obj), reference-SEED.exr
-    and plain-SEED.exr for seeds 1 to SHARED_SEEDS, and, written last,
-    renders.json with the counts and this Blender's version."""
+    and plain-SEED.exr (`plain_spp` samples) for seeds 1 to SHARED_SEEDS,
+    and, written last, renders.json with the counts and this Blender's
+    version."""
     import json
     from oss_compare import mitsuba_export
+    if not (isinstance(plain_spp, int) and plain_spp >= SHARED_PLAIN_SPP_MIN):
+        raise ValueError(f"plain_spp {plain_spp!r}: expected an integer >= {SHARED_PLAIN_SPP_MIN}")
     scene, mat = _sphere_scene(world=0.0, eta=SHARED_ETA)
     sphere = next(o for o in scene.objects if o.type == "MESH")
     mitsuba_export.export(scene, [sphere], sphere_optics(SHARED_ETA), SPHERE_MM_PER_UNIT, folder)
     mitsuba_export.render_references(scene, folder, SHARED_SEEDS, SHARED_REFERENCE_SPP)
     worker.plain_path_tracing(scene, mat)
     assert worker.reference_problems(scene) == []  # plain, but with the reference's unclamped settings
-    mitsuba_export.render_references(scene, folder, SHARED_SEEDS, SHARED_PLAIN_SPP, prefix="plain")
-    record = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "plain_spp": SHARED_PLAIN_SPP,
+    mitsuba_export.render_references(scene, folder, SHARED_SEEDS, plain_spp, prefix="plain")
+    record = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "plain_spp": plain_spp,
               "eta": SHARED_ETA, "resolution": RES, "blender": bpy.app.version_string}
     with open(os.path.join(folder, "renders.json.tmp"), "w") as f:
         json.dump(record, f)
@@ -257,15 +266,18 @@ def _shared_sphere_regions(tmp_path):
     if not folder:
         folder = str(tmp_path)
         write_sphere_renders(folder)
-    want = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "plain_spp": SHARED_PLAIN_SPP,
-            "eta": SHARED_ETA, "resolution": RES, "blender": bpy.app.version_string}
+    want = {"seeds": SHARED_SEEDS, "reference_spp": SHARED_REFERENCE_SPP, "eta": SHARED_ETA, "resolution": RES,
+            "blender": bpy.app.version_string}
     try:
         with open(os.path.join(folder, "renders.json")) as f:
             have = json.load(f)
     except OSError as exc:
         pytest.fail(f"OSS_SPHERE_RENDERS {folder!r}: no renders.json ({exc.strerror}); the fixture "
                     "blender.sphere_renders (tests/blender/mitsuba_sphere.py) writes it")
-    assert have == want, f"OSS_SPHERE_RENDERS {folder!r} holds other renders: {have}, expected {want}"
+    plain_spp = have.pop("plain_spp", None)
+    assert have == want and isinstance(plain_spp, int) and plain_spp >= SHARED_PLAIN_SPP_MIN, \
+        f"OSS_SPHERE_RENDERS {folder!r} holds other renders: {have} and plain_spp {plain_spp!r}, expected {want} " \
+        f"and plain_spp >= {SHARED_PLAIN_SPP_MIN}"
     regions = [[_sphere_regions(_read(os.path.join(folder, f"{kind}-{s}.exr"))) for s in range(1, SHARED_SEEDS + 1)]
                for kind in ("reference", "plain")]
     return np.asarray(regions[0]), np.asarray(regions[1])
