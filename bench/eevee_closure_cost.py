@@ -73,7 +73,7 @@ def parse_args():
     ap.add_argument("--samples", type=int, default=16)
     ap.add_argument("--preset-file", dest="preset_file", help="a scene-lit OSS preset file")
     ap.add_argument("--rows", help="the rows to render, labels separated by \";\" (default: all)")
-    ap.add_argument("--scene", default="character",
+    ap.add_argument("--scene", default="character", choices=("character", "bunny", "dragon", "head"),
                     help="oss-compare's scene: character (its close-up, the default), bunny, dragon or head")
     return ap.parse_args(argv)
 
