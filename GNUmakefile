@@ -29,7 +29,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # wait on each other (docs/development.md, "Tests": measured on 2 cores).
 TEST_JOBS ?= $(JOBS)
 # The two chroots run side by side, one test at a time each: two Blenders
-# on the cores, as on the host (551 s for both, against 699 s at three each).
+# on the cores, as on the host (docs/development.md, "Tests").
 CHROOT_TEST_JOBS ?= 1
 # Debian's Python: the one Blender embeds, with Debian's numpy and pytest.
 PYTHON := /usr/bin/python3
