@@ -37,13 +37,18 @@ if(OSS_BLENDER AND OSS_XVFB_RUN AND TARGET oss_python)
   # The eta 1.3 sphere's Cycles renders (reference and plain path tracing, 16
   # seeds) and Mitsuba description, rendered once for the two tests that read
   # them: blender.groundtruth's (c) and batch.mitsuba (OSS_SPHERE_RENDERS).
-  # Plain path tracing's samples: the cross-check's 1536 by default; a build
-  # that runs the blender.* tests alone (make test-blenders' chroots) takes
-  # the 512 that (c) needs (test_groundtruth.py, SHARED_PLAIN_SPP_MIN).
-  set(OSS_SPHERE_PLAIN_SPP 1536 CACHE STRING "samples of blender.sphere_renders' plain path tracing (at least 512)")
+  # Plain path tracing's samples: empty for mitsuba_sphere.py's default, what
+  # the cross-check needs (test_groundtruth.py, SHARED_PLAIN_SPP); a build that
+  # runs the blender.* tests alone (make test-blenders' chroots) sets the 512
+  # that (c) needs (SHARED_PLAIN_SPP_MIN).
+  set(OSS_SPHERE_PLAIN_SPP "" CACHE STRING "samples of blender.sphere_renders' plain path tracing (at least 512; empty: the default)")
+  set(sphere_plain_args)
+  if(OSS_SPHERE_PLAIN_SPP)
+    set(sphere_plain_args --plain-spp ${OSS_SPHERE_PLAIN_SPP})
+  endif()
   add_test(NAME blender.sphere_renders
            COMMAND ${OSS_BLENDER} -b ${OSS_BLENDER_ARGS} --python ${CMAKE_CURRENT_SOURCE_DIR}/mitsuba_sphere.py --
-                   ${PROJECT_BINARY_DIR}/tests/sphere_renders --plain-spp ${OSS_SPHERE_PLAIN_SPP})
+                   ${PROJECT_BINARY_DIR}/tests/sphere_renders ${sphere_plain_args})
   set_tests_properties(blender.sphere_renders PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/compare:${PROJECT_SOURCE_DIR}/python-addon:$<TARGET_FILE_DIR:oss_python>"
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} TIMEOUT 900 FIXTURES_SETUP sphere_renders)
